@@ -1,0 +1,11 @@
+//! Shared build script of every package whose tests, examples or binaries link MuJoCo.
+//!
+//! mujoco-rs links `libmujoco.so` from `MUJOCO_DYNAMIC_LINK_DIR` (set in `.cargo/config.toml`), but a
+//! shared library also has to be found at run time. Link arguments do not reach dependent packages, so
+//! each such package embeds the rpath itself by naming this file as its `build` script.
+fn main() {
+    println!("cargo::rerun-if-env-changed=MUJOCO_DYNAMIC_LINK_DIR");
+    if let Ok(dir) = std::env::var("MUJOCO_DYNAMIC_LINK_DIR") {
+        println!("cargo::rustc-link-arg=-Wl,-rpath,{dir}");
+    }
+}

@@ -1,0 +1,273 @@
+//! Basis functions `φ_k(x) ∈ R^L` of the local networks, one network per sample `k`, local to the reference
+//! point `x_d(t_k)`.
+//!
+//! `f̂_k(x) = Ŵ_f[k] φ_k(x)` and row `l` of `Ĝ_k(x)` is `φ_k(x)ᵀ Ŵ_l[k]` (paper eq. (4)).
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::ConfigError;
+
+/// A basis of a local network. Implement it to bring your own approximator; it must be deterministic and
+/// must not allocate in [`Basis::eval`].
+pub trait Basis: Send + Sync {
+    /// Number of basis functions `L`.
+    fn len(&self) -> usize;
+    /// Whether `L == 0` (never, for a usable basis).
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// Evaluate `φ_k(x)` into `out` (length `L`), given the reference point `x_ref = x_d(t_k)`.
+    fn eval(&self, x: &[f64], x_ref: &[f64], out: &mut [f64]);
+    /// True when `φ_k(x)` does not depend on `x`; then `Ĝ_k` is constant within a trial and its
+    /// pseudo-inverse can be cached.
+    fn is_state_independent(&self) -> bool {
+        false
+    }
+}
+
+/// `φ = [1]`, `L = 1`: each local network is a constant per sample.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ConstantBasis;
+
+impl Basis for ConstantBasis {
+    fn len(&self) -> usize {
+        1
+    }
+    fn eval(&self, _x: &[f64], _x_ref: &[f64], out: &mut [f64]) {
+        out[0] = 1.0;
+    }
+    fn is_state_independent(&self) -> bool {
+        true
+    }
+}
+
+/// First-order Taylor basis `φ = [1; (x − x_d(t_k)) ⊘ s]`, `L = n_x + 1`, with a per-state scale `s`.
+#[derive(Debug, Clone)]
+pub struct TaylorBasis {
+    inv_scale: Vec<f64>,
+}
+
+impl TaylorBasis {
+    /// `scale` has one positive entry per state component.
+    pub fn new(scale: &[f64]) -> Self {
+        Self {
+            inv_scale: scale.iter().map(|s| 1.0 / s).collect(),
+        }
+    }
+}
+
+impl Basis for TaylorBasis {
+    fn len(&self) -> usize {
+        self.inv_scale.len() + 1
+    }
+    fn eval(&self, x: &[f64], x_ref: &[f64], out: &mut [f64]) {
+        out[0] = 1.0;
+        for i in 0..self.inv_scale.len() {
+            out[i + 1] = (x[i] - x_ref[i]) * self.inv_scale[i];
+        }
+    }
+}
+
+/// Gaussian RBFs centred near the reference point:
+/// `φ_j = exp(−‖(x − x_d(t_k)) ⊘ s − c_j‖² / (2 σ²))`, `L` = number of centres.
+#[derive(Debug, Clone)]
+pub struct GaussianBasis {
+    inv_scale: Vec<f64>,
+    centres: Vec<f64>,
+    inv_two_sigma2: f64,
+}
+
+impl GaussianBasis {
+    /// `centres`: offsets `c_j` in scaled units, one vector of length `n_x` each; `width` is `σ`.
+    pub fn new(scale: &[f64], centres: &[Vec<f64>], width: f64) -> Self {
+        Self {
+            inv_scale: scale.iter().map(|s| 1.0 / s).collect(),
+            centres: centres.iter().flatten().copied().collect(),
+            inv_two_sigma2: 1.0 / (2.0 * width * width),
+        }
+    }
+}
+
+impl Basis for GaussianBasis {
+    fn len(&self) -> usize {
+        self.centres.len() / self.inv_scale.len()
+    }
+    fn eval(&self, x: &[f64], x_ref: &[f64], out: &mut [f64]) {
+        let n = self.inv_scale.len();
+        for (j, o) in out.iter_mut().enumerate() {
+            let c = &self.centres[j * n..(j + 1) * n];
+            let mut d2 = 0.0;
+            for i in 0..n {
+                let d = (x[i] - x_ref[i]) * self.inv_scale[i] - c[i];
+                d2 += d * d;
+            }
+            *o = (-d2 * self.inv_two_sigma2).exp();
+        }
+    }
+}
+
+/// Choice of basis in a configuration file (`controller.basis`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum BasisSpec {
+    /// [`ConstantBasis`].
+    Constant,
+    /// [`TaylorBasis`] with `scale` per state component (rad, rad/s for an arm).
+    Taylor {
+        /// Per-state scale `s`; one entry per state component, or one to broadcast.
+        scale: Vec<f64>,
+    },
+    /// [`GaussianBasis`].
+    Gaussian {
+        /// Per-state scale `s`; one entry per state component, or one to broadcast.
+        scale: Vec<f64>,
+        /// Centre offsets in scaled units, each of length `n_x`. Default: the origin and `±1` along each
+        /// state axis (`2 n_x + 1` centres).
+        #[serde(default)]
+        centres: Vec<Vec<f64>>,
+        /// Width `σ` in scaled units. Default 1.
+        #[serde(default = "one")]
+        width: f64,
+    },
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+impl Default for BasisSpec {
+    fn default() -> Self {
+        BasisSpec::Constant
+    }
+}
+
+fn broadcast(key: &str, v: &[f64], n: usize) -> Result<Vec<f64>, ConfigError> {
+    let out = match v.len() {
+        1 => vec![v[0]; n],
+        l if l == n => v.to_vec(),
+        l => {
+            return Err(ConfigError::new(
+                key,
+                format!("has {l} entries, expected 1 or {n} (one per state)"),
+            ));
+        }
+    };
+    if out.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
+        return Err(ConfigError::new(
+            key,
+            "every scale must be a positive finite number",
+        ));
+    }
+    Ok(out)
+}
+
+impl BasisSpec {
+    /// Validate against a state dimension and build the basis.
+    pub fn build(&self, n_x: usize) -> Result<Box<dyn Basis>, ConfigError> {
+        Ok(match self {
+            BasisSpec::Constant => Box::new(ConstantBasis),
+            BasisSpec::Taylor { scale } => Box::new(TaylorBasis::new(&broadcast(
+                "controller.basis.scale",
+                scale,
+                n_x,
+            )?)),
+            BasisSpec::Gaussian {
+                scale,
+                centres,
+                width,
+            } => {
+                let scale = broadcast("controller.basis.scale", scale, n_x)?;
+                if !(width.is_finite() && *width > 0.0) {
+                    return Err(ConfigError::new(
+                        "controller.basis.width",
+                        "must be a positive number",
+                    ));
+                }
+                let centres = if centres.is_empty() {
+                    let mut c = vec![vec![0.0; n_x]];
+                    for i in 0..n_x {
+                        for s in [-1.0, 1.0] {
+                            let mut v = vec![0.0; n_x];
+                            v[i] = s;
+                            c.push(v);
+                        }
+                    }
+                    c
+                } else {
+                    centres.clone()
+                };
+                if centres
+                    .iter()
+                    .any(|c| c.len() != n_x || c.iter().any(|v| !v.is_finite()))
+                {
+                    return Err(ConfigError::new(
+                        "controller.basis.centres",
+                        format!("every centre needs {n_x} finite values"),
+                    ));
+                }
+                Box::new(GaussianBasis::new(&scale, &centres, *width))
+            }
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn taylor_values_by_hand() {
+        let b = TaylorBasis::new(&[0.1, 2.0]);
+        let mut out = [0.0; 3];
+        b.eval(&[0.3, 1.0], &[0.1, 0.0], &mut out);
+        assert_eq!(b.len(), 3);
+        assert!(
+            (out[0] - 1.0).abs() < 1e-15
+                && (out[1] - 2.0).abs() < 1e-12
+                && (out[2] - 0.5).abs() < 1e-15
+        );
+    }
+
+    #[test]
+    fn gaussian_values_by_hand() {
+        let b = BasisSpec::Gaussian {
+            scale: vec![1.0],
+            centres: vec![],
+            width: 1.0,
+        }
+        .build(2)
+        .unwrap();
+        assert_eq!(b.len(), 5);
+        let mut out = [0.0; 5];
+        b.eval(&[1.0, 0.0], &[0.0, 0.0], &mut out);
+        // Centres: 0, (−1,0), (1,0), (0,−1), (0,1); distances² 1, 4, 0, 2, 2.
+        let want = [
+            (-0.5f64).exp(),
+            (-2.0f64).exp(),
+            1.0,
+            (-1.0f64).exp(),
+            (-1.0f64).exp(),
+        ];
+        for (a, b) in out.iter().zip(want) {
+            assert!((a - b).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn bad_scale_is_rejected() {
+        let e = BasisSpec::Taylor {
+            scale: vec![1.0, -1.0],
+        }
+        .build(2)
+        .err()
+        .unwrap();
+        assert_eq!(e.key, "controller.basis.scale");
+        let e = BasisSpec::Taylor {
+            scale: vec![1.0, 1.0, 1.0],
+        }
+        .build(2)
+        .err()
+        .unwrap();
+        assert!(e.reason.contains("expected 1 or 2"));
+    }
+}

@@ -1,0 +1,40 @@
+//! The controller interface shared by the ILNN and every baseline.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::CoreError;
+use crate::schedule::Extension;
+
+/// What a controller reports about one trial besides the trace (plain data, part of the trial log).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct TrialNotes {
+    /// Largest `K2` used in the trial (ILNN), 1/s.
+    pub k2_max: Option<f64>,
+    /// Whether eq. (11)'s premise `‖E‖ < ε_min/ε_max` failed, so the cap was used instead.
+    pub k2_premise_failed: bool,
+    /// Samples at which the singular-value clamp of `Ĝ` was active.
+    pub sv_clamped: usize,
+    /// Samples whose learning error lay outside the deadzone (so their weights changed).
+    pub learned_samples: usize,
+}
+
+/// A feedback/learning controller driven by the trial runner.
+///
+/// Call order for one trial: [`Controller::begin_trial`], then [`Controller::control`] for
+/// `k = 0, 1, .., K−1` with the state measured at `k`, then [`Controller::end_trial`] with the state measured
+/// at `K` (the sample after the last control, or the sample at which the trial was stopped).
+pub trait Controller {
+    /// Short name (`ilnn`, `rbf`, `pd`, ...).
+    fn name(&self) -> &str;
+    /// Prepare trial `trial` (0-based).
+    fn begin_trial(&mut self, trial: usize) -> Result<(), CoreError>;
+    /// Compute `u(k)` from the state `x(k)` measured now. Must not allocate in steady state.
+    fn control(&mut self, k: usize, x: &[f64], u: &mut [f64]) -> Result<(), CoreError>;
+    /// Finish the trial with the last measured sample `k_end` and its state.
+    fn end_trial(&mut self, k_end: usize, x_end: &[f64]) -> Result<TrialNotes, CoreError>;
+    /// Number of learned parameters (weights, feedforward values), for comparisons.
+    fn parameter_count(&self) -> usize;
+    /// The segmental schedule grew the horizon; `init_from_last` asks to start never-trained samples from
+    /// the last trained one. Default: nothing to do.
+    fn horizon_extended(&mut self, _ext: Extension, _init_from_last: bool) {}
+}

@@ -1,0 +1,897 @@
+//! The iterative learning neural network controller: one independent local network per sample `k`,
+//! trained across trials by the accumulation laws (7), (9), (10) and applied through the least-norm law (5).
+//!
+//! Three pieces, kept apart (settings → validated settings → learned state):
+//! - [`IlnnConfig`]: plain serde data with documented units and defaults; [`IlnnConfig::validate`] checks it
+//!   against the plant's dimensions and gives [`IlnnSettings`];
+//! - [`IlnnState`]: the learned state (running kernel sums of every local network), plain serde data that
+//!   can be saved, restored and replayed without this module's code;
+//! - [`Ilnn`]: the algorithm, a [`Controller`] that owns settings, state and preallocated scratch space.
+//!
+//! Per sample `k` of trial `i` (all with preallocated buffers, no allocation):
+//!
+//! ```text
+//! e      = x_d(t_k) − x                                  (full state error, n_x)
+//! ẽ      = C e                                           (tracked error, n; literal: C = I;
+//!                                                          composite: ẽ_j = e_v,j + Λ_j e_q,j)
+//! ẽ_Δ    = ẽ − ε ⊙ sat(ẽ ⊘ ε)                            (eq. 3)
+//! x̂̇_d    = Γ ⊙ Σ_{j≤i} F(i−j) ẽ_Δ(k,j)                   (eq. 7)
+//! Ŵ_f[k] = −Γ_f ⊙ Σ_{j≤i} F_f(i−j) ẽ_Δ(k,j) φ_k(x(k,j))ᵀ  (eq. 9)
+//! Ŵ_l[k] = Ŵ_l(init) − Γ_g,l Σ_{j<i} F_g(i−j) ẽ_Δ,l(k,j) φ_k(x(k,j)) u(k,j)ᵀ   (eq. 10)
+//! u      = Ĝ_k(x)⁺ (x̂̇_d − f̂_k(x) + K_fb e + K2 ẽ)          (eq. 5)
+//! ```
+//!
+//! The `j = i` terms of (7) and (9) use the error measured now, before `u` is computed; the terms of past
+//! trials pair the control at `k` with the error at `k + lead` (default lead 1: a torque applied at `k`
+//! first shows in `x(k+1)`). The `Ĝ` law's own `j = i` term needs `u(k,i)` and takes effect from the next
+//! trial. `K_fb e` is `K1 ⊙ e` (literal) or `Kp ⊙ e_q + Kd ⊙ e_v` (composite).
+
+use nalgebra::DMatrix;
+use serde::{Deserialize, Serialize};
+
+use crate::basis::{Basis, BasisSpec};
+use crate::controller::{Controller, TrialNotes};
+use crate::deadzone::deadzone;
+use crate::error::{ConfigError, CoreError};
+use crate::kernel::{Kernel, KernelSpec};
+use crate::law::{DampedSolver, K2Mode, clamp_singular_values, pseudo_inverse};
+use crate::reference::Reference;
+use crate::schedule::Extension;
+
+/// How the arm's state is mapped to the coordinates the networks learn (`controller.formulation`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Formulation {
+    /// The paper as written: the full state `x = [q; q̇]` is tracked (`n = n_x`), the deadzone acts on the
+    /// full error, the feedback is `K1 ⊙ e`, and rows of `Ĝ_0` that are zero (the position rows of an arm)
+    /// are structural zeros: never learned, so `Ĝ⁺` drops the position rows of the bracket.
+    Literal {
+        /// `K1` per state component (or one value broadcast), 1/s. Default `[50]`.
+        #[serde(default = "default_k1")]
+        k1: Vec<f64>,
+    },
+    /// Recommended: the learning error in the actuated rows is the filtered error `ẽ = e_v + Λ e_q`
+    /// (`n = dof`), and the feedback acts through the velocity channel as `Kp e_q + Kd e_v`.
+    Composite {
+        /// `Λ` per joint (or one broadcast), 1/s. Default `[20]`.
+        #[serde(default = "default_lambda")]
+        lambda: Vec<f64>,
+        /// `Kp` per joint (or one broadcast), 1/s². Default `[400]`.
+        #[serde(default = "default_kp")]
+        kp: Vec<f64>,
+        /// `Kd` per joint (or one broadcast), 1/s. Default `[40]`.
+        #[serde(default = "default_kd")]
+        kd: Vec<f64>,
+    },
+}
+
+fn default_k1() -> Vec<f64> {
+    vec![50.0]
+}
+fn default_lambda() -> Vec<f64> {
+    vec![20.0]
+}
+fn default_kp() -> Vec<f64> {
+    vec![400.0]
+}
+fn default_kd() -> Vec<f64> {
+    vec![40.0]
+}
+
+impl Default for Formulation {
+    fn default() -> Self {
+        Formulation::Composite {
+            lambda: default_lambda(),
+            kp: default_kp(),
+            kd: default_kd(),
+        }
+    }
+}
+
+/// The nominal input matrix `Ĝ_0` that `Ĝ` starts from (`controller.nominal`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum NominalG {
+    /// A rough diagonal inertia guess `Î` per joint (kg·m²): the actuated rows of `Ĝ_0` are `diag(1/Î)`
+    /// (the nominal `M⁻¹`), the position rows (literal form) are zero. Needs `m = dof`.
+    DiagonalInertia {
+        /// `Î` per joint (or one broadcast), kg·m². Default `[1]`.
+        inertia: Vec<f64>,
+    },
+    /// An explicit `n × m` matrix, one row per tracked coordinate.
+    Matrix {
+        /// Rows of `Ĝ_0`.
+        rows: Vec<Vec<f64>>,
+    },
+}
+
+impl Default for NominalG {
+    fn default() -> Self {
+        NominalG::DiagonalInertia { inertia: vec![1.0] }
+    }
+}
+
+/// Settings of the ILNN (`[controller]` in an experiment file). Plain data; see `docs/config.md`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct IlnnConfig {
+    /// Tracked coordinates, the dead-zoned error and the feedback. Default: composite.
+    pub formulation: Formulation,
+    /// Deadzone width `ε` per tracked coordinate (or one broadcast), in units of `ẽ`. Default `[2e-3]`.
+    pub deadzone: Vec<f64>,
+    /// Basis `φ_k` of every local network. Default: constant.
+    pub basis: BasisSpec,
+    /// Kernel `F` of the desired-velocity law (7). Default: accumulation.
+    pub kernel: KernelSpec,
+    /// Kernel `F_f` of the `f̂` law (9). Default: accumulation.
+    pub kernel_f: KernelSpec,
+    /// Kernel `F_g` of the `Ĝ` law (10). Default: accumulation.
+    pub kernel_g: KernelSpec,
+    /// Gain `Γ` of (7) per tracked coordinate (or one broadcast), 1/s per trial. Default `[150]`.
+    pub gamma: Vec<f64>,
+    /// Gain `Γ_f` of (9) per tracked coordinate (or one broadcast). Default `[150]`.
+    pub gamma_f: Vec<f64>,
+    /// Gain `Γ_g` of (10) per tracked coordinate (or one broadcast); 0 disables learning `Ĝ`. Default `[0]`.
+    pub gamma_g: Vec<f64>,
+    /// Nominal `Ĝ_0`. Default: diagonal inertia 1 kg·m².
+    pub nominal: NominalG,
+    /// Band `[σ_min, σ_max]` the singular values of `Ĝ` are clamped into after every update. Default
+    /// `[1e-3, 1e3]`.
+    pub sv_band: [f64; 2],
+    /// Relative SVD threshold of the pseudo-inverse (singular values `≤ threshold · σ_max` are dropped).
+    /// Default `1e-9`.
+    pub pinv_threshold: f64,
+    /// Damping `λ` of the damped least-norm solve used with state-dependent bases. Default `1e-6`.
+    pub damping: f64,
+    /// `K2`: fixed or eq. (11). Default: fixed 0.
+    pub k2: K2Mode,
+    /// Lead between a stored control and its error: past trials pair `u(k)` with `e(k + lead)`; 0 or 1.
+    /// Default 1.
+    pub lead: usize,
+}
+
+impl Default for IlnnConfig {
+    fn default() -> Self {
+        Self {
+            formulation: Formulation::default(),
+            deadzone: vec![2e-3],
+            basis: BasisSpec::Constant,
+            kernel: KernelSpec::Accumulation,
+            kernel_f: KernelSpec::Accumulation,
+            kernel_g: KernelSpec::Accumulation,
+            gamma: vec![150.0],
+            gamma_f: vec![150.0],
+            gamma_g: vec![0.0],
+            nominal: NominalG::default(),
+            sv_band: [1e-3, 1e3],
+            pinv_threshold: 1e-9,
+            damping: 1e-6,
+            k2: K2Mode::default(),
+            lead: 1,
+        }
+    }
+}
+
+/// Broadcast a per-coordinate vector: one value for all, or exactly `n`.
+pub fn broadcast(key: &str, v: &[f64], n: usize) -> Result<Vec<f64>, ConfigError> {
+    let out = match v.len() {
+        1 => vec![v[0]; n],
+        l if l == n => v.to_vec(),
+        l => {
+            return Err(ConfigError::new(
+                key,
+                format!("has {l} values, expected 1 (broadcast) or {n}"),
+            ));
+        }
+    };
+    if let Some(i) = out.iter().position(|x| !x.is_finite()) {
+        return Err(ConfigError::new(
+            key,
+            format!("value {i} is not finite (NaN or infinity)"),
+        ));
+    }
+    Ok(out)
+}
+
+fn non_negative(key: &str, v: Vec<f64>) -> Result<Vec<f64>, ConfigError> {
+    if v.iter().any(|x| *x < 0.0) {
+        return Err(ConfigError::new(key, "must not be negative"));
+    }
+    Ok(v)
+}
+
+/// Validated ILNN settings for a plant with `dof` joints and `m` inputs.
+#[derive(Debug, Clone)]
+pub struct IlnnSettings {
+    /// The config it came from.
+    pub config: IlnnConfig,
+    /// Joints (state dimension `n_x = 2·dof`).
+    pub dof: usize,
+    /// Inputs `m`.
+    pub m: usize,
+    /// Tracked coordinates `n`.
+    pub n: usize,
+    composite: bool,
+    lambda: Vec<f64>,
+    /// Feedback: literal `K1` (n_x); composite `[Kp; Kd]` (2·dof).
+    fb: Vec<f64>,
+    eps: Vec<f64>,
+    gamma: Vec<f64>,
+    gamma_f: Vec<f64>,
+    gamma_g: Vec<f64>,
+    g0: Vec<f64>,
+    zero_rows: Vec<bool>,
+    kernel: Kernel,
+    kernel_f: Kernel,
+    kernel_g: Kernel,
+}
+
+impl IlnnConfig {
+    /// Check every value against the plant's dimensions; every error names its key.
+    pub fn validate(&self, dof: usize, m: usize) -> Result<IlnnSettings, CoreError> {
+        let n_x = 2 * dof;
+        let (composite, n, lambda, fb) = match &self.formulation {
+            Formulation::Literal { k1 } => {
+                let k1 = non_negative(
+                    "controller.formulation.k1",
+                    broadcast("controller.formulation.k1", k1, n_x)?,
+                )?;
+                (false, n_x, vec![], k1)
+            }
+            Formulation::Composite { lambda, kp, kd } => {
+                let l = non_negative(
+                    "controller.formulation.lambda",
+                    broadcast("controller.formulation.lambda", lambda, dof)?,
+                )?;
+                let mut fb = non_negative(
+                    "controller.formulation.kp",
+                    broadcast("controller.formulation.kp", kp, dof)?,
+                )?;
+                fb.extend(non_negative(
+                    "controller.formulation.kd",
+                    broadcast("controller.formulation.kd", kd, dof)?,
+                )?);
+                (true, dof, l, fb)
+            }
+        };
+        let eps = broadcast("controller.deadzone", &self.deadzone, n)?;
+        if eps.iter().any(|e| *e < 0.0) {
+            return Err(ConfigError::new(
+                "controller.deadzone",
+                "widths must be ≥ 0 (the band |e| ≤ ε inside which learning stops); use 0 to disable it",
+            )
+            .into());
+        }
+        let gamma = non_negative(
+            "controller.gamma",
+            broadcast("controller.gamma", &self.gamma, n)?,
+        )?;
+        let gamma_f = non_negative(
+            "controller.gamma_f",
+            broadcast("controller.gamma_f", &self.gamma_f, n)?,
+        )?;
+        let gamma_g = non_negative(
+            "controller.gamma_g",
+            broadcast("controller.gamma_g", &self.gamma_g, n)?,
+        )?;
+        let kernel = |key: &str, spec: &KernelSpec| {
+            Kernel::new(spec).map_err(|source| CoreError::Kernel {
+                key: key.into(),
+                source,
+            })
+        };
+        let (kernel, kernel_f, kernel_g) = (
+            kernel("controller.kernel", &self.kernel)?,
+            kernel("controller.kernel_f", &self.kernel_f)?,
+            kernel("controller.kernel_g", &self.kernel_g)?,
+        );
+        let g0 = match &self.nominal {
+            NominalG::DiagonalInertia { inertia } => {
+                if m != dof {
+                    return Err(ConfigError::new(
+                        "controller.nominal",
+                        format!("diagonal_inertia needs one input per joint ({dof}), the plant has {m}; give `kind = \"matrix\"`"),
+                    )
+                    .into());
+                }
+                let inertia = broadcast("controller.nominal.inertia", inertia, dof)?;
+                if inertia.iter().any(|v| *v <= 0.0) {
+                    return Err(ConfigError::new(
+                        "controller.nominal.inertia",
+                        "every inertia must be > 0",
+                    )
+                    .into());
+                }
+                let mut g = vec![0.0; n * m];
+                let off = n - dof; // literal: velocity rows follow the position rows
+                for j in 0..dof {
+                    g[(off + j) * m + j] = 1.0 / inertia[j];
+                }
+                g
+            }
+            NominalG::Matrix { rows } => {
+                if rows.len() != n || rows.iter().any(|r| r.len() != m) {
+                    return Err(ConfigError::new(
+                        "controller.nominal.rows",
+                        format!("must be {n} rows (tracked coordinates) of {m} values (inputs)"),
+                    )
+                    .into());
+                }
+                let g: Vec<f64> = rows.iter().flatten().copied().collect();
+                if g.iter().any(|v| !v.is_finite()) {
+                    return Err(ConfigError::new(
+                        "controller.nominal.rows",
+                        "contains NaN or infinity",
+                    )
+                    .into());
+                }
+                g
+            }
+        };
+        let zero_rows: Vec<bool> = (0..n)
+            .map(|r| g0[r * m..(r + 1) * m].iter().all(|v| *v == 0.0))
+            .collect();
+        if zero_rows.iter().all(|z| *z) {
+            return Err(ConfigError::new(
+                "controller.nominal",
+                "Ĝ_0 is zero: no input acts on the plant",
+            )
+            .into());
+        }
+        let [lo, hi] = self.sv_band;
+        if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi >= lo) {
+            return Err(ConfigError::new(
+                "controller.sv_band",
+                "must be [σ_min, σ_max] with 0 < σ_min ≤ σ_max",
+            )
+            .into());
+        }
+        if !(self.pinv_threshold.is_finite()
+            && self.pinv_threshold >= 0.0
+            && self.pinv_threshold < 1.0)
+        {
+            return Err(ConfigError::new("controller.pinv_threshold", "must be in [0, 1)").into());
+        }
+        if !(self.damping.is_finite() && self.damping >= 0.0) {
+            return Err(
+                ConfigError::new("controller.damping", "must be a finite number ≥ 0").into(),
+            );
+        }
+        self.k2.validate()?;
+        if self.lead > 1 {
+            return Err(ConfigError::new("controller.lead", "must be 0 or 1").into());
+        }
+        self.basis.build(n_x)?;
+        Ok(IlnnSettings {
+            config: self.clone(),
+            dof,
+            m,
+            n,
+            composite,
+            lambda,
+            fb,
+            eps,
+            gamma,
+            gamma_f,
+            gamma_g,
+            g0,
+            zero_rows,
+            kernel,
+            kernel_f,
+            kernel_g,
+        })
+    }
+}
+
+/// Learned state of every local network: running kernel sums, mode-major per sample.
+///
+/// Shapes (`N` networks, `n` tracked coordinates, `L` basis functions, `m` inputs, `M·` modes per kernel):
+/// `xdot: N × M × n`, `wf: N × M_f × n × L`, `wg: N × M_g × n × L × m`, `g_offset: N × n × L × m`
+/// (`Ŵ_l(init)` plus projection corrections), `updates: N`. Memory per sample, in `f64`s:
+/// `M n + M_f n L + (M_g + 1) n L m` (+ one `u32`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct IlnnState {
+    /// Tracked coordinates `n`.
+    pub n: usize,
+    /// Inputs `m`.
+    pub m: usize,
+    /// Basis functions `L`.
+    pub basis_len: usize,
+    /// Networks `N`.
+    pub samples: usize,
+    /// Modes of `F`, `F_f`, `F_g`.
+    pub modes: [usize; 3],
+    /// Running sums of (7).
+    pub xdot: Vec<f64>,
+    /// Running sums of (9).
+    pub wf: Vec<f64>,
+    /// Running sums of (10).
+    pub wg: Vec<f64>,
+    /// `Ŵ_l(init)` plus projection corrections.
+    pub g_offset: Vec<f64>,
+    /// Number of learning updates each network received.
+    pub updates: Vec<u32>,
+}
+
+impl IlnnState {
+    /// Bytes of learned state per sample for the given sizes (the formula in `docs/performance.md`).
+    pub fn bytes_per_sample(n: usize, l: usize, m: usize, modes: [usize; 3]) -> usize {
+        8 * (modes[0] * n + modes[1] * n * l + (modes[2] + 1) * n * l * m) + 4
+    }
+
+    fn sizes(&self) -> (usize, usize, usize, usize) {
+        let (n, l, m) = (self.n, self.basis_len, self.m);
+        (
+            self.modes[0] * n,
+            self.modes[1] * n * l,
+            self.modes[2] * n * l * m,
+            n * l * m,
+        )
+    }
+
+    /// Copy network `src`'s learned state to network `dst` (used to start never-trained samples from the
+    /// last trained one).
+    pub fn copy_network(&mut self, src: usize, dst: usize) {
+        let (a, b, c, d) = self.sizes();
+        self.xdot.copy_within(src * a..(src + 1) * a, dst * a);
+        self.wf.copy_within(src * b..(src + 1) * b, dst * b);
+        self.wg.copy_within(src * c..(src + 1) * c, dst * c);
+        self.g_offset.copy_within(src * d..(src + 1) * d, dst * d);
+    }
+}
+
+/// Per-sample pseudo-inverse cache for state-independent bases (`m × n` per sample, row-major).
+#[derive(Debug, Clone)]
+struct PinvCache {
+    pinv: Vec<f64>,
+    valid: Vec<bool>,
+}
+
+/// The ILNN controller.
+pub struct Ilnn {
+    s: IlnnSettings,
+    basis: Box<dyn Basis>,
+    reference: Reference,
+    state: IlnnState,
+    cache: Option<PinvCache>,
+    damped: DampedSolver,
+    eps_min: f64,
+    eps_max: f64,
+    // Scratch (preallocated; the per-sample path allocates nothing).
+    xr: Vec<f64>,
+    e: Vec<f64>,
+    et: Vec<f64>,
+    etd: Vec<f64>,
+    phi: Vec<f64>,
+    acc: Vec<f64>,
+    v: Vec<f64>,
+    wpast: Vec<f64>,
+    gmat: Vec<f64>,
+    prev_phi: Vec<f64>,
+    prev_u: Vec<f64>,
+    prev_k: Option<usize>,
+    notes: TrialNotes,
+}
+
+impl Ilnn {
+    /// A fresh controller with `Ĝ` at its nominal value and every other weight zero.
+    pub fn new(settings: IlnnSettings, reference: &Reference) -> Result<Self, CoreError> {
+        let basis = settings.config.basis.build(2 * settings.dof)?;
+        let (n, m, l) = (settings.n, settings.m, basis.len());
+        let samples = reference.intervals();
+        let modes = [
+            settings.kernel.modes(),
+            settings.kernel_f.modes(),
+            settings.kernel_g.modes(),
+        ];
+        let mut state = IlnnState {
+            n,
+            m,
+            basis_len: l,
+            samples,
+            modes,
+            xdot: vec![0.0; samples * modes[0] * n],
+            wf: vec![0.0; samples * modes[1] * n * l],
+            wg: vec![0.0; samples * modes[2] * n * l * m],
+            g_offset: vec![0.0; samples * n * l * m],
+            updates: vec![0; samples],
+        };
+        // Ŵ_l(init): the least-norm weights with φ_k(x_d)ᵀ Ŵ_l = row l of Ĝ_0.
+        let mut xr = vec![0.0; 2 * settings.dof];
+        let mut phi = vec![0.0; l];
+        for k in 0..samples {
+            reference.state_at(k, &mut xr);
+            basis.eval(&xr, &xr, &mut phi);
+            let p2: f64 = phi.iter().map(|p| p * p).sum();
+            if !(p2 > 0.0) {
+                return Err(ConfigError::new(
+                    "controller.basis",
+                    "φ_k(x_d) is zero: the basis cannot represent Ĝ_0",
+                )
+                .into());
+            }
+            let off = &mut state.g_offset[k * n * l * m..(k + 1) * n * l * m];
+            for r in 0..n {
+                for a in 0..l {
+                    for b in 0..m {
+                        off[(r * l + a) * m + b] = settings.g0[r * m + b] * phi[a] / p2;
+                    }
+                }
+            }
+        }
+        Self::with_state(settings, reference, state)
+    }
+
+    /// A controller that continues from saved learned state.
+    pub fn with_state(
+        settings: IlnnSettings,
+        reference: &Reference,
+        state: IlnnState,
+    ) -> Result<Self, CoreError> {
+        let basis = settings.config.basis.build(2 * settings.dof)?;
+        let (n, m, l) = (settings.n, settings.m, basis.len());
+        let samples = reference.intervals();
+        let modes = [
+            settings.kernel.modes(),
+            settings.kernel_f.modes(),
+            settings.kernel_g.modes(),
+        ];
+        let expect = IlnnState {
+            n,
+            m,
+            basis_len: l,
+            samples,
+            modes,
+            xdot: vec![],
+            wf: vec![],
+            wg: vec![],
+            g_offset: vec![],
+            updates: vec![],
+        };
+        if (
+            state.n,
+            state.m,
+            state.basis_len,
+            state.samples,
+            state.modes,
+        ) != (
+            expect.n,
+            expect.m,
+            expect.basis_len,
+            expect.samples,
+            expect.modes,
+        ) {
+            return Err(CoreError::State(format!(
+                "saved state has n={}, m={}, L={}, N={}, modes={:?}; this experiment needs n={n}, m={m}, L={l}, \
+                 N={samples}, modes={modes:?}",
+                state.n, state.m, state.basis_len, state.samples, state.modes
+            )));
+        }
+        let (a, b, c, d) = state.sizes();
+        if state.xdot.len() != samples * a
+            || state.wf.len() != samples * b
+            || state.wg.len() != samples * c
+            || state.g_offset.len() != samples * d
+            || state.updates.len() != samples
+        {
+            return Err(CoreError::State(
+                "saved state arrays have the wrong lengths".into(),
+            ));
+        }
+        let cache = basis.is_state_independent().then(|| PinvCache {
+            pinv: vec![0.0; samples * m * n],
+            valid: vec![false; samples],
+        });
+        let eps_min = settings.eps.iter().copied().fold(f64::INFINITY, f64::min);
+        let eps_max = settings.eps.iter().copied().fold(0.0, f64::max);
+        let damped = DampedSolver::new(n, m, settings.config.damping);
+        Ok(Self {
+            basis,
+            reference: reference.clone(),
+            state,
+            cache,
+            damped,
+            eps_min,
+            eps_max,
+            xr: vec![0.0; 2 * settings.dof],
+            e: vec![0.0; 2 * settings.dof],
+            et: vec![0.0; n],
+            etd: vec![0.0; n],
+            phi: vec![0.0; l],
+            acc: vec![0.0; n],
+            v: vec![0.0; n],
+            wpast: vec![0.0; n * l * m.max(1)],
+            gmat: vec![0.0; n * m],
+            prev_phi: vec![0.0; l],
+            prev_u: vec![0.0; m],
+            prev_k: None,
+            notes: TrialNotes::default(),
+            s: settings,
+        })
+    }
+
+    /// The learned state (plain data).
+    pub fn state(&self) -> &IlnnState {
+        &self.state
+    }
+
+    /// Mutable learned state; invalidates cached pseudo-inverses.
+    pub fn state_mut(&mut self) -> &mut IlnnState {
+        if let Some(c) = &mut self.cache {
+            c.valid.fill(false);
+        }
+        &mut self.state
+    }
+
+    /// The validated settings.
+    pub fn settings(&self) -> &IlnnSettings {
+        &self.s
+    }
+
+    /// Start every never-trained network in `range` from network `src`'s weights (segmental option).
+    pub fn init_untrained_from(&mut self, src: usize, range: std::ops::Range<usize>) {
+        for k in range {
+            if self.state.updates[k] == 0 {
+                self.state.copy_network(src, k);
+                if let Some(c) = &mut self.cache {
+                    c.valid[k] = false;
+                }
+            }
+        }
+    }
+
+    /// `ẽ = C e` for the formulation.
+    fn tracked_error(&mut self) {
+        let dof = self.s.dof;
+        if self.s.composite {
+            for j in 0..dof {
+                self.et[j] = self.e[dof + j] + self.s.lambda[j] * self.e[j];
+            }
+        } else {
+            self.et.copy_from_slice(&self.e);
+        }
+    }
+
+    /// `Ĝ_k(x)` (row-major `n × m`) into `self.gmat` from the weights and `phi`.
+    fn eval_g(&mut self, k: usize) {
+        let (n, m, l) = (self.s.n, self.s.m, self.state.basis_len);
+        let size = n * l * m;
+        let w = &mut self.wpast[..size];
+        self.s.kernel_g.output(
+            &self.state.wg[k * self.state.modes[2] * size..(k + 1) * self.state.modes[2] * size],
+            None,
+            |_| 1.0,
+            w,
+        );
+        let off = &self.state.g_offset[k * size..(k + 1) * size];
+        for r in 0..n {
+            let gr = self.s.gamma_g[r];
+            for b in 0..m {
+                let mut s = 0.0;
+                for a in 0..l {
+                    let idx = (r * l + a) * m + b;
+                    s += self.phi[a] * (off[idx] - gr * w[idx]);
+                }
+                self.gmat[r * m + b] = s;
+            }
+        }
+    }
+
+    /// Recompute the cached pseudo-inverse of network `k` (state-independent basis).
+    fn refresh_pinv(&mut self, k: usize) {
+        let (n, m) = (self.s.n, self.s.m);
+        self.eval_g(k);
+        let g = DMatrix::from_row_slice(n, m, &self.gmat);
+        let p = pseudo_inverse(&g, self.s.config.pinv_threshold);
+        if let Some(c) = &mut self.cache {
+            for i in 0..m {
+                for j in 0..n {
+                    c.pinv[k * m * n + i * n + j] = p[(i, j)];
+                }
+            }
+            c.valid[k] = true;
+        }
+    }
+
+    /// Learning update of network `k` with dead-zoned error `etd` (at `k + lead`), and the `φ`, `u` of
+    /// the control at `k`.
+    fn learn(&mut self, k: usize, use_prev: bool) {
+        let decays = self.s.kernel.decays() || self.s.kernel_f.decays() || self.s.kernel_g.decays();
+        if !decays && self.etd.iter().all(|v| *v == 0.0) {
+            return;
+        }
+        self.notes.learned_samples += 1;
+        let (n, m, l) = (self.s.n, self.s.m, self.state.basis_len);
+        let modes = self.state.modes;
+        let (phi, u) = if use_prev {
+            (&self.prev_phi, &self.prev_u)
+        } else {
+            (&self.phi, &self.prev_u)
+        };
+        let etd = &self.etd;
+        self.s.kernel.update(
+            &mut self.state.xdot[k * modes[0] * n..(k + 1) * modes[0] * n],
+            n,
+            |r| etd[r],
+        );
+        self.s.kernel_f.update(
+            &mut self.state.wf[k * modes[1] * n * l..(k + 1) * modes[1] * n * l],
+            n * l,
+            |i| etd[i / l] * phi[i % l],
+        );
+        let learn_g = self.s.gamma_g.iter().any(|g| *g > 0.0);
+        if learn_g {
+            let zero_rows = &self.s.zero_rows;
+            let size = n * l * m;
+            self.s.kernel_g.update(
+                &mut self.state.wg[k * modes[2] * size..(k + 1) * modes[2] * size],
+                size,
+                |i| {
+                    let r = i / (l * m);
+                    if zero_rows[r] {
+                        0.0
+                    } else {
+                        etd[r] * phi[(i / m) % l] * u[i % m]
+                    }
+                },
+            );
+            self.project_g(k);
+        }
+        self.state.updates[k] += 1;
+    }
+
+    /// Projection: clamp the singular values of `Ĝ_k(x_d)` into the band, correcting `Ŵ_l(init)`.
+    fn project_g(&mut self, k: usize) {
+        let (n, m, l) = (self.s.n, self.s.m, self.state.basis_len);
+        self.reference.state_at(k, &mut self.xr);
+        self.basis.eval(&self.xr, &self.xr, &mut self.phi);
+        self.eval_g(k);
+        let before = DMatrix::from_row_slice(n, m, &self.gmat);
+        let mut after = before.clone();
+        let [lo, hi] = self.s.config.sv_band;
+        if clamp_singular_values(&mut after, lo, hi, &self.s.zero_rows) {
+            self.notes.sv_clamped += 1;
+            let p2: f64 = self.phi.iter().map(|p| p * p).sum();
+            let off = &mut self.state.g_offset[k * n * l * m..(k + 1) * n * l * m];
+            for r in 0..n {
+                for b in 0..m {
+                    let d = after[(r, b)] - before[(r, b)];
+                    for a in 0..l {
+                        off[(r * l + a) * m + b] += d * self.phi[a] / p2;
+                    }
+                }
+            }
+        }
+        if let Some(c) = &mut self.cache {
+            c.valid[k] = false;
+        }
+    }
+}
+
+impl Controller for Ilnn {
+    fn name(&self) -> &str {
+        "ilnn"
+    }
+
+    fn begin_trial(&mut self, _trial: usize) -> Result<(), CoreError> {
+        self.prev_k = None;
+        self.notes = TrialNotes::default();
+        Ok(())
+    }
+
+    fn control(&mut self, k: usize, x: &[f64], u: &mut [f64]) -> Result<(), CoreError> {
+        let (n, m, l) = (self.s.n, self.s.m, self.state.basis_len);
+        let modes = self.state.modes;
+        // Error at k.
+        self.reference.state_at(k, &mut self.xr);
+        for i in 0..self.e.len() {
+            self.e[i] = self.xr[i] - x[i];
+        }
+        self.tracked_error();
+        deadzone(&self.et, &self.s.eps, &mut self.etd);
+        // Lead 1: network k−1 learns from the error at k with the φ, u it applied.
+        if self.s.config.lead == 1 {
+            if let Some(j) = self.prev_k.take() {
+                self.learn(j, true);
+                self.reference.state_at(k, &mut self.xr);
+            }
+        }
+        self.basis.eval(x, &self.xr, &mut self.phi);
+        // x̂̇_d (eq. 7), with the current trial's term.
+        let gamma = &self.s.gamma;
+        self.s.kernel.output(
+            &self.state.xdot[k * modes[0] * n..(k + 1) * modes[0] * n],
+            Some(&self.etd),
+            |r| gamma[r],
+            &mut self.acc,
+        );
+        // − f̂ (eq. 9): f̂_r = −Γ_f,r (W_past,r · φ + F_f(0) ẽ_Δ,r ‖φ‖²).
+        let w = &mut self.wpast[..n * l];
+        self.s.kernel_f.output(
+            &self.state.wf[k * modes[1] * n * l..(k + 1) * modes[1] * n * l],
+            None,
+            |_| 1.0,
+            w,
+        );
+        let p2: f64 = self.phi.iter().map(|p| p * p).sum();
+        let f0 = self.s.kernel_f.f(0);
+        for r in 0..n {
+            let dot: f64 = (0..l).map(|a| w[r * l + a] * self.phi[a]).sum();
+            let fhat = -self.s.gamma_f[r] * (dot + f0 * self.etd[r] * p2);
+            self.acc[r] -= fhat;
+        }
+        // + K_fb e: u' = x̂̇_d − f̂ + K_fb e.
+        let dof = self.s.dof;
+        if self.s.composite {
+            for j in 0..dof {
+                self.acc[j] += self.s.fb[j] * self.e[j] + self.s.fb[dof + j] * self.e[dof + j];
+            }
+        } else {
+            for r in 0..n {
+                self.acc[r] += self.s.fb[r] * self.e[r];
+            }
+        }
+        // + K2 ẽ.
+        let unorm = self.acc.iter().map(|a| a * a).sum::<f64>().sqrt();
+        let (k2, premise) = self.s.config.k2.gain(unorm, self.eps_min, self.eps_max);
+        if !premise {
+            self.notes.k2_premise_failed = true;
+        }
+        self.notes.k2_max = Some(self.notes.k2_max.unwrap_or(0.0).max(k2));
+        for r in 0..n {
+            self.v[r] = self.acc[r] + k2 * self.et[r];
+        }
+        // u = Ĝ⁺ v (eq. 5).
+        if self.cache.is_some() {
+            if !self.cache.as_ref().is_some_and(|c| c.valid[k]) {
+                self.refresh_pinv(k);
+            }
+            let c = self.cache.as_ref().expect("cache present");
+            let p = &c.pinv[k * m * n..(k + 1) * m * n];
+            for (i, ui) in u.iter_mut().enumerate() {
+                *ui = (0..n).map(|j| p[i * n + j] * self.v[j]).sum();
+            }
+        } else {
+            self.eval_g(k);
+            self.damped.solve(&self.gmat, &self.v, u);
+        }
+        self.prev_u.copy_from_slice(u);
+        if self.s.config.lead == 1 {
+            self.prev_phi.copy_from_slice(&self.phi);
+            self.prev_k = Some(k);
+        } else {
+            self.learn(k, false);
+        }
+        Ok(())
+    }
+
+    fn end_trial(&mut self, _k_end: usize, x_end: &[f64]) -> Result<TrialNotes, CoreError> {
+        if let Some(j) = self.prev_k.take() {
+            let k = j + 1;
+            self.reference.state_at(k, &mut self.xr);
+            for i in 0..self.e.len() {
+                self.e[i] = self.xr[i] - x_end[i];
+            }
+            self.tracked_error();
+            deadzone(&self.et, &self.s.eps, &mut self.etd);
+            self.learn(j, true);
+        }
+        Ok(std::mem::take(&mut self.notes))
+    }
+
+    fn horizon_extended(&mut self, ext: Extension, init_from_last: bool) {
+        if init_from_last && ext.from > 0 {
+            self.init_untrained_from(ext.from - 1, ext.from..ext.to);
+        }
+    }
+
+    fn parameter_count(&self) -> usize {
+        let (n, l, m) = (self.s.n, self.state.basis_len, self.s.m);
+        let g = if self.s.gamma_g.iter().any(|g| *g > 0.0) {
+            n * l * m
+        } else {
+            0
+        };
+        self.state.samples * (n + n * l + g)
+    }
+}

@@ -1,0 +1,42 @@
+//! # ilnn-core
+//!
+//! The iterative learning neural network (ILNN) controller of "Iterative Learning Neural Network Control for
+//! Nonlinear System Trajectory Tracking": one small linear-in-parameters network per trajectory sample,
+//! trained across repeated trials by accumulation with positive-real kernels, a deadzone on the error, and
+//! a least-norm pseudo-inverse control law; plus segmental training, the trial runner, and an analytic
+//! two-link arm. No simulator: plants implement [`Plant`]. `docs/algorithm.md` maps the paper's symbols
+//! to the names here.
+
+pub mod analytic;
+pub mod basis;
+pub mod controller;
+pub mod deadzone;
+pub mod error;
+pub mod ilnn;
+pub mod kernel;
+pub mod law;
+pub mod log;
+pub mod plant;
+pub mod reference;
+pub mod runner;
+pub mod schedule;
+pub mod testing;
+
+pub use analytic::{TwoLinkArm, TwoLinkParams};
+pub use basis::{Basis, BasisSpec, ConstantBasis, GaussianBasis, TaylorBasis};
+pub use controller::{Controller, TrialNotes};
+pub use deadzone::{deadzone, deadzone_scalar};
+pub use error::{ConfigError, CoreError, KernelError, PlantError};
+pub use ilnn::{Formulation, Ilnn, IlnnConfig, IlnnSettings, IlnnState, NominalG};
+pub use kernel::{Kernel, KernelSpec};
+pub use law::{DampedSolver, K2Mode, clamp_singular_values, pseudo_inverse};
+pub use log::{EndReason, Trace, TrialLog, TrialSummary};
+pub use plant::{ArmDynamics, Plant, StepInfo};
+pub use reference::{Reference, ReferenceSpec, Sinusoid};
+pub use runner::{
+    ExperimentLog, ExperimentOptions, Progress, Runner, TraceSelect, TrialOptions, run_experiment,
+};
+pub use schedule::{Extension, Growth, Schedule, SegmentalConfig};
+
+/// nalgebra, re-exported so that users never mix versions.
+pub use nalgebra;

@@ -1,0 +1,77 @@
+//! Plain-data trial logs. Metrics and plots are functions of these, never of live controllers.
+
+use serde::{Deserialize, Serialize};
+
+use crate::controller::TrialNotes;
+
+/// Why a trial ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EndReason {
+    /// Every sample of the horizon was run.
+    Completed,
+    /// The tracking error exceeded the segmental bound `B`.
+    BoundExceeded,
+}
+
+/// Per-trial figures (one row of `trials.csv`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrialSummary {
+    /// 0-based trial index.
+    pub trial: usize,
+    /// Horizon `H`: controls `u(0) .. u(H−1)` were scheduled.
+    pub horizon: usize,
+    /// Whether the whole horizon was run.
+    pub completed: bool,
+    /// The sample at which the trial was stopped, if it was.
+    pub stopped_at: Option<usize>,
+    /// Why it ended.
+    pub end: EndReason,
+    /// `max_k max_j |q_d,j(t_k) − q_j(t_k)|` over the measured samples, rad.
+    pub max_abs_error: f64,
+    /// The sample of that maximum.
+    pub max_error_sample: usize,
+    /// Root mean square of `q_d − q` over measured samples and joints, rad.
+    pub rms_error: f64,
+    /// `max |u|` over samples and inputs, N·m.
+    pub max_abs_torque: f64,
+    /// Fraction of (sample, input) pairs clipped to actuator limits.
+    pub saturated_fraction: f64,
+    /// Controller notes (`K2`, clamp activity, learning activity).
+    pub notes: TrialNotes,
+}
+
+/// A full trace of one trial, kept only where asked for. Row-major per sample.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct Trace {
+    /// Joints.
+    pub dof: usize,
+    /// Inputs.
+    pub m: usize,
+    /// Sample period `T`, s.
+    pub period: f64,
+    /// Measured `q` at `k = 0 ..= K`, rad.
+    pub q: Vec<f64>,
+    /// Measured `q̇` at `k = 0 ..= K`, rad/s.
+    pub qd: Vec<f64>,
+    /// Desired `q_d` at the same samples, rad.
+    pub q_des: Vec<f64>,
+    /// Applied `u` at `k = 0 .. K−1`, N·m.
+    pub u: Vec<f64>,
+}
+
+impl Trace {
+    /// Measured samples.
+    pub fn samples(&self) -> usize {
+        self.q.len() / self.dof.max(1)
+    }
+}
+
+/// One trial: its summary and, optionally, its trace.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrialLog {
+    /// The summary.
+    pub summary: TrialSummary,
+    /// The trace, where requested.
+    pub trace: Option<Trace>,
+}

@@ -1,0 +1,82 @@
+//! The plant interface: anything that can be reset, read, and driven one sample at a time.
+//!
+//! The core never knows what simulates the plant. An arm has state `x = [q; q̇]` (`n_x = 2·dof`) and input
+//! `u = τ` (`m = dof`); a general plant may have any `n_x` and `m`.
+
+use crate::error::PlantError;
+
+/// What one call to [`Plant::step`] reports besides the new state.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StepInfo {
+    /// How many input components were clipped to the actuator limits during this sample.
+    pub saturated: usize,
+}
+
+/// A plant driven by a zero-order-hold input over a fixed sample period `T`.
+///
+/// Implementations must be deterministic: the same `reset` followed by the same inputs gives bit-identical
+/// states. [`crate::testing::check_plant`] checks this and the rest of the contract.
+pub trait Plant {
+    /// Dimension `n_x` of the state `x`.
+    fn state_dim(&self) -> usize;
+    /// Dimension `m` of the input `u`.
+    fn input_dim(&self) -> usize;
+    /// Sample period `T` in seconds: the input is held for this long by [`Plant::step`].
+    fn sample_period(&self) -> f64;
+    /// Reset to the state `x0` (length `n_x`), clearing every other internal state (time, forces, caches).
+    fn reset(&mut self, x0: &[f64]) -> Result<(), PlantError>;
+    /// Copy the current state into `x` (length `n_x`).
+    fn state(&self, x: &mut [f64]);
+    /// Hold `u` (length `m`) for one sample period and advance. Non-finite `u` is an error, as is a state
+    /// that becomes non-finite.
+    fn step(&mut self, u: &[f64]) -> Result<StepInfo, PlantError>;
+    /// Actuator limits per input component, `(low, high)`, if any.
+    fn input_limits(&self) -> Option<Vec<(f64, f64)>> {
+        None
+    }
+}
+
+/// Rigid-body dynamics of an arm, `M(q) q̈ + b(q, q̇) = τ`, for model-based baselines and nominal models.
+pub trait ArmDynamics {
+    /// Number of joints.
+    fn dof(&self) -> usize;
+    /// Joint-space mass matrix `M(q)`, row-major `dof × dof`, into `out`.
+    fn mass_matrix(&mut self, q: &[f64], out: &mut [f64]);
+    /// Bias forces `b(q, q̇) = C(q, q̇) q̇ + g(q)` (Coriolis, centrifugal, gravity) into `out`.
+    fn bias_forces(&mut self, q: &[f64], qd: &[f64], out: &mut [f64]);
+}
+
+/// Check a state for NaN and infinity, naming the first offending component.
+pub fn check_finite_state(x: &[f64]) -> Result<(), PlantError> {
+    match x.iter().position(|v| !v.is_finite()) {
+        Some(index) => Err(PlantError::NonFiniteState {
+            index,
+            value: x[index],
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Check an input for NaN and infinity, naming the first offending component.
+pub fn check_finite_input(u: &[f64]) -> Result<(), PlantError> {
+    match u.iter().position(|v| !v.is_finite()) {
+        Some(index) => Err(PlantError::NonFiniteInput {
+            index,
+            value: u[index],
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Check a slice length.
+pub fn check_len(what: &'static str, got: usize, expected: usize) -> Result<(), PlantError> {
+    if got == expected {
+        Ok(())
+    } else {
+        Err(PlantError::Dimension {
+            what,
+            expected,
+            got,
+        })
+    }
+}

@@ -1,0 +1,286 @@
+//! The trial runner and the experiment loop: the only place that drives plant and controller together.
+
+use std::ops::ControlFlow;
+
+use serde::{Deserialize, Serialize};
+
+use crate::controller::Controller;
+use crate::error::{ConfigError, CoreError};
+use crate::log::{EndReason, Trace, TrialLog, TrialSummary};
+use crate::plant::Plant;
+use crate::reference::Reference;
+use crate::schedule::Schedule;
+
+/// Options of one trial.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrialOptions {
+    /// 0-based trial index (for messages and the controller).
+    pub trial: usize,
+    /// Horizon `H ≤ N`.
+    pub horizon: usize,
+    /// Stop at the first sample `k ≥ 1` whose error exceeds this bound (segmental training).
+    pub bound: Option<f64>,
+    /// An error above this (rad) is divergence.
+    pub divergence_limit: f64,
+    /// Keep the full trace.
+    pub trace: bool,
+}
+
+/// Scratch space of the runner, allocated once per experiment.
+#[derive(Debug, Clone)]
+pub struct Runner {
+    x: Vec<f64>,
+    u: Vec<f64>,
+}
+
+impl Runner {
+    /// For a plant with `n_x` states and `m` inputs.
+    pub fn new(n_x: usize, m: usize) -> Self {
+        Self {
+            x: vec![0.0; n_x],
+            u: vec![0.0; m],
+        }
+    }
+
+    /// Run one trial from `x0`. Divergence (non-finite state or control, error above the limit, a
+    /// simulator warning) is an error naming the trial and sample.
+    pub fn run_trial<P: Plant + ?Sized, C: Controller + ?Sized>(
+        &mut self,
+        plant: &mut P,
+        ctrl: &mut C,
+        reference: &Reference,
+        x0: &[f64],
+        opts: TrialOptions,
+    ) -> Result<TrialLog, CoreError> {
+        let dof = reference.dof;
+        let m = plant.input_dim();
+        let horizon = opts.horizon.min(reference.intervals());
+        let trial = opts.trial;
+        plant.reset(x0).map_err(CoreError::PlantSetup)?;
+        ctrl.begin_trial(trial)?;
+        let mut trace = opts.trace.then(|| Trace {
+            dof,
+            m,
+            period: reference.period,
+            q: Vec::with_capacity((horizon + 1) * dof),
+            qd: Vec::with_capacity((horizon + 1) * dof),
+            q_des: Vec::with_capacity((horizon + 1) * dof),
+            u: Vec::with_capacity(horizon * m),
+        });
+        let (mut max_e, mut max_k, mut sum_e2, mut max_u, mut saturated) =
+            (0.0f64, 0, 0.0f64, 0.0f64, 0usize);
+        let mut stopped_at = None;
+        let mut k = 0;
+        loop {
+            plant.state(&mut self.x);
+            if let Some(i) = self.x.iter().position(|v| !v.is_finite()) {
+                return Err(CoreError::Diverged {
+                    trial,
+                    sample: k,
+                    what: format!("state component {i} is not finite"),
+                });
+            }
+            let qd = reference.q_at(k);
+            let mut ek = 0.0f64;
+            for j in 0..dof {
+                let e = (qd[j] - self.x[j]).abs();
+                ek = ek.max(e);
+                sum_e2 += e * e;
+            }
+            if ek > max_e {
+                max_e = ek;
+                max_k = k;
+            }
+            if let Some(t) = trace.as_mut() {
+                t.q.extend_from_slice(&self.x[..dof]);
+                t.qd.extend_from_slice(&self.x[dof..2 * dof]);
+                t.q_des.extend_from_slice(qd);
+            }
+            if ek > opts.divergence_limit {
+                return Err(CoreError::Diverged {
+                    trial,
+                    sample: k,
+                    what: format!(
+                        "tracking error {ek:.3e} rad exceeds the divergence limit {:.3e} rad",
+                        opts.divergence_limit
+                    ),
+                });
+            }
+            if let Some(b) = opts.bound {
+                if k >= 1 && ek > b {
+                    stopped_at = Some(k);
+                    break;
+                }
+            }
+            if k == horizon {
+                break;
+            }
+            ctrl.control(k, &self.x, &mut self.u)?;
+            if let Some(i) = self.u.iter().position(|v| !v.is_finite()) {
+                return Err(CoreError::Diverged {
+                    trial,
+                    sample: k,
+                    what: format!("control component {i} is not finite"),
+                });
+            }
+            for v in &self.u {
+                max_u = max_u.max(v.abs());
+            }
+            if let Some(t) = trace.as_mut() {
+                t.u.extend_from_slice(&self.u);
+            }
+            let info = plant.step(&self.u).map_err(|source| CoreError::Plant {
+                trial,
+                sample: k,
+                source,
+            })?;
+            saturated += info.saturated;
+            k += 1;
+        }
+        let notes = ctrl.end_trial(k, &self.x)?;
+        let measured = k + 1;
+        let summary = TrialSummary {
+            trial,
+            horizon,
+            completed: stopped_at.is_none(),
+            stopped_at,
+            end: if stopped_at.is_some() {
+                EndReason::BoundExceeded
+            } else {
+                EndReason::Completed
+            },
+            max_abs_error: max_e,
+            max_error_sample: max_k,
+            rms_error: (sum_e2 / (measured * dof) as f64).sqrt(),
+            max_abs_torque: max_u,
+            saturated_fraction: if k == 0 {
+                0.0
+            } else {
+                saturated as f64 / (k * m) as f64
+            },
+            notes,
+        };
+        Ok(TrialLog { summary, trace })
+    }
+}
+
+/// Which trials keep a full trace.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum TraceSelect {
+    /// None.
+    None,
+    /// The first and the last trial.
+    #[default]
+    FirstLast,
+    /// Every trial (memory grows with the number of trials).
+    All,
+}
+
+/// Options of an experiment.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExperimentOptions {
+    /// Trials in all (including those already run when resuming).
+    pub trials: usize,
+    /// An error above this (rad) is divergence.
+    pub divergence_limit: f64,
+    /// Traces to keep.
+    pub traces: TraceSelect,
+}
+
+impl ExperimentOptions {
+    /// Validate.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        if self.trials == 0 {
+            return Err(ConfigError::new("trials", "must be at least 1"));
+        }
+        if !(self.divergence_limit.is_finite() && self.divergence_limit > 0.0) {
+            return Err(ConfigError::new(
+                "divergence_limit",
+                "must be a positive number of radians",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Where an experiment stands: the next trial and the horizon schedule (saved in checkpoints).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Progress {
+    /// Index of the next trial to run.
+    pub next_trial: usize,
+    /// The schedule.
+    pub schedule: Schedule,
+}
+
+/// What an experiment produced: per-trial summaries, the kept traces, and how it ended.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ExperimentLog {
+    /// One summary per trial run.
+    pub trials: Vec<TrialSummary>,
+    /// Kept traces, by trial index.
+    pub traces: Vec<(usize, Trace)>,
+    /// The divergence (or plant failure) that ended it early, if any.
+    pub failure: Option<CoreError>,
+    /// Whether the callback asked to stop early.
+    pub interrupted: bool,
+}
+
+/// Run trials until `opts.trials` have been run in all, from `progress`. After each trial `on_trial` sees
+/// its log, the progress and the controller (for checkpoints and progress bars); returning
+/// `ControlFlow::Break` stops after that trial. Divergence ends the experiment and is reported in
+/// [`ExperimentLog::failure`], with every trial before it kept.
+pub fn run_experiment<P: Plant + ?Sized, C: Controller + ?Sized>(
+    plant: &mut P,
+    ctrl: &mut C,
+    reference: &Reference,
+    x0: &[f64],
+    opts: &ExperimentOptions,
+    progress: &mut Progress,
+    mut on_trial: impl FnMut(&TrialLog, &Progress, &C) -> ControlFlow<()>,
+) -> ExperimentLog {
+    let mut runner = Runner::new(plant.state_dim(), plant.input_dim());
+    let mut log = ExperimentLog::default();
+    while progress.next_trial < opts.trials {
+        let trial = progress.next_trial;
+        let trace = match opts.traces {
+            TraceSelect::None => false,
+            TraceSelect::FirstLast => trial == 0 || trial + 1 == opts.trials,
+            TraceSelect::All => true,
+        };
+        let topts = TrialOptions {
+            trial,
+            horizon: progress.schedule.horizon,
+            bound: progress.schedule.bound(),
+            divergence_limit: opts.divergence_limit,
+            trace,
+        };
+        match runner.run_trial(plant, ctrl, reference, x0, topts) {
+            Ok(mut tl) => {
+                if let Some(ext) = progress.schedule.after_trial(&tl.summary) {
+                    let init = progress
+                        .schedule
+                        .segmental
+                        .as_ref()
+                        .is_some_and(|s| s.init_from_last);
+                    ctrl.horizon_extended(ext, init);
+                }
+                progress.next_trial += 1;
+                let flow = on_trial(&tl, progress, ctrl);
+                if let Some(t) = tl.trace.take() {
+                    log.traces.push((trial, t));
+                }
+                log.trials.push(tl.summary);
+                if flow.is_break() {
+                    log.interrupted = progress.next_trial < opts.trials;
+                    break;
+                }
+            }
+            Err(e) => {
+                log.failure = Some(e);
+                break;
+            }
+        }
+    }
+    log
+}

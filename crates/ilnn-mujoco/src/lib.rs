@@ -1,0 +1,1 @@
+//! MuJoCo plants for ilnn-core (placeholder until the plant lands).

@@ -1,0 +1,3 @@
+//! Umbrella crate: re-exports the core and the MuJoCo plants; hosts the cross-crate tests and examples.
+pub use ilnn_core as core;
+pub use ilnn_mujoco as mujoco;
