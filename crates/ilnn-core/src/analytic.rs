@@ -21,9 +21,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ConfigError, PlantError};
-use crate::plant::{
-    ArmDynamics, Plant, StepInfo, check_finite_input, check_finite_state, check_len,
-};
+use crate::plant::{ArmDynamics, Plant, StepInfo, check_finite_input, check_finite_state, check_len};
 
 /// Parameters of [`TwoLinkArm`]. Units: SI (kg·m², kg·m, m/s², N·m·s/rad, N·m, s).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -59,33 +57,19 @@ impl Default for TwoLinkParams {
 impl TwoLinkParams {
     /// Check that every value is finite and physically meaningful.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        let all = self
-            .p
-            .iter()
-            .chain(&self.viscous)
-            .chain(&self.coulomb)
-            .chain([&self.gravity]);
+        let all = self.p.iter().chain(&self.viscous).chain(&self.coulomb).chain([&self.gravity]);
         if all.into_iter().any(|v| !v.is_finite()) {
-            return Err(ConfigError::new(
-                "plant",
-                "every arm parameter must be finite",
-            ));
+            return Err(ConfigError::new("plant", "every arm parameter must be finite"));
         }
         if !(self.sample_period.is_finite() && self.sample_period > 0.0) {
-            return Err(ConfigError::new(
-                "plant.sample_period",
-                "must be a positive number of seconds",
-            ));
+            return Err(ConfigError::new("plant.sample_period", "must be a positive number of seconds"));
         }
         if self.substeps == 0 {
             return Err(ConfigError::new("plant.substeps", "must be at least 1"));
         }
         let [p1, p2, p3, ..] = self.p;
         if !(p2 > 0.0 && p1 - p3.abs() * 2.0 > 0.0 && p1 * p2 - p3 * p3 > 0.0) {
-            return Err(ConfigError::new(
-                "plant.p",
-                "the mass matrix must be positive definite for every q2",
-            ));
+            return Err(ConfigError::new("plant.p", "the mass matrix must be positive definite for every q2"));
         }
         Ok(())
     }
@@ -102,10 +86,7 @@ impl TwoLinkArm {
     /// Build the arm; the state starts at zero.
     pub fn new(params: TwoLinkParams) -> Result<Self, ConfigError> {
         params.validate()?;
-        Ok(Self {
-            params,
-            x: [0.0; 4],
-        })
+        Ok(Self { params, x: [0.0; 4] })
     }
 
     /// The parameters.
@@ -201,12 +182,7 @@ impl Plant for TwoLinkArm {
 }
 
 fn axpy(x: &[f64; 4], a: f64, d: &[f64; 4]) -> [f64; 4] {
-    [
-        x[0] + a * d[0],
-        x[1] + a * d[1],
-        x[2] + a * d[2],
-        x[3] + a * d[3],
-    ]
+    [x[0] + a * d[0], x[1] + a * d[1], x[2] + a * d[2], x[3] + a * d[3]]
 }
 
 impl ArmDynamics for TwoLinkArm {
@@ -229,13 +205,7 @@ mod tests {
     fn parameters_from_link_properties() {
         // Link 1: l = 1, m = 2.6, c = 0.5, I = 0.51; link 2: m = 1.74, c = 0.5, I = 0.325.
         let (l1, m1, c1, i1, m2, c2, i2) = (1.0, 2.6, 0.5, 0.51, 1.74, 0.5, 0.325);
-        let p = [
-            m1 * c1 * c1 + m2 * l1 * l1 + i1,
-            m2 * c2 * c2 + i2,
-            m2 * l1 * c2,
-            m1 * c1 + m2 * l1,
-            m2 * c2,
-        ];
+        let p = [m1 * c1 * c1 + m2 * l1 * l1 + i1, m2 * c2 * c2 + i2, m2 * l1 * c2, m1 * c1 + m2 * l1, m2 * c2];
         let expect = TwoLinkParams::default().p;
         for (a, b) in p.iter().zip(expect) {
             assert!((a - b).abs() < 1e-12, "{a} vs {b}");
@@ -261,10 +231,7 @@ mod tests {
 
     #[test]
     fn free_fall_energy_is_conserved() {
-        let params = TwoLinkParams {
-            substeps: 4,
-            ..Default::default()
-        };
+        let params = TwoLinkParams { substeps: 4, ..Default::default() };
         let mut arm = TwoLinkArm::new(params).unwrap();
         arm.reset(&[0.0, 0.0, 0.0, 0.0]).unwrap();
         let energy = |arm: &TwoLinkArm, x: &[f64; 4]| {

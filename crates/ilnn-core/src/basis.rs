@@ -23,6 +23,12 @@ pub trait Basis: Send + Sync {
     fn is_state_independent(&self) -> bool {
         false
     }
+    /// Index of a basis function that is identically 1, if there is one. The nominal `Ĝ_0` (and every
+    /// projection correction) is then put on that function alone, so `Ĝ_k(x) = Ĝ_0` for every `x` at the
+    /// start; without one, on the least-norm weights that give `Ĝ_0` at `x = x_d(t_k)`.
+    fn constant_index(&self) -> Option<usize> {
+        None
+    }
 }
 
 /// `φ = [1]`, `L = 1`: each local network is a constant per sample.
@@ -39,6 +45,9 @@ impl Basis for ConstantBasis {
     fn is_state_independent(&self) -> bool {
         true
     }
+    fn constant_index(&self) -> Option<usize> {
+        Some(0)
+    }
 }
 
 /// First-order Taylor basis `φ = [1; (x − x_d(t_k)) ⊘ s]`, `L = n_x + 1`, with a per-state scale `s`.
@@ -50,9 +59,7 @@ pub struct TaylorBasis {
 impl TaylorBasis {
     /// `scale` has one positive entry per state component.
     pub fn new(scale: &[f64]) -> Self {
-        Self {
-            inv_scale: scale.iter().map(|s| 1.0 / s).collect(),
-        }
+        Self { inv_scale: scale.iter().map(|s| 1.0 / s).collect() }
     }
 }
 
@@ -66,34 +73,46 @@ impl Basis for TaylorBasis {
             out[i + 1] = (x[i] - x_ref[i]) * self.inv_scale[i];
         }
     }
+    fn constant_index(&self) -> Option<usize> {
+        Some(0)
+    }
 }
 
-/// Gaussian RBFs centred near the reference point:
-/// `φ_j = exp(−‖(x − x_d(t_k)) ⊘ s − c_j‖² / (2 σ²))`, `L` = number of centres.
+/// Gaussian RBFs centred near the reference point, after an optional bias function `φ_0 = 1`:
+/// `φ_j = exp(−‖(x − x_d(t_k)) ⊘ s − c_j‖² / (2 σ²))`, `L` = number of centres (+ 1 with the bias).
 #[derive(Debug, Clone)]
 pub struct GaussianBasis {
     inv_scale: Vec<f64>,
     centres: Vec<f64>,
     inv_two_sigma2: f64,
+    bias: bool,
 }
 
 impl GaussianBasis {
     /// `centres`: offsets `c_j` in scaled units, one vector of length `n_x` each; `width` is `σ`.
-    pub fn new(scale: &[f64], centres: &[Vec<f64>], width: f64) -> Self {
+    /// `bias` prepends the constant function `φ_0 = 1`.
+    pub fn new(scale: &[f64], centres: &[Vec<f64>], width: f64, bias: bool) -> Self {
         Self {
             inv_scale: scale.iter().map(|s| 1.0 / s).collect(),
             centres: centres.iter().flatten().copied().collect(),
             inv_two_sigma2: 1.0 / (2.0 * width * width),
+            bias,
         }
     }
 }
 
 impl Basis for GaussianBasis {
     fn len(&self) -> usize {
-        self.centres.len() / self.inv_scale.len()
+        self.centres.len() / self.inv_scale.len() + usize::from(self.bias)
     }
     fn eval(&self, x: &[f64], x_ref: &[f64], out: &mut [f64]) {
         let n = self.inv_scale.len();
+        let out = if self.bias {
+            out[0] = 1.0;
+            &mut out[1..]
+        } else {
+            out
+        };
         for (j, o) in out.iter_mut().enumerate() {
             let c = &self.centres[j * n..(j + 1) * n];
             let mut d2 = 0.0;
@@ -103,6 +122,9 @@ impl Basis for GaussianBasis {
             }
             *o = (-d2 * self.inv_two_sigma2).exp();
         }
+    }
+    fn constant_index(&self) -> Option<usize> {
+        self.bias.then_some(0)
     }
 }
 
@@ -128,11 +150,18 @@ pub enum BasisSpec {
         /// Width `σ` in scaled units. Default 1.
         #[serde(default = "one")]
         width: f64,
+        /// Prepend a bias function `φ_0 = 1`. Default true.
+        #[serde(default = "yes")]
+        bias: bool,
     },
 }
 
 fn one() -> f64 {
     1.0
+}
+
+fn yes() -> bool {
+    true
 }
 
 impl Default for BasisSpec {
@@ -146,17 +175,11 @@ fn broadcast(key: &str, v: &[f64], n: usize) -> Result<Vec<f64>, ConfigError> {
         1 => vec![v[0]; n],
         l if l == n => v.to_vec(),
         l => {
-            return Err(ConfigError::new(
-                key,
-                format!("has {l} entries, expected 1 or {n} (one per state)"),
-            ));
+            return Err(ConfigError::new(key, format!("has {l} entries, expected 1 or {n} (one per state)")));
         }
     };
     if out.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
-        return Err(ConfigError::new(
-            key,
-            "every scale must be a positive finite number",
-        ));
+        return Err(ConfigError::new(key, "every scale must be a positive finite number"));
     }
     Ok(out)
 }
@@ -166,22 +189,13 @@ impl BasisSpec {
     pub fn build(&self, n_x: usize) -> Result<Box<dyn Basis>, ConfigError> {
         Ok(match self {
             BasisSpec::Constant => Box::new(ConstantBasis),
-            BasisSpec::Taylor { scale } => Box::new(TaylorBasis::new(&broadcast(
-                "controller.basis.scale",
-                scale,
-                n_x,
-            )?)),
-            BasisSpec::Gaussian {
-                scale,
-                centres,
-                width,
-            } => {
+            BasisSpec::Taylor { scale } => {
+                Box::new(TaylorBasis::new(&broadcast("controller.basis.scale", scale, n_x)?))
+            }
+            BasisSpec::Gaussian { scale, centres, width, bias } => {
                 let scale = broadcast("controller.basis.scale", scale, n_x)?;
                 if !(width.is_finite() && *width > 0.0) {
-                    return Err(ConfigError::new(
-                        "controller.basis.width",
-                        "must be a positive number",
-                    ));
+                    return Err(ConfigError::new("controller.basis.width", "must be a positive number"));
                 }
                 let centres = if centres.is_empty() {
                     let mut c = vec![vec![0.0; n_x]];
@@ -196,16 +210,13 @@ impl BasisSpec {
                 } else {
                     centres.clone()
                 };
-                if centres
-                    .iter()
-                    .any(|c| c.len() != n_x || c.iter().any(|v| !v.is_finite()))
-                {
+                if centres.iter().any(|c| c.len() != n_x || c.iter().any(|v| !v.is_finite())) {
                     return Err(ConfigError::new(
                         "controller.basis.centres",
                         format!("every centre needs {n_x} finite values"),
                     ));
                 }
-                Box::new(GaussianBasis::new(&scale, &centres, *width))
+                Box::new(GaussianBasis::new(&scale, &centres, *width, *bias))
             }
         })
     }
@@ -221,33 +232,18 @@ mod tests {
         let mut out = [0.0; 3];
         b.eval(&[0.3, 1.0], &[0.1, 0.0], &mut out);
         assert_eq!(b.len(), 3);
-        assert!(
-            (out[0] - 1.0).abs() < 1e-15
-                && (out[1] - 2.0).abs() < 1e-12
-                && (out[2] - 0.5).abs() < 1e-15
-        );
+        assert!((out[0] - 1.0).abs() < 1e-15 && (out[1] - 2.0).abs() < 1e-12 && (out[2] - 0.5).abs() < 1e-15);
     }
 
     #[test]
     fn gaussian_values_by_hand() {
-        let b = BasisSpec::Gaussian {
-            scale: vec![1.0],
-            centres: vec![],
-            width: 1.0,
-        }
-        .build(2)
-        .unwrap();
-        assert_eq!(b.len(), 5);
-        let mut out = [0.0; 5];
+        let b = BasisSpec::Gaussian { scale: vec![1.0], centres: vec![], width: 1.0, bias: true }.build(2).unwrap();
+        assert_eq!(b.len(), 6);
+        assert_eq!(b.constant_index(), Some(0));
+        let mut out = [0.0; 6];
         b.eval(&[1.0, 0.0], &[0.0, 0.0], &mut out);
-        // Centres: 0, (−1,0), (1,0), (0,−1), (0,1); distances² 1, 4, 0, 2, 2.
-        let want = [
-            (-0.5f64).exp(),
-            (-2.0f64).exp(),
-            1.0,
-            (-1.0f64).exp(),
-            (-1.0f64).exp(),
-        ];
+        // Bias, then centres 0, (−1,0), (1,0), (0,−1), (0,1); distances² 1, 4, 0, 2, 2.
+        let want = [1.0, (-0.5f64).exp(), (-2.0f64).exp(), 1.0, (-1.0f64).exp(), (-1.0f64).exp()];
         for (a, b) in out.iter().zip(want) {
             assert!((a - b).abs() < 1e-15);
         }
@@ -255,19 +251,9 @@ mod tests {
 
     #[test]
     fn bad_scale_is_rejected() {
-        let e = BasisSpec::Taylor {
-            scale: vec![1.0, -1.0],
-        }
-        .build(2)
-        .err()
-        .unwrap();
+        let e = BasisSpec::Taylor { scale: vec![1.0, -1.0] }.build(2).err().unwrap();
         assert_eq!(e.key, "controller.basis.scale");
-        let e = BasisSpec::Taylor {
-            scale: vec![1.0, 1.0, 1.0],
-        }
-        .build(2)
-        .err()
-        .unwrap();
+        let e = BasisSpec::Taylor { scale: vec![1.0, 1.0, 1.0] }.build(2).err().unwrap();
         assert!(e.reason.contains("expected 1 or 2"));
     }
 }

@@ -16,9 +16,7 @@ pub enum PlantError {
         got: usize,
     },
     /// An input component is NaN or infinite.
-    #[error(
-        "input component {index} is not finite ({value}); the controller produced an invalid torque"
-    )]
+    #[error("input component {index} is not finite ({value}); the controller produced an invalid torque")]
     NonFiniteInput {
         /// Component index.
         index: usize,
@@ -51,10 +49,7 @@ pub struct ConfigError {
 impl ConfigError {
     /// Build a config error for `key`.
     pub fn new(key: impl Into<String>, reason: impl Into<String>) -> Self {
-        Self {
-            key: key.into(),
-            reason: reason.into(),
-        }
+        Self { key: key.into(), reason: reason.into() }
     }
 }
 

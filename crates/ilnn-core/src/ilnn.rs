@@ -80,11 +80,7 @@ fn default_kd() -> Vec<f64> {
 
 impl Default for Formulation {
     fn default() -> Self {
-        Formulation::Composite {
-            lambda: default_lambda(),
-            kp: default_kp(),
-            kd: default_kd(),
-        }
+        Formulation::Composite { lambda: default_lambda(), kp: default_kp(), kd: default_kd() }
     }
 }
 
@@ -117,7 +113,7 @@ impl Default for NominalG {
 pub struct IlnnConfig {
     /// Tracked coordinates, the dead-zoned error and the feedback. Default: composite.
     pub formulation: Formulation,
-    /// Deadzone width `ε` per tracked coordinate (or one broadcast), in units of `ẽ`. Default `[2e-3]`.
+    /// Deadzone width `ε` per tracked coordinate (or one broadcast), in units of `ẽ`. Default `[1e-3]`.
     pub deadzone: Vec<f64>,
     /// Basis `φ_k` of every local network. Default: constant.
     pub basis: BasisSpec,
@@ -154,7 +150,7 @@ impl Default for IlnnConfig {
     fn default() -> Self {
         Self {
             formulation: Formulation::default(),
-            deadzone: vec![2e-3],
+            deadzone: vec![1e-3],
             basis: BasisSpec::Constant,
             kernel: KernelSpec::Accumulation,
             kernel_f: KernelSpec::Accumulation,
@@ -178,17 +174,11 @@ pub fn broadcast(key: &str, v: &[f64], n: usize) -> Result<Vec<f64>, ConfigError
         1 => vec![v[0]; n],
         l if l == n => v.to_vec(),
         l => {
-            return Err(ConfigError::new(
-                key,
-                format!("has {l} values, expected 1 (broadcast) or {n}"),
-            ));
+            return Err(ConfigError::new(key, format!("has {l} values, expected 1 (broadcast) or {n}")));
         }
     };
     if let Some(i) = out.iter().position(|x| !x.is_finite()) {
-        return Err(ConfigError::new(
-            key,
-            format!("value {i} is not finite (NaN or infinity)"),
-        ));
+        return Err(ConfigError::new(key, format!("value {i} is not finite (NaN or infinity)")));
     }
     Ok(out)
 }
@@ -232,10 +222,7 @@ impl IlnnConfig {
         let n_x = 2 * dof;
         let (composite, n, lambda, fb) = match &self.formulation {
             Formulation::Literal { k1 } => {
-                let k1 = non_negative(
-                    "controller.formulation.k1",
-                    broadcast("controller.formulation.k1", k1, n_x)?,
-                )?;
+                let k1 = non_negative("controller.formulation.k1", broadcast("controller.formulation.k1", k1, n_x)?)?;
                 (false, n_x, vec![], k1)
             }
             Formulation::Composite { lambda, kp, kd } => {
@@ -243,14 +230,9 @@ impl IlnnConfig {
                     "controller.formulation.lambda",
                     broadcast("controller.formulation.lambda", lambda, dof)?,
                 )?;
-                let mut fb = non_negative(
-                    "controller.formulation.kp",
-                    broadcast("controller.formulation.kp", kp, dof)?,
-                )?;
-                fb.extend(non_negative(
-                    "controller.formulation.kd",
-                    broadcast("controller.formulation.kd", kd, dof)?,
-                )?);
+                let mut fb =
+                    non_negative("controller.formulation.kp", broadcast("controller.formulation.kp", kp, dof)?)?;
+                fb.extend(non_negative("controller.formulation.kd", broadcast("controller.formulation.kd", kd, dof)?)?);
                 (true, dof, l, fb)
             }
         };
@@ -262,23 +244,11 @@ impl IlnnConfig {
             )
             .into());
         }
-        let gamma = non_negative(
-            "controller.gamma",
-            broadcast("controller.gamma", &self.gamma, n)?,
-        )?;
-        let gamma_f = non_negative(
-            "controller.gamma_f",
-            broadcast("controller.gamma_f", &self.gamma_f, n)?,
-        )?;
-        let gamma_g = non_negative(
-            "controller.gamma_g",
-            broadcast("controller.gamma_g", &self.gamma_g, n)?,
-        )?;
+        let gamma = non_negative("controller.gamma", broadcast("controller.gamma", &self.gamma, n)?)?;
+        let gamma_f = non_negative("controller.gamma_f", broadcast("controller.gamma_f", &self.gamma_f, n)?)?;
+        let gamma_g = non_negative("controller.gamma_g", broadcast("controller.gamma_g", &self.gamma_g, n)?)?;
         let kernel = |key: &str, spec: &KernelSpec| {
-            Kernel::new(spec).map_err(|source| CoreError::Kernel {
-                key: key.into(),
-                source,
-            })
+            Kernel::new(spec).map_err(|source| CoreError::Kernel { key: key.into(), source })
         };
         let (kernel, kernel_f, kernel_g) = (
             kernel("controller.kernel", &self.kernel)?,
@@ -296,11 +266,7 @@ impl IlnnConfig {
                 }
                 let inertia = broadcast("controller.nominal.inertia", inertia, dof)?;
                 if inertia.iter().any(|v| *v <= 0.0) {
-                    return Err(ConfigError::new(
-                        "controller.nominal.inertia",
-                        "every inertia must be > 0",
-                    )
-                    .into());
+                    return Err(ConfigError::new("controller.nominal.inertia", "every inertia must be > 0").into());
                 }
                 let mut g = vec![0.0; n * m];
                 let off = n - dof; // literal: velocity rows follow the position rows
@@ -319,43 +285,24 @@ impl IlnnConfig {
                 }
                 let g: Vec<f64> = rows.iter().flatten().copied().collect();
                 if g.iter().any(|v| !v.is_finite()) {
-                    return Err(ConfigError::new(
-                        "controller.nominal.rows",
-                        "contains NaN or infinity",
-                    )
-                    .into());
+                    return Err(ConfigError::new("controller.nominal.rows", "contains NaN or infinity").into());
                 }
                 g
             }
         };
-        let zero_rows: Vec<bool> = (0..n)
-            .map(|r| g0[r * m..(r + 1) * m].iter().all(|v| *v == 0.0))
-            .collect();
+        let zero_rows: Vec<bool> = (0..n).map(|r| g0[r * m..(r + 1) * m].iter().all(|v| *v == 0.0)).collect();
         if zero_rows.iter().all(|z| *z) {
-            return Err(ConfigError::new(
-                "controller.nominal",
-                "Ĝ_0 is zero: no input acts on the plant",
-            )
-            .into());
+            return Err(ConfigError::new("controller.nominal", "Ĝ_0 is zero: no input acts on the plant").into());
         }
         let [lo, hi] = self.sv_band;
         if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi >= lo) {
-            return Err(ConfigError::new(
-                "controller.sv_band",
-                "must be [σ_min, σ_max] with 0 < σ_min ≤ σ_max",
-            )
-            .into());
+            return Err(ConfigError::new("controller.sv_band", "must be [σ_min, σ_max] with 0 < σ_min ≤ σ_max").into());
         }
-        if !(self.pinv_threshold.is_finite()
-            && self.pinv_threshold >= 0.0
-            && self.pinv_threshold < 1.0)
-        {
+        if !(self.pinv_threshold.is_finite() && self.pinv_threshold >= 0.0 && self.pinv_threshold < 1.0) {
             return Err(ConfigError::new("controller.pinv_threshold", "must be in [0, 1)").into());
         }
         if !(self.damping.is_finite() && self.damping >= 0.0) {
-            return Err(
-                ConfigError::new("controller.damping", "must be a finite number ≥ 0").into(),
-            );
+            return Err(ConfigError::new("controller.damping", "must be a finite number ≥ 0").into());
         }
         self.k2.validate()?;
         if self.lead > 1 {
@@ -421,12 +368,7 @@ impl IlnnState {
 
     fn sizes(&self) -> (usize, usize, usize, usize) {
         let (n, l, m) = (self.n, self.basis_len, self.m);
-        (
-            self.modes[0] * n,
-            self.modes[1] * n * l,
-            self.modes[2] * n * l * m,
-            n * l * m,
-        )
+        (self.modes[0] * n, self.modes[1] * n * l, self.modes[2] * n * l * m, n * l * m)
     }
 
     /// Copy network `src`'s learned state to network `dst` (used to start never-trained samples from the
@@ -438,6 +380,26 @@ impl IlnnState {
         self.wg.copy_within(src * c..(src + 1) * c, dst * c);
         self.g_offset.copy_within(src * d..(src + 1) * d, dst * d);
     }
+}
+
+/// The weight direction `d` (length `L`) along which `Ĝ_0` and projection corrections are put, with
+/// `φ_k(x_d)·d = 1`: the constant basis function if there is one, else `φ_k(x_d)/‖φ_k(x_d)‖²` (least norm).
+/// `phi` is scratch. Returns false if `φ_k(x_d) = 0`.
+fn g_direction(basis: &dyn Basis, x_ref: &[f64], phi: &mut [f64], dir: &mut [f64]) -> bool {
+    dir.fill(0.0);
+    if let Some(c) = basis.constant_index() {
+        dir[c] = 1.0;
+        return true;
+    }
+    basis.eval(x_ref, x_ref, phi);
+    let p2: f64 = phi.iter().map(|p| p * p).sum();
+    if !(p2 > 0.0) {
+        return false;
+    }
+    for (d, p) in dir.iter_mut().zip(phi.iter()) {
+        *d = p / p2;
+    }
+    true
 }
 
 /// Per-sample pseudo-inverse cache for state-independent bases (`m × n` per sample, row-major).
@@ -479,11 +441,7 @@ impl Ilnn {
         let basis = settings.config.basis.build(2 * settings.dof)?;
         let (n, m, l) = (settings.n, settings.m, basis.len());
         let samples = reference.intervals();
-        let modes = [
-            settings.kernel.modes(),
-            settings.kernel_f.modes(),
-            settings.kernel_g.modes(),
-        ];
+        let modes = [settings.kernel.modes(), settings.kernel_f.modes(), settings.kernel_g.modes()];
         let mut state = IlnnState {
             n,
             m,
@@ -496,25 +454,22 @@ impl Ilnn {
             g_offset: vec![0.0; samples * n * l * m],
             updates: vec![0; samples],
         };
-        // Ŵ_l(init): the least-norm weights with φ_k(x_d)ᵀ Ŵ_l = row l of Ĝ_0.
+        // Ŵ_l(init): weights with φ_k(x_d)ᵀ Ŵ_l = row l of Ĝ_0, along g_direction.
         let mut xr = vec![0.0; 2 * settings.dof];
         let mut phi = vec![0.0; l];
+        let mut dir = vec![0.0; l];
         for k in 0..samples {
             reference.state_at(k, &mut xr);
-            basis.eval(&xr, &xr, &mut phi);
-            let p2: f64 = phi.iter().map(|p| p * p).sum();
-            if !(p2 > 0.0) {
-                return Err(ConfigError::new(
-                    "controller.basis",
-                    "φ_k(x_d) is zero: the basis cannot represent Ĝ_0",
-                )
-                .into());
+            if !g_direction(basis.as_ref(), &xr, &mut phi, &mut dir) {
+                return Err(
+                    ConfigError::new("controller.basis", "φ_k(x_d) is zero: the basis cannot represent Ĝ_0").into()
+                );
             }
             let off = &mut state.g_offset[k * n * l * m..(k + 1) * n * l * m];
             for r in 0..n {
                 for a in 0..l {
                     for b in 0..m {
-                        off[(r * l + a) * m + b] = settings.g0[r * m + b] * phi[a] / p2;
+                        off[(r * l + a) * m + b] = settings.g0[r * m + b] * dir[a];
                     }
                 }
             }
@@ -523,19 +478,11 @@ impl Ilnn {
     }
 
     /// A controller that continues from saved learned state.
-    pub fn with_state(
-        settings: IlnnSettings,
-        reference: &Reference,
-        state: IlnnState,
-    ) -> Result<Self, CoreError> {
+    pub fn with_state(settings: IlnnSettings, reference: &Reference, state: IlnnState) -> Result<Self, CoreError> {
         let basis = settings.config.basis.build(2 * settings.dof)?;
         let (n, m, l) = (settings.n, settings.m, basis.len());
         let samples = reference.intervals();
-        let modes = [
-            settings.kernel.modes(),
-            settings.kernel_f.modes(),
-            settings.kernel_g.modes(),
-        ];
+        let modes = [settings.kernel.modes(), settings.kernel_f.modes(), settings.kernel_g.modes()];
         let expect = IlnnState {
             n,
             m,
@@ -548,19 +495,9 @@ impl Ilnn {
             g_offset: vec![],
             updates: vec![],
         };
-        if (
-            state.n,
-            state.m,
-            state.basis_len,
-            state.samples,
-            state.modes,
-        ) != (
-            expect.n,
-            expect.m,
-            expect.basis_len,
-            expect.samples,
-            expect.modes,
-        ) {
+        if (state.n, state.m, state.basis_len, state.samples, state.modes)
+            != (expect.n, expect.m, expect.basis_len, expect.samples, expect.modes)
+        {
             return Err(CoreError::State(format!(
                 "saved state has n={}, m={}, L={}, N={}, modes={:?}; this experiment needs n={n}, m={m}, L={l}, \
                  N={samples}, modes={modes:?}",
@@ -574,14 +511,11 @@ impl Ilnn {
             || state.g_offset.len() != samples * d
             || state.updates.len() != samples
         {
-            return Err(CoreError::State(
-                "saved state arrays have the wrong lengths".into(),
-            ));
+            return Err(CoreError::State("saved state arrays have the wrong lengths".into()));
         }
-        let cache = basis.is_state_independent().then(|| PinvCache {
-            pinv: vec![0.0; samples * m * n],
-            valid: vec![false; samples],
-        });
+        let cache = basis
+            .is_state_independent()
+            .then(|| PinvCache { pinv: vec![0.0; samples * m * n], valid: vec![false; samples] });
         let eps_min = settings.eps.iter().copied().fold(f64::INFINITY, f64::min);
         let eps_max = settings.eps.iter().copied().fold(0.0, f64::max);
         let damped = DampedSolver::new(n, m, settings.config.damping);
@@ -703,38 +637,20 @@ impl Ilnn {
         self.notes.learned_samples += 1;
         let (n, m, l) = (self.s.n, self.s.m, self.state.basis_len);
         let modes = self.state.modes;
-        let (phi, u) = if use_prev {
-            (&self.prev_phi, &self.prev_u)
-        } else {
-            (&self.phi, &self.prev_u)
-        };
+        let (phi, u) = if use_prev { (&self.prev_phi, &self.prev_u) } else { (&self.phi, &self.prev_u) };
         let etd = &self.etd;
-        self.s.kernel.update(
-            &mut self.state.xdot[k * modes[0] * n..(k + 1) * modes[0] * n],
-            n,
-            |r| etd[r],
-        );
-        self.s.kernel_f.update(
-            &mut self.state.wf[k * modes[1] * n * l..(k + 1) * modes[1] * n * l],
-            n * l,
-            |i| etd[i / l] * phi[i % l],
-        );
+        self.s.kernel.update(&mut self.state.xdot[k * modes[0] * n..(k + 1) * modes[0] * n], n, |r| etd[r]);
+        self.s.kernel_f.update(&mut self.state.wf[k * modes[1] * n * l..(k + 1) * modes[1] * n * l], n * l, |i| {
+            etd[i / l] * phi[i % l]
+        });
         let learn_g = self.s.gamma_g.iter().any(|g| *g > 0.0);
         if learn_g {
             let zero_rows = &self.s.zero_rows;
             let size = n * l * m;
-            self.s.kernel_g.update(
-                &mut self.state.wg[k * modes[2] * size..(k + 1) * modes[2] * size],
-                size,
-                |i| {
-                    let r = i / (l * m);
-                    if zero_rows[r] {
-                        0.0
-                    } else {
-                        etd[r] * phi[(i / m) % l] * u[i % m]
-                    }
-                },
-            );
+            self.s.kernel_g.update(&mut self.state.wg[k * modes[2] * size..(k + 1) * modes[2] * size], size, |i| {
+                let r = i / (l * m);
+                if zero_rows[r] { 0.0 } else { etd[r] * phi[(i / m) % l] * u[i % m] }
+            });
             self.project_g(k);
         }
         self.state.updates[k] += 1;
@@ -751,13 +667,15 @@ impl Ilnn {
         let [lo, hi] = self.s.config.sv_band;
         if clamp_singular_values(&mut after, lo, hi, &self.s.zero_rows) {
             self.notes.sv_clamped += 1;
-            let p2: f64 = self.phi.iter().map(|p| p * p).sum();
+            // wpast is free here: it holds the direction d with φ_k(x_d)·d = 1.
+            let dir = &mut self.wpast[..l];
+            g_direction(self.basis.as_ref(), &self.xr, &mut self.phi, dir);
             let off = &mut self.state.g_offset[k * n * l * m..(k + 1) * n * l * m];
             for r in 0..n {
                 for b in 0..m {
                     let d = after[(r, b)] - before[(r, b)];
                     for a in 0..l {
-                        off[(r * l + a) * m + b] += d * self.phi[a] / p2;
+                        off[(r * l + a) * m + b] += d * dir[a];
                     }
                 }
             }
@@ -807,12 +725,7 @@ impl Controller for Ilnn {
         );
         // − f̂ (eq. 9): f̂_r = −Γ_f,r (W_past,r · φ + F_f(0) ẽ_Δ,r ‖φ‖²).
         let w = &mut self.wpast[..n * l];
-        self.s.kernel_f.output(
-            &self.state.wf[k * modes[1] * n * l..(k + 1) * modes[1] * n * l],
-            None,
-            |_| 1.0,
-            w,
-        );
+        self.s.kernel_f.output(&self.state.wf[k * modes[1] * n * l..(k + 1) * modes[1] * n * l], None, |_| 1.0, w);
         let p2: f64 = self.phi.iter().map(|p| p * p).sum();
         let f0 = self.s.kernel_f.f(0);
         for r in 0..n {
@@ -887,11 +800,7 @@ impl Controller for Ilnn {
 
     fn parameter_count(&self) -> usize {
         let (n, l, m) = (self.s.n, self.state.basis_len, self.s.m);
-        let g = if self.s.gamma_g.iter().any(|g| *g > 0.0) {
-            n * l * m
-        } else {
-            0
-        };
+        let g = if self.s.gamma_g.iter().any(|g| *g > 0.0) { n * l * m } else { 0 };
         self.state.samples * (n + n * l + g)
     }
 }

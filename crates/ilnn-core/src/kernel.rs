@@ -76,9 +76,7 @@ impl Kernel {
         let (direct, modes): (f64, Vec<(f64, f64)>) = match spec {
             KernelSpec::Accumulation => (0.0, vec![(1.0, 1.0)]),
             KernelSpec::Pi { proportional } => (*proportional, vec![(1.0, 1.0)]),
-            KernelSpec::Modes { direct, modes } => {
-                (*direct, modes.iter().map(|m| (m[0], m[1])).collect())
-            }
+            KernelSpec::Modes { direct, modes } => (*direct, modes.iter().map(|m| (m[0], m[1])).collect()),
             KernelSpec::PreviousTrial => (-1.0, vec![(1.0, 1.0)]),
             KernelSpec::LowPassAccumulation { pole } => {
                 // (1−a) z² / ((z−1)(z−a)) = z/(z−1) − a z/(z−a).
@@ -104,10 +102,7 @@ impl Kernel {
         let unit: Vec<_> = modes.iter().filter(|(_, r)| *r == 1.0).collect();
         if unit.len() != 1 {
             return Err(KernelError::NotPositiveReal {
-                reason: format!(
-                    "it needs exactly one mode with ρ = 1 (the pole at z = 1), found {}",
-                    unit.len()
-                ),
+                reason: format!("it needs exactly one mode with ρ = 1 (the pole at z = 1), found {}", unit.len()),
             });
         }
         if unit[0].0 <= 0.0 {
@@ -123,10 +118,7 @@ impl Kernel {
         let k = Self { direct, modes };
         if k.f(0) <= 0.0 {
             return Err(KernelError::NotPositiveReal {
-                reason: format!(
-                    "F(0) = {} must be positive (a positive-definite kernel)",
-                    k.f(0)
-                ),
+                reason: format!("F(0) = {} must be positive (a positive-definite kernel)", k.f(0)),
             });
         }
         let (min_re, at) = k.min_real_part();
@@ -145,13 +137,7 @@ impl Kernel {
             + self
                 .modes
                 .iter()
-                .map(|&(c, r)| {
-                    if r == 1.0 {
-                        0.5 * c
-                    } else {
-                        c * (1.0 - r * x) / (1.0 - 2.0 * r * x + r * r)
-                    }
-                })
+                .map(|&(c, r)| if r == 1.0 { 0.5 * c } else { c * (1.0 - r * x) / (1.0 - 2.0 * r * x + r * r) })
                 .sum::<f64>()
     }
 
@@ -170,11 +156,7 @@ impl Kernel {
     /// The explicit kernel value `F(l)`.
     pub fn f(&self, l: usize) -> f64 {
         let d = if l == 0 { self.direct } else { 0.0 };
-        d + self
-            .modes
-            .iter()
-            .map(|&(c, r)| c * r.powi(l as i32))
-            .sum::<f64>()
+        d + self.modes.iter().map(|&(c, r)| c * r.powi(l as i32)).sum::<f64>()
     }
 
     /// Whether any mode decays (`ρ ≠ 1`), so that a zero input still changes the running sums.
@@ -191,13 +173,7 @@ impl Kernel {
     /// `memory` holds the running sums `S_m(i−1)`, mode-major (`modes × len`). `x_now` may be `None` when
     /// the current trial's term is not applied (the `Ĝ` law). `gain` scales element `e` by `gain(e)`.
     #[inline]
-    pub fn output(
-        &self,
-        memory: &[f64],
-        x_now: Option<&[f64]>,
-        gain: impl Fn(usize) -> f64,
-        out: &mut [f64],
-    ) {
+    pub fn output(&self, memory: &[f64], x_now: Option<&[f64]>, gain: impl Fn(usize) -> f64, out: &mut [f64]) {
         let len = out.len();
         out.fill(0.0);
         for (m, &(c, r)) in self.modes.iter().enumerate() {
@@ -244,11 +220,7 @@ mod tests {
             let mut y = [0.0];
             k.output(&mem, Some(&xs[i..=i]), |_| 1.0, &mut y);
             let explicit: f64 = (0..=i).map(|j| k.f(i - j) * xs[j]).sum();
-            assert!(
-                (y[0] - explicit).abs() < 1e-10,
-                "trial {i}: {} vs {explicit}",
-                y[0]
-            );
+            assert!((y[0] - explicit).abs() < 1e-10, "trial {i}: {} vs {explicit}", y[0]);
             k.update(&mut mem, 1, |_| xs[i]);
         }
     }
@@ -258,10 +230,7 @@ mod tests {
         recursion_equals_sum(&Kernel::new(&KernelSpec::Accumulation).unwrap());
         recursion_equals_sum(&Kernel::new(&KernelSpec::Pi { proportional: 0.8 }).unwrap());
         recursion_equals_sum(&Kernel::new(&KernelSpec::Pi { proportional: -0.5 }).unwrap());
-        let modes = KernelSpec::Modes {
-            direct: 0.1,
-            modes: vec![[1.0, 1.0], [0.5, 0.6], [0.3, -0.4]],
-        };
+        let modes = KernelSpec::Modes { direct: 0.1, modes: vec![[1.0, 1.0], [0.5, 0.6], [0.3, -0.4]] };
         recursion_equals_sum(&Kernel::new(&modes).unwrap());
     }
 
@@ -271,51 +240,25 @@ mod tests {
         assert!(Kernel::new(&KernelSpec::Pi { proportional: 2.0 }).is_ok());
         assert!(Kernel::new(&KernelSpec::Pi { proportional: -0.5 }).is_ok()); // the boundary Γ_P = −Γ_I/2
         // A decaying positive mode adds a positive real part.
-        assert!(
-            Kernel::new(&KernelSpec::Modes {
-                direct: 0.0,
-                modes: vec![[1.0, 1.0], [2.0, 0.5]]
-            })
-            .is_ok()
-        );
+        assert!(Kernel::new(&KernelSpec::Modes { direct: 0.0, modes: vec![[1.0, 1.0], [2.0, 0.5]] }).is_ok());
     }
 
     #[test]
     fn rejects_the_others_and_says_why() {
-        let e = Kernel::new(&KernelSpec::Pi {
-            proportional: -0.51,
-        })
-        .unwrap_err()
-        .to_string();
+        let e = Kernel::new(&KernelSpec::Pi { proportional: -0.51 }).unwrap_err().to_string();
         assert!(e.contains("not positive real") && e.contains("Re H"), "{e}");
-        let e = Kernel::new(&KernelSpec::PreviousTrial)
-            .unwrap_err()
-            .to_string();
+        let e = Kernel::new(&KernelSpec::PreviousTrial).unwrap_err().to_string();
         assert!(e.contains("only previous trials"), "{e}");
         // Low-pass poles a > 1/3: Re H → 1/2 − a/(1−a) < 0 as ω → 0.
         for pole in [0.5, 0.9] {
-            let e = Kernel::new(&KernelSpec::LowPassAccumulation { pole })
-                .unwrap_err()
-                .to_string();
+            let e = Kernel::new(&KernelSpec::LowPassAccumulation { pole }).unwrap_err().to_string();
             assert!(e.contains("Re H") && e.contains("ω = 0.0"), "{e}");
         }
-        let e = Kernel::new(&KernelSpec::Modes {
-            direct: 0.0,
-            modes: vec![[1.0, 0.9]],
-        })
-        .unwrap_err()
-        .to_string();
+        let e = Kernel::new(&KernelSpec::Modes { direct: 0.0, modes: vec![[1.0, 0.9]] }).unwrap_err().to_string();
         assert!(e.contains("pole at z = 1"), "{e}");
-        let e = Kernel::new(&KernelSpec::Modes {
-            direct: 0.0,
-            modes: vec![[1.0, 1.0], [1.0, 1.2]],
-        })
-        .unwrap_err();
+        let e = Kernel::new(&KernelSpec::Modes { direct: 0.0, modes: vec![[1.0, 1.0], [1.0, 1.2]] }).unwrap_err();
         assert!(e.to_string().contains("outside the unit circle"));
-        let e = Kernel::new(&KernelSpec::Pi {
-            proportional: f64::NAN,
-        })
-        .unwrap_err();
+        let e = Kernel::new(&KernelSpec::Pi { proportional: f64::NAN }).unwrap_err();
         assert_eq!(e, KernelError::NonFinite { name: "direct" });
     }
 
@@ -327,10 +270,7 @@ mod tests {
             assert!((k.real_part(w) - 0.75).abs() < 1e-15);
         }
         // Low-pass with a = 0.5 at ω = π: 1/2 − 0.5·(1 + 0.5)/(1 + 1 + 0.25) = 1/2 − 1/3.
-        let lp = Kernel {
-            direct: 0.0,
-            modes: vec![(1.0, 1.0), (-0.5, 0.5)],
-        };
+        let lp = Kernel { direct: 0.0, modes: vec![(1.0, 1.0), (-0.5, 0.5)] };
         assert!((lp.real_part(std::f64::consts::PI) - (0.5 - 1.0 / 3.0)).abs() < 1e-15);
         // A weak low-pass (a = 0.2 < 1/3) keeps Re H ≥ 1/2 − 0.2/0.8 > 0 and is accepted.
         assert!(Kernel::new(&KernelSpec::LowPassAccumulation { pole: 0.2 }).is_ok());

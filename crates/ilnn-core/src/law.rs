@@ -47,24 +47,15 @@ impl K2Mode {
     /// Validate.
     pub fn validate(&self) -> Result<(), ConfigError> {
         match self {
-            K2Mode::Fixed { value } if !(value.is_finite() && *value >= 0.0) => Err(
-                ConfigError::new("controller.k2.value", "must be a finite number ≥ 0"),
-            ),
-            K2Mode::Eq11 {
-                relative_error,
-                cap,
-            } => {
+            K2Mode::Fixed { value } if !(value.is_finite() && *value >= 0.0) => {
+                Err(ConfigError::new("controller.k2.value", "must be a finite number ≥ 0"))
+            }
+            K2Mode::Eq11 { relative_error, cap } => {
                 if !(relative_error.is_finite() && *relative_error >= 0.0) {
-                    return Err(ConfigError::new(
-                        "controller.k2.relative_error",
-                        "must be a finite number ≥ 0",
-                    ));
+                    return Err(ConfigError::new("controller.k2.relative_error", "must be a finite number ≥ 0"));
                 }
                 if !(cap.is_finite() && *cap >= 0.0) {
-                    return Err(ConfigError::new(
-                        "controller.k2.cap",
-                        "must be a finite number ≥ 0",
-                    ));
+                    return Err(ConfigError::new("controller.k2.cap", "must be a finite number ≥ 0"));
                 }
                 Ok(())
             }
@@ -79,16 +70,9 @@ impl K2Mode {
     pub fn gain(&self, u_prime_norm: f64, eps_min: f64, eps_max: f64) -> (f64, bool) {
         match *self {
             K2Mode::Fixed { value } => (value, true),
-            K2Mode::Eq11 {
-                relative_error: e,
-                cap,
-            } => {
+            K2Mode::Eq11 { relative_error: e, cap } => {
                 let denom = eps_min - e * eps_max;
-                if denom > 0.0 {
-                    ((e / denom * u_prime_norm).min(cap), true)
-                } else {
-                    (cap, false)
-                }
+                if denom > 0.0 { ((e / denom * u_prime_norm).min(cap), true) } else { (cap, false) }
             }
         }
     }
@@ -99,8 +83,7 @@ pub fn pseudo_inverse(g: &DMatrix<f64>, threshold: f64) -> DMatrix<f64> {
     let svd = g.clone().svd(true, true);
     let smax = svd.singular_values.max();
     let eps = (threshold * smax).max(f64::MIN_POSITIVE);
-    svd.pseudo_inverse(eps)
-        .unwrap_or_else(|_| DMatrix::zeros(g.ncols(), g.nrows()))
+    svd.pseudo_inverse(eps).unwrap_or_else(|_| DMatrix::zeros(g.ncols(), g.nrows()))
 }
 
 /// Clamp the singular values of `g` into `[lo, hi]` in place; rows listed as structural zeros stay zero.
@@ -143,23 +126,14 @@ impl DampedSolver {
     /// For `Ĝ` of shape `n × m` and damping `λ`.
     pub fn new(n: usize, m: usize, lambda: f64) -> Self {
         let k = n.min(m);
-        Self {
-            n,
-            m,
-            lambda2: lambda * lambda,
-            gram: Some(DMatrix::zeros(k, k)),
-            rhs: DVector::zeros(k),
-        }
+        Self { n, m, lambda2: lambda * lambda, gram: Some(DMatrix::zeros(k, k)), rhs: DVector::zeros(k) }
     }
 
     /// Solve for `u` given `Ĝ` (row-major `n × m`) and `v` (length `n`). Allocation-free unless the Gram
     /// matrix is not positive definite (non-finite input), in which case `u` is set to NaN.
     pub fn solve(&mut self, g: &[f64], v: &[f64], u: &mut [f64]) {
         let (n, m) = (self.n, self.m);
-        let mut gram = self
-            .gram
-            .take()
-            .unwrap_or_else(|| DMatrix::zeros(n.min(m), n.min(m)));
+        let mut gram = self.gram.take().unwrap_or_else(|| DMatrix::zeros(n.min(m), n.min(m)));
         let wide = m >= n;
         let k = n.min(m);
         for a in 0..k {
@@ -180,11 +154,7 @@ impl DampedSolver {
                 gram[(a, b)] = s;
                 gram[(b, a)] = s;
             }
-            self.rhs[a] = if wide {
-                v[a]
-            } else {
-                (0..n).map(|r| g[r * m + a] * v[r]).sum()
-            };
+            self.rhs[a] = if wide { v[a] } else { (0..n).map(|r| g[r * m + a] * v[r]).sum() };
         }
         match nalgebra::linalg::Cholesky::new(gram) {
             Some(ch) => {
@@ -234,9 +204,7 @@ mod tests {
         // Ĝ = [0; B] (literal arm): Ĝ⁺ = [0, B⁻¹].
         let g = DMatrix::from_row_slice(4, 2, &[0.0, 0.0, 0.0, 0.0, 2.0, 0.0, 1.0, 4.0]);
         let p = pseudo_inverse(&g, 1e-12);
-        let binv = DMatrix::from_row_slice(2, 2, &[2.0, 0.0, 1.0, 4.0])
-            .try_inverse()
-            .unwrap();
+        let binv = DMatrix::from_row_slice(2, 2, &[2.0, 0.0, 1.0, 4.0]).try_inverse().unwrap();
         assert!((p.columns(0, 2).norm()) < 1e-15);
         assert!((p.columns(2, 2) - &binv).norm() < 1e-12);
         let mut d = DampedSolver::new(4, 2, 1e-9);
@@ -250,12 +218,7 @@ mod tests {
     #[test]
     fn clamp_keeps_zero_rows_and_bounds() {
         let mut g = DMatrix::from_row_slice(3, 2, &[0.0, 0.0, 100.0, 0.0, 0.0, 1e-6]);
-        assert!(clamp_singular_values(
-            &mut g,
-            0.01,
-            10.0,
-            &[true, false, false]
-        ));
+        assert!(clamp_singular_values(&mut g, 0.01, 10.0, &[true, false, false]));
         let s = g.clone().svd(false, false).singular_values;
         assert!((s.max() - 10.0).abs() < 1e-9 && (s.min() - 0.01).abs() < 1e-9);
         assert_eq!(g.row(0).norm(), 0.0);
@@ -265,10 +228,7 @@ mod tests {
 
     #[test]
     fn eq11_gain_and_premise() {
-        let k2 = K2Mode::Eq11 {
-            relative_error: 0.5,
-            cap: 100.0,
-        };
+        let k2 = K2Mode::Eq11 { relative_error: 0.5, cap: 100.0 };
         // ‖E‖/(ε_min − ‖E‖ ε_max) ‖u'‖ = 0.5/(1 − 0.5) · 3 = 3.
         assert_eq!(k2.gain(3.0, 1.0, 1.0), (3.0, true));
         assert_eq!(k2.gain(1e6, 1.0, 1.0), (100.0, true));

@@ -33,9 +33,7 @@ pub use law::{DampedSolver, K2Mode, clamp_singular_values, pseudo_inverse};
 pub use log::{EndReason, Trace, TrialLog, TrialSummary};
 pub use plant::{ArmDynamics, Plant, StepInfo};
 pub use reference::{Reference, ReferenceSpec, Sinusoid};
-pub use runner::{
-    ExperimentLog, ExperimentOptions, Progress, Runner, TraceSelect, TrialOptions, run_experiment,
-};
+pub use runner::{ExperimentLog, ExperimentOptions, Progress, Runner, TraceSelect, TrialOptions, run_experiment};
 pub use schedule::{Extension, Growth, Schedule, SegmentalConfig};
 
 /// nalgebra, re-exported so that users never mix versions.

@@ -49,10 +49,7 @@ pub trait ArmDynamics {
 /// Check a state for NaN and infinity, naming the first offending component.
 pub fn check_finite_state(x: &[f64]) -> Result<(), PlantError> {
     match x.iter().position(|v| !v.is_finite()) {
-        Some(index) => Err(PlantError::NonFiniteState {
-            index,
-            value: x[index],
-        }),
+        Some(index) => Err(PlantError::NonFiniteState { index, value: x[index] }),
         None => Ok(()),
     }
 }
@@ -60,23 +57,12 @@ pub fn check_finite_state(x: &[f64]) -> Result<(), PlantError> {
 /// Check an input for NaN and infinity, naming the first offending component.
 pub fn check_finite_input(u: &[f64]) -> Result<(), PlantError> {
     match u.iter().position(|v| !v.is_finite()) {
-        Some(index) => Err(PlantError::NonFiniteInput {
-            index,
-            value: u[index],
-        }),
+        Some(index) => Err(PlantError::NonFiniteInput { index, value: u[index] }),
         None => Ok(()),
     }
 }
 
 /// Check a slice length.
 pub fn check_len(what: &'static str, got: usize, expected: usize) -> Result<(), PlantError> {
-    if got == expected {
-        Ok(())
-    } else {
-        Err(PlantError::Dimension {
-            what,
-            expected,
-            got,
-        })
-    }
+    if got == expected { Ok(()) } else { Err(PlantError::Dimension { what, expected, got }) }
 }

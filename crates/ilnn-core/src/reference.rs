@@ -74,23 +74,14 @@ impl Reference {
     /// Check finiteness and shapes.
     pub fn validate(&self) -> Result<(), CoreError> {
         if !(self.period.is_finite() && self.period > 0.0) {
-            return Err(CoreError::Reference(
-                "the sample period must be positive".into(),
-            ));
+            return Err(CoreError::Reference("the sample period must be positive".into()));
         }
-        if self.dof == 0
-            || self.q.len() != self.qd.len()
-            || self.q.len() % self.dof != 0
-            || self.q.len() < 2 * self.dof
+        if self.dof == 0 || self.q.len() != self.qd.len() || self.q.len() % self.dof != 0 || self.q.len() < 2 * self.dof
         {
-            return Err(CoreError::Reference(
-                "q and q̇ must hold the same number (≥ 2) of full samples".into(),
-            ));
+            return Err(CoreError::Reference("q and q̇ must hold the same number (≥ 2) of full samples".into()));
         }
         if let Some(i) = self.q.iter().chain(&self.qd).position(|v| !v.is_finite()) {
-            return Err(CoreError::Reference(format!(
-                "value {i} of the reference is not finite"
-            )));
+            return Err(CoreError::Reference(format!("value {i} of the reference is not finite")));
         }
         Ok(())
     }
@@ -162,9 +153,7 @@ impl ReferenceSpec {
     fn dof(&self) -> Option<usize> {
         match self {
             ReferenceSpec::Sinusoids { offset, .. } => Some(offset.len()),
-            ReferenceSpec::RestToRest { start, .. } | ReferenceSpec::Sin4 { start, .. } => {
-                Some(start.len())
-            }
+            ReferenceSpec::RestToRest { start, .. } | ReferenceSpec::Sin4 { start, .. } => Some(start.len()),
             ReferenceSpec::MinimumJerk { waypoints, .. } => waypoints.first().map(Vec::len),
             ReferenceSpec::Csv { .. } => None,
         }
@@ -176,20 +165,14 @@ impl ReferenceSpec {
             if v.iter().all(|x| x.is_finite()) {
                 Ok(())
             } else {
-                Err(ConfigError::new(
-                    format!("{key}.{name}"),
-                    "contains NaN or infinity",
-                ))
+                Err(ConfigError::new(format!("{key}.{name}"), "contains NaN or infinity"))
             }
         };
         let dur = |d: f64| {
             if d.is_finite() && d > 0.0 {
                 Ok(())
             } else {
-                Err(ConfigError::new(
-                    format!("{key}.duration"),
-                    "must be a positive number of seconds",
-                ))
+                Err(ConfigError::new(format!("{key}.duration"), "must be a positive number of seconds"))
             }
         };
         let dof = self.dof();
@@ -202,20 +185,12 @@ impl ReferenceSpec {
             } else {
                 Err(ConfigError::new(
                     format!("{key}.{name}"),
-                    format!(
-                        "has {} values, expected one per joint ({})",
-                        v.len(),
-                        dof.unwrap_or(0)
-                    ),
+                    format!("has {} values, expected one per joint ({})", v.len(), dof.unwrap_or(0)),
                 ))
             }
         };
         match self {
-            ReferenceSpec::Sinusoids {
-                duration,
-                offset,
-                components,
-            } => {
+            ReferenceSpec::Sinusoids { duration, offset, components } => {
                 dur(*duration)?;
                 finite("offset", offset)?;
                 for c in components {
@@ -226,37 +201,23 @@ impl ReferenceSpec {
                         finite("components.phase", &c.phase)?;
                     }
                     if !c.frequency.is_finite() {
-                        return Err(ConfigError::new(
-                            format!("{key}.components.frequency"),
-                            "is not finite",
-                        ));
+                        return Err(ConfigError::new(format!("{key}.components.frequency"), "is not finite"));
                     }
                 }
             }
-            ReferenceSpec::RestToRest {
-                duration,
-                start,
-                goal,
-            } => {
+            ReferenceSpec::RestToRest { duration, start, goal } => {
                 dur(*duration)?;
                 finite("start", start)?;
                 same("goal", goal)?;
                 finite("goal", goal)?;
             }
-            ReferenceSpec::Sin4 {
-                duration,
-                start,
-                amplitude,
-            } => {
+            ReferenceSpec::Sin4 { duration, start, amplitude } => {
                 dur(*duration)?;
                 finite("start", start)?;
                 same("amplitude", amplitude)?;
                 finite("amplitude", amplitude)?;
             }
-            ReferenceSpec::MinimumJerk {
-                waypoints,
-                durations,
-            } => {
+            ReferenceSpec::MinimumJerk { waypoints, durations } => {
                 if waypoints.len() < 2 || durations.len() + 1 != waypoints.len() {
                     return Err(ConfigError::new(
                         format!("{key}.durations"),
@@ -284,17 +245,11 @@ impl ReferenceSpec {
     pub fn build(&self, period: f64, base_dir: &Path) -> Result<Reference, CoreError> {
         self.validate("reference")?;
         if !(period.is_finite() && period > 0.0) {
-            return Err(CoreError::Reference(
-                "the sample period must be positive".into(),
-            ));
+            return Err(CoreError::Reference("the sample period must be positive".into()));
         }
         let steps = |duration: f64| (duration / period).round() as usize;
         let r = match self {
-            ReferenceSpec::Sinusoids {
-                duration,
-                offset,
-                components,
-            } => {
+            ReferenceSpec::Sinusoids { duration, offset, components } => {
                 let dof = offset.len();
                 sample(period, dof, steps(*duration), |t, q, qd| {
                     q.copy_from_slice(offset);
@@ -309,11 +264,7 @@ impl ReferenceSpec {
                     }
                 })
             }
-            ReferenceSpec::RestToRest {
-                duration,
-                start,
-                goal,
-            } => {
+            ReferenceSpec::RestToRest { duration, start, goal } => {
                 let dof = start.len();
                 let two_pi = 2.0 * std::f64::consts::PI;
                 sample(period, dof, steps(*duration), |t, q, qd| {
@@ -326,11 +277,7 @@ impl ReferenceSpec {
                     }
                 })
             }
-            ReferenceSpec::Sin4 {
-                duration,
-                start,
-                amplitude,
-            } => {
+            ReferenceSpec::Sin4 { duration, start, amplitude } => {
                 let dof = start.len();
                 let w = std::f64::consts::PI / duration;
                 sample(period, dof, steps(*duration), |t, q, qd| {
@@ -341,10 +288,7 @@ impl ReferenceSpec {
                     }
                 })
             }
-            ReferenceSpec::MinimumJerk {
-                waypoints,
-                durations,
-            } => {
+            ReferenceSpec::MinimumJerk { waypoints, durations } => {
                 let dof = waypoints[0].len();
                 let total: f64 = durations.iter().sum();
                 sample(period, dof, steps(total), |t, q, qd| {
@@ -375,22 +319,13 @@ impl ReferenceSpec {
     }
 }
 
-fn sample(
-    period: f64,
-    dof: usize,
-    n: usize,
-    mut f: impl FnMut(f64, &mut [f64], &mut [f64]),
-) -> Reference {
+fn sample(period: f64, dof: usize, n: usize, mut f: impl FnMut(f64, &mut [f64], &mut [f64])) -> Reference {
     let n = n.max(1);
     let mut q = vec![0.0; (n + 1) * dof];
     let mut qd = vec![0.0; (n + 1) * dof];
     for k in 0..=n {
         let t = k as f64 * period;
-        f(
-            t,
-            &mut q[k * dof..(k + 1) * dof],
-            &mut qd[k * dof..(k + 1) * dof],
-        );
+        f(t, &mut q[k * dof..(k + 1) * dof], &mut qd[k * dof..(k + 1) * dof]);
     }
     Reference { period, dof, q, qd }
 }
@@ -401,13 +336,9 @@ pub fn load_csv(path: &Path, period: f64) -> Result<Reference, CoreError> {
     let mut rdr = csv::Reader::from_path(path).map_err(|e| err(e.to_string()))?;
     let header = rdr.headers().map_err(|e| err(e.to_string()))?.clone();
     let col = |name: &str| header.iter().position(|h| h.trim() == name);
-    let dof = (0..)
-        .take_while(|j| col(&format!("q{j}")).is_some())
-        .count();
+    let dof = (0..).take_while(|j| col(&format!("q{j}")).is_some()).count();
     if dof == 0 {
-        return Err(err(
-            "the header needs columns q0, q1, ... (and optionally qd0, qd1, ...)".into(),
-        ));
+        return Err(err("the header needs columns q0, q1, ... (and optionally qd0, qd1, ...)".into()));
     }
     let qcols: Vec<usize> = (0..dof).map(|j| col(&format!("q{j}")).unwrap()).collect();
     let vcols: Option<Vec<usize>> = (0..dof).map(|j| col(&format!("qd{j}"))).collect();
@@ -418,13 +349,7 @@ pub fn load_csv(path: &Path, period: f64) -> Result<Reference, CoreError> {
             rec.get(c)
                 .and_then(|s| s.trim().parse::<f64>().ok())
                 .filter(|v| v.is_finite())
-                .ok_or_else(|| {
-                    err(format!(
-                        "row {}: column {} is not a finite number",
-                        row + 2,
-                        header[c].trim()
-                    ))
-                })
+                .ok_or_else(|| err(format!("row {}: column {} is not a finite number", row + 2, header[c].trim())))
         };
         for &c in &qcols {
             q.push(get(c)?);
@@ -452,32 +377,19 @@ mod tests {
         for k in 1..r.intervals() {
             for j in 0..r.dof {
                 let fd = (r.q_at(k + 1)[j] - r.q_at(k - 1)[j]) / (2.0 * r.period);
-                assert!(
-                    (fd - r.qd_at(k)[j]).abs() < 1e-4,
-                    "k={k} j={j}: {fd} vs {}",
-                    r.qd_at(k)[j]
-                );
+                assert!((fd - r.qd_at(k)[j]).abs() < 1e-4, "k={k} j={j}: {fd} vs {}", r.qd_at(k)[j]);
             }
         }
     }
 
     #[test]
     fn rest_to_rest_is_at_rest_at_both_ends() {
-        let spec = ReferenceSpec::RestToRest {
-            duration: 2.0,
-            start: vec![0.0, 0.5],
-            goal: vec![1.0, -0.5],
-        };
+        let spec = ReferenceSpec::RestToRest { duration: 2.0, start: vec![0.0, 0.5], goal: vec![1.0, -0.5] };
         let r = spec.build(1e-3, Path::new(".")).unwrap();
         assert_eq!(r.intervals(), 2000);
         assert_eq!(r.q_at(0), &[0.0, 0.5]);
         assert!((r.q_at(2000)[0] - 1.0).abs() < 1e-12 && (r.q_at(2000)[1] + 0.5).abs() < 1e-12);
-        assert!(
-            r.qd_at(0)
-                .iter()
-                .chain(r.qd_at(2000))
-                .all(|v| v.abs() < 1e-12)
-        );
+        assert!(r.qd_at(0).iter().chain(r.qd_at(2000)).all(|v| v.abs() < 1e-12));
         // Acceleration ≈ 0 at the ends: the first velocity step is O(T²).
         assert!(r.qd_at(1)[0].abs() < 1e-4);
         numeric_velocity_matches(&r);
@@ -486,24 +398,13 @@ mod tests {
     #[test]
     fn generators_have_consistent_velocities() {
         let specs = [
-            ReferenceSpec::Sin4 {
-                duration: 1.0,
-                start: vec![0.1],
-                amplitude: vec![0.7],
-            },
+            ReferenceSpec::Sin4 { duration: 1.0, start: vec![0.1], amplitude: vec![0.7] },
             ReferenceSpec::Sinusoids {
                 duration: 1.0,
                 offset: vec![0.2, 0.0],
-                components: vec![Sinusoid {
-                    amplitude: vec![0.3, 0.1],
-                    frequency: 1.5,
-                    phase: vec![],
-                }],
+                components: vec![Sinusoid { amplitude: vec![0.3, 0.1], frequency: 1.5, phase: vec![] }],
             },
-            ReferenceSpec::MinimumJerk {
-                waypoints: vec![vec![0.0], vec![1.0], vec![0.5]],
-                durations: vec![0.5, 0.7],
-            },
+            ReferenceSpec::MinimumJerk { waypoints: vec![vec![0.0], vec![1.0], vec![0.5]], durations: vec![0.5, 0.7] },
         ];
         for s in specs {
             let r = s.build(1e-3, Path::new(".")).unwrap();
@@ -513,10 +414,8 @@ mod tests {
 
     #[test]
     fn minimum_jerk_passes_waypoints_at_rest() {
-        let spec = ReferenceSpec::MinimumJerk {
-            waypoints: vec![vec![0.0], vec![1.0], vec![0.5]],
-            durations: vec![0.5, 0.5],
-        };
+        let spec =
+            ReferenceSpec::MinimumJerk { waypoints: vec![vec![0.0], vec![1.0], vec![0.5]], durations: vec![0.5, 0.5] };
         let r = spec.build(1e-3, Path::new(".")).unwrap();
         assert!((r.q_at(500)[0] - 1.0).abs() < 1e-12);
         assert!(r.qd_at(500)[0].abs() < 1e-9);
@@ -542,11 +441,7 @@ mod tests {
 
     #[test]
     fn mismatched_joint_counts_name_the_key() {
-        let spec = ReferenceSpec::RestToRest {
-            duration: 1.0,
-            start: vec![0.0, 0.0],
-            goal: vec![1.0],
-        };
+        let spec = ReferenceSpec::RestToRest { duration: 1.0, start: vec![0.0, 0.0], goal: vec![1.0] };
         let e = spec.validate("reference").unwrap_err();
         assert_eq!(e.key, "reference.goal");
     }

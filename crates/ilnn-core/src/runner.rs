@@ -36,10 +36,7 @@ pub struct Runner {
 impl Runner {
     /// For a plant with `n_x` states and `m` inputs.
     pub fn new(n_x: usize, m: usize) -> Self {
-        Self {
-            x: vec![0.0; n_x],
-            u: vec![0.0; m],
-        }
+        Self { x: vec![0.0; n_x], u: vec![0.0; m] }
     }
 
     /// Run one trial from `x0`. Divergence (non-finite state or control, error above the limit, a
@@ -67,8 +64,7 @@ impl Runner {
             q_des: Vec::with_capacity((horizon + 1) * dof),
             u: Vec::with_capacity(horizon * m),
         });
-        let (mut max_e, mut max_k, mut sum_e2, mut max_u, mut saturated) =
-            (0.0f64, 0, 0.0f64, 0.0f64, 0usize);
+        let (mut max_e, mut max_k, mut sum_e2, mut max_u, mut saturated) = (0.0f64, 0, 0.0f64, 0.0f64, 0usize);
         let mut stopped_at = None;
         let mut k = 0;
         loop {
@@ -129,11 +125,7 @@ impl Runner {
             if let Some(t) = trace.as_mut() {
                 t.u.extend_from_slice(&self.u);
             }
-            let info = plant.step(&self.u).map_err(|source| CoreError::Plant {
-                trial,
-                sample: k,
-                source,
-            })?;
+            let info = plant.step(&self.u).map_err(|source| CoreError::Plant { trial, sample: k, source })?;
             saturated += info.saturated;
             k += 1;
         }
@@ -144,20 +136,12 @@ impl Runner {
             horizon,
             completed: stopped_at.is_none(),
             stopped_at,
-            end: if stopped_at.is_some() {
-                EndReason::BoundExceeded
-            } else {
-                EndReason::Completed
-            },
+            end: if stopped_at.is_some() { EndReason::BoundExceeded } else { EndReason::Completed },
             max_abs_error: max_e,
             max_error_sample: max_k,
             rms_error: (sum_e2 / (measured * dof) as f64).sqrt(),
             max_abs_torque: max_u,
-            saturated_fraction: if k == 0 {
-                0.0
-            } else {
-                saturated as f64 / (k * m) as f64
-            },
+            saturated_fraction: if k == 0 { 0.0 } else { saturated as f64 / (k * m) as f64 },
             notes,
         };
         Ok(TrialLog { summary, trace })
@@ -195,10 +179,7 @@ impl ExperimentOptions {
             return Err(ConfigError::new("trials", "must be at least 1"));
         }
         if !(self.divergence_limit.is_finite() && self.divergence_limit > 0.0) {
-            return Err(ConfigError::new(
-                "divergence_limit",
-                "must be a positive number of radians",
-            ));
+            return Err(ConfigError::new("divergence_limit", "must be a positive number of radians"));
         }
         Ok(())
     }
@@ -258,11 +239,7 @@ pub fn run_experiment<P: Plant + ?Sized, C: Controller + ?Sized>(
         match runner.run_trial(plant, ctrl, reference, x0, topts) {
             Ok(mut tl) => {
                 if let Some(ext) = progress.schedule.after_trial(&tl.summary) {
-                    let init = progress
-                        .schedule
-                        .segmental
-                        .as_ref()
-                        .is_some_and(|s| s.init_from_last);
+                    let init = progress.schedule.segmental.as_ref().is_some_and(|s| s.init_from_last);
                     ctrl.horizon_extended(ext, init);
                 }
                 progress.next_trial += 1;

@@ -49,22 +49,13 @@ impl SegmentalConfig {
     /// Check `0 < P < B`.
     pub fn validate(&self) -> Result<(), ConfigError> {
         if !(self.bound.is_finite() && self.bound > 0.0) {
-            return Err(ConfigError::new(
-                "segmental.bound",
-                "must be a positive number of radians",
-            ));
+            return Err(ConfigError::new("segmental.bound", "must be a positive number of radians"));
         }
         if !(self.precision.is_finite() && self.precision > 0.0 && self.precision < self.bound) {
-            return Err(ConfigError::new(
-                "segmental.precision",
-                "must be positive and below segmental.bound",
-            ));
+            return Err(ConfigError::new("segmental.precision", "must be positive and below segmental.bound"));
         }
         if let Growth::Step { samples: 0 } = self.growth {
-            return Err(ConfigError::new(
-                "segmental.growth.samples",
-                "must be at least 1",
-            ));
+            return Err(ConfigError::new("segmental.growth.samples", "must be at least 1"));
         }
         Ok(())
     }
@@ -93,11 +84,7 @@ pub struct Extension {
 impl Schedule {
     /// Start with the whole trajectory.
     pub fn new(segmental: Option<SegmentalConfig>, samples: usize) -> Self {
-        Self {
-            segmental,
-            horizon: samples,
-            samples,
-        }
+        Self { segmental, horizon: samples, samples }
     }
 
     /// The bound `B` a trial is stopped at, if segmental.
@@ -118,10 +105,7 @@ impl Schedule {
                 Growth::ToEnd => self.samples,
                 Growth::Step { samples } => (from + samples).min(self.samples),
             };
-            return Some(Extension {
-                from,
-                to: self.horizon,
-            });
+            return Some(Extension { from, to: self.horizon });
         }
         None
     }

@@ -10,27 +10,17 @@ use crate::plant::Plant;
 /// - a non-finite input and an input of the wrong length are errors, not NaN states.
 ///
 /// Returns a description of the first violation.
-pub fn check_plant<P: Plant + ?Sized>(
-    plant: &mut P,
-    x0: &[f64],
-    amplitude: f64,
-    steps: usize,
-) -> Result<(), String> {
+pub fn check_plant<P: Plant + ?Sized>(plant: &mut P, x0: &[f64], amplitude: f64, steps: usize) -> Result<(), String> {
     let (n, m) = (plant.state_dim(), plant.input_dim());
     if n == 0 || m == 0 {
-        return Err(format!(
-            "dimensions must be positive, got n_x = {n}, m = {m}"
-        ));
+        return Err(format!("dimensions must be positive, got n_x = {n}, m = {m}"));
     }
     let t = plant.sample_period();
     if !(t.is_finite() && t > 0.0) {
         return Err(format!("sample period must be positive, got {t}"));
     }
     if x0.len() != n {
-        return Err(format!(
-            "x0 has {} values, the plant has {n} states",
-            x0.len()
-        ));
+        return Err(format!("x0 has {} values, the plant has {n} states", x0.len()));
     }
     let mut x = vec![0.0; n];
     let input = |k: usize, u: &mut [f64]| {
@@ -48,9 +38,7 @@ pub fn check_plant<P: Plant + ?Sized>(
         let mut out = Vec::with_capacity(steps * n);
         for k in 0..steps {
             input(k + offset, &mut u);
-            plant
-                .step(&u)
-                .map_err(|e| format!("step {k} failed: {e}"))?;
+            plant.step(&u).map_err(|e| format!("step {k} failed: {e}"))?;
             plant.state(&mut x);
             out.extend_from_slice(&x);
         }
@@ -59,18 +47,8 @@ pub fn check_plant<P: Plant + ?Sized>(
     let a = run(plant, 0)?;
     let _different = run(plant, 1000)?;
     let b = run(plant, 0)?;
-    if let Some(i) = a
-        .iter()
-        .zip(&b)
-        .position(|(p, q)| p.to_bits() != q.to_bits())
-    {
-        return Err(format!(
-            "repeat run differs at step {}, state {}: {} vs {}",
-            i / n,
-            i % n,
-            a[i],
-            b[i]
-        ));
+    if let Some(i) = a.iter().zip(&b).position(|(p, q)| p.to_bits() != q.to_bits()) {
+        return Err(format!("repeat run differs at step {}, state {}: {} vs {}", i / n, i % n, a[i], b[i]));
     }
     plant.reset(x0).map_err(|e| format!("reset failed: {e}"))?;
     let mut bad = vec![0.0; m];

@@ -1,0 +1,273 @@
+//! Learning on the analytic arm: convergence, independence of the local networks, determinism, state
+//! round trips, the one-sample lead, the least-norm law, and divergence detection. No simulator.
+
+use std::ops::ControlFlow;
+use std::path::Path;
+
+use ilnn_core::*;
+
+fn reference() -> Reference {
+    ReferenceSpec::RestToRest { duration: 2.0, start: vec![0.0, 0.0], goal: vec![1.0, -0.8] }
+        .build(1e-3, Path::new("."))
+        .unwrap()
+}
+
+fn arm() -> TwoLinkArm {
+    TwoLinkArm::new(TwoLinkParams::default()).unwrap()
+}
+
+fn x0(r: &Reference) -> Vec<f64> {
+    let mut x = vec![0.0; 2 * r.dof];
+    r.state_at(0, &mut x);
+    x
+}
+
+fn ilnn(cfg: &IlnnConfig, r: &Reference) -> Ilnn {
+    Ilnn::new(cfg.validate(2, 2).unwrap(), r).unwrap()
+}
+
+fn run(cfg: &IlnnConfig, trials: usize) -> ExperimentLog {
+    let r = reference();
+    let mut c = ilnn(cfg, &r);
+    let opts = ExperimentOptions { trials, divergence_limit: 10.0, traces: TraceSelect::None };
+    let mut p = Progress { next_trial: 0, schedule: Schedule::new(None, r.intervals()) };
+    run_experiment(&mut arm(), &mut c, &r, &x0(&r), &opts, &mut p, |_, _, _| ControlFlow::Continue(()))
+}
+
+fn errors(log: &ExperimentLog) -> Vec<f64> {
+    log.trials.iter().map(|t| t.max_abs_error).collect()
+}
+
+#[test]
+fn converges_below_1e4_within_20_trials_and_stays_at_the_floor() {
+    let log = run(&IlnnConfig::default(), 200);
+    assert!(log.failure.is_none(), "{:?}", log.failure);
+    let e = errors(&log);
+    let first = e.iter().position(|v| *v < 1e-4).expect("reaches 1e-4");
+    assert!(first <= 20, "first trial below 1e-4: {first}; errors {:?}", &e[..25]);
+    let mut best = e[first];
+    for (i, v) in e.iter().enumerate().skip(first) {
+        best = best.min(*v);
+        assert!(*v <= 1.05 * best, "trial {i}: {v:e} grew more than 5% above its best {best:e}");
+    }
+    // The floor is set by the deadzone: |e_q| ≈ ε/Λ = 1e-3/20 at most.
+    assert!(e[199] < 5.2e-5 && e[199] > 1e-5, "floor {:e}", e[199]);
+}
+
+#[test]
+fn training_a_segment_leaves_every_later_weight_untouched() {
+    let r = reference();
+    let mut c = ilnn(&IlnnConfig::default(), &r);
+    let before = c.state().clone();
+    let h = 700;
+    let mut runner = Runner::new(4, 2);
+    for trial in 0..5 {
+        let opts = TrialOptions { trial, horizon: h, bound: None, divergence_limit: 10.0, trace: false };
+        runner.run_trial(&mut arm(), &mut c, &r, &x0(&r), opts).unwrap();
+    }
+    let after = c.state();
+    let (n, l) = (after.n, after.basis_len);
+    let per = |v: &[f64]| v.len() / after.samples;
+    for (name, a, b) in [("xdot", &before.xdot, &after.xdot), ("wf", &before.wf, &after.wf)] {
+        let s = per(a);
+        let untouched = a[h * s..].iter().zip(&b[h * s..]).all(|(p, q)| p.to_bits() == q.to_bits());
+        assert!(untouched, "{name}: a weight at k ≥ {h} changed");
+        assert!(a[..h * s] != b[..h * s], "{name}: nothing inside the segment learned");
+    }
+    assert_eq!(&before.g_offset, &after.g_offset);
+    assert!(after.updates[h..].iter().all(|u| *u == 0) && after.updates[h - 1] > 0);
+    assert_eq!(n * l, per(&after.wf));
+}
+
+#[test]
+fn identical_runs_are_bit_identical_and_saved_state_continues_exactly() {
+    let r = reference();
+    let cfg = IlnnConfig { basis: BasisSpec::Taylor { scale: vec![0.01, 0.01, 0.1, 0.1] }, ..Default::default() };
+    let mut runner = Runner::new(4, 2);
+    let mut trial = |c: &mut Ilnn, i: usize| {
+        let opts = TrialOptions { trial: i, horizon: 2000, bound: None, divergence_limit: 10.0, trace: true };
+        runner.run_trial(&mut arm(), c, &r, &x0(&r), opts).unwrap()
+    };
+    let mut a = ilnn(&cfg, &r);
+    let mut b = ilnn(&cfg, &r);
+    for i in 0..5 {
+        let (ta, tb) = (trial(&mut a, i), trial(&mut b, i));
+        assert_eq!(ta, tb, "trial {i} differs between identical runs");
+    }
+    // Save, restore through JSON, and continue: the next trial is the same to the bit.
+    let json = serde_json::to_string(a.state()).unwrap();
+    let restored: IlnnState = serde_json::from_str(&json).unwrap();
+    assert_eq!(&restored, a.state());
+    let mut c = Ilnn::with_state(cfg.validate(2, 2).unwrap(), &r, restored).unwrap();
+    let (ta, tc) = (trial(&mut a, 5), trial(&mut c, 5));
+    let bits = |t: &TrialLog| t.trace.as_ref().unwrap().q.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&ta), bits(&tc));
+    assert_eq!(ta.summary, tc.summary);
+}
+
+#[test]
+fn lead_one_stays_at_its_floor_where_lead_zero_does_not() {
+    let lead1 = run(&IlnnConfig::default(), 80);
+    let lead0 = run(&IlnnConfig { lead: 0, ..Default::default() }, 80);
+    assert!(lead1.failure.is_none());
+    let e1 = errors(&lead1);
+    assert!(e1[79] < 1e-4);
+    // Lead 0 learns at first, then diverges (or at least blows far above lead 1's floor).
+    let e0 = errors(&lead0);
+    assert!(e0[1] < e0[0], "lead 0 learns in its first trials");
+    let blew_up = lead0.failure.is_some() || e0.last().unwrap() > &(100.0 * e1[79]);
+    assert!(blew_up, "lead 0 stayed at its floor: {:?}", e0.last());
+    if let Some(CoreError::Diverged { trial, sample, .. }) = &lead0.failure {
+        assert!(*trial > 3 && *sample < 2001);
+    }
+}
+
+#[test]
+fn other_bases_and_g_learning_converge() {
+    let taylor = IlnnConfig { basis: BasisSpec::Taylor { scale: vec![0.01, 0.01, 0.1, 0.1] }, ..Default::default() };
+    let gauss = IlnnConfig {
+        basis: BasisSpec::Gaussian { scale: vec![0.01, 0.01, 0.1, 0.1], centres: vec![], width: 1.0, bias: true },
+        gamma_f: vec![30.0],
+        ..Default::default()
+    };
+    let learn_g = IlnnConfig { gamma_g: vec![0.01], ..Default::default() };
+    for (name, cfg) in [("taylor", taylor), ("gaussian", gauss), ("learn Ĝ", learn_g)] {
+        let log = run(&cfg, 40);
+        assert!(log.failure.is_none(), "{name}: {:?}", log.failure);
+        let e = errors(&log);
+        assert!(e[39] < 1e-4, "{name}: final {:e}", e[39]);
+    }
+}
+
+#[test]
+fn literal_formulation_learns() {
+    let cfg = IlnnConfig {
+        formulation: Formulation::Literal { k1: vec![50.0] },
+        deadzone: vec![1e-4, 1e-4, 1e-3, 1e-3],
+        ..Default::default()
+    };
+    let log = run(&cfg, 40);
+    assert!(log.failure.is_none());
+    let e = errors(&log);
+    assert!(e[39] < e[0] / 50.0, "literal: {:e} → {:e}", e[0], e[39]);
+}
+
+#[test]
+fn rough_nominal_inertia_still_converges() {
+    // Off by up to 8x from the true M⁻¹ diagonal.
+    let cfg = IlnnConfig { nominal: NominalG::DiagonalInertia { inertia: vec![8.0, 0.1] }, ..Default::default() };
+    let e = errors(&run(&cfg, 60));
+    assert!(e[59] < 1e-4, "{:e}", e[59]);
+}
+
+/// A unit mass on a rail pushed by two thrusters with gains 1 and 2: `q̈ = u1 + 2 u2`.
+struct TwoThrusters {
+    x: [f64; 2],
+}
+
+impl Plant for TwoThrusters {
+    fn state_dim(&self) -> usize {
+        2
+    }
+    fn input_dim(&self) -> usize {
+        2
+    }
+    fn sample_period(&self) -> f64 {
+        1e-3
+    }
+    fn reset(&mut self, x0: &[f64]) -> Result<(), PlantError> {
+        self.x.copy_from_slice(x0);
+        Ok(())
+    }
+    fn state(&self, x: &mut [f64]) {
+        x.copy_from_slice(&self.x);
+    }
+    fn step(&mut self, u: &[f64]) -> Result<StepInfo, PlantError> {
+        plant::check_len("input", u.len(), 2)?;
+        plant::check_finite_input(u)?;
+        let a = u[0] + 2.0 * u[1] - 3.0 * self.x[0].sin();
+        self.x[0] += 1e-3 * self.x[1] + 0.5e-6 * a;
+        self.x[1] += 1e-3 * a;
+        Ok(StepInfo::default())
+    }
+}
+
+#[test]
+fn more_inputs_than_tracked_coordinates_gives_the_least_norm_input() {
+    let r = ReferenceSpec::Sin4 { duration: 1.0, start: vec![0.0], amplitude: vec![0.5] }
+        .build(1e-3, Path::new("."))
+        .unwrap();
+    let cfg = IlnnConfig { nominal: NominalG::Matrix { rows: vec![vec![0.8, 1.5]] }, ..Default::default() };
+    let mut c = Ilnn::new(cfg.validate(1, 2).unwrap(), &r).unwrap();
+    let mut plant = TwoThrusters { x: [0.0; 2] };
+    testing::check_plant(&mut plant, &[0.1, 0.0], 1.0, 100).unwrap();
+    let mut runner = Runner::new(2, 2);
+    let mut last = f64::INFINITY;
+    for trial in 0..40 {
+        let opts = TrialOptions { trial, horizon: 1000, bound: None, divergence_limit: 10.0, trace: true };
+        let t = runner.run_trial(&mut plant, &mut c, &r, &[0.0, 0.0], opts).unwrap();
+        // Least norm: u ∥ Ĝᵀ = [0.8, 1.5], i.e. u2 = 1.875 u1 at every sample.
+        for u in t.trace.as_ref().unwrap().u.chunks(2) {
+            assert!((u[1] - 1.875 * u[0]).abs() <= 1e-9 * (1.0 + u[0].abs()), "{u:?}");
+        }
+        last = t.summary.max_abs_error;
+    }
+    assert!(last < 1e-4, "final {last:e}");
+}
+
+#[test]
+fn singular_value_clamp_and_eq11_premise_are_reported() {
+    let r = reference();
+    let cfg = IlnnConfig {
+        gamma_g: vec![0.01],
+        sv_band: [0.5, 2.0],
+        nominal: NominalG::DiagonalInertia { inertia: vec![8.0, 1.0] }, // σ = 1/8 < 0.5: clamped
+        deadzone: vec![1e-3, 4e-3],
+        k2: K2Mode::Eq11 { relative_error: 0.5, cap: 5.0 }, // ε_min/ε_max = 0.25 < ‖E‖ = 0.5
+        ..Default::default()
+    };
+    let mut c = ilnn(&cfg, &r);
+    let mut runner = Runner::new(4, 2);
+    let opts = TrialOptions { trial: 0, horizon: 2000, bound: None, divergence_limit: 10.0, trace: false };
+    let t = runner.run_trial(&mut arm(), &mut c, &r, &x0(&r), opts).unwrap();
+    assert!(t.summary.notes.sv_clamped > 0);
+    assert!(t.summary.notes.k2_premise_failed);
+    assert_eq!(t.summary.notes.k2_max, Some(5.0));
+    // Premise holds (equal widths); eq. (11) asks for 0.5/(ε − 0.5ε)·‖u'‖ = 1000‖u'‖, far above the cap.
+    let ok =
+        IlnnConfig { deadzone: vec![1e-3], k2: K2Mode::Eq11 { relative_error: 0.5, cap: 20.0 }, ..Default::default() };
+    let mut c = ilnn(&ok, &r);
+    let t = runner.run_trial(&mut arm(), &mut c, &r, &x0(&r), opts).unwrap();
+    assert!(!t.summary.notes.k2_premise_failed);
+    assert_eq!(t.summary.notes.k2_max, Some(20.0));
+}
+
+#[test]
+fn an_unstable_gain_is_caught_as_divergence_with_trial_and_sample() {
+    let log = run(&IlnnConfig { gamma: vec![5e4], gamma_f: vec![5e4], ..Default::default() }, 30);
+    match log.failure {
+        Some(CoreError::Diverged { trial, sample, ref what }) => {
+            assert!(sample <= 2000 && !what.is_empty());
+            assert_eq!(log.trials.len(), trial, "every trial before the divergence is kept");
+            assert!(log.trials.iter().all(|t| t.max_abs_error.is_finite()));
+        }
+        other => panic!("expected divergence, got {other:?}"),
+    }
+}
+
+#[test]
+fn bad_settings_name_their_key() {
+    let cases: Vec<(IlnnConfig, &str)> = vec![
+        (IlnnConfig { deadzone: vec![-1e-3], ..Default::default() }, "controller.deadzone"),
+        (IlnnConfig { deadzone: vec![f64::NAN], ..Default::default() }, "controller.deadzone"),
+        (IlnnConfig { kernel: KernelSpec::PreviousTrial, ..Default::default() }, "controller.kernel"),
+        (IlnnConfig { kernel_f: KernelSpec::Pi { proportional: -0.9 }, ..Default::default() }, "controller.kernel_f"),
+        (IlnnConfig { gamma: vec![1.0, 2.0, 3.0], ..Default::default() }, "controller.gamma"),
+        (IlnnConfig { lead: 2, ..Default::default() }, "controller.lead"),
+        (IlnnConfig { sv_band: [0.0, 1.0], ..Default::default() }, "controller.sv_band"),
+    ];
+    for (cfg, key) in cases {
+        let e = cfg.validate(2, 2).err().expect("rejected").to_string();
+        assert!(e.contains(&format!("`{key}`")), "{key}: {e}");
+    }
+}
