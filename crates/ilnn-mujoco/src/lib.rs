@@ -1,1 +1,13 @@
-//! MuJoCo plants for ilnn-core (placeholder until the plant lands).
+//! # ilnn-mujoco
+//!
+//! MuJoCo plants for `ilnn-core`: MJCF and URDF arms driven by torque through motor actuators. MuJoCo only
+//! implements the core's [`ilnn_core::Plant`] (and [`ilnn_core::ArmDynamics`] for model-based baselines);
+//! the controller and the trial loop stay in the core.
+
+pub mod error;
+pub mod model;
+pub mod plant;
+
+pub use error::MujocoError;
+pub use model::{ControlledJoint, ModelSource, UrdfJoint, controlled_joints, joint_names, load_model, urdf_joints};
+pub use plant::{MujocoPlant, MujocoPlantOptions};

@@ -1,0 +1,93 @@
+//! Errors of the MuJoCo plant. Each names the file, joint or value at fault and how to fix it.
+
+use thiserror::Error;
+
+/// An error while loading or configuring a MuJoCo plant.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum MujocoError {
+    /// The model file does not exist.
+    #[error(
+        "model file `{path}` not found; check the `model` path (relative paths are taken from the experiment file's folder)"
+    )]
+    ModelNotFound {
+        /// The path as given.
+        path: String,
+    },
+    /// MuJoCo could not load the model.
+    #[error("MuJoCo could not load `{path}`: {message}")]
+    ModelLoad {
+        /// The file (or `<string>`).
+        path: String,
+        /// MuJoCo's message.
+        message: String,
+    },
+    /// The URDF could not be read.
+    #[error("could not read URDF `{path}`: {message}")]
+    Urdf {
+        /// The file.
+        path: String,
+        /// The parser's message.
+        message: String,
+    },
+    /// A controlled joint is not in the model.
+    #[error("joint `{joint}` is not in the model; its joints are: {available}")]
+    UnknownJoint {
+        /// The name given.
+        joint: String,
+        /// Joints the model has.
+        available: String,
+    },
+    /// A controlled joint is not a hinge or slide joint.
+    #[error("joint `{joint}` is a {kind} joint; only hinge and slide joints can be controlled")]
+    UnsupportedJoint {
+        /// The joint.
+        joint: String,
+        /// Its type.
+        kind: String,
+    },
+    /// A controlled joint has no motor actuator.
+    #[error(
+        "joint `{joint}` has no motor actuator; add `<motor joint=\"{joint}\" gear=\"1\"/>` to the model's <actuator> section"
+    )]
+    NoActuator {
+        /// The joint.
+        joint: String,
+    },
+    /// The actuator of a controlled joint is not a plain torque motor.
+    #[error(
+        "actuator `{actuator}` of joint `{joint}` is not a torque motor (it has gain, bias or dynamics); use <motor>"
+    )]
+    NotMotor {
+        /// The joint.
+        joint: String,
+        /// The actuator.
+        actuator: String,
+    },
+    /// Nothing to control.
+    #[error("the model has no joint driven by a motor actuator; name the controlled joints or add <motor> actuators")]
+    NoControlledJoints,
+    /// The control period is not a whole multiple of the timestep.
+    #[error(
+        "control period {period} s is not a whole multiple of the model timestep {timestep} s; choose k·{timestep} s"
+    )]
+    ControlPeriod {
+        /// Requested period.
+        period: f64,
+        /// Model timestep.
+        timestep: f64,
+    },
+    /// A named body is not in the model.
+    #[error("body `{body}` is not in the model")]
+    UnknownBody {
+        /// The name given.
+        body: String,
+    },
+    /// An option value is out of range.
+    #[error("invalid `{key}`: {reason}")]
+    Invalid {
+        /// The key.
+        key: String,
+        /// Why.
+        reason: String,
+    },
+}

@@ -1,0 +1,236 @@
+//! [`MujocoPlant`]: a MuJoCo model driven by torque, as an `ilnn_core::Plant`.
+//!
+//! State `x = [q; q̇]` of the controlled joints, input `u = τ` (N·m or N). Per sample the torque becomes
+//! `ctrl = τ / gear`, clipped to `ctrlrange` (counted as saturation), and is held over
+//! `control_period / timestep` MuJoCo steps. Every `reset` starts from exactly the same `mjData`
+//! (`mj_resetData`: qpos0, zero qvel, act, ctrl, applied forces, warm-start, time and warning counters),
+//! then sets the controlled joints, so identical trials are bit-identical. A MuJoCo warning or a non-finite
+//! state is an error.
+
+use std::sync::Arc;
+
+use ilnn_core::plant::{check_finite_input, check_len};
+use ilnn_core::{ArmDynamics, Plant, PlantError, StepInfo};
+use mujoco_rs::prelude::*;
+
+use crate::error::MujocoError;
+use crate::model::{ControlledJoint, ModelSource, controlled_joints, load_model};
+
+/// Options of a [`MujocoPlant`] (plain data).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MujocoPlantOptions {
+    /// Controlled joints by name; `None`: every joint driven by a motor actuator.
+    pub joints: Option<Vec<String>>,
+    /// Control (sample) period `T`, s; `None`: the model timestep. Must be a whole multiple of it.
+    pub control_period: Option<f64>,
+    /// Override the model's gravity (m/s²).
+    pub gravity: Option<[f64; 3]>,
+    /// Override the model's timestep (s).
+    pub timestep: Option<f64>,
+    /// Disable contacts.
+    pub disable_contacts: bool,
+}
+
+impl Default for MujocoPlantOptions {
+    fn default() -> Self {
+        Self { joints: None, control_period: None, gravity: None, timestep: None, disable_contacts: false }
+    }
+}
+
+const WARNING_NAMES: [&str; 8] = [
+    "inertia matrix too close to singular",
+    "contact buffer full",
+    "constraint buffer full",
+    "visual geom buffer full",
+    "bad qpos",
+    "bad qvel",
+    "bad qacc (MuJoCo reset the simulation)",
+    "bad ctrl",
+];
+
+/// A MuJoCo arm as a plant.
+pub struct MujocoPlant {
+    model: Arc<MjModel>,
+    data: MjData<Arc<MjModel>>,
+    probe: MjData<Arc<MjModel>>,
+    joints: Vec<ControlledJoint>,
+    substeps: usize,
+    period: f64,
+    full_m: Vec<f64>,
+}
+
+impl MujocoPlant {
+    /// Load a model and configure the plant.
+    pub fn load(source: &ModelSource, opts: &MujocoPlantOptions) -> Result<Self, MujocoError> {
+        let model = load_model(source)?;
+        Self::from_model(model, opts)
+    }
+
+    /// Configure the plant on a loaded model.
+    pub fn from_model(mut model: MjModel, opts: &MujocoPlantOptions) -> Result<Self, MujocoError> {
+        if let Some(g) = opts.gravity {
+            if g.iter().any(|v| !v.is_finite()) {
+                return Err(MujocoError::Invalid { key: "plant.gravity".into(), reason: "must be finite".into() });
+            }
+            model.opt_mut().gravity = g;
+        }
+        if let Some(dt) = opts.timestep {
+            if !(dt.is_finite() && dt > 0.0) {
+                return Err(MujocoError::Invalid { key: "plant.timestep".into(), reason: "must be positive".into() });
+            }
+            model.opt_mut().timestep = dt;
+        }
+        if opts.disable_contacts {
+            model.opt_mut().disableflags |= MjtDisableBit::mjDSBL_CONTACT as i32;
+        }
+        let joints = controlled_joints(&model, opts.joints.as_deref())?;
+        let timestep = model.opt().timestep;
+        let period = opts.control_period.unwrap_or(timestep);
+        let ratio = period / timestep;
+        let substeps = ratio.round();
+        if !(period.is_finite() && period > 0.0) || substeps < 1.0 || (ratio - substeps).abs() > 1e-9 * ratio.max(1.0) {
+            return Err(MujocoError::ControlPeriod { period, timestep });
+        }
+        let nv = model.ffi().nv as usize;
+        let model = Arc::new(model);
+        let data = MjData::new(model.clone());
+        let probe = MjData::new(model.clone());
+        Ok(Self { model, data, probe, joints, substeps: substeps as usize, period, full_m: vec![0.0; nv * nv] })
+    }
+
+    /// The model.
+    pub fn model(&self) -> &MjModel {
+        &self.model
+    }
+
+    /// The controlled joints, in state order.
+    pub fn joints(&self) -> &[ControlledJoint] {
+        &self.joints
+    }
+
+    /// MuJoCo steps per sample.
+    pub fn substeps(&self) -> usize {
+        self.substeps
+    }
+
+    /// The simulation data (read-only).
+    pub fn data(&self) -> &MjData<Arc<MjModel>> {
+        &self.data
+    }
+
+    fn check_warnings(&self) -> Result<(), PlantError> {
+        for (i, w) in self.data.warning().iter().enumerate() {
+            if w.number > 0 {
+                let what = WARNING_NAMES.get(i).copied().unwrap_or("unknown warning");
+                return Err(PlantError::Simulator(format!("MuJoCo warning: {what} (info {})", w.lastinfo)));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Put `q` and `q̇` (zero when `None`) of the controlled joints into `probe`, the others at `qpos0` and at
+/// rest, and run `mj_forward`.
+fn probe_at(probe: &mut MjData<Arc<MjModel>>, joints: &[ControlledJoint], q: &[f64], qd: Option<&[f64]>) {
+    probe.reset();
+    for (j, cj) in joints.iter().enumerate() {
+        probe.qpos_mut()[cj.qpos_adr] = q[j];
+        probe.qvel_mut()[cj.dof_adr] = qd.map_or(0.0, |v| v[j]);
+    }
+    probe.forward();
+}
+
+impl Plant for MujocoPlant {
+    fn state_dim(&self) -> usize {
+        2 * self.joints.len()
+    }
+
+    fn input_dim(&self) -> usize {
+        self.joints.len()
+    }
+
+    fn sample_period(&self) -> f64 {
+        self.period
+    }
+
+    fn reset(&mut self, x0: &[f64]) -> Result<(), PlantError> {
+        let n = self.joints.len();
+        check_len("initial state", x0.len(), 2 * n)?;
+        ilnn_core::plant::check_finite_state(x0)?;
+        self.data.reset();
+        for (j, cj) in self.joints.iter().enumerate() {
+            self.data.qpos_mut()[cj.qpos_adr] = x0[j];
+            self.data.qvel_mut()[cj.dof_adr] = x0[n + j];
+        }
+        self.data.forward();
+        self.check_warnings()
+    }
+
+    fn state(&self, x: &mut [f64]) {
+        let n = self.joints.len();
+        let (qpos, qvel) = (self.data.qpos(), self.data.qvel());
+        for (j, cj) in self.joints.iter().enumerate() {
+            x[j] = qpos[cj.qpos_adr];
+            x[n + j] = qvel[cj.dof_adr];
+        }
+    }
+
+    fn step(&mut self, u: &[f64]) -> Result<StepInfo, PlantError> {
+        check_len("input", u.len(), self.joints.len())?;
+        check_finite_input(u)?;
+        let mut saturated = 0;
+        let ctrl = self.data.ctrl_mut();
+        for (cj, &tau) in self.joints.iter().zip(u) {
+            let mut c = tau / cj.gear;
+            if let Some((lo, hi)) = cj.ctrl_range {
+                if c < lo || c > hi {
+                    saturated += 1;
+                    c = c.clamp(lo, hi);
+                }
+            }
+            ctrl[cj.actuator] = c;
+        }
+        for _ in 0..self.substeps {
+            self.data.step();
+        }
+        self.check_warnings()?;
+        for (i, v) in self.data.qpos().iter().chain(self.data.qvel()).enumerate() {
+            if !v.is_finite() {
+                return Err(PlantError::NonFiniteState { index: i, value: *v });
+            }
+        }
+        Ok(StepInfo { saturated })
+    }
+
+    fn input_limits(&self) -> Option<Vec<(f64, f64)>> {
+        self.joints.iter().map(|j| j.torque_limits()).collect::<Option<Vec<_>>>()
+    }
+}
+
+impl ArmDynamics for MujocoPlant {
+    fn dof(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// The controlled joints' block of MuJoCo's mass matrix (`mj_fullM`) at `q` (others at `qpos0`).
+    fn mass_matrix(&mut self, q: &[f64], out: &mut [f64]) {
+        let n = self.joints.len();
+        probe_at(&mut self.probe, &self.joints, q, None);
+        let nv = self.model.ffi().nv as usize;
+        self.probe.full_m(&mut self.full_m).expect("full_m buffer has nv² entries");
+        for (a, ja) in self.joints.iter().enumerate() {
+            for (b, jb) in self.joints.iter().enumerate() {
+                out[a * n + b] = self.full_m[ja.dof_adr * nv + jb.dof_adr];
+            }
+        }
+    }
+
+    /// MuJoCo's `qfrc_bias` (Coriolis, centrifugal, gravity) of the controlled joints at `(q, q̇)`.
+    fn bias_forces(&mut self, q: &[f64], qd: &[f64], out: &mut [f64]) {
+        probe_at(&mut self.probe, &self.joints, q, Some(qd));
+        let bias = self.probe.qfrc_bias();
+        for (j, cj) in self.joints.iter().enumerate() {
+            out[j] = bias[cj.dof_adr];
+        }
+    }
+}
