@@ -129,10 +129,11 @@ impl Basis for GaussianBasis {
 }
 
 /// Choice of basis in a configuration file (`controller.basis`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum BasisSpec {
     /// [`ConstantBasis`].
+    #[default]
     Constant,
     /// [`TaylorBasis`] with `scale` per state component (rad, rad/s for an arm).
     Taylor {
@@ -162,12 +163,6 @@ fn one() -> f64 {
 
 fn yes() -> bool {
     true
-}
-
-impl Default for BasisSpec {
-    fn default() -> Self {
-        BasisSpec::Constant
-    }
 }
 
 fn broadcast(key: &str, v: &[f64], n: usize) -> Result<Vec<f64>, ConfigError> {

@@ -393,7 +393,7 @@ fn g_direction(basis: &dyn Basis, x_ref: &[f64], phi: &mut [f64], dir: &mut [f64
     }
     basis.eval(x_ref, x_ref, phi);
     let p2: f64 = phi.iter().map(|p| p * p).sum();
-    if !(p2 > 0.0) {
+    if p2.is_nan() || p2 <= 0.0 {
         return false;
     }
     for (d, p) in dir.iter_mut().zip(phi.iter()) {
@@ -708,11 +708,11 @@ impl Controller for Ilnn {
         self.tracked_error();
         deadzone(&self.et, &self.s.eps, &mut self.etd);
         // Lead 1: network k−1 learns from the error at k with the φ, u it applied.
-        if self.s.config.lead == 1 {
-            if let Some(j) = self.prev_k.take() {
-                self.learn(j, true);
-                self.reference.state_at(k, &mut self.xr);
-            }
+        if self.s.config.lead == 1
+            && let Some(j) = self.prev_k.take()
+        {
+            self.learn(j, true);
+            self.reference.state_at(k, &mut self.xr);
         }
         self.basis.eval(x, &self.xr, &mut self.phi);
         // x̂̇_d (eq. 7), with the current trial's term.

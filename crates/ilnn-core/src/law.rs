@@ -98,13 +98,11 @@ pub fn clamp_singular_values(g: &mut DMatrix<f64>, lo: f64, hi: f64, zero_rows: 
             changed = true;
         }
     }
-    if changed {
-        if let Ok(m) = svd.recompose() {
-            *g = m;
-            for (r, &z) in zero_rows.iter().enumerate() {
-                if z {
-                    g.row_mut(r).fill(0.0);
-                }
+    if changed && let Ok(m) = svd.recompose() {
+        *g = m;
+        for (r, &z) in zero_rows.iter().enumerate() {
+            if z {
+                g.row_mut(r).fill(0.0);
             }
         }
     }

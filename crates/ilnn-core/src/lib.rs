@@ -16,6 +16,7 @@ pub mod ilnn;
 pub mod kernel;
 pub mod law;
 pub mod log;
+pub mod metrics;
 pub mod plant;
 pub mod reference;
 pub mod runner;

@@ -76,7 +76,10 @@ impl Reference {
         if !(self.period.is_finite() && self.period > 0.0) {
             return Err(CoreError::Reference("the sample period must be positive".into()));
         }
-        if self.dof == 0 || self.q.len() != self.qd.len() || self.q.len() % self.dof != 0 || self.q.len() < 2 * self.dof
+        if self.dof == 0
+            || self.q.len() != self.qd.len()
+            || !self.q.len().is_multiple_of(self.dof)
+            || self.q.len() < 2 * self.dof
         {
             return Err(CoreError::Reference("q and q̇ must hold the same number (≥ 2) of full samples".into()));
         }

@@ -102,11 +102,12 @@ impl Runner {
                     ),
                 });
             }
-            if let Some(b) = opts.bound {
-                if k >= 1 && ek > b {
-                    stopped_at = Some(k);
-                    break;
-                }
+            if let Some(b) = opts.bound
+                && k >= 1
+                && ek > b
+            {
+                stopped_at = Some(k);
+                break;
             }
             if k == horizon {
                 break;

@@ -267,7 +267,7 @@ fn bad_settings_name_their_key() {
         (IlnnConfig { sv_band: [0.0, 1.0], ..Default::default() }, "controller.sv_band"),
     ];
     for (cfg, key) in cases {
-        let e = cfg.validate(2, 2).err().expect("rejected").to_string();
+        let e = cfg.validate(2, 2).expect_err("rejected").to_string();
         assert!(e.contains(&format!("`{key}`")), "{key}: {e}");
     }
 }

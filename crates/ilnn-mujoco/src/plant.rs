@@ -17,7 +17,7 @@ use crate::error::MujocoError;
 use crate::model::{ControlledJoint, ModelSource, controlled_joints, load_model};
 
 /// Options of a [`MujocoPlant`] (plain data).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct MujocoPlantOptions {
     /// Controlled joints by name; `None`: every joint driven by a motor actuator.
     pub joints: Option<Vec<String>>,
@@ -29,12 +29,6 @@ pub struct MujocoPlantOptions {
     pub timestep: Option<f64>,
     /// Disable contacts.
     pub disable_contacts: bool,
-}
-
-impl Default for MujocoPlantOptions {
-    fn default() -> Self {
-        Self { joints: None, control_period: None, gravity: None, timestep: None, disable_contacts: false }
-    }
 }
 
 const WARNING_NAMES: [&str; 8] = [
@@ -182,11 +176,11 @@ impl Plant for MujocoPlant {
         let ctrl = self.data.ctrl_mut();
         for (cj, &tau) in self.joints.iter().zip(u) {
             let mut c = tau / cj.gear;
-            if let Some((lo, hi)) = cj.ctrl_range {
-                if c < lo || c > hi {
-                    saturated += 1;
-                    c = c.clamp(lo, hi);
-                }
+            if let Some((lo, hi)) = cj.ctrl_range
+                && (c < lo || c > hi)
+            {
+                saturated += 1;
+                c = c.clamp(lo, hi);
             }
             ctrl[cj.actuator] = c;
         }

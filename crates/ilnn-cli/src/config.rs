@@ -1,0 +1,175 @@
+//! Experiment files (TOML): plain data, every key documented in `docs/config.md`, unknown keys rejected.
+
+use std::path::{Path, PathBuf};
+
+use ilnn_core::{IlnnConfig, Reference, ReferenceSpec, SegmentalConfig, TraceSelect};
+use ilnn_mujoco::{ModelSource, MujocoPlant, MujocoPlantOptions};
+use serde::{Deserialize, Serialize};
+
+/// The plant section (`[plant]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlantConfig {
+    /// MJCF (`.xml`) or URDF (`.urdf`) file, relative to the experiment file. Required.
+    pub model: String,
+    /// Controlled joints, in order. Default: every joint driven by a motor actuator.
+    #[serde(default)]
+    pub joints: Option<Vec<String>>,
+    /// Control (sample) period `T`, s; a whole multiple of the timestep. Default: the model timestep.
+    #[serde(default)]
+    pub control_period: Option<f64>,
+    /// Override the model timestep, s. Default: the model's.
+    #[serde(default)]
+    pub timestep: Option<f64>,
+    /// Override gravity, m/s². Default: the model's.
+    #[serde(default)]
+    pub gravity: Option<[f64; 3]>,
+    /// Disable contacts. Default false.
+    #[serde(default)]
+    pub disable_contacts: bool,
+}
+
+/// The output section (`[output]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OutputConfig {
+    /// Which trials keep full traces (`none`, `first_last`, `all`). Default `first_last`.
+    pub traces: TraceSelect,
+    /// Write the learned state (`state.json`). Default true.
+    pub save_state: bool,
+}
+
+impl Default for OutputConfig {
+    fn default() -> Self {
+        Self { traces: TraceSelect::FirstLast, save_state: true }
+    }
+}
+
+fn default_trials() -> usize {
+    60
+}
+
+fn default_divergence_limit() -> f64 {
+    10.0
+}
+
+/// An experiment file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Experiment {
+    /// Trials to run. Default 60.
+    #[serde(default = "default_trials")]
+    pub trials: usize,
+    /// A tracking error above this is divergence, rad. Default 10.
+    #[serde(default = "default_divergence_limit")]
+    pub divergence_limit: f64,
+    /// The plant.
+    pub plant: PlantConfig,
+    /// The desired trajectory.
+    pub reference: ReferenceSpec,
+    /// The ILNN controller. Default: every ILNN default.
+    #[serde(default)]
+    pub controller: IlnnConfig,
+    /// Segmental training. Default: off.
+    #[serde(default)]
+    pub segmental: Option<SegmentalConfig>,
+    /// Outputs.
+    #[serde(default)]
+    pub output: OutputConfig,
+}
+
+/// A loaded experiment with the folder its relative paths are resolved against.
+#[derive(Debug, Clone)]
+pub struct LoadedExperiment {
+    /// The file.
+    pub path: PathBuf,
+    /// Its folder.
+    pub base: PathBuf,
+    /// The content.
+    pub exp: Experiment,
+}
+
+/// One-line description of a TOML error with its line number.
+fn toml_error(path: &Path, text: &str, e: &toml::de::Error) -> String {
+    let msg = e.message().split_whitespace().collect::<Vec<_>>().join(" ");
+    match e.span() {
+        Some(span) => {
+            let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
+            format!("{}:{line}: {msg}", path.display())
+        }
+        None => format!("{}: {msg}", path.display()),
+    }
+}
+
+impl LoadedExperiment {
+    /// Read and parse an experiment file (no validation beyond the schema).
+    pub fn read(path: &Path) -> anyhow::Result<Self> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| anyhow::anyhow!("cannot read experiment file `{}`: {e}", path.display()))?;
+        let exp: Experiment = toml::from_str(&text).map_err(|e| anyhow::anyhow!(toml_error(path, &text, &e)))?;
+        let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        Ok(Self { path: path.to_path_buf(), base, exp })
+    }
+
+    /// The model path resolved against the experiment's folder.
+    pub fn model_path(&self) -> PathBuf {
+        self.base.join(&self.exp.plant.model)
+    }
+
+    /// Plant options.
+    pub fn plant_options(&self) -> MujocoPlantOptions {
+        let p = &self.exp.plant;
+        MujocoPlantOptions {
+            joints: p.joints.clone(),
+            control_period: p.control_period,
+            gravity: p.gravity,
+            timestep: p.timestep,
+            disable_contacts: p.disable_contacts,
+        }
+    }
+
+    /// Load the plant.
+    pub fn plant(&self) -> anyhow::Result<MujocoPlant> {
+        if let Some(t) = self.exp.plant.control_period
+            && !t.is_finite()
+        {
+            anyhow::bail!(
+                "{}: invalid `plant.control_period`: must be a finite number of seconds",
+                self.path.display()
+            );
+        }
+        MujocoPlant::load(&ModelSource::Path(self.model_path()), &self.plant_options())
+            .map_err(|e| anyhow::anyhow!("{}: {e}", self.path.display()))
+    }
+
+    /// Check the top-level values.
+    pub fn validate_top(&self) -> anyhow::Result<()> {
+        let opts = ilnn_core::ExperimentOptions {
+            trials: self.exp.trials,
+            divergence_limit: self.exp.divergence_limit,
+            traces: self.exp.output.traces,
+        };
+        opts.validate().map_err(|e| anyhow::anyhow!("{}: {e}", self.path.display()))?;
+        if let Some(s) = &self.exp.segmental {
+            s.validate().map_err(|e| anyhow::anyhow!("{}: {e}", self.path.display()))?;
+        }
+        Ok(())
+    }
+
+    /// Build the reference at the plant's sample period, checking its joint count.
+    pub fn reference(&self, period: f64, dof: usize) -> anyhow::Result<Reference> {
+        let r = self
+            .exp
+            .reference
+            .build(period, &self.base)
+            .map_err(|e| anyhow::anyhow!("{}: {e}", self.path.display()))?;
+        if r.dof != dof {
+            anyhow::bail!(
+                "{}: invalid `reference`: it describes {} joints, the plant controls {dof}",
+                self.path.display(),
+                r.dof
+            );
+        }
+        Ok(r)
+    }
+}

@@ -1,0 +1,149 @@
+//! Output folders written atomically, and the files in them (`summary.json`, `trials.csv`, traces).
+
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, bail};
+use ilnn_core::{Trace, TrialSummary};
+use serde::Serialize;
+
+/// An output folder being written: everything goes to a temporary sibling folder first, which
+/// [`OutDir::commit`] renames into place, so an existing folder is untouched until the run succeeded.
+pub struct OutDir {
+    target: PathBuf,
+    tmp: PathBuf,
+    force: bool,
+    committed: bool,
+}
+
+impl OutDir {
+    /// Check the target (an existing non-empty folder needs `force`) and create the temporary folder.
+    pub fn create(target: &Path, force: bool) -> anyhow::Result<Self> {
+        if target.exists() {
+            if !target.is_dir() {
+                bail!("output path `{}` exists and is not a folder; choose another --out", target.display());
+            }
+            let non_empty = fs::read_dir(target)?.next().is_some();
+            if non_empty && !force {
+                bail!(
+                    "output folder `{}` exists and is not empty; pass --force to replace it or choose another --out",
+                    target.display()
+                );
+            }
+        }
+        let parent = target.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        fs::create_dir_all(parent).with_context(|| format!("cannot create `{}`", parent.display()))?;
+        let name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
+        let tmp = parent.join(format!(".{name}.tmp-{}", std::process::id()));
+        if tmp.exists() {
+            fs::remove_dir_all(&tmp)?;
+        }
+        fs::create_dir_all(&tmp).with_context(|| format!("cannot create `{}`", tmp.display()))?;
+        Ok(Self { target: target.to_path_buf(), tmp, force, committed: false })
+    }
+
+    /// Path of a file inside the (temporary) folder.
+    pub fn file(&self, name: &str) -> PathBuf {
+        self.tmp.join(name)
+    }
+
+    /// Write a file into the folder.
+    pub fn write(&self, name: &str, bytes: &[u8]) -> anyhow::Result<()> {
+        let mut f = fs::File::create(self.file(name))?;
+        f.write_all(bytes)?;
+        Ok(())
+    }
+
+    /// Write JSON, pretty-printed.
+    pub fn write_json<T: Serialize>(&self, name: &str, value: &T) -> anyhow::Result<()> {
+        self.write(name, &serde_json::to_vec_pretty(value)?)
+    }
+
+    /// Move the finished folder into place (replacing an existing one when forced).
+    pub fn commit(mut self) -> anyhow::Result<PathBuf> {
+        if self.target.exists() {
+            if !self.force && fs::read_dir(&self.target)?.next().is_some() {
+                bail!("output folder `{}` appeared while running; not replacing it", self.target.display());
+            }
+            let old = self.tmp.with_extension("old");
+            fs::rename(&self.target, &old)?;
+            fs::rename(&self.tmp, &self.target)?;
+            fs::remove_dir_all(&old)?;
+        } else {
+            fs::rename(&self.tmp, &self.target)?;
+        }
+        self.committed = true;
+        Ok(self.target.clone())
+    }
+}
+
+impl Drop for OutDir {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = fs::remove_dir_all(&self.tmp);
+        }
+    }
+}
+
+/// One row of `trials.csv`.
+#[derive(Debug, Serialize)]
+pub struct TrialRow {
+    trial: usize,
+    horizon: usize,
+    completed: bool,
+    stopped_at: Option<usize>,
+    max_abs_error: f64,
+    rms_error: f64,
+    max_abs_torque: f64,
+    saturated_fraction: f64,
+}
+
+impl From<&TrialSummary> for TrialRow {
+    fn from(t: &TrialSummary) -> Self {
+        Self {
+            trial: t.trial,
+            horizon: t.horizon,
+            completed: t.completed,
+            stopped_at: t.stopped_at,
+            max_abs_error: t.max_abs_error,
+            rms_error: t.rms_error,
+            max_abs_torque: t.max_abs_torque,
+            saturated_fraction: t.saturated_fraction,
+        }
+    }
+}
+
+/// `trials.csv` content.
+pub fn trials_csv(trials: &[TrialSummary]) -> anyhow::Result<Vec<u8>> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for t in trials {
+        w.serialize(TrialRow::from(t))?;
+    }
+    Ok(w.into_inner()?)
+}
+
+/// A trace as CSV: `t, q_d0.., q0.., qd0.., u0..` per sample (the last sample has no `u`).
+pub fn trace_csv(trace: &Trace) -> anyhow::Result<Vec<u8>> {
+    let (dof, m) = (trace.dof, trace.m);
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut header = vec!["t".to_string()];
+    header.extend((0..dof).map(|j| format!("q_des{j}")));
+    header.extend((0..dof).map(|j| format!("q{j}")));
+    header.extend((0..dof).map(|j| format!("qd{j}")));
+    header.extend((0..m).map(|j| format!("u{j}")));
+    w.write_record(&header)?;
+    for k in 0..trace.samples() {
+        let mut row = vec![format!("{}", k as f64 * trace.period)];
+        row.extend(trace.q_des[k * dof..(k + 1) * dof].iter().map(|v| v.to_string()));
+        row.extend(trace.q[k * dof..(k + 1) * dof].iter().map(|v| v.to_string()));
+        row.extend(trace.qd[k * dof..(k + 1) * dof].iter().map(|v| v.to_string()));
+        if (k + 1) * m <= trace.u.len() {
+            row.extend(trace.u[k * m..(k + 1) * m].iter().map(|v| v.to_string()));
+        } else {
+            row.extend((0..m).map(|_| String::new()));
+        }
+        w.write_record(&row)?;
+    }
+    Ok(w.into_inner()?)
+}

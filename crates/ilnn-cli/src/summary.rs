@@ -1,0 +1,126 @@
+//! `summary.json`: the schema shared by `ilnn run` and every controller of `ilnn compare`.
+
+use std::collections::BTreeMap;
+
+use ilnn_core::metrics::{final_max_abs_error, first_trial_below, peak_error};
+use ilnn_core::{CoreError, SegmentalConfig, TrialSummary};
+use serde::Serialize;
+
+/// Where and why an experiment diverged.
+#[derive(Debug, Serialize)]
+pub struct FailureInfo {
+    /// Trial index, if known.
+    pub trial: Option<usize>,
+    /// Sample index, if known.
+    pub sample: Option<usize>,
+    /// The message.
+    pub message: String,
+}
+
+impl From<&CoreError> for FailureInfo {
+    fn from(e: &CoreError) -> Self {
+        let (trial, sample) = match e {
+            CoreError::Diverged { trial, sample, .. } | CoreError::Plant { trial, sample, .. } => {
+                (Some(*trial), Some(*sample))
+            }
+            _ => (None, None),
+        };
+        Self { trial, sample, message: e.to_string() }
+    }
+}
+
+/// Segmental settings echoed in the summary.
+#[derive(Debug, Serialize)]
+pub struct SegmentalInfo {
+    /// Bound `B`, rad.
+    pub bound: f64,
+    /// Precision `P`, rad.
+    pub precision: f64,
+}
+
+/// The summary of one controller's experiment.
+#[derive(Debug, Serialize)]
+pub struct Summary {
+    /// Controller name.
+    pub controller: String,
+    /// Model file.
+    pub model: String,
+    /// Experiment file.
+    pub experiment: String,
+    /// Controlled joints.
+    pub joints: Vec<String>,
+    /// Control intervals per trial `N`.
+    pub samples: usize,
+    /// Sample period `T`, s.
+    pub sample_period: f64,
+    /// Learned parameters.
+    pub parameter_count: usize,
+    /// One object per trial.
+    pub trials: Vec<TrialSummary>,
+    /// Max of `max_abs_error` over all trials, stopped or not, rad.
+    pub peak_error: f64,
+    /// `max_abs_error` of the last completed trial, rad.
+    pub final_max_abs_error: Option<f64>,
+    /// First completed whole-trajectory trial below 1e-3, 1e-4, 1e-5 rad.
+    pub first_trial_below: BTreeMap<String, Option<usize>>,
+    /// Whether the experiment diverged.
+    pub diverged: bool,
+    /// The divergence, if any.
+    pub failure: Option<FailureInfo>,
+    /// Segmental training settings, or null.
+    pub segmental: Option<SegmentalInfo>,
+    /// Wall-clock time of the experiment, s.
+    pub elapsed_seconds: f64,
+    /// Wall-clock time per simulated sample (physics + controller + bookkeeping), s.
+    pub seconds_per_sample: f64,
+}
+
+/// Everything [`Summary::new`] needs besides the trials.
+pub struct SummaryContext<'a> {
+    /// Controller name.
+    pub controller: &'a str,
+    /// Model file.
+    pub model: String,
+    /// Experiment file.
+    pub experiment: String,
+    /// Joints.
+    pub joints: Vec<String>,
+    /// `N`.
+    pub samples: usize,
+    /// `T`.
+    pub sample_period: f64,
+    /// Learned parameters.
+    pub parameter_count: usize,
+    /// Segmental settings.
+    pub segmental: Option<&'a SegmentalConfig>,
+    /// Wall time.
+    pub elapsed_seconds: f64,
+}
+
+impl Summary {
+    /// Build from the trials and the failure.
+    pub fn new(ctx: SummaryContext<'_>, trials: Vec<TrialSummary>, failure: Option<&CoreError>) -> Self {
+        let thresholds = [("1e-3", 1e-3), ("1e-4", 1e-4), ("1e-5", 1e-5)];
+        let first =
+            thresholds.iter().map(|(k, v)| (k.to_string(), first_trial_below(&trials, ctx.samples, *v))).collect();
+        let simulated: usize = trials.iter().map(|t| t.stopped_at.unwrap_or(t.horizon)).sum();
+        Self {
+            controller: ctx.controller.to_string(),
+            model: ctx.model,
+            experiment: ctx.experiment,
+            joints: ctx.joints,
+            samples: ctx.samples,
+            sample_period: ctx.sample_period,
+            parameter_count: ctx.parameter_count,
+            peak_error: peak_error(&trials),
+            final_max_abs_error: final_max_abs_error(&trials),
+            first_trial_below: first,
+            diverged: failure.is_some(),
+            failure: failure.map(FailureInfo::from),
+            segmental: ctx.segmental.map(|s| SegmentalInfo { bound: s.bound, precision: s.precision }),
+            elapsed_seconds: ctx.elapsed_seconds,
+            seconds_per_sample: if simulated > 0 { ctx.elapsed_seconds / simulated as f64 } else { 0.0 },
+            trials,
+        }
+    }
+}

@@ -1,0 +1,185 @@
+//! End-to-end runs of the `ilnn` binary: the demo, determinism, and every kind of bad input.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn ilnn(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ilnn")).args(args).output().expect("ilnn runs")
+}
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().unwrap()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn assert_clean_failure(o: &Output, code: i32, needles: &[&str]) {
+    let err = stderr(o);
+    assert_eq!(o.status.code(), Some(code), "stderr: {err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "one line expected: {err}");
+    assert!(!err.contains("panicked") && !err.contains("backtrace"), "{err}");
+    for n in needles {
+        assert!(err.contains(n), "`{n}` missing from: {err}");
+    }
+}
+
+/// An experiment file in `dir` with the two-link model and `extra` TOML appended to the defaults.
+fn experiment(dir: &Path, name: &str, plant: &str, extra: &str) -> PathBuf {
+    let model = root().join("models/two_link_arm.xml");
+    let text = format!(
+        "trials = 3\n{extra}\n[plant]\nmodel = {model:?}\n{plant}\n\n[reference]\nkind = \"rest_to_rest\"\nduration = 0.3\nstart = [0.0, 0.0]\ngoal = [0.3, -0.2]\n"
+    );
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn summary(dir: &Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap()
+}
+
+#[test]
+fn inspect_prints_joints_actuators_and_mass_matrix() {
+    let model = root().join("models/two_link_arm.xml");
+    let o = ilnn(&["inspect", model.to_str().unwrap()]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for n in ["shoulder", "elbow", "shoulder_motor", "ctrlrange [-300, 300]", "nq = 2", "0.001 s"] {
+        assert!(out.contains(n), "`{n}` missing:\n{out}");
+    }
+    // M(0) = [p1 + p2 + 2 p3, p2 + p3; p2 + p3, p2] = [5.4, 1.63; 1.63, 0.76].
+    assert!(out.contains("5.400000") && out.contains("1.630000") && out.contains("0.760000"), "{out}");
+}
+
+#[test]
+fn inspect_bad_files_exit_2_with_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let missing = dir.path().join("nope.xml");
+    assert_clean_failure(&ilnn(&["inspect", missing.to_str().unwrap()]), 2, &["nope.xml", "not found"]);
+    let bad = dir.path().join("bad.xml");
+    std::fs::write(&bad, "<mujoco><worldbody><body></worldbody>").unwrap();
+    assert_clean_failure(&ilnn(&["inspect", bad.to_str().unwrap()]), 2, &["bad.xml"]);
+}
+
+#[test]
+fn demo_learns_and_is_byte_identical_twice() {
+    let dir = tempfile::tempdir().unwrap();
+    let exp = root().join("examples/two_link.toml");
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    for out in [&a, &b] {
+        let o = ilnn(&["run", exp.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let s = summary(&a);
+    assert_eq!(s["controller"], "ilnn");
+    assert_eq!(s["diverged"], false);
+    assert_eq!(s["trials"].as_array().unwrap().len(), 60);
+    assert!(s["first_trial_below"]["1e-3"].as_u64().unwrap() <= 10, "{}", s["first_trial_below"]);
+    assert!(s["final_max_abs_error"].as_f64().unwrap() < 1e-4, "{}", s["final_max_abs_error"]);
+    let t0 = &s["trials"][0];
+    for key in [
+        "trial",
+        "horizon",
+        "completed",
+        "stopped_at",
+        "max_abs_error",
+        "rms_error",
+        "max_abs_torque",
+        "saturated_fraction",
+    ] {
+        assert!(t0.get(key).is_some(), "trial object lacks `{key}`");
+    }
+    assert!(s["peak_error"].as_f64().unwrap() >= t0["max_abs_error"].as_f64().unwrap());
+    assert_eq!(std::fs::read(a.join("trials.csv")).unwrap(), std::fs::read(b.join("trials.csv")).unwrap());
+    for f in ["trace_first.csv", "trace_last.csv", "state.json", "experiment.toml"] {
+        assert!(a.join(f).is_file(), "{f} missing");
+    }
+}
+
+#[test]
+fn bad_experiments_exit_2_name_the_problem_and_leave_outputs_untouched() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let no_motor = d.join("no_motor.xml");
+    std::fs::write(
+        &no_motor,
+        r#"<mujoco><worldbody><body><joint name="a" type="hinge"/><geom size="0.1" mass="1"/>
+           <body pos="1 0 0"><joint name="b" type="hinge"/><geom size="0.1" mass="1"/></body></body></worldbody>
+           <actuator><motor joint="a"/></actuator></mujoco>"#,
+    )
+    .unwrap();
+    let malformed = d.join("malformed.xml");
+    std::fs::write(&malformed, "<mujoco><worldbody>").unwrap();
+    let cases: Vec<(PathBuf, Vec<String>)> = vec![
+        (experiment(d, "missing_model.toml", "", "").with_file_name("missing_model.toml"), vec![]),
+        (experiment(d, "unknown_joint.toml", "joints = [\"shoulder\", \"wrist\"]", ""), vec!["`wrist`".into()]),
+        (experiment(d, "period.toml", "control_period = 0.0015", ""), vec!["0.0015".into(), "multiple".into()]),
+        (experiment(d, "deadzone.toml", "", "[controller]\ndeadzone = [-1e-3]\n"), vec!["controller.deadzone".into()]),
+        (
+            experiment(d, "kernel.toml", "", "[controller.kernel]\nkind = \"previous_trial\"\n"),
+            vec!["controller.kernel".into(), "positive real".into()],
+        ),
+        (experiment(d, "nan.toml", "", "[controller]\ngamma = [nan]\n"), vec!["controller.gamma".into()]),
+        (experiment(d, "unknown_key.toml", "", "speed = 3\n"), vec!["speed".into(), "unknown_key.toml:".into()]),
+    ];
+    // The missing model case: point the model somewhere that does not exist.
+    let text = std::fs::read_to_string(&cases[0].0).unwrap().replace("two_link_arm.xml", "gone.xml");
+    std::fs::write(&cases[0].0, text).unwrap();
+    let mut all = cases;
+    all[0].1 = vec!["gone.xml".into(), "not found".into()];
+    for (model, needle) in [(&malformed, "malformed.xml"), (&no_motor, "`b` has no motor")] {
+        let p = experiment(d, &format!("{needle}.toml").replace(['`', ' '], "_"), "joints = [\"a\", \"b\"]", "");
+        let text = std::fs::read_to_string(&p).unwrap();
+        let text = text.replace(&format!("{:?}", root().join("models/two_link_arm.xml")), &format!("{model:?}"));
+        let text = if needle == "malformed.xml" { text.replace("joints = [\"a\", \"b\"]", "") } else { text };
+        std::fs::write(&p, text).unwrap();
+        all.push((p, vec![needle.to_string()]));
+    }
+    let out = d.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("keep.txt"), "precious").unwrap();
+    for (exp, needles) in &all {
+        let o = ilnn(&["run", exp.to_str().unwrap(), "--out", out.to_str().unwrap(), "--force", "--quiet"]);
+        let mut n: Vec<&str> = needles.iter().map(String::as_str).collect();
+        let file = exp.file_name().unwrap().to_str().unwrap().to_string();
+        if !n.iter().any(|s| s.contains(".xml")) {
+            n.push(&file);
+        }
+        assert_clean_failure(&o, 2, &n);
+        assert_eq!(std::fs::read_to_string(out.join("keep.txt")).unwrap(), "precious", "{file} touched the output");
+        assert_eq!(std::fs::read_dir(&out).unwrap().count(), 1);
+    }
+    // No --force on a non-empty folder.
+    let ok = experiment(d, "ok.toml", "", "");
+    let o = ilnn(&["run", ok.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    assert_clean_failure(&o, 2, &["not empty", "--force"]);
+    // No stray temporary folders.
+    let stray: Vec<_> = std::fs::read_dir(d)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp-"))
+        .collect();
+    assert!(stray.is_empty());
+}
+
+#[test]
+fn divergence_exits_3_and_writes_the_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let exp = experiment(
+        dir.path(),
+        "unstable.toml",
+        "",
+        "trials = 20\ndivergence_limit = 0.01\n[controller]\ngamma = [1e6]\ngamma_f = [1e6]\n",
+    );
+    let text = std::fs::read_to_string(&exp).unwrap().replacen("trials = 3\n", "", 1);
+    std::fs::write(&exp, text).unwrap();
+    let out = dir.path().join("out");
+    let o = ilnn(&["run", exp.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    assert_clean_failure(&o, 3, &["diverged at trial", "sample"]);
+    let s = summary(&out);
+    assert_eq!(s["diverged"], true);
+    assert!(s["failure"]["trial"].is_u64() && s["failure"]["sample"].is_u64());
+    assert!(s["trials"].as_array().unwrap().iter().all(|t| t["max_abs_error"].is_f64()));
+}

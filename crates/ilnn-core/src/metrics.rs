@@ -1,0 +1,58 @@
+//! Figures of merit computed from trial summaries (never from live controllers).
+
+use crate::log::TrialSummary;
+
+/// Largest `max_abs_error` over every trial, stopped or not (rad); 0 for no trials.
+pub fn peak_error(trials: &[TrialSummary]) -> f64 {
+    trials.iter().map(|t| t.max_abs_error).fold(0.0, f64::max)
+}
+
+/// `max_abs_error` of the last completed trial.
+pub fn final_max_abs_error(trials: &[TrialSummary]) -> Option<f64> {
+    trials.iter().rev().find(|t| t.completed).map(|t| t.max_abs_error)
+}
+
+/// 0-based index of the first completed trial over the whole trajectory (`horizon == samples`) whose
+/// `max_abs_error` is below `threshold`.
+pub fn first_trial_below(trials: &[TrialSummary], samples: usize, threshold: f64) -> Option<usize> {
+    trials.iter().find(|t| t.completed && t.horizon == samples && t.max_abs_error < threshold).map(|t| t.trial)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::controller::TrialNotes;
+    use crate::log::EndReason;
+
+    fn t(trial: usize, horizon: usize, completed: bool, e: f64) -> TrialSummary {
+        TrialSummary {
+            trial,
+            horizon,
+            completed,
+            stopped_at: (!completed).then_some(horizon),
+            end: if completed { EndReason::Completed } else { EndReason::BoundExceeded },
+            max_abs_error: e,
+            max_error_sample: 0,
+            rms_error: e,
+            max_abs_torque: 0.0,
+            saturated_fraction: 0.0,
+            notes: TrialNotes::default(),
+        }
+    }
+
+    #[test]
+    fn figures_by_hand() {
+        let ts = [
+            t(0, 10, false, 0.2),
+            t(1, 5, true, 1e-4),
+            t(2, 10, true, 5e-4),
+            t(3, 10, true, 5e-5),
+            t(4, 10, false, 0.3),
+        ];
+        assert_eq!(peak_error(&ts), 0.3);
+        assert_eq!(final_max_abs_error(&ts), Some(5e-5));
+        assert_eq!(first_trial_below(&ts, 10, 1e-3), Some(2), "trial 1 covered only part of the trajectory");
+        assert_eq!(first_trial_below(&ts, 10, 1e-4), Some(3));
+        assert_eq!(first_trial_below(&ts, 10, 1e-5), None);
+    }
+}
