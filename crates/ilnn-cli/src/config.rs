@@ -101,12 +101,48 @@ fn toml_error(path: &Path, text: &str, e: &toml::de::Error) -> String {
     }
 }
 
+/// Set a dotted key in a TOML table, creating tables on the way.
+pub fn apply_override(table: &mut toml::Table, assignment: &str) -> anyhow::Result<()> {
+    let (key, value) =
+        assignment.split_once('=').ok_or_else(|| anyhow::anyhow!("expected key=value, e.g. controller.lead=0"))?;
+    let value: toml::Value = match toml::from_str::<toml::Table>(&format!("v = {value}")) {
+        Ok(mut t) => t.remove("v").expect("parsed key"),
+        Err(_) => toml::Value::String(value.to_string()),
+    };
+    let parts: Vec<&str> = key.trim().split('.').collect();
+    if parts.iter().any(|p| p.is_empty()) {
+        anyhow::bail!("`{key}` is not a dotted key");
+    }
+    let mut t = table;
+    for p in &parts[..parts.len() - 1] {
+        let entry = t.entry(p.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        t = entry.as_table_mut().ok_or_else(|| anyhow::anyhow!("`{p}` in `{key}` is not a table"))?;
+    }
+    t.insert(parts[parts.len() - 1].to_string(), value);
+    Ok(())
+}
+
 impl LoadedExperiment {
-    /// Read and parse an experiment file (no validation beyond the schema).
-    pub fn read(path: &Path) -> anyhow::Result<Self> {
+    /// Read an experiment file and apply `key=value` overrides (dotted keys, TOML values; a value that is
+    /// not valid TOML is taken as a string).
+    pub fn read_with(path: &Path, overrides: &[String]) -> anyhow::Result<Self> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| anyhow::anyhow!("cannot read experiment file `{}`: {e}", path.display()))?;
-        let exp: Experiment = toml::from_str(&text).map_err(|e| anyhow::anyhow!(toml_error(path, &text, &e)))?;
+        let mut table: toml::Table = toml::from_str(&text).map_err(|e| anyhow::anyhow!(toml_error(path, &text, &e)))?;
+        for o in overrides {
+            apply_override(&mut table, o).map_err(|e| anyhow::anyhow!("--set {o}: {e}"))?;
+        }
+        let exp: Experiment = if overrides.is_empty() {
+            toml::from_str(&text).map_err(|e| anyhow::anyhow!(toml_error(path, &text, &e)))?
+        } else {
+            toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| {
+                anyhow::anyhow!(
+                    "{} (with --set): {}",
+                    path.display(),
+                    e.message().split_whitespace().collect::<Vec<_>>().join(" ")
+                )
+            })?
+        };
         let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
         Ok(Self { path: path.to_path_buf(), base, exp })
     }

@@ -5,6 +5,7 @@
 mod config;
 mod inspect;
 mod output;
+mod plot;
 mod run;
 mod summary;
 
@@ -44,6 +45,27 @@ enum Command {
         /// Do not print the per-trial table.
         #[arg(long, short)]
         quiet: bool,
+        /// Override a key of the experiment file: `--set controller.lead=0` (repeatable).
+        #[arg(long, value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// Overlay the learning curves (and horizons) of finished run folders in one SVG.
+    Plot {
+        /// Run folders (each with a trials.csv).
+        #[arg(required = true)]
+        runs: Vec<PathBuf>,
+        /// The SVG to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// Add a panel with the horizon against the trial.
+        #[arg(long)]
+        horizon: bool,
+        /// Figure title.
+        #[arg(long, default_value = "Learning curves")]
+        title: String,
+        /// Replace an existing file.
+        #[arg(long)]
+        force: bool,
     },
 }
 
@@ -68,8 +90,9 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Inspect { model } => inspect::inspect(&model).map_err(Failure::Input),
-        Command::Run { experiment, out, force, trials, quiet } => {
-            run::run(&run::RunArgs { experiment, out, force, trials, quiet })
+        Command::Plot { runs, out, horizon, title, force } => plot_runs(&runs, &out, horizon, &title, force),
+        Command::Run { experiment, out, force, trials, quiet, set } => {
+            run::run(&run::RunArgs { experiment, out, force, trials, quiet, set })
         }
     };
     match result {
@@ -87,6 +110,21 @@ fn main() -> ExitCode {
             ExitCode::from(1)
         }
     }
+}
+
+fn plot_runs(runs: &[PathBuf], out: &std::path::Path, horizon: bool, title: &str, force: bool) -> Result<(), Failure> {
+    if out.exists() && !force {
+        return Err(Failure::Input(anyhow::anyhow!(
+            "`{}` exists; pass --force to replace it or choose another --out",
+            out.display()
+        )));
+    }
+    let curves = runs.iter().map(|d| plot::read_curve(d)).collect::<anyhow::Result<Vec<_>>>()?;
+    let tmp = out.with_extension("svg.tmp");
+    plot::learning_curves(&curves, horizon, title, &tmp).map_err(Failure::Other)?;
+    std::fs::rename(&tmp, out).map_err(|e| Failure::Other(e.into()))?;
+    println!("wrote {}", out.display());
+    Ok(())
 }
 
 /// The error and its causes on one line.

@@ -123,13 +123,14 @@ pub fn trials_csv(trials: &[TrialSummary]) -> anyhow::Result<Vec<u8>> {
     Ok(w.into_inner()?)
 }
 
-/// A trace as CSV: `t, q_d0.., q0.., qd0.., u0..` per sample (the last sample has no `u`).
+/// A trace as CSV: `t, q_des0.., q0.., qd_des0.., qd0.., u0..` per sample (the last sample has no `u`).
 pub fn trace_csv(trace: &Trace) -> anyhow::Result<Vec<u8>> {
     let (dof, m) = (trace.dof, trace.m);
     let mut w = csv::Writer::from_writer(Vec::new());
     let mut header = vec!["t".to_string()];
     header.extend((0..dof).map(|j| format!("q_des{j}")));
     header.extend((0..dof).map(|j| format!("q{j}")));
+    header.extend((0..dof).map(|j| format!("qd_des{j}")));
     header.extend((0..dof).map(|j| format!("qd{j}")));
     header.extend((0..m).map(|j| format!("u{j}")));
     w.write_record(&header)?;
@@ -137,6 +138,7 @@ pub fn trace_csv(trace: &Trace) -> anyhow::Result<Vec<u8>> {
         let mut row = vec![format!("{}", k as f64 * trace.period)];
         row.extend(trace.q_des[k * dof..(k + 1) * dof].iter().map(|v| v.to_string()));
         row.extend(trace.q[k * dof..(k + 1) * dof].iter().map(|v| v.to_string()));
+        row.extend(trace.qd_des[k * dof..(k + 1) * dof].iter().map(|v| v.to_string()));
         row.extend(trace.qd[k * dof..(k + 1) * dof].iter().map(|v| v.to_string()));
         if (k + 1) * m <= trace.u.len() {
             row.extend(trace.u[k * m..(k + 1) * m].iter().map(|v| v.to_string()));

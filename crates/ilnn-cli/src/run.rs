@@ -24,6 +24,8 @@ pub struct RunArgs {
     pub trials: Option<usize>,
     /// No table.
     pub quiet: bool,
+    /// `key=value` overrides.
+    pub set: Vec<String>,
 }
 
 /// Print the header of the per-trial table.
@@ -50,7 +52,7 @@ pub fn print_row(t: &TrialSummary) {
 
 /// Run the experiment and write its outputs.
 pub fn run(args: &RunArgs) -> Result<(), Failure> {
-    let mut le = LoadedExperiment::read(&args.experiment)?;
+    let mut le = LoadedExperiment::read_with(&args.experiment, &args.set)?;
     if let Some(n) = args.trials {
         le.exp.trials = n;
     }
@@ -99,7 +101,7 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
         samples: reference.intervals(),
         sample_period: reference.period,
         parameter_count: ilnn_core::Controller::parameter_count(&ctrl),
-        segmental: le.exp.segmental.as_ref(),
+        segmental: progress.schedule.segmental.as_ref(),
         elapsed_seconds: elapsed,
     };
     let summary = Summary::new(ctx, log.trials.clone(), log.failure.as_ref());
@@ -119,6 +121,18 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
             out.write_json("state.json", ctrl.state())?;
         }
         out.write("experiment.toml", toml::to_string(&le.exp)?.as_bytes())?;
+        let curve = crate::plot::Curve {
+            label: "ilnn".into(),
+            error: log.trials.iter().map(|t| (t.trial, t.max_abs_error)).collect(),
+            horizon: log.trials.iter().map(|t| (t.trial, t.horizon)).collect(),
+        };
+        let title = format!("{}: max error per trial", le.path.display());
+        crate::plot::learning_curves(
+            &[curve],
+            progress.schedule.segmental.is_some(),
+            &title,
+            &out.file("learning_curve.svg"),
+        )?;
         Ok(())
     };
     write().map_err(Failure::Other)?;

@@ -183,3 +183,43 @@ fn divergence_exits_3_and_writes_the_summary() {
     assert!(s["failure"]["trial"].is_u64() && s["failure"]["sample"].is_u64());
     assert!(s["trials"].as_array().unwrap().iter().all(|t| t["max_abs_error"].is_f64()));
 }
+
+#[test]
+fn segmental_example_keeps_the_bound_and_ends_precise() {
+    let dir = tempfile::tempdir().unwrap();
+    let exp = root().join("examples/two_link_segmental.toml");
+    let (seg, whole) = (dir.path().join("seg"), dir.path().join("whole"));
+    let o = ilnn(&["run", exp.to_str().unwrap(), "--out", seg.to_str().unwrap(), "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = summary(&seg);
+    let (b, p) = (s["segmental"]["bound"].as_f64().unwrap(), s["segmental"]["precision"].as_f64().unwrap());
+    assert!(s["peak_error"].as_f64().unwrap() <= 1.05 * b, "peak {} vs B {b}", s["peak_error"]);
+    let trials = s["trials"].as_array().unwrap();
+    assert!(trials.iter().any(|t| t["stopped_at"].is_u64()), "some trial was stopped at the bound");
+    let last = trials.last().unwrap();
+    assert_eq!(last["completed"], true);
+    assert_eq!(last["horizon"], 2000);
+    assert!(last["max_abs_error"].as_f64().unwrap() < p);
+    let o = ilnn(&[
+        "run",
+        exp.to_str().unwrap(),
+        "--out",
+        whole.to_str().unwrap(),
+        "--quiet",
+        "--set",
+        "segmental.enabled=false",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let w = summary(&whole);
+    assert!(w["segmental"].is_null());
+    assert!(w["peak_error"].as_f64().unwrap() > b, "without segmentation the first trial exceeds B");
+    // The plot of both runs parses as SVG and carries both series.
+    let svg = dir.path().join("seg.svg");
+    let o =
+        ilnn(&["plot", seg.to_str().unwrap(), whole.to_str().unwrap(), "--horizon", "--out", svg.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.starts_with("<svg") && text.trim_end().ends_with("</svg>"));
+    assert!(text.contains("\nseg\n") && text.contains("\nwhole\n") && text.contains("horizon H (samples)"));
+    assert!(text.matches("<polyline").count() >= 4, "two curves in each of two panels");
+}

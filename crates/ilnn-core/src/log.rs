@@ -56,6 +56,8 @@ pub struct Trace {
     pub qd: Vec<f64>,
     /// Desired `q_d` at the same samples, rad.
     pub q_des: Vec<f64>,
+    /// Desired `q̇_d` at the same samples, rad/s.
+    pub qd_des: Vec<f64>,
     /// Applied `u` at `k = 0 .. K−1`, N·m.
     pub u: Vec<f64>,
 }

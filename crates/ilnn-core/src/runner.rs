@@ -62,6 +62,7 @@ impl Runner {
             q: Vec::with_capacity((horizon + 1) * dof),
             qd: Vec::with_capacity((horizon + 1) * dof),
             q_des: Vec::with_capacity((horizon + 1) * dof),
+            qd_des: Vec::with_capacity((horizon + 1) * dof),
             u: Vec::with_capacity(horizon * m),
         });
         let (mut max_e, mut max_k, mut sum_e2, mut max_u, mut saturated) = (0.0f64, 0, 0.0f64, 0.0f64, 0usize);
@@ -91,6 +92,7 @@ impl Runner {
                 t.q.extend_from_slice(&self.x[..dof]);
                 t.qd.extend_from_slice(&self.x[dof..2 * dof]);
                 t.q_des.extend_from_slice(qd);
+                t.qd_des.extend_from_slice(reference.qd_at(k));
             }
             if ek > opts.divergence_limit {
                 return Err(CoreError::Diverged {

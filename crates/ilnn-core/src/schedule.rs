@@ -32,6 +32,9 @@ pub enum Growth {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SegmentalConfig {
+    /// Whether segmental training is on (so `--set segmental.enabled=false` turns it off). Default true.
+    #[serde(default = "enabled")]
+    pub enabled: bool,
     /// Bound `B` on `max_j |q_d,j − q_j|`, rad. Required.
     pub bound: f64,
     /// Target precision `P < B`, rad. Required.
@@ -43,6 +46,10 @@ pub struct SegmentalConfig {
     /// Default false.
     #[serde(default)]
     pub init_from_last: bool,
+}
+
+fn enabled() -> bool {
+    true
 }
 
 impl SegmentalConfig {
@@ -82,9 +89,9 @@ pub struct Extension {
 }
 
 impl Schedule {
-    /// Start with the whole trajectory.
+    /// Start with the whole trajectory; a disabled segmental config counts as none.
     pub fn new(segmental: Option<SegmentalConfig>, samples: usize) -> Self {
-        Self { segmental, horizon: samples, samples }
+        Self { segmental: segmental.filter(|s| s.enabled), horizon: samples, samples }
     }
 
     /// The bound `B` a trial is stopped at, if segmental.
