@@ -4,11 +4,12 @@
     link 1: length 1 m, mass 2.6 kg, centre of mass 0.5 m, inertia about it 0.51 kg m^2
     link 2: mass 1.74 kg, centre of mass 0.5 m, inertia about it 0.325 kg m^2
   Joint axes are -y so that positive angles raise the arm; q = 0 is the arm stretched out along +x.
-  1 ms timestep, contacts off, no joint damping or armature.
+  1 ms timestep, RK4 integrator (semi-implicit Euler shifts the sampled kinematics by O(T q̈), which a
+  learning controller that tracks to 1e-5 rad notices), contacts off, no joint damping or armature.
 -->
 <mujoco model="two_link_arm">
   <compiler angle="radian" inertiafromgeom="false"/>
-  <option timestep="0.001" gravity="0 0 -9.8">
+  <option timestep="0.001" gravity="0 0 -9.8" integrator="RK4">
     <flag contact="disable"/>
   </option>
   <visual>

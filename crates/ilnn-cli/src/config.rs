@@ -2,8 +2,11 @@
 
 use std::path::{Path, PathBuf};
 
-use ilnn_core::{IlnnConfig, Reference, ReferenceSpec, SegmentalConfig, TraceSelect};
-use ilnn_mujoco::{ModelSource, MujocoPlant, MujocoPlantOptions};
+use ilnn_core::{
+    ComputedTorqueConfig, IlnnConfig, PdConfig, PdIlcConfig, RbfConfig, Reference, ReferenceSpec, SegmentalConfig,
+    TraceSelect,
+};
+use ilnn_mujoco::{ModelSource, MujocoPlant, MujocoPlantOptions, SinusoidalTorque};
 use serde::{Deserialize, Serialize};
 
 /// The plant section (`[plant]`).
@@ -27,6 +30,34 @@ pub struct PlantConfig {
     /// Disable contacts. Default false.
     #[serde(default)]
     pub disable_contacts: bool,
+    /// Torque disturbances `a sin(2π f t + φ)` on the controlled joints. Default none.
+    #[serde(default)]
+    pub disturbance: Vec<SinusoidalTorque>,
+}
+
+/// The initial state (`[initial]`); default: the reference's first sample, at its velocity.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialState {
+    /// Joint positions, rad.
+    pub q: Vec<f64>,
+    /// Joint velocities, rad/s. Default zero.
+    #[serde(default)]
+    pub qd: Vec<f64>,
+}
+
+/// Settings of the baselines run by `ilnn compare` (`[baselines.*]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct BaselinesConfig {
+    /// Adaptive RBF network.
+    pub rbf: RbfConfig,
+    /// PD feedback.
+    pub pd: PdConfig,
+    /// PD-type ILC.
+    pub pd_ilc: PdIlcConfig,
+    /// Computed torque with MuJoCo's exact model.
+    pub ct: ComputedTorqueConfig,
 }
 
 /// The output section (`[output]`).
@@ -73,6 +104,12 @@ pub struct Experiment {
     /// Segmental training. Default: off.
     #[serde(default)]
     pub segmental: Option<SegmentalConfig>,
+    /// Initial state of every trial. Default: `x_d(0)`.
+    #[serde(default)]
+    pub initial: Option<InitialState>,
+    /// Baselines for `ilnn compare`.
+    #[serde(default)]
+    pub baselines: BaselinesConfig,
     /// Outputs.
     #[serde(default)]
     pub output: OutputConfig,
@@ -161,6 +198,7 @@ impl LoadedExperiment {
             gravity: p.gravity,
             timestep: p.timestep,
             disable_contacts: p.disable_contacts,
+            disturbance: p.disturbance.clone(),
         }
     }
 
@@ -190,6 +228,25 @@ impl LoadedExperiment {
             s.validate().map_err(|e| anyhow::anyhow!("{}: {e}", self.path.display()))?;
         }
         Ok(())
+    }
+
+    /// The initial state of every trial: `[initial]` or `x_d(0)`.
+    pub fn initial_state(&self, reference: &Reference) -> anyhow::Result<Vec<f64>> {
+        let dof = reference.dof;
+        let mut x0 = vec![0.0; 2 * dof];
+        reference.state_at(0, &mut x0);
+        if let Some(init) = &self.exp.initial {
+            let qd = if init.qd.is_empty() { vec![0.0; dof] } else { init.qd.clone() };
+            if init.q.len() != dof || qd.len() != dof || init.q.iter().chain(&qd).any(|v| !v.is_finite()) {
+                anyhow::bail!(
+                    "{}: invalid `initial`: q and qd need {dof} finite values each (one per controlled joint)",
+                    self.path.display()
+                );
+            }
+            x0[..dof].copy_from_slice(&init.q);
+            x0[dof..].copy_from_slice(&qd);
+        }
+        Ok(x0)
     }
 
     /// Build the reference at the plant's sample period, checking its joint count.

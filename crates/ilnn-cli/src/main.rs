@@ -2,7 +2,9 @@
 //! output folder that exists), 3 the experiment diverged (outputs are written with `diverged: true`),
 //! 1 anything else.
 
+mod compare;
 mod config;
+mod controllers;
 mod inspect;
 mod output;
 mod plot;
@@ -49,6 +51,29 @@ enum Command {
         #[arg(long, value_name = "KEY=VALUE")]
         set: Vec<String>,
     },
+    /// Run several controllers (ilnn, rbf, pd, pd-ilc, ct) through the same experiment and compare them.
+    Compare {
+        /// The experiment file (TOML); `[baselines.*]` configure the baselines.
+        experiment: PathBuf,
+        /// Comma-separated controllers.
+        #[arg(long, value_delimiter = ',', default_value = "ilnn,rbf,pd,pd-ilc,ct")]
+        controllers: Vec<String>,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// Replace an existing non-empty output folder.
+        #[arg(long)]
+        force: bool,
+        /// Override the number of trials.
+        #[arg(long)]
+        trials: Option<usize>,
+        /// Override a key of the experiment file (repeatable).
+        #[arg(long, value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Do not print the per-trial tables.
+        #[arg(long, short)]
+        quiet: bool,
+    },
     /// Overlay the learning curves (and horizons) of finished run folders in one SVG.
     Plot {
         /// Run folders (each with a trials.csv).
@@ -90,6 +115,9 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Inspect { model } => inspect::inspect(&model).map_err(Failure::Input),
+        Command::Compare { experiment, controllers, out, force, trials, set, quiet } => {
+            compare::compare(&compare::CompareArgs { experiment, controllers, out, force, trials, set, quiet })
+        }
         Command::Plot { runs, out, horizon, title, force } => plot_runs(&runs, &out, horizon, &title, force),
         Command::Run { experiment, out, force, trials, quiet, set } => {
             run::run(&run::RunArgs { experiment, out, force, trials, quiet, set })

@@ -50,7 +50,11 @@ impl OutDir {
 
     /// Write a file into the folder.
     pub fn write(&self, name: &str, bytes: &[u8]) -> anyhow::Result<()> {
-        let mut f = fs::File::create(self.file(name))?;
+        let path = self.file(name);
+        if let Some(dir) = path.parent() {
+            fs::create_dir_all(dir)?;
+        }
+        let mut f = fs::File::create(path)?;
         f.write_all(bytes)?;
         Ok(())
     }

@@ -223,3 +223,82 @@ fn segmental_example_keeps_the_bound_and_ends_precise() {
     assert!(text.contains("\nseg\n") && text.contains("\nwhole\n") && text.contains("horizon H (samples)"));
     assert!(text.matches("<polyline").count() >= 4, "two curves in each of two panels");
 }
+
+fn final_error(dir: &Path) -> f64 {
+    summary(dir)["final_max_abs_error"].as_f64().unwrap()
+}
+
+#[test]
+fn compare_ranks_the_ilnn_against_the_baselines() {
+    let dir = tempfile::tempdir().unwrap();
+    let exp = root().join("examples/two_link.toml");
+    let out = dir.path().join("cmp");
+    let o = ilnn(&[
+        "compare",
+        exp.to_str().unwrap(),
+        "--controllers",
+        "ilnn,rbf,pd,pd-ilc,ct",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let table = String::from_utf8_lossy(&o.stdout);
+    for c in ["ilnn", "rbf", "pd", "pd-ilc", "ct", "µs/sample", "params"] {
+        assert!(table.contains(c), "{c} missing from the table:\n{table}");
+    }
+    let (ilnn_e, rbf_e, ilc_e) =
+        (final_error(&out.join("ilnn")), final_error(&out.join("rbf")), final_error(&out.join("pd-ilc")));
+    assert!(ilnn_e <= rbf_e / 10.0, "ILNN {ilnn_e:e} vs RBF {rbf_e:e}");
+    assert!(ilnn_e < ilc_e, "ILNN {ilnn_e:e} vs PD-ILC {ilc_e:e}");
+    assert!(final_error(&out.join("ct")) < 1e-4, "computed torque with the exact model tracks");
+    for c in ["ilnn", "rbf", "pd", "pd-ilc", "ct"] {
+        let s = summary(&out.join(c));
+        assert_eq!(s["controller"], c);
+        assert_eq!(s["trials"].as_array().unwrap().len(), 60);
+    }
+    assert_eq!(summary(&out.join("rbf"))["parameter_count"], 14, "7 nodes per joint");
+    let csv = std::fs::read_to_string(out.join("comparison.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines[0], "trial,ilnn,rbf,pd,pd-ilc,ct");
+    assert_eq!(lines.len(), 61);
+    let svg = std::fs::read_to_string(out.join("comparison.svg")).unwrap();
+    assert!(svg.contains("\nrbf\n") && svg.contains("\npd-ilc\n") && svg.matches("<polyline").count() >= 5);
+    let o = ilnn(&[
+        "compare",
+        exp.to_str().unwrap(),
+        "--controllers",
+        "ilnn,lqr",
+        "--out",
+        dir.path().join("x").to_str().unwrap(),
+    ]);
+    assert_clean_failure(&o, 2, &["unknown controller `lqr`"]);
+}
+
+#[test]
+fn liu_rbf_example_reproduces_the_published_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let exp = root().join("examples/liu_rbf.toml");
+    let out = dir.path().join("liu");
+    let o =
+        ilnn(&["compare", exp.to_str().unwrap(), "--controllers", "rbf", "--out", out.to_str().unwrap(), "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut rdr = csv::Reader::from_path(out.join("rbf/trace_first.csv")).unwrap();
+    let h = rdr.headers().unwrap().clone();
+    let col = |n: &str| h.iter().position(|c| c == n).unwrap();
+    let rows: Vec<csv::StringRecord> = rdr.records().map(|r| r.unwrap()).collect();
+    let t_end: f64 = rows.last().unwrap()[0].parse().unwrap();
+    assert!((t_end - 40.0).abs() < 1e-9);
+    for (j, published) in [(0, 2.3e-3), (1, 8.9e-4)] {
+        let e = rows
+            .iter()
+            .filter(|r| r[0].parse::<f64>().unwrap() >= t_end - 2.0 * std::f64::consts::PI)
+            .map(|r| {
+                (r[col(&format!("q_des{j}"))].parse::<f64>().unwrap()
+                    - r[col(&format!("q{j}"))].parse::<f64>().unwrap())
+                .abs()
+            })
+            .fold(0.0, f64::max);
+        assert!(e < 1.5 * published && e > published / 1.5, "joint {j}: {e:e} vs published {published:e}");
+    }
+}

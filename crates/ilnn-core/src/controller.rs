@@ -37,4 +37,13 @@ pub trait Controller {
     /// The segmental schedule grew the horizon; `init_from_last` asks to start never-trained samples from
     /// the last trained one. Default: nothing to do.
     fn horizon_extended(&mut self, _ext: Extension, _init_from_last: bool) {}
+    /// The learned state as plain JSON data (weights, feedforward), if the controller learns.
+    fn learned_state(&self) -> Option<serde_json::Value> {
+        None
+    }
+    /// Restore what [`Controller::learned_state`] gave, so that the next trial is the same as if the
+    /// controller had never stopped.
+    fn restore_state(&mut self, _state: serde_json::Value) -> Result<(), CoreError> {
+        Err(CoreError::State(format!("controller `{}` has no learned state to restore", self.name())))
+    }
 }

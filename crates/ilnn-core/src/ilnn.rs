@@ -113,7 +113,7 @@ impl Default for NominalG {
 pub struct IlnnConfig {
     /// Tracked coordinates, the dead-zoned error and the feedback. Default: composite.
     pub formulation: Formulation,
-    /// Deadzone width `ε` per tracked coordinate (or one broadcast), in units of `ẽ`. Default `[1e-3]`.
+    /// Deadzone width `ε` per tracked coordinate (or one broadcast), in units of `ẽ`. Default `[5e-5]`.
     pub deadzone: Vec<f64>,
     /// Basis `φ_k` of every local network. Default: constant.
     pub basis: BasisSpec,
@@ -150,7 +150,7 @@ impl Default for IlnnConfig {
     fn default() -> Self {
         Self {
             formulation: Formulation::default(),
-            deadzone: vec![1e-3],
+            deadzone: vec![5e-5],
             basis: BasisSpec::Constant,
             kernel: KernelSpec::Accumulation,
             kernel_f: KernelSpec::Accumulation,
@@ -790,6 +790,17 @@ impl Controller for Ilnn {
             self.learn(j, true);
         }
         Ok(std::mem::take(&mut self.notes))
+    }
+
+    fn learned_state(&self) -> Option<serde_json::Value> {
+        serde_json::to_value(&self.state).ok()
+    }
+
+    fn restore_state(&mut self, state: serde_json::Value) -> Result<(), CoreError> {
+        let st: IlnnState = serde_json::from_value(state).map_err(|e| CoreError::State(e.to_string()))?;
+        let restored = Ilnn::with_state(self.s.clone(), &self.reference, st)?;
+        *self = restored;
+        Ok(())
     }
 
     fn horizon_extended(&mut self, ext: Extension, init_from_last: bool) {

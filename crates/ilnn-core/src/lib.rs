@@ -4,11 +4,13 @@
 //! Nonlinear System Trajectory Tracking": one small linear-in-parameters network per trajectory sample,
 //! trained across repeated trials by accumulation with positive-real kernels, a deadzone on the error, and
 //! a least-norm pseudo-inverse control law; plus segmental training, the trial runner, and an analytic
-//! two-link arm. No simulator: plants implement [`Plant`]. `docs/algorithm.md` maps the paper's symbols
+//! two-link arm, and the baselines it is compared with (adaptive RBF, PD, PD-type ILC, computed torque).
+//! No simulator: plants implement [`Plant`]. `docs/algorithm.md` maps the paper's symbols
 //! to the names here.
 
 pub mod analytic;
 pub mod basis;
+pub mod computed_torque;
 pub mod controller;
 pub mod deadzone;
 pub mod error;
@@ -17,7 +19,9 @@ pub mod kernel;
 pub mod law;
 pub mod log;
 pub mod metrics;
+pub mod pd;
 pub mod plant;
+pub mod rbf;
 pub mod reference;
 pub mod runner;
 pub mod schedule;
@@ -25,6 +29,7 @@ pub mod testing;
 
 pub use analytic::{TwoLinkArm, TwoLinkParams};
 pub use basis::{Basis, BasisSpec, ConstantBasis, GaussianBasis, TaylorBasis};
+pub use computed_torque::{ComputedTorque, ComputedTorqueConfig};
 pub use controller::{Controller, TrialNotes};
 pub use deadzone::{deadzone, deadzone_scalar};
 pub use error::{ConfigError, CoreError, KernelError, PlantError};
@@ -32,7 +37,9 @@ pub use ilnn::{Formulation, Ilnn, IlnnConfig, IlnnSettings, IlnnState, NominalG}
 pub use kernel::{Kernel, KernelSpec};
 pub use law::{DampedSolver, K2Mode, clamp_singular_values, pseudo_inverse};
 pub use log::{EndReason, Trace, TrialLog, TrialSummary};
+pub use pd::{Pd, PdConfig, PdIlc, PdIlcConfig};
 pub use plant::{ArmDynamics, Plant, StepInfo};
+pub use rbf::{Rbf, RbfCentres, RbfConfig, RbfInput, RbfModification, RbfRobust};
 pub use reference::{Reference, ReferenceSpec, Sinusoid};
 pub use runner::{ExperimentLog, ExperimentOptions, Progress, Runner, TraceSelect, TrialOptions, run_experiment};
 pub use schedule::{Extension, Growth, Schedule, SegmentalConfig};

@@ -44,6 +44,11 @@ pub trait ArmDynamics {
     fn mass_matrix(&mut self, q: &[f64], out: &mut [f64]);
     /// Bias forces `b(q, q̇) = C(q, q̇) q̇ + g(q)` (Coriolis, centrifugal, gravity) into `out`.
     fn bias_forces(&mut self, q: &[f64], qd: &[f64], out: &mut [f64]);
+    /// `M(q)` and `b(q, q̇)` together (implementations may share the work).
+    fn dynamics(&mut self, q: &[f64], qd: &[f64], mass: &mut [f64], bias: &mut [f64]) {
+        self.mass_matrix(q, mass);
+        self.bias_forces(q, qd, bias);
+    }
 }
 
 /// Check a state for NaN and infinity, naming the first offending component.

@@ -41,6 +41,20 @@ impl Reference {
         out[..self.dof].copy_from_slice(self.q_at(k));
         out[self.dof..].copy_from_slice(self.qd_at(k));
     }
+    /// `q̈_d(t_k)` by central differences of `q̇_d` (one-sided at the ends) into `out`. Only model-based and
+    /// time-domain baselines use it; the ILNN never does.
+    pub fn qdd_at(&self, k: usize, out: &mut [f64]) {
+        let last = self.intervals();
+        let (a, b, h) = match k {
+            0 => (0, 1, self.period),
+            _ if k >= last => (last - 1, last, self.period),
+            _ => (k - 1, k + 1, 2.0 * self.period),
+        };
+        for j in 0..self.dof {
+            out[j] = (self.qd_at(b)[j] - self.qd_at(a)[j]) / h;
+        }
+    }
+
     /// Time of sample `k`, s.
     pub fn time(&self, k: usize) -> f64 {
         k as f64 * self.period

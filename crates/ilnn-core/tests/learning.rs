@@ -45,13 +45,15 @@ fn converges_below_1e4_within_20_trials_and_stays_at_the_floor() {
     let e = errors(&log);
     let first = e.iter().position(|v| *v < 1e-4).expect("reaches 1e-4");
     assert!(first <= 20, "first trial below 1e-4: {first}; errors {:?}", &e[..25]);
-    let mut best = e[first];
-    for (i, v) in e.iter().enumerate().skip(first) {
+    // The floor is set by the deadzone: |e_q| ≤ ε/Λ = 5e-5/20 = 2.5e-6 (and not far below it).
+    let floor = 5e-5 / 20.0;
+    let reached = e.iter().position(|v| *v < 1.1 * floor).expect("reaches the deadzone floor");
+    let mut best = e[reached];
+    for (i, v) in e.iter().enumerate().skip(reached) {
         best = best.min(*v);
         assert!(*v <= 1.05 * best, "trial {i}: {v:e} grew more than 5% above its best {best:e}");
     }
-    // The floor is set by the deadzone: |e_q| ≈ ε/Λ = 1e-3/20 at most.
-    assert!(e[199] < 5.2e-5 && e[199] > 1e-5, "floor {:e}", e[199]);
+    assert!(e[199] < 1.01 * floor && e[199] > 0.5 * floor, "floor {:e}", e[199]);
 }
 
 #[test]
@@ -154,8 +156,13 @@ fn literal_formulation_learns() {
 
 #[test]
 fn rough_nominal_inertia_still_converges() {
-    // Off by up to 8x from the true M⁻¹ diagonal.
-    let cfg = IlnnConfig { nominal: NominalG::DiagonalInertia { inertia: vec![8.0, 0.1] }, ..Default::default() };
+    // Off by up to 8x from the true M⁻¹ diagonal; the larger modelling error wants a wider deadzone (with the
+    // default 2e-4 this nominal drifts away after converging).
+    let cfg = IlnnConfig {
+        nominal: NominalG::DiagonalInertia { inertia: vec![8.0, 0.1] },
+        deadzone: vec![1e-3],
+        ..Default::default()
+    };
     let e = errors(&run(&cfg, 60));
     assert!(e[59] < 1e-4, "{:e}", e[59]);
 }

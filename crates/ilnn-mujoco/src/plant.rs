@@ -29,6 +29,21 @@ pub struct MujocoPlantOptions {
     pub timestep: Option<f64>,
     /// Disable contacts.
     pub disable_contacts: bool,
+    /// Torque disturbances added on the controlled joints (`qfrc_applied`) at every MuJoCo step.
+    pub disturbance: Vec<SinusoidalTorque>,
+}
+
+/// A torque disturbance `d_j(t) = a_j sin(2π f t + φ)` on each controlled joint (N·m, Hz, rad).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SinusoidalTorque {
+    /// Amplitude per controlled joint, N·m.
+    pub amplitude: Vec<f64>,
+    /// Frequency, Hz.
+    pub frequency: f64,
+    /// Phase, rad. Default 0.
+    #[serde(default)]
+    pub phase: f64,
 }
 
 const WARNING_NAMES: [&str; 8] = [
@@ -51,6 +66,7 @@ pub struct MujocoPlant {
     substeps: usize,
     period: f64,
     full_m: Vec<f64>,
+    disturbance: Vec<SinusoidalTorque>,
 }
 
 impl MujocoPlant {
@@ -78,6 +94,19 @@ impl MujocoPlant {
             model.opt_mut().disableflags |= MjtDisableBit::mjDSBL_CONTACT as i32;
         }
         let joints = controlled_joints(&model, opts.joints.as_deref())?;
+        for (i, d) in opts.disturbance.iter().enumerate() {
+            let ok = d.amplitude.len() == joints.len()
+                && d.amplitude.iter().chain([&d.frequency, &d.phase]).all(|v| v.is_finite());
+            if !ok {
+                return Err(MujocoError::Invalid {
+                    key: format!("plant.disturbance[{i}]"),
+                    reason: format!(
+                        "needs one finite amplitude per controlled joint ({}) and a finite frequency",
+                        joints.len()
+                    ),
+                });
+            }
+        }
         let timestep = model.opt().timestep;
         let period = opts.control_period.unwrap_or(timestep);
         let ratio = period / timestep;
@@ -89,7 +118,16 @@ impl MujocoPlant {
         let model = Arc::new(model);
         let data = MjData::new(model.clone());
         let probe = MjData::new(model.clone());
-        Ok(Self { model, data, probe, joints, substeps: substeps as usize, period, full_m: vec![0.0; nv * nv] })
+        Ok(Self {
+            model,
+            data,
+            probe,
+            joints,
+            substeps: substeps as usize,
+            period,
+            full_m: vec![0.0; nv * nv],
+            disturbance: opts.disturbance.clone(),
+        })
     }
 
     /// The model.
@@ -120,6 +158,20 @@ impl MujocoPlant {
             }
         }
         Ok(())
+    }
+}
+
+impl MujocoPlant {
+    /// The controlled joints' block of `mj_fullM` of the probe data into `out`.
+    fn copy_mass(&mut self, out: &mut [f64]) {
+        let n = self.joints.len();
+        let nv = self.model.ffi().nv as usize;
+        self.probe.full_m(&mut self.full_m).expect("full_m buffer has nv² entries");
+        for (a, ja) in self.joints.iter().enumerate() {
+            for (b, jb) in self.joints.iter().enumerate() {
+                out[a * n + b] = self.full_m[ja.dof_adr * nv + jb.dof_adr];
+            }
+        }
     }
 }
 
@@ -185,6 +237,17 @@ impl Plant for MujocoPlant {
             ctrl[cj.actuator] = c;
         }
         for _ in 0..self.substeps {
+            if !self.disturbance.is_empty() {
+                let t = self.data.time();
+                let applied = self.data.qfrc_applied_mut();
+                for (j, cj) in self.joints.iter().enumerate() {
+                    applied[cj.dof_adr] = self
+                        .disturbance
+                        .iter()
+                        .map(|d| d.amplitude[j] * (2.0 * std::f64::consts::PI * d.frequency * t + d.phase).sin())
+                        .sum();
+                }
+            }
             self.data.step();
         }
         self.check_warnings()?;
@@ -208,14 +271,17 @@ impl ArmDynamics for MujocoPlant {
 
     /// The controlled joints' block of MuJoCo's mass matrix (`mj_fullM`) at `q` (others at `qpos0`).
     fn mass_matrix(&mut self, q: &[f64], out: &mut [f64]) {
-        let n = self.joints.len();
         probe_at(&mut self.probe, &self.joints, q, None);
-        let nv = self.model.ffi().nv as usize;
-        self.probe.full_m(&mut self.full_m).expect("full_m buffer has nv² entries");
-        for (a, ja) in self.joints.iter().enumerate() {
-            for (b, jb) in self.joints.iter().enumerate() {
-                out[a * n + b] = self.full_m[ja.dof_adr * nv + jb.dof_adr];
-            }
+        self.copy_mass(out);
+    }
+
+    /// Both from one `mj_forward`.
+    fn dynamics(&mut self, q: &[f64], qd: &[f64], mass: &mut [f64], bias: &mut [f64]) {
+        probe_at(&mut self.probe, &self.joints, q, Some(qd));
+        self.copy_mass(mass);
+        let b = self.probe.qfrc_bias();
+        for (j, cj) in self.joints.iter().enumerate() {
+            bias[j] = b[cj.dof_adr];
         }
     }
 

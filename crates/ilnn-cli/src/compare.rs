@@ -1,0 +1,128 @@
+//! `ilnn compare <experiment.toml> --controllers ilnn,rbf,pd,pd-ilc,ct --out <dir>`: every listed controller
+//! on the same plant, reference, resets and trials.
+
+use std::path::PathBuf;
+
+use crate::Failure;
+use crate::config::LoadedExperiment;
+use crate::controllers;
+use crate::output::OutDir;
+use crate::plot::{Curve, learning_curves};
+use crate::run::{Executed, execute, setup, write_outputs};
+
+/// Arguments of `ilnn compare`.
+pub struct CompareArgs {
+    /// Experiment file.
+    pub experiment: PathBuf,
+    /// Controller names.
+    pub controllers: Vec<String>,
+    /// Output folder.
+    pub out: PathBuf,
+    /// Replace an existing folder.
+    pub force: bool,
+    /// Override `trials`.
+    pub trials: Option<usize>,
+    /// `key=value` overrides.
+    pub set: Vec<String>,
+    /// No per-trial tables.
+    pub quiet: bool,
+}
+
+fn at(ex: &Executed, trial: usize) -> String {
+    ex.summary.trials.get(trial).map_or("-".into(), |t| format!("{:.2e}", t.max_abs_error))
+}
+
+/// Run the comparison and write `<dir>/<controller>/...`, `comparison.csv`, `comparison.svg`.
+pub fn compare(args: &CompareArgs) -> Result<(), Failure> {
+    let mut le = LoadedExperiment::read_with(&args.experiment, &args.set)?;
+    if let Some(n) = args.trials {
+        le.exp.trials = n;
+    }
+    let names: Vec<String> = args.controllers.iter().map(|s| s.trim().to_string()).filter(|s| !s.is_empty()).collect();
+    if names.is_empty() {
+        return Err(anyhow::anyhow!("--controllers is empty; choose from {}", controllers::NAMES.join(", ")).into());
+    }
+    // Build everything first: any bad setting fails before anything runs or is written.
+    let mut runs = Vec::new();
+    for name in &names {
+        let s = setup(&le)?;
+        let c = controllers::build(name, &le, &s)?;
+        runs.push((s, c));
+    }
+    let out = OutDir::create(&args.out, args.force)?;
+    let mut done: Vec<Executed> = Vec::new();
+    for (s, c) in runs.iter_mut() {
+        done.push(execute(&le, s, c.as_mut(), args.quiet));
+    }
+    let write = || -> anyhow::Result<()> {
+        for ex in &done {
+            write_outputs(&out, &format!("{}/", ex.summary.controller), &le, ex)?;
+        }
+        let mut w = csv::Writer::from_writer(Vec::new());
+        let mut header = vec!["trial".to_string()];
+        header.extend(done.iter().map(|e| e.summary.controller.clone()));
+        w.write_record(&header)?;
+        for t in 0..le.exp.trials {
+            let mut row = vec![t.to_string()];
+            row.extend(
+                done.iter().map(|e| e.summary.trials.get(t).map_or(String::new(), |s| s.max_abs_error.to_string())),
+            );
+            w.write_record(&row)?;
+        }
+        out.write("comparison.csv", &w.into_inner()?)?;
+        let curves: Vec<Curve> = done
+            .iter()
+            .map(|e| Curve {
+                label: e.summary.controller.clone(),
+                error: e.summary.trials.iter().map(|t| (t.trial, t.max_abs_error)).collect(),
+                horizon: e.summary.trials.iter().map(|t| (t.trial, t.horizon)).collect(),
+            })
+            .collect();
+        let title = format!("{}: max error per trial", le.path.display());
+        learning_curves(
+            &curves,
+            le.exp.segmental.as_ref().is_some_and(|s| s.enabled),
+            &title,
+            &out.file("comparison.svg"),
+        )?;
+        out.write("experiment.toml", toml::to_string(&le.exp)?.as_bytes())?;
+        Ok(())
+    };
+    write().map_err(Failure::Other)?;
+    let dir = out.commit().map_err(Failure::Other)?;
+    println!(
+        "{:<8} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>11}",
+        "control", "trial 0", "1", "5", "10", "20", "last", "<1e-3", "<1e-4", "params", "µs/sample"
+    );
+    let fmt = |v: Option<usize>| v.map_or("never".to_string(), |i| i.to_string());
+    for ex in &done {
+        let s = &ex.summary;
+        let last = s.trials.len().saturating_sub(1);
+        println!(
+            "{:<8} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>11.3}{}",
+            s.controller,
+            at(ex, 0),
+            at(ex, 1),
+            at(ex, 5),
+            at(ex, 10),
+            at(ex, 20),
+            at(ex, last),
+            fmt(s.first_trial_below["1e-3"]),
+            fmt(s.first_trial_below["1e-4"]),
+            s.parameter_count,
+            ex.control_seconds_per_sample * 1e6,
+            s.failure.as_ref().map(|f| format!("  diverged: {}", f.message)).unwrap_or_default()
+        );
+    }
+    println!("-> {}", dir.display());
+    let diverged: Vec<&str> =
+        done.iter().filter(|e| e.summary.diverged).map(|e| e.summary.controller.as_str()).collect();
+    if !diverged.is_empty() {
+        return Err(Failure::Diverged(format!(
+            "{} diverged; outputs written to {}",
+            diverged.join(", "),
+            dir.display()
+        )));
+    }
+    Ok(())
+}
