@@ -2,6 +2,7 @@
 //! output folder that exists), 3 the experiment diverged (outputs are written with `diverged: true`),
 //! 1 anything else.
 
+mod bench;
 mod compare;
 mod config;
 mod controllers;
@@ -74,6 +75,23 @@ enum Command {
         #[arg(long, short)]
         quiet: bool,
     },
+    /// Measure the testbed against the bare physics (ratios), and peak memory; writes bench.json.
+    Bench {
+        /// Shorter runs (10 trials, fewer memory points).
+        #[arg(long)]
+        quick: bool,
+        /// Folder for bench.json.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Internal: one memory point of `ilnn bench`, in its own process.
+    #[command(hide = true)]
+    BenchChild {
+        #[arg(long)]
+        samples: usize,
+        #[arg(long)]
+        trials: usize,
+    },
     /// Overlay the learning curves (and horizons) of finished run folders in one SVG.
     Plot {
         /// Run folders (each with a trials.csv).
@@ -118,6 +136,8 @@ fn main() -> ExitCode {
         Command::Compare { experiment, controllers, out, force, trials, set, quiet } => {
             compare::compare(&compare::CompareArgs { experiment, controllers, out, force, trials, set, quiet })
         }
+        Command::Bench { quick, out } => bench::bench(quick, out.as_deref()).map_err(Failure::Other),
+        Command::BenchChild { samples, trials } => bench::child(samples, trials).map_err(Failure::Other),
         Command::Plot { runs, out, horizon, title, force } => plot_runs(&runs, &out, horizon, &title, force),
         Command::Run { experiment, out, force, trials, quiet, set } => {
             run::run(&run::RunArgs { experiment, out, force, trials, quiet, set })

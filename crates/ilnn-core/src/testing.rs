@@ -1,6 +1,49 @@
 //! A conformance check every plant passes (in the spirit of Gymnasium's environment checker).
 
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
 use crate::plant::Plant;
+
+thread_local! {
+    static WATCH: Cell<bool> = const { Cell::new(false) };
+    static ALLOCS: Cell<usize> = const { Cell::new(0) };
+}
+
+/// A global allocator that counts the allocations of the current thread while [`count_allocations`] runs.
+/// Declare it in a test binary: `#[global_allocator] static A: CountingAllocator = CountingAllocator;`.
+pub struct CountingAllocator;
+
+fn count() {
+    // `try_with`: the thread-locals may be gone while a thread shuts down.
+    if WATCH.try_with(|w| w.get()).unwrap_or(false) {
+        let _ = ALLOCS.try_with(|a| a.set(a.get() + 1));
+    }
+}
+
+unsafe impl GlobalAlloc for CountingAllocator {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        count();
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        count();
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+/// Run `f` and return its result with the number of heap allocations it made on this thread (only
+/// meaningful where [`CountingAllocator`] is the global allocator).
+pub fn count_allocations<T>(f: impl FnOnce() -> T) -> (T, usize) {
+    ALLOCS.with(|a| a.set(0));
+    WATCH.with(|w| w.set(true));
+    let out = f();
+    WATCH.with(|w| w.set(false));
+    (out, ALLOCS.with(|a| a.get()))
+}
 
 /// Check the [`Plant`] contract on `plant`, starting from `x0`, with a deterministic input sequence whose
 /// amplitude is `amplitude` (per input):

@@ -1,0 +1,330 @@
+//! `ilnn bench [--quick] [--out <dir>]`: the testbed's cost against the bare physics, measured in one run,
+//! side by side, printed as ratios and written to `bench.json`.
+//!
+//! 1. a 100-trial ILNN experiment on `models/two_link_arm.xml` (2000 samples per trial) against 200,000 raw
+//!    `mj_step` calls of the same model (`overhead_ratio`);
+//! 2. the per-sample cost of each controller against one raw `mj_step` (`per_sample_ratio`);
+//! 3. peak memory for references of 2,000, 20,000 and 200,000 samples, and the learned state's bytes per
+//!    sample against the formula (`peak_rss_bytes`, `state_bytes_per_sample`);
+//! 4. peak memory after 10 and after 1,000 trials (`peak_rss_after_trials`).
+//!
+//! Peak memory is the process's high-water mark (`VmHWM`), so each memory point runs in a child process
+//! (`ilnn bench-child`).
+
+use std::collections::BTreeMap;
+use std::hint::black_box;
+use std::ops::ControlFlow;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, bail};
+use ilnn_core::{
+    ComputedTorque, ComputedTorqueConfig, Controller, ExperimentOptions, Ilnn, IlnnConfig, IlnnState, Pd, PdConfig,
+    PdIlc, PdIlcConfig, Plant, Progress, Rbf, RbfConfig, Reference, ReferenceSpec, Schedule, TraceSelect,
+    run_experiment,
+};
+use ilnn_mujoco::{ModelSource, MujocoPlant, MujocoPlantOptions};
+use serde::Serialize;
+
+/// The repository's models folder (the binary is run from the repository, or `ILNN_MODELS` points at it).
+fn model_path(name: &str) -> anyhow::Result<PathBuf> {
+    let dirs = [
+        std::env::var_os("ILNN_MODELS").map(PathBuf::from),
+        Some(PathBuf::from("models")),
+        Some(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models")),
+    ];
+    dirs.into_iter()
+        .flatten()
+        .map(|d| d.join(name))
+        .find(|p| p.is_file())
+        .with_context(|| format!("cannot find models/{name}; run from the repository or set ILNN_MODELS"))
+}
+
+fn plant(model: &Path) -> anyhow::Result<MujocoPlant> {
+    Ok(MujocoPlant::load(&ModelSource::Path(model.to_path_buf()), &MujocoPlantOptions::default())?)
+}
+
+fn reference(samples: usize, dof: usize) -> anyhow::Result<Reference> {
+    let goal: Vec<f64> = (0..dof).map(|j| if j % 2 == 0 { 1.0 } else { -0.8 }).collect();
+    let spec = ReferenceSpec::RestToRest { duration: samples as f64 * 1e-3, start: vec![0.0; dof], goal };
+    Ok(spec.build(1e-3, Path::new("."))?)
+}
+
+/// Seconds per raw `mj_step` of `model` over `steps` steps (with a constant torque, from qpos0).
+pub fn raw_mj_step(model: &Path, steps: usize) -> anyhow::Result<f64> {
+    let p = plant(model)?;
+    let m = ilnn_mujoco::mujoco_rs::prelude::MjModel::from_xml(model).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let mut data = m.make_data();
+    let nu = p.joints().len();
+    let start = Instant::now();
+    for i in 0..steps {
+        if i.is_multiple_of(2000) {
+            data.reset();
+        }
+        let ctrl = data.ctrl_mut();
+        for c in ctrl.iter_mut().take(nu) {
+            *c = 1.0;
+        }
+        data.step();
+    }
+    black_box(data.qpos());
+    Ok(start.elapsed().as_secs_f64() / steps as f64)
+}
+
+fn ilnn_for(r: &Reference, dof: usize) -> anyhow::Result<Ilnn> {
+    Ok(Ilnn::new(IlnnConfig::default().validate(dof, dof)?, r)?)
+}
+
+/// Wall seconds of a whole `trials`-trial ILNN experiment (`N` samples each) on `model`.
+fn experiment_seconds(model: &Path, samples: usize, trials: usize) -> anyhow::Result<f64> {
+    let mut plant = plant(model)?;
+    let dof = plant.input_dim();
+    let r = reference(samples, dof)?;
+    let mut c = ilnn_for(&r, dof)?;
+    let mut x0 = vec![0.0; 2 * dof];
+    r.state_at(0, &mut x0);
+    let opts = ExperimentOptions { trials, divergence_limit: 10.0, traces: TraceSelect::None };
+    let mut progress = Progress { next_trial: 0, schedule: Schedule::new(None, r.intervals()) };
+    let start = Instant::now();
+    let log = run_experiment(&mut plant, &mut c, &r, &x0, &opts, &mut progress, |_, _, _| ControlFlow::Continue(()));
+    let t = start.elapsed().as_secs_f64();
+    if let Some(f) = log.failure {
+        bail!("the benchmark experiment diverged: {f}");
+    }
+    Ok(t)
+}
+
+/// Seconds per `control` call of `ctrl` over `trials` trials of recorded states (no physics in the loop).
+fn controller_seconds(ctrl: &mut dyn Controller, states: &[Vec<f64>], trials: usize, m: usize) -> anyhow::Result<f64> {
+    let mut u = vec![0.0; m];
+    let n = states.len() - 1;
+    let start = Instant::now();
+    for trial in 0..trials {
+        ctrl.begin_trial(trial)?;
+        for (k, x) in states.iter().enumerate().take(n) {
+            ctrl.control(k, x, &mut u)?;
+            black_box(&u);
+        }
+        ctrl.end_trial(n, &states[n])?;
+    }
+    Ok(start.elapsed().as_secs_f64() / (trials * n) as f64)
+}
+
+/// States of one trial of PD tracking on the plant, to feed controllers without physics.
+fn recorded_states(model: &Path, r: &Reference) -> anyhow::Result<Vec<Vec<f64>>> {
+    let mut plant = plant(model)?;
+    let dof = plant.input_dim();
+    let mut pd = Pd::new(&PdConfig::default(), r)?;
+    let mut x = vec![0.0; 2 * dof];
+    r.state_at(0, &mut x);
+    plant.reset(&x)?;
+    let mut out = Vec::with_capacity(r.intervals() + 1);
+    let mut u = vec![0.0; dof];
+    for k in 0..r.intervals() {
+        plant.state(&mut x);
+        out.push(x.clone());
+        pd.control(k, &x, &mut u)?;
+        plant.step(&u)?;
+    }
+    plant.state(&mut x);
+    out.push(x);
+    Ok(out)
+}
+
+/// `VmHWM` of this process, bytes.
+fn peak_rss() -> anyhow::Result<u64> {
+    let status = std::fs::read_to_string("/proc/self/status")?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:")).context("no VmHWM in /proc/self/status")?;
+    let kb: u64 = line.split_whitespace().nth(1).context("bad VmHWM")?.parse()?;
+    Ok(kb * 1024)
+}
+
+/// The child process of a memory point: run `trials` trials of `samples` samples and print the peak RSS.
+pub fn child(samples: usize, trials: usize) -> anyhow::Result<()> {
+    let model = model_path("two_link_arm.xml")?;
+    experiment_seconds(&model, samples, trials)?;
+    println!("{}", peak_rss()?);
+    Ok(())
+}
+
+fn child_rss(samples: usize, trials: usize) -> anyhow::Result<u64> {
+    let exe = std::env::current_exe()?;
+    let out = std::process::Command::new(exe)
+        .args(["bench-child", "--samples", &samples.to_string(), "--trials", &trials.to_string()])
+        .output()?;
+    if !out.status.success() {
+        bail!("bench child failed: {}", String::from_utf8_lossy(&out.stderr));
+    }
+    Ok(String::from_utf8_lossy(&out.stdout).trim().parse()?)
+}
+
+/// `bench.json`.
+#[derive(Debug, Serialize)]
+pub struct BenchReport {
+    /// Whether `--quick` shortened the runs.
+    pub quick: bool,
+    /// Machine description.
+    pub machine: String,
+    /// Seconds per raw `mj_step` of the two-link model.
+    pub mj_step_seconds: f64,
+    /// Item 1: whole ILNN experiment over the same number of raw `mj_step` calls.
+    pub overhead_ratio: f64,
+    /// Trials and samples of item 1.
+    pub overhead_trials: usize,
+    /// Item 2: per-sample controller cost over one raw `mj_step`, by controller.
+    pub per_sample_ratio: BTreeMap<String, f64>,
+    /// Seconds per sample, by controller.
+    pub per_sample_seconds: BTreeMap<String, f64>,
+    /// RBF neurons per network (its cost grows with them).
+    pub rbf_neurons: usize,
+    /// Item 3: peak RSS by reference length (samples), bytes.
+    pub peak_rss_bytes: BTreeMap<String, u64>,
+    /// Learned state per sample, measured (serialised `IlnnState` arrays) and by the formula.
+    pub state_bytes_per_sample: BTreeMap<String, usize>,
+    /// Item 4: peak RSS after 10 and 1,000 trials of 2,000 samples, bytes.
+    pub peak_rss_after_trials: BTreeMap<String, u64>,
+    /// The 7-joint arm: controller per-sample cost and raw `mj_step`, if the model is present.
+    pub seven_dof: Option<BTreeMap<String, f64>>,
+}
+
+fn machine() -> String {
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".into());
+    format!("{cpu}, {} logical cores", std::thread::available_parallelism().map_or(1, |n| n.get()))
+}
+
+/// Per-sample costs of every controller on `model` with an `N`-sample reference.
+fn controller_costs(model: &Path, samples: usize, trials: usize) -> anyhow::Result<(BTreeMap<String, f64>, usize)> {
+    let dof = plant(model)?.input_dim();
+    let r = reference(samples, dof)?;
+    let states = recorded_states(model, &r)?;
+    let mut out = BTreeMap::new();
+    let mut ilnn = ilnn_for(&r, dof)?;
+    out.insert("ilnn".to_string(), controller_seconds(&mut ilnn, &states, trials, dof)?);
+    let mut rbf = Rbf::new(&RbfConfig::default(), &r)?;
+    let neurons = rbf.nodes();
+    out.insert("rbf".to_string(), controller_seconds(&mut rbf, &states, trials, dof)?);
+    let mut pd = Pd::new(&PdConfig::default(), &r)?;
+    out.insert("pd".to_string(), controller_seconds(&mut pd, &states, trials, dof)?);
+    let mut ilc = PdIlc::new(&PdIlcConfig::default(), &r)?;
+    out.insert("pd-ilc".to_string(), controller_seconds(&mut ilc, &states, trials, dof)?);
+    let mut ct = ComputedTorque::new(&ComputedTorqueConfig::default(), &r, Box::new(plant(model)?))?;
+    out.insert("ct".to_string(), controller_seconds(&mut ct, &states, trials, dof)?);
+    Ok((out, neurons))
+}
+
+/// Run the benchmark.
+pub fn bench(quick: bool, out: Option<&Path>) -> anyhow::Result<()> {
+    let model = model_path("two_link_arm.xml")?;
+    let trials = if quick { 10 } else { 100 };
+    let samples = 2000;
+    // Warm up caches and the CPU clock.
+    raw_mj_step(&model, 20_000)?;
+    // Item 1, interleaved so that both see the same machine state.
+    let mut raw = f64::INFINITY;
+    let mut exp = f64::INFINITY;
+    for _ in 0..3 {
+        raw = raw.min(raw_mj_step(&model, trials * samples)? * (trials * samples) as f64);
+        exp = exp.min(experiment_seconds(&model, samples, trials)?);
+    }
+    let step = raw / (trials * samples) as f64;
+    let overhead_ratio = exp / raw;
+    // Item 2.
+    let (secs, rbf_neurons) = controller_costs(&model, samples, if quick { 3 } else { 20 })?;
+    let ratios: BTreeMap<String, f64> = secs.iter().map(|(k, v)| (k.clone(), v / step)).collect();
+    // Item 3.
+    let sizes: &[usize] = if quick { &[2_000, 20_000] } else { &[2_000, 20_000, 200_000] };
+    let mut rss = BTreeMap::new();
+    for &n in sizes {
+        rss.insert(n.to_string(), child_rss(n, 2)?);
+    }
+    let r = reference(samples, 2)?;
+    let c = ilnn_for(&r, 2)?;
+    let st = c.state();
+    let measured = 8 * (st.xdot.len() + st.wf.len() + st.wg.len() + st.g_offset.len()) / st.samples + 4;
+    let formula = IlnnState::bytes_per_sample(st.n, st.basis_len, st.m, st.modes);
+    let state_bytes = BTreeMap::from([("measured".to_string(), measured), ("formula".to_string(), formula)]);
+    // Item 4.
+    let mut after = BTreeMap::new();
+    for t in if quick { [10, 100] } else { [10, 1000] } {
+        after.insert(t.to_string(), child_rss(samples, t)?);
+    }
+    // The 7-joint arm, where present.
+    let seven_dof = match model_path("seven_dof_arm.xml") {
+        Ok(m7) => {
+            let step7 = raw_mj_step(&m7, 50_000)?;
+            let (c7, _) = controller_costs(&m7, samples, 3)?;
+            let mut map = BTreeMap::from([("mj_step_seconds".to_string(), step7)]);
+            map.insert("ilnn_seconds".to_string(), c7["ilnn"]);
+            map.insert("ilnn_ratio".to_string(), c7["ilnn"] / step7);
+            Some(map)
+        }
+        Err(_) => None,
+    };
+    let report = BenchReport {
+        quick,
+        machine: machine(),
+        mj_step_seconds: step,
+        overhead_ratio,
+        overhead_trials: trials,
+        per_sample_ratio: ratios,
+        per_sample_seconds: secs,
+        rbf_neurons,
+        peak_rss_bytes: rss,
+        state_bytes_per_sample: state_bytes,
+        peak_rss_after_trials: after,
+        seven_dof,
+    };
+    print_report(&report);
+    if let Some(dir) = out {
+        std::fs::create_dir_all(dir)?;
+        let tmp = dir.join(".bench.json.tmp");
+        std::fs::write(&tmp, serde_json::to_vec_pretty(&report)?)?;
+        std::fs::rename(&tmp, dir.join("bench.json"))?;
+        println!("-> {}", dir.join("bench.json").display());
+    }
+    Ok(())
+}
+
+fn print_report(r: &BenchReport) {
+    let mib = |b: u64| b as f64 / (1024.0 * 1024.0);
+    println!("machine: {}", r.machine);
+    println!("raw mj_step (two_link_arm.xml): {:.0} ns", r.mj_step_seconds * 1e9);
+    println!(
+        "1. {}-trial ILNN experiment / {} raw mj_step: overhead ratio {:.3}",
+        r.overhead_trials,
+        r.overhead_trials * 2000,
+        r.overhead_ratio
+    );
+    println!("2. per-sample controller cost / raw mj_step:");
+    for (k, v) in &r.per_sample_ratio {
+        let extra = if k == "rbf" { format!("  ({} neurons per joint)", r.rbf_neurons) } else { String::new() };
+        println!("   {k:<7} {:>8.3}  ({:.0} ns){extra}", v, r.per_sample_seconds[k] * 1e9);
+    }
+    println!("3. peak RSS by reference length:");
+    for (k, v) in &r.peak_rss_bytes {
+        println!("   {k:>7} samples: {:>8.1} MiB", mib(*v));
+    }
+    println!(
+        "   learned state: {} bytes/sample measured, {} by the formula",
+        r.state_bytes_per_sample["measured"], r.state_bytes_per_sample["formula"]
+    );
+    println!("4. peak RSS after trials (2000 samples):");
+    for (k, v) in &r.peak_rss_after_trials {
+        println!("   {k:>5} trials: {:>8.1} MiB", mib(*v));
+    }
+    if let Some(s) = &r.seven_dof {
+        println!(
+            "7-joint arm: raw mj_step {:.0} ns, ILNN {:.0} ns per sample (ratio {:.3})",
+            s["mj_step_seconds"] * 1e9,
+            s["ilnn_seconds"] * 1e9,
+            s["ilnn_ratio"]
+        );
+    }
+}
