@@ -51,8 +51,9 @@ pub fn compare(args: &CompareArgs) -> Result<(), Failure> {
     }
     let out = OutDir::create(&args.out, args.force)?;
     let mut done: Vec<Executed> = Vec::new();
+    crate::run::install_interrupt_handler();
     for (s, c) in runs.iter_mut() {
-        done.push(execute(&le, s, c.as_mut(), args.quiet));
+        done.push(execute(&le, s, c.as_mut(), args.quiet, None, None).map_err(Failure::Other)?);
     }
     let write = || -> anyhow::Result<()> {
         for ex in &done {

@@ -68,11 +68,14 @@ pub struct OutputConfig {
     pub traces: TraceSelect,
     /// Write the learned state (`state.json`). Default true.
     pub save_state: bool,
+    /// Save a checkpoint (`checkpoint.json`: learned state, schedule, trials so far) every this many
+    /// trials and at the end; 0: only at the end. Default 10.
+    pub checkpoint_every: usize,
 }
 
 impl Default for OutputConfig {
     fn default() -> Self {
-        Self { traces: TraceSelect::FirstLast, save_state: true }
+        Self { traces: TraceSelect::FirstLast, save_state: true, checkpoint_every: 10 }
     }
 }
 
@@ -160,6 +163,13 @@ pub fn apply_override(table: &mut toml::Table, assignment: &str) -> anyhow::Resu
 }
 
 impl LoadedExperiment {
+    /// Read an experiment file whose relative paths resolve against `base` (a saved `experiment.toml`).
+    pub fn read_in(path: &Path, base: &Path) -> anyhow::Result<Self> {
+        let mut le = Self::read_with(path, &[])?;
+        le.base = base.to_path_buf();
+        Ok(le)
+    }
+
     /// Read an experiment file and apply `key=value` overrides (dotted keys, TOML values; a value that is
     /// not valid TOML is taken as a string).
     pub fn read_with(path: &Path, overrides: &[String]) -> anyhow::Result<Self> {

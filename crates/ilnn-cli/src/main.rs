@@ -11,6 +11,7 @@ mod output;
 mod plot;
 mod run;
 mod summary;
+mod validate;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -51,6 +52,26 @@ enum Command {
         /// Override a key of the experiment file: `--set controller.lead=0` (repeatable).
         #[arg(long, value_name = "KEY=VALUE")]
         set: Vec<String>,
+    },
+    /// Check an experiment file as `run` would (files, joints, ranges, kernels, control period) without
+    /// simulating; lists every problem.
+    Validate {
+        /// The experiment file (TOML).
+        experiment: PathBuf,
+        /// Override a key of the experiment file (repeatable).
+        #[arg(long, value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// Continue a run from its checkpoint (bit-identical to never stopping).
+    Resume {
+        /// The output folder of an `ilnn run`.
+        dir: PathBuf,
+        /// Trials in all (default: the experiment's).
+        #[arg(long)]
+        trials: Option<usize>,
+        /// Do not print the per-trial table.
+        #[arg(long, short)]
+        quiet: bool,
     },
     /// Run several controllers (ilnn, rbf, pd, pd-ilc, ct) through the same experiment and compare them.
     Compare {
@@ -119,6 +140,10 @@ pub enum Failure {
     Input(anyhow::Error),
     /// The experiment diverged: exit 3.
     Diverged(String),
+    /// Bad input whose problems were already printed: exit 2.
+    Reported(String),
+    /// Ctrl-C stopped the run after saving: exit 130.
+    Interrupted(String),
     /// Anything else: exit 1.
     Other(anyhow::Error),
 }
@@ -133,6 +158,8 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Inspect { model } => inspect::inspect(&model).map_err(Failure::Input),
+        Command::Validate { experiment, set } => validate::validate(&experiment, &set),
+        Command::Resume { dir, trials, quiet } => run::resume(&dir, trials, quiet),
         Command::Compare { experiment, controllers, out, force, trials, set, quiet } => {
             compare::compare(&compare::CompareArgs { experiment, controllers, out, force, trials, set, quiet })
         }
@@ -152,6 +179,14 @@ fn main() -> ExitCode {
         Err(Failure::Diverged(msg)) => {
             eprintln!("error: {msg}");
             ExitCode::from(3)
+        }
+        Err(Failure::Reported(msg)) => {
+            eprintln!("{msg}");
+            ExitCode::from(2)
+        }
+        Err(Failure::Interrupted(msg)) => {
+            eprintln!("{msg}");
+            ExitCode::from(130)
         }
         Err(Failure::Other(e)) => {
             eprintln!("error: {}", one_line(&e));

@@ -1,15 +1,18 @@
 //! `ilnn run <experiment.toml> --out <dir>`: a MuJoCo arm learning to track; and the execution of one
 //! controller's experiment that `run` and `compare` share.
 
+use std::io::IsTerminal;
 use std::ops::ControlFlow;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use anyhow::anyhow;
 use ilnn_core::{
-    Controller, CoreError, ExperimentLog, ExperimentOptions, Plant, Progress, Reference, Schedule, TraceSelect,
+    Controller, CoreError, ExperimentLog, ExperimentOptions, Plant, Progress, Reference, Schedule, Trace, TraceSelect,
     TrialNotes, TrialSummary, run_experiment,
 };
+use serde::{Deserialize, Serialize};
 use ilnn_mujoco::MujocoPlant;
 
 use crate::Failure;
@@ -103,18 +106,74 @@ impl Controller for Timed<'_> {
     fn learned_state(&self) -> Option<serde_json::Value> {
         self.inner.learned_state()
     }
+    fn restore_state(&mut self, state: serde_json::Value) -> Result<(), CoreError> {
+        self.inner.restore_state(state)
+    }
+}
+
+/// Set by Ctrl-C: finish the current trial, save, and stop.
+pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// Install the Ctrl-C handler (once).
+pub fn install_interrupt_handler() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let _ = ctrlc::set_handler(|| {
+            if INTERRUPTED.swap(true, Ordering::SeqCst) {
+                std::process::exit(130);
+            }
+            eprintln!("\ninterrupted: finishing the current trial and saving (Ctrl-C again to abort)");
+        });
+    });
+}
+
+/// `checkpoint.json`: everything needed to continue an experiment exactly where it stopped.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Checkpoint {
+    /// Controller name.
+    pub controller: String,
+    /// Folder the experiment's relative paths resolve against.
+    pub base_dir: PathBuf,
+    /// Next trial and schedule.
+    pub progress: Progress,
+    /// The controller's learned state.
+    pub state: Option<serde_json::Value>,
+    /// Every trial so far.
+    pub trials: Vec<TrialSummary>,
+    /// Trace of trial 0, when kept.
+    pub first_trace: Option<Trace>,
+    /// Wall time so far, s.
+    pub elapsed_seconds: f64,
+}
+
+/// Where and how often `execute` saves checkpoints.
+pub struct CheckpointSink<'a> {
+    /// The (temporary) output folder.
+    pub out: &'a OutDir,
+    /// Every this many trials (0: only at the end).
+    pub every: usize,
+    /// Folder the experiment's relative paths resolve against.
+    pub base_dir: PathBuf,
+}
+
+fn write_checkpoint(out: &OutDir, cp: &Checkpoint) -> anyhow::Result<()> {
+    out.write(".checkpoint.json.tmp", &serde_json::to_vec(cp)?)?;
+    std::fs::rename(out.file(".checkpoint.json.tmp"), out.file("checkpoint.json"))?;
+    Ok(())
 }
 
 /// The result of one controller's experiment.
 pub struct Executed {
     /// The summary (schema of `summary.json`).
     pub summary: Summary,
-    /// The log.
+    /// The log (every trial, including those before a resume).
     pub log: ExperimentLog,
     /// The learned state at the end.
     pub state: Option<serde_json::Value>,
     /// Controller compute time per sample, s.
     pub control_seconds_per_sample: f64,
+    /// The final checkpoint.
+    pub checkpoint: Checkpoint,
 }
 
 /// Everything one controller's experiment needs.
@@ -136,40 +195,117 @@ pub fn setup(le: &LoadedExperiment) -> anyhow::Result<Setup> {
     Ok(Setup { plant, reference, x0 })
 }
 
-/// Run one controller through the experiment, printing the table unless `quiet`.
-pub fn execute(le: &LoadedExperiment, setup: &mut Setup, ctrl: &mut dyn Controller, quiet: bool) -> Executed {
-    let opts = ExperimentOptions {
-        trials: le.exp.trials,
-        divergence_limit: le.exp.divergence_limit,
-        traces: le.exp.output.traces,
-    };
+/// Run one controller through the experiment, printing the table (or a progress bar) unless `quiet`,
+/// from `resume` if given, saving checkpoints into `sink` if given. Ctrl-C (see [`INTERRUPTED`]) stops
+/// after the current trial.
+pub fn execute(
+    le: &LoadedExperiment,
+    setup: &mut Setup,
+    ctrl: &mut dyn Controller,
+    quiet: bool,
+    resume: Option<Checkpoint>,
+    sink: Option<&CheckpointSink<'_>>,
+) -> anyhow::Result<Executed> {
+    let opts =
+        ExperimentOptions { trials: le.exp.trials, divergence_limit: le.exp.divergence_limit, traces: le.exp.output.traces };
     let reference = &setup.reference;
-    let mut progress =
-        Progress { next_trial: 0, schedule: Schedule::new(le.exp.segmental.clone(), reference.intervals()) };
     let joints: Vec<String> = setup.plant.joints().iter().map(|j| j.name.clone()).collect();
     let name = ctrl.name().to_string();
+    let (mut progress, mut earlier, mut first_trace, earlier_elapsed) = match resume {
+        Some(cp) => {
+            if let Some(state) = cp.state {
+                ctrl.restore_state(state).map_err(|e| anyhow!("cannot restore the checkpoint: {e}"))?;
+            }
+            (cp.progress, cp.trials, cp.first_trace, cp.elapsed_seconds)
+        }
+        None => (Progress { next_trial: 0, schedule: Schedule::new(le.exp.segmental.clone(), reference.intervals()) }, vec![], None, 0.0),
+    };
+    let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
+        let pb = indicatif::ProgressBar::new(opts.trials as u64);
+        pb.set_style(
+            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} trials {msg} [{elapsed_precise} < {eta_precise}]")
+                .expect("valid template"),
+        );
+        pb.set_position(progress.next_trial as u64);
+        pb
+    });
     if !quiet {
         println!(
-            "{} [{}]: {} joints ({}), {} samples of {} s, {} trials",
+            "{} [{}]: {} joints ({}), {} samples of {} s, trials {}..{}",
             le.path.display(),
             name,
             joints.len(),
             joints.join(", "),
             reference.intervals(),
             reference.period,
+            progress.next_trial,
             le.exp.trials
         );
         print_header();
     }
     let mut timed = Timed::new(ctrl);
     let start = Instant::now();
-    let log = run_experiment(&mut setup.plant, &mut timed, reference, &setup.x0, &opts, &mut progress, |t, _, _| {
+    let mut so_far = earlier.clone();
+    let mut sink_error = None;
+    let log = run_experiment(&mut setup.plant, &mut timed, reference, &setup.x0, &opts, &mut progress, |t, p, c| {
         if !quiet {
-            print_row(&t.summary);
+            match &bar {
+                Some(pb) => {
+                    pb.set_message(format!("max error {:.3e} rad", t.summary.max_abs_error));
+                    pb.inc(1);
+                }
+                None => print_row(&t.summary),
+            }
         }
-        ControlFlow::Continue(())
+        if t.summary.trial == 0 {
+            first_trace.clone_from(&t.trace);
+        }
+        so_far.push(t.summary.clone());
+        if let Some(sink) = sink
+            && sink.every > 0
+            && p.next_trial.is_multiple_of(sink.every)
+        {
+            let cp = Checkpoint {
+                controller: c.name().to_string(),
+                base_dir: sink.base_dir.clone(),
+                progress: p.clone(),
+                state: c.learned_state(),
+                trials: so_far.clone(),
+                first_trace: first_trace.clone(),
+                elapsed_seconds: earlier_elapsed + start.elapsed().as_secs_f64(),
+            };
+            if let Err(e) = write_checkpoint(sink.out, &cp) {
+                sink_error = Some(e);
+                return ControlFlow::Break(());
+            }
+        }
+        if INTERRUPTED.load(Ordering::SeqCst) { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
     });
-    let elapsed = start.elapsed().as_secs_f64();
+    if let Some(pb) = &bar {
+        pb.finish_and_clear();
+    }
+    if let Some(e) = sink_error {
+        return Err(e.context("cannot write checkpoint.json"));
+    }
+    let elapsed = earlier_elapsed + start.elapsed().as_secs_f64();
+    // Prepend the trials (and the first trace) from before a resume.
+    let mut log = log;
+    earlier.append(&mut log.trials);
+    log.trials = earlier;
+    if let Some(t) = &first_trace
+        && !log.traces.iter().any(|(i, _)| *i == 0)
+    {
+        log.traces.insert(0, (0, t.clone()));
+    }
+    let checkpoint = Checkpoint {
+        controller: name.clone(),
+        base_dir: sink.map(|s| s.base_dir.clone()).unwrap_or_else(|| le.base.clone()),
+        progress: progress.clone(),
+        state: timed.learned_state(),
+        trials: log.trials.clone(),
+        first_trace,
+        elapsed_seconds: elapsed,
+    };
     let ctx = SummaryContext {
         controller: &name,
         model: le.exp.plant.model.clone(),
@@ -181,8 +317,15 @@ pub fn execute(le: &LoadedExperiment, setup: &mut Setup, ctrl: &mut dyn Controll
         segmental: progress.schedule.segmental.as_ref(),
         elapsed_seconds: elapsed,
     };
-    let summary = Summary::new(ctx, log.trials.clone(), log.failure.as_ref());
-    Executed { summary, state: timed.learned_state(), control_seconds_per_sample: timed.seconds_per_sample(), log }
+    let mut summary = Summary::new(ctx, log.trials.clone(), log.failure.as_ref());
+    summary.interrupted = log.interrupted;
+    Ok(Executed {
+        summary,
+        state: timed.learned_state(),
+        control_seconds_per_sample: timed.seconds_per_sample(),
+        log,
+        checkpoint,
+    })
 }
 
 /// Write one controller's files under `prefix` (`""` or `"<controller>/"`) of `out`.
@@ -228,9 +371,27 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
     let mut setup = setup(&le)?;
     let mut ctrl = controllers::build("ilnn", &le, &setup)?;
     let out = OutDir::create(&args.out, args.force)?;
-    let ex = execute(&le, &mut setup, ctrl.as_mut(), args.quiet);
+    let base = std::path::absolute(&le.base).unwrap_or_else(|_| le.base.clone());
+    finish(&le, &mut setup, ctrl.as_mut(), out, None, base, args.quiet, &args.experiment)
+}
+
+/// Execute, write every output and the final checkpoint, commit the folder, report.
+fn finish(
+    le: &LoadedExperiment,
+    setup: &mut Setup,
+    ctrl: &mut dyn Controller,
+    out: OutDir,
+    resume: Option<Checkpoint>,
+    base_dir: PathBuf,
+    quiet: bool,
+    shown: &Path,
+) -> Result<(), Failure> {
+    install_interrupt_handler();
+    let sink = CheckpointSink { out: &out, every: le.exp.output.checkpoint_every, base_dir };
+    let ex = execute(le, setup, ctrl, quiet, resume, Some(&sink)).map_err(Failure::Other)?;
     let write = || -> anyhow::Result<()> {
-        write_outputs(&out, "", &le, &ex)?;
+        write_outputs(&out, "", le, &ex)?;
+        write_checkpoint(&out, &ex.checkpoint)?;
         out.write("experiment.toml", toml::to_string(&le.exp)?.as_bytes())?;
         Ok(())
     };
@@ -248,13 +409,37 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
         dir.display()
     );
     if let Some(f) = &ex.log.failure {
-        return Err(Failure::Diverged(format!(
-            "{}: {f}; outputs written to {}",
-            args.experiment.display(),
+        return Err(Failure::Diverged(format!("{}: {f}; outputs written to {}", shown.display(), dir.display())));
+    }
+    if ex.log.interrupted {
+        return Err(Failure::Interrupted(format!(
+            "interrupted after trial {}; outputs and checkpoint saved; continue with `ilnn resume {}`",
+            ex.log.trials.len().saturating_sub(1),
             dir.display()
         )));
     }
     Ok(())
+}
+
+/// `ilnn resume <dir> [--trials M]`: continue a run from its checkpoint up to `M` trials in all.
+pub fn resume(dir: &Path, trials: Option<usize>, quiet: bool) -> Result<(), Failure> {
+    let cp_path = dir.join("checkpoint.json");
+    let text = std::fs::read(&cp_path)
+        .map_err(|e| anyhow!("cannot read `{}`: {e}; only folders written by `ilnn run` can be resumed", cp_path.display()))?;
+    let cp: Checkpoint =
+        serde_json::from_slice(&text).map_err(|e| anyhow!("`{}` is not a valid checkpoint: {e}", cp_path.display()))?;
+    let mut le = LoadedExperiment::read_in(&dir.join("experiment.toml"), &cp.base_dir)?;
+    if let Some(n) = trials {
+        le.exp.trials = n;
+    }
+    if le.exp.trials < cp.progress.next_trial {
+        return Err(anyhow!("`{}` already has {} trials; ask for more with --trials", dir.display(), cp.progress.next_trial).into());
+    }
+    let mut setup = setup(&le)?;
+    let mut ctrl = controllers::build(&cp.controller, &le, &setup)?;
+    let out = OutDir::create(dir, true)?;
+    let base = cp.base_dir.clone();
+    finish(&le, &mut setup, ctrl.as_mut(), out, Some(cp), base, quiet, dir)
 }
 
 /// Prefix an error with the experiment file.

@@ -69,6 +69,8 @@ pub struct Summary {
     pub failure: Option<FailureInfo>,
     /// Segmental training settings, or null.
     pub segmental: Option<SegmentalInfo>,
+    /// Whether Ctrl-C stopped the run before all trials (resume it with `ilnn resume`).
+    pub interrupted: bool,
     /// Wall-clock time of the experiment, s.
     pub elapsed_seconds: f64,
     /// Wall-clock time per simulated sample (physics + controller + bookkeeping), s.
@@ -118,6 +120,7 @@ impl Summary {
             diverged: failure.is_some(),
             failure: failure.map(FailureInfo::from),
             segmental: ctx.segmental.map(|s| SegmentalInfo { bound: s.bound, precision: s.precision }),
+            interrupted: false,
             elapsed_seconds: ctx.elapsed_seconds,
             seconds_per_sample: if simulated > 0 { ctx.elapsed_seconds / simulated as f64 } else { 0.0 },
             trials,

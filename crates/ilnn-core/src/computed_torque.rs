@@ -31,6 +31,17 @@ impl Default for ComputedTorqueConfig {
     }
 }
 
+impl ComputedTorqueConfig {
+    /// The validated `(Kp, Kd)` for `dof` joints.
+    pub fn gains(&self, dof: usize) -> Result<(Vec<f64>, Vec<f64>), ConfigError> {
+        let pos = |key: &str, v: &[f64]| -> Result<Vec<f64>, ConfigError> {
+            let g = broadcast(key, v, dof)?;
+            if g.iter().any(|x| *x < 0.0) { Err(ConfigError::new(key, "must be ≥ 0")) } else { Ok(g) }
+        };
+        Ok((pos("baselines.ct.kp", &self.kp)?, pos("baselines.ct.kd", &self.kd)?))
+    }
+}
+
 /// Computed torque.
 pub struct ComputedTorque {
     model: Box<dyn ArmDynamics + Send>,
@@ -54,14 +65,11 @@ impl ComputedTorque {
         if model.dof() != dof {
             return Err(CoreError::Dimension(format!("the model has {} joints, the reference {dof}", model.dof())));
         }
-        let pos = |key: &str, v: &[f64]| -> Result<Vec<f64>, ConfigError> {
-            let g = broadcast(key, v, dof)?;
-            if g.iter().any(|x| *x < 0.0) { Err(ConfigError::new(key, "must be ≥ 0")) } else { Ok(g) }
-        };
+        let (kp, kd) = cfg.gains(dof)?;
         Ok(Self {
             model,
-            kp: pos("baselines.ct.kp", &cfg.kp)?,
-            kd: pos("baselines.ct.kd", &cfg.kd)?,
+            kp,
+            kd,
             reference: reference.clone(),
             m: vec![0.0; dof * dof],
             b: vec![0.0; dof],

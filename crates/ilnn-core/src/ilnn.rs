@@ -217,44 +217,128 @@ pub struct IlnnSettings {
 }
 
 impl IlnnConfig {
-    /// Check every value against the plant's dimensions; every error names its key.
+    /// Check every value against the plant's dimensions; the first error, naming its key.
     pub fn validate(&self, dof: usize, m: usize) -> Result<IlnnSettings, CoreError> {
-        let n_x = 2 * dof;
-        let (composite, n, lambda, fb) = match &self.formulation {
-            Formulation::Literal { k1 } => {
-                let k1 = non_negative("controller.formulation.k1", broadcast("controller.formulation.k1", k1, n_x)?)?;
-                (false, n_x, vec![], k1)
-            }
-            Formulation::Composite { lambda, kp, kd } => {
-                let l = non_negative(
-                    "controller.formulation.lambda",
-                    broadcast("controller.formulation.lambda", lambda, dof)?,
-                )?;
-                let mut fb =
-                    non_negative("controller.formulation.kp", broadcast("controller.formulation.kp", kp, dof)?)?;
-                fb.extend(non_negative("controller.formulation.kd", broadcast("controller.formulation.kd", kd, dof)?)?);
-                (true, dof, l, fb)
-            }
-        };
-        let eps = broadcast("controller.deadzone", &self.deadzone, n)?;
-        if eps.iter().any(|e| *e < 0.0) {
-            return Err(ConfigError::new(
-                "controller.deadzone",
-                "widths must be ≥ 0 (the band |e| ≤ ε inside which learning stops); use 0 to disable it",
-            )
-            .into());
+        let mut problems = Vec::new();
+        match self.check(dof, m, &mut problems) {
+            Some(s) if problems.is_empty() => Ok(s),
+            _ => Err(problems.remove(0)),
         }
-        let gamma = non_negative("controller.gamma", broadcast("controller.gamma", &self.gamma, n)?)?;
-        let gamma_f = non_negative("controller.gamma_f", broadcast("controller.gamma_f", &self.gamma_f, n)?)?;
-        let gamma_g = non_negative("controller.gamma_g", broadcast("controller.gamma_g", &self.gamma_g, n)?)?;
-        let kernel = |key: &str, spec: &KernelSpec| {
-            Kernel::new(spec).map_err(|source| CoreError::Kernel { key: key.into(), source })
+    }
+
+    /// Every problem of the settings (each naming its key), not only the first.
+    pub fn problems(&self, dof: usize, m: usize) -> Vec<CoreError> {
+        let mut problems = Vec::new();
+        self.check(dof, m, &mut problems);
+        problems
+    }
+
+    /// Check each setting independently, pushing every problem; the settings when all are valid.
+    fn check(&self, dof: usize, m: usize, problems: &mut Vec<CoreError>) -> Option<IlnnSettings> {
+        fn keep<T>(r: Result<T, impl Into<CoreError>>, problems: &mut Vec<CoreError>) -> Option<T> {
+            r.map_err(|e| problems.push(e.into())).ok()
+        }
+        let n_x = 2 * dof;
+        let formulation = match &self.formulation {
+            Formulation::Literal { k1 } => keep(
+                broadcast("controller.formulation.k1", k1, n_x).and_then(|v| non_negative("controller.formulation.k1", v)),
+                problems,
+            )
+            .map(|k1| (false, n_x, vec![], k1)),
+            Formulation::Composite { lambda, kp, kd } => {
+                let l = keep(
+                    broadcast("controller.formulation.lambda", lambda, dof)
+                        .and_then(|v| non_negative("controller.formulation.lambda", v)),
+                    problems,
+                );
+                let p = keep(
+                    broadcast("controller.formulation.kp", kp, dof).and_then(|v| non_negative("controller.formulation.kp", v)),
+                    problems,
+                );
+                let d = keep(
+                    broadcast("controller.formulation.kd", kd, dof).and_then(|v| non_negative("controller.formulation.kd", v)),
+                    problems,
+                );
+                match (l, p, d) {
+                    (Some(l), Some(mut p), Some(d)) => {
+                        p.extend(d);
+                        Some((true, dof, l, p))
+                    }
+                    _ => None,
+                }
+            }
         };
-        let (kernel, kernel_f, kernel_g) = (
-            kernel("controller.kernel", &self.kernel)?,
-            kernel("controller.kernel_f", &self.kernel_f)?,
-            kernel("controller.kernel_g", &self.kernel_g)?,
+        // The number of tracked coordinates is known even when a gain above was bad.
+        let n = match self.formulation {
+            Formulation::Literal { .. } => n_x,
+            Formulation::Composite { .. } => dof,
+        };
+        let eps = keep(
+            broadcast("controller.deadzone", &self.deadzone, n).and_then(|e| {
+                if e.iter().any(|v| *v < 0.0) {
+                    Err(ConfigError::new(
+                        "controller.deadzone",
+                        "widths must be ≥ 0 (the band |e| ≤ ε inside which learning stops); use 0 to disable it",
+                    ))
+                } else {
+                    Ok(e)
+                }
+            }),
+            problems,
         );
+        let gain = |key: &str, v: &[f64], problems: &mut Vec<CoreError>| {
+            keep(broadcast(key, v, n).and_then(|g| non_negative(key, g)), problems)
+        };
+        let gamma = gain("controller.gamma", &self.gamma, problems);
+        let gamma_f = gain("controller.gamma_f", &self.gamma_f, problems);
+        let gamma_g = gain("controller.gamma_g", &self.gamma_g, problems);
+        let kernel = |key: &str, spec: &KernelSpec, problems: &mut Vec<CoreError>| {
+            keep(Kernel::new(spec).map_err(|source| CoreError::Kernel { key: key.into(), source }), problems)
+        };
+        let k = kernel("controller.kernel", &self.kernel, problems);
+        let kf = kernel("controller.kernel_f", &self.kernel_f, problems);
+        let kg = kernel("controller.kernel_g", &self.kernel_g, problems);
+        let g0 = keep(self.nominal_matrix(dof, m, n), problems);
+        let [lo, hi] = self.sv_band;
+        if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi >= lo) {
+            problems.push(ConfigError::new("controller.sv_band", "must be [σ_min, σ_max] with 0 < σ_min ≤ σ_max").into());
+        }
+        if !(self.pinv_threshold.is_finite() && self.pinv_threshold >= 0.0 && self.pinv_threshold < 1.0) {
+            problems.push(ConfigError::new("controller.pinv_threshold", "must be in [0, 1)").into());
+        }
+        if !(self.damping.is_finite() && self.damping >= 0.0) {
+            problems.push(ConfigError::new("controller.damping", "must be a finite number ≥ 0").into());
+        }
+        keep(self.k2.validate(), problems);
+        if self.lead > 1 {
+            problems.push(ConfigError::new("controller.lead", "must be 0 or 1").into());
+        }
+        keep(self.basis.build(n_x), problems);
+        let (composite, n, lambda, fb) = formulation?;
+        let g0 = g0?;
+        let zero_rows: Vec<bool> = (0..n).map(|r| g0[r * m..(r + 1) * m].iter().all(|v| *v == 0.0)).collect();
+        Some(IlnnSettings {
+            config: self.clone(),
+            dof,
+            m,
+            n,
+            composite,
+            lambda,
+            fb,
+            eps: eps?,
+            gamma: gamma?,
+            gamma_f: gamma_f?,
+            gamma_g: gamma_g?,
+            g0,
+            zero_rows,
+            kernel: k?,
+            kernel_f: kf?,
+            kernel_g: kg?,
+        })
+    }
+
+    /// `Ĝ_0` as a row-major `n × m` matrix.
+    fn nominal_matrix(&self, dof: usize, m: usize, n: usize) -> Result<Vec<f64>, CoreError> {
         let g0 = match &self.nominal {
             NominalG::DiagonalInertia { inertia } => {
                 if m != dof {
@@ -290,43 +374,10 @@ impl IlnnConfig {
                 g
             }
         };
-        let zero_rows: Vec<bool> = (0..n).map(|r| g0[r * m..(r + 1) * m].iter().all(|v| *v == 0.0)).collect();
-        if zero_rows.iter().all(|z| *z) {
+        if g0.iter().all(|v| *v == 0.0) {
             return Err(ConfigError::new("controller.nominal", "Ĝ_0 is zero: no input acts on the plant").into());
         }
-        let [lo, hi] = self.sv_band;
-        if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi >= lo) {
-            return Err(ConfigError::new("controller.sv_band", "must be [σ_min, σ_max] with 0 < σ_min ≤ σ_max").into());
-        }
-        if !(self.pinv_threshold.is_finite() && self.pinv_threshold >= 0.0 && self.pinv_threshold < 1.0) {
-            return Err(ConfigError::new("controller.pinv_threshold", "must be in [0, 1)").into());
-        }
-        if !(self.damping.is_finite() && self.damping >= 0.0) {
-            return Err(ConfigError::new("controller.damping", "must be a finite number ≥ 0").into());
-        }
-        self.k2.validate()?;
-        if self.lead > 1 {
-            return Err(ConfigError::new("controller.lead", "must be 0 or 1").into());
-        }
-        self.basis.build(n_x)?;
-        Ok(IlnnSettings {
-            config: self.clone(),
-            dof,
-            m,
-            n,
-            composite,
-            lambda,
-            fb,
-            eps,
-            gamma,
-            gamma_f,
-            gamma_g,
-            g0,
-            zero_rows,
-            kernel,
-            kernel_f,
-            kernel_g,
-        })
+        Ok(g0)
     }
 }
 

@@ -183,7 +183,10 @@ impl Rbf {
         if centres.is_empty() || centres.iter().any(|c| !c.is_finite()) {
             return Err(ConfigError::new("baselines.rbf.centres", "needs at least one finite centre").into());
         }
-        let width = finite("baselines.rbf.width", cfg.width, f64::MIN_POSITIVE)?;
+        if !(cfg.width.is_finite() && cfg.width > 0.0) {
+            return Err(ConfigError::new("baselines.rbf.width", "must be a positive finite number").into());
+        }
+        let width = cfg.width;
         let nodes = centres.len() / dim;
         let robust = match cfg.robust {
             Some(r) => {

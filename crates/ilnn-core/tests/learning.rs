@@ -278,3 +278,20 @@ fn bad_settings_name_their_key() {
         assert!(e.contains(&format!("`{key}`")), "{key}: {e}");
     }
 }
+
+#[test]
+fn problems_lists_every_bad_setting() {
+    let cfg = IlnnConfig {
+        deadzone: vec![-1.0],
+        gamma: vec![f64::NAN],
+        kernel_g: KernelSpec::PreviousTrial,
+        lead: 3,
+        ..Default::default()
+    };
+    let keys: Vec<String> = cfg.problems(2, 2).iter().map(|e| e.to_string()).collect();
+    for key in ["controller.deadzone", "controller.gamma", "controller.kernel_g", "controller.lead"] {
+        assert!(keys.iter().any(|e| e.contains(&format!("`{key}`"))), "{key} missing from {keys:?}");
+    }
+    assert_eq!(keys.len(), 4);
+    assert!(IlnnConfig::default().problems(2, 2).is_empty());
+}

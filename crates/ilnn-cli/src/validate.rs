@@ -1,0 +1,84 @@
+//! `ilnn validate <experiment.toml>`: everything `run` and `compare` would check, without simulating, and
+//! every problem found, not only the first.
+
+use std::path::Path;
+
+use ilnn_core::{Pd, PdIlc, Plant, Rbf};
+
+use crate::Failure;
+use crate::config::LoadedExperiment;
+
+/// Check the experiment and print every problem; `Err` (exit 2) when there is any.
+pub fn validate(path: &Path, set: &[String]) -> Result<(), Failure> {
+    let le = LoadedExperiment::read_with(path, set)?;
+    let mut problems: Vec<String> = Vec::new();
+    let file = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+    if let Err(e) = le.validate_top() {
+        problems.push(e.to_string());
+    }
+    // The plant; when it cannot be loaded, go on with the joints and period the file names.
+    let plant = le.plant();
+    let (mut dof, period) = match &plant {
+        Ok(p) => (Some(p.input_dim()), p.sample_period()),
+        Err(e) => {
+            problems.push(e.to_string());
+            let p = &le.exp.plant;
+            (p.joints.as_ref().map(Vec::len), p.control_period.filter(|t| t.is_finite() && *t > 0.0).unwrap_or(1e-3))
+        }
+    };
+    let reference = le.exp.reference.build(period, &le.base);
+    match &reference {
+        Err(e) => problems.push(file(e)),
+        Ok(r) => match dof {
+            Some(d) if d != r.dof => problems.push(file(&format!(
+                "invalid `reference`: it describes {} joints, the plant controls {d}",
+                r.dof
+            ))),
+            None => dof = Some(r.dof),
+            _ => {}
+        },
+    }
+    if let Some(d) = dof {
+        for e in le.exp.controller.problems(d, d) {
+            problems.push(file(&e));
+        }
+        if let Err(e) = le.exp.baselines.ct.gains(d) {
+            problems.push(file(&e));
+        }
+    }
+    if let Ok(r) = &reference
+        && dof == Some(r.dof)
+    {
+        if let Err(e) = le.initial_state(r) {
+            problems.push(e.to_string());
+        }
+        let b = &le.exp.baselines;
+        if let Err(e) = Rbf::new(&b.rbf, r) {
+            problems.push(file(&e));
+        }
+        if let Err(e) = Pd::new(&b.pd, r) {
+            problems.push(file(&e));
+        }
+        if let Err(e) = PdIlc::new(&b.pd_ilc, r) {
+            problems.push(file(&e));
+        }
+    }
+    if problems.is_empty() {
+        let (p, r) = (plant.expect("no problems"), reference.expect("no problems"));
+        let joints: Vec<&str> = p.joints().iter().map(|j| j.name.as_str()).collect();
+        println!(
+            "{}: ok: {} joints ({}), {} samples of {} s, {} trials",
+            path.display(),
+            joints.len(),
+            joints.join(", "),
+            r.intervals(),
+            r.period,
+            le.exp.trials
+        );
+        return Ok(());
+    }
+    for p in &problems {
+        eprintln!("error: {p}");
+    }
+    Err(Failure::Reported(format!("{} problem(s) in {}", problems.len(), path.display())))
+}
