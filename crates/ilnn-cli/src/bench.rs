@@ -6,7 +6,8 @@
 //! 2. the per-sample cost of each controller against one raw `mj_step` (`per_sample_ratio`);
 //! 3. peak memory for references of 2,000, 20,000 and 200,000 samples, and the learned state's bytes per
 //!    sample against the formula (`peak_rss_bytes`, `state_bytes_per_sample`);
-//! 4. peak memory after 10 and after 1,000 trials (`peak_rss_after_trials`).
+//! 4. peak memory after 10 and after 1,000 trials (`peak_rss_after_trials`);
+//! 5. a sweep of 4 points on 2 threads against the same 4 runs one after the other (`sweep_speedup`).
 //!
 //! Peak memory is the process's high-water mark (`VmHWM`), so each memory point runs in a child process
 //! (`ilnn bench-child`).
@@ -183,6 +184,13 @@ pub struct BenchReport {
     pub state_bytes_per_sample: BTreeMap<String, usize>,
     /// Item 4: peak RSS after 10 and 1,000 trials of 2,000 samples, bytes.
     pub peak_rss_after_trials: BTreeMap<String, u64>,
+    /// Item 5: wall time of 4 independent experiments (a sweep of 4 points) run one after the other, and on
+    /// 2 threads as `ilnn sweep` runs them, s; and their ratio.
+    pub sweep_sequential_seconds: f64,
+    /// See `sweep_sequential_seconds`.
+    pub sweep_parallel_seconds: f64,
+    /// `sweep_sequential_seconds / sweep_parallel_seconds`.
+    pub sweep_speedup: f64,
     /// The 7-joint arm: controller per-sample cost and raw `mj_step`, if the model is present.
     pub seven_dof: Option<BTreeMap<String, f64>>,
 }
@@ -255,6 +263,23 @@ pub fn bench(quick: bool, out: Option<&Path>) -> anyhow::Result<()> {
     for t in if quick { [10, 100] } else { [10, 1000] } {
         after.insert(t.to_string(), child_rss(samples, t)?);
     }
+    // Item 5: a 4-point sweep, sequential against 2 threads.
+    let sweep_trials = if quick { 5 } else { 20 };
+    let t = Instant::now();
+    for _ in 0..4 {
+        experiment_seconds(&model, samples, sweep_trials)?;
+    }
+    let sequential = t.elapsed().as_secs_f64();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build()?;
+    let t = Instant::now();
+    pool.install(|| {
+        use rayon::prelude::*;
+        (0..4)
+            .into_par_iter()
+            .map(|_| experiment_seconds(&model, samples, sweep_trials))
+            .collect::<anyhow::Result<Vec<_>>>()
+    })?;
+    let parallel = t.elapsed().as_secs_f64();
     // The 7-joint arm, where present.
     let seven_dof = match model_path("seven_dof_arm.xml") {
         Ok(m7) => {
@@ -279,6 +304,9 @@ pub fn bench(quick: bool, out: Option<&Path>) -> anyhow::Result<()> {
         peak_rss_bytes: rss,
         state_bytes_per_sample: state_bytes,
         peak_rss_after_trials: after,
+        sweep_sequential_seconds: sequential,
+        sweep_parallel_seconds: parallel,
+        sweep_speedup: sequential / parallel,
         seven_dof,
     };
     print_report(&report);
@@ -319,6 +347,10 @@ fn print_report(r: &BenchReport) {
     for (k, v) in &r.peak_rss_after_trials {
         println!("   {k:>5} trials: {:>8.1} MiB", mib(*v));
     }
+    println!(
+        "5. sweep of 4 points: sequential {:.2} s, on 2 threads {:.2} s: speed-up {:.2}",
+        r.sweep_sequential_seconds, r.sweep_parallel_seconds, r.sweep_speedup
+    );
     if let Some(s) = &r.seven_dof {
         println!(
             "7-joint arm: raw mj_step {:.0} ns, ILNN {:.0} ns per sample (ratio {:.3})",

@@ -11,6 +11,7 @@ mod output;
 mod plot;
 mod run;
 mod summary;
+mod sweep;
 mod validate;
 
 use std::path::PathBuf;
@@ -52,6 +53,27 @@ enum Command {
         /// Override a key of the experiment file: `--set controller.lead=0` (repeatable).
         #[arg(long, value_name = "KEY=VALUE")]
         set: Vec<String>,
+    },
+    /// Run a grid of settings in parallel: one output folder per point, a table sorted by final error.
+    Sweep {
+        /// The experiment file (TOML).
+        experiment: PathBuf,
+        /// An axis of the grid: `--set controller.gamma=[100],[150]` (repeatable; commas inside brackets,
+        /// braces or quotes do not split).
+        #[arg(long, value_name = "KEY=V1,V2,...", required = true)]
+        set: Vec<String>,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// Replace an existing non-empty output folder.
+        #[arg(long)]
+        force: bool,
+        /// Override the number of trials of every point.
+        #[arg(long)]
+        trials: Option<usize>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
     },
     /// Check an experiment file as `run` would (files, joints, ranges, kernels, control period) without
     /// simulating; lists every problem.
@@ -158,6 +180,9 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Inspect { model } => inspect::inspect(&model).map_err(Failure::Input),
+        Command::Sweep { experiment, set, out, force, trials, threads } => {
+            sweep::sweep(&sweep::SweepArgs { experiment, set, out, force, trials, threads })
+        }
         Command::Validate { experiment, set } => validate::validate(&experiment, &set),
         Command::Resume { dir, trials, quiet } => run::resume(&dir, trials, quiet),
         Command::Compare { experiment, controllers, out, force, trials, set, quiet } => {
@@ -211,6 +236,6 @@ fn plot_runs(runs: &[PathBuf], out: &std::path::Path, horizon: bool, title: &str
 }
 
 /// The error and its causes on one line.
-fn one_line(e: &anyhow::Error) -> String {
+pub fn one_line(e: &anyhow::Error) -> String {
     e.chain().map(|c| c.to_string()).collect::<Vec<_>>().join(": ").replace('\n', " ")
 }

@@ -114,3 +114,151 @@ pub fn learning_curves(curves: &[Curve], with_horizon: bool, title: &str, out: &
     root.present().with_context(|| format!("cannot write `{}`", out.display()))?;
     Ok(())
 }
+
+/// At most about 1500 points of `n` (every `step`-th, and the last).
+fn stride(n: usize) -> usize {
+    n.div_ceil(1500).max(1)
+}
+
+fn indices(n: usize) -> impl Iterator<Item = usize> {
+    let s = stride(n);
+    (0..n).step_by(s).chain((n > 0 && !(n - 1).is_multiple_of(s)).then_some(n - 1))
+}
+
+/// Per-trial traces to draw: `(label, trace)`.
+pub type Traces<'a> = [(String, &'a ilnn_core::Trace)];
+
+fn span(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) =
+        values.filter(|v| v.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    if !lo.is_finite() {
+        return (-1.0, 1.0);
+    }
+    let pad = ((hi - lo) * 0.05).max(1e-9);
+    (lo - pad, hi + pad)
+}
+
+/// `tracking.svg` (q_d and q of each joint over time), `error.svg` (max_j |q_d − q| over time, log) and
+/// `torque.svg` (u of each input over time) for the given trials, into `dir` with file prefix `prefix`.
+pub fn trace_plots(traces: &Traces<'_>, title: &str, out: impl Fn(&str) -> std::path::PathBuf) -> anyhow::Result<()> {
+    let Some((_, first)) = traces.first() else { return Ok(()) };
+    let (dof, m, t) = (first.dof, first.m, first.period);
+    let t_end = traces.iter().map(|(_, tr)| tr.samples()).max().unwrap_or(1) as f64 * t;
+    // Tracking: one panel per joint.
+    let path = out("tracking.svg");
+    let root = SVGBackend::new(&path, (900, 60 + 260 * dof as u32)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let root = root.titled(&format!("{title}: tracking"), ("sans-serif", 20))?;
+    for (j, area) in root.split_evenly((dof, 1)).iter().enumerate() {
+        let (lo, hi) =
+            span(traces.iter().flat_map(|(_, tr)| {
+                (0..tr.samples()).flat_map(move |k| [tr.q[k * tr.dof + j], tr.q_des[k * tr.dof + j]])
+            }));
+        let mut c = ChartBuilder::on(area)
+            .margin(10)
+            .x_label_area_size(35)
+            .y_label_area_size(70)
+            .build_cartesian_2d(0.0..t_end, lo..hi)?;
+        c.configure_mesh()
+            .x_desc("time (s)")
+            .y_desc(format!("joint {j} (rad)"))
+            .axis_desc_style(("sans-serif", 15))
+            .label_style(("sans-serif", 13))
+            .draw()?;
+        let n0 = first.samples();
+        c.draw_series(LineSeries::new(
+            indices(n0).map(|k| (k as f64 * t, first.q_des[k * dof + j])),
+            BLACK.stroke_width(3),
+        ))?
+        .label("q_d")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(3)));
+        for (i, (label, tr)) in traces.iter().enumerate() {
+            let colour = COLOURS[(i + 1) % COLOURS.len()];
+            c.draw_series(LineSeries::new(
+                indices(tr.samples()).map(|k| (k as f64 * t, tr.q[k * dof + j])),
+                colour.stroke_width(2),
+            ))?
+            .label(format!("q, {label}"))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+        }
+        c.configure_series_labels()
+            .label_font(("sans-serif", 14))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()?;
+    }
+    root.present()?;
+    // Error over time (log).
+    let path = out("error.svg");
+    let root = SVGBackend::new(&path, (900, 420)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let err = |tr: &ilnn_core::Trace, k: usize| {
+        (0..tr.dof).map(|j| (tr.q_des[k * tr.dof + j] - tr.q[k * tr.dof + j]).abs()).fold(0.0, f64::max)
+    };
+    let hi = traces.iter().flat_map(|(_, tr)| (0..tr.samples()).map(move |k| err(tr, k))).fold(1e-12, f64::max) * 2.0;
+    let lo = (hi * 1e-6).max(1e-12);
+    let mut c = ChartBuilder::on(&root)
+        .caption(format!("{title}: error over time"), ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(75)
+        .build_cartesian_2d(0.0..t_end, (lo..hi).log_scale())?;
+    c.configure_mesh()
+        .x_desc("time (s)")
+        .y_desc("max_j |q_d − q| (rad)")
+        .y_label_formatter(&|v| format!("{v:.0e}"))
+        .axis_desc_style(("sans-serif", 15))
+        .label_style(("sans-serif", 13))
+        .draw()?;
+    for (i, (label, tr)) in traces.iter().enumerate() {
+        let colour = COLOURS[(i + 1) % COLOURS.len()];
+        c.draw_series(LineSeries::new(
+            indices(tr.samples()).map(|k| (k as f64 * t, err(tr, k).max(lo))),
+            colour.stroke_width(2),
+        ))?
+        .label(label.clone())
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+    }
+    c.configure_series_labels()
+        .label_font(("sans-serif", 14))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()?;
+    root.present()?;
+    // Torque over time: one panel per input.
+    let path = out("torque.svg");
+    let root = SVGBackend::new(&path, (900, 60 + 240 * m as u32)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let root = root.titled(&format!("{title}: torque"), ("sans-serif", 20))?;
+    for (j, area) in root.split_evenly((m, 1)).iter().enumerate() {
+        let (lo, hi) = span(traces.iter().flat_map(|(_, tr)| tr.u.iter().skip(j).step_by(tr.m.max(1)).copied()));
+        let mut c = ChartBuilder::on(area)
+            .margin(10)
+            .x_label_area_size(35)
+            .y_label_area_size(70)
+            .build_cartesian_2d(0.0..t_end, lo..hi)?;
+        c.configure_mesh()
+            .x_desc("time (s)")
+            .y_desc(format!("τ{j} (N·m)"))
+            .axis_desc_style(("sans-serif", 15))
+            .label_style(("sans-serif", 13))
+            .draw()?;
+        for (i, (label, tr)) in traces.iter().enumerate() {
+            let colour = COLOURS[(i + 1) % COLOURS.len()];
+            let n = tr.u.len() / tr.m.max(1);
+            c.draw_series(LineSeries::new(
+                indices(n).map(|k| (k as f64 * t, tr.u[k * tr.m + j])),
+                colour.stroke_width(2),
+            ))?
+            .label(label.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+        }
+        c.configure_series_labels()
+            .label_font(("sans-serif", 14))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()?;
+    }
+    root.present()?;
+    Ok(())
+}

@@ -12,8 +12,8 @@ use ilnn_core::{
     Controller, CoreError, ExperimentLog, ExperimentOptions, Plant, Progress, Reference, Schedule, Trace, TraceSelect,
     TrialNotes, TrialSummary, run_experiment,
 };
-use serde::{Deserialize, Serialize};
 use ilnn_mujoco::MujocoPlant;
+use serde::{Deserialize, Serialize};
 
 use crate::Failure;
 use crate::config::LoadedExperiment;
@@ -206,8 +206,11 @@ pub fn execute(
     resume: Option<Checkpoint>,
     sink: Option<&CheckpointSink<'_>>,
 ) -> anyhow::Result<Executed> {
-    let opts =
-        ExperimentOptions { trials: le.exp.trials, divergence_limit: le.exp.divergence_limit, traces: le.exp.output.traces };
+    let opts = ExperimentOptions {
+        trials: le.exp.trials,
+        divergence_limit: le.exp.divergence_limit,
+        traces: le.exp.output.traces,
+    };
     let reference = &setup.reference;
     let joints: Vec<String> = setup.plant.joints().iter().map(|j| j.name.clone()).collect();
     let name = ctrl.name().to_string();
@@ -218,13 +221,20 @@ pub fn execute(
             }
             (cp.progress, cp.trials, cp.first_trace, cp.elapsed_seconds)
         }
-        None => (Progress { next_trial: 0, schedule: Schedule::new(le.exp.segmental.clone(), reference.intervals()) }, vec![], None, 0.0),
+        None => (
+            Progress { next_trial: 0, schedule: Schedule::new(le.exp.segmental.clone(), reference.intervals()) },
+            vec![],
+            None,
+            0.0,
+        ),
     };
     let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
         let pb = indicatif::ProgressBar::new(opts.trials as u64);
         pb.set_style(
-            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} trials {msg} [{elapsed_precise} < {eta_precise}]")
-                .expect("valid template"),
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} trials {msg} [{elapsed_precise} < {eta_precise}]",
+            )
+            .expect("valid template"),
         );
         pb.set_position(progress.next_trial as u64);
         pb
@@ -353,12 +363,19 @@ pub fn write_outputs(out: &OutDir, prefix: &str, le: &LoadedExperiment, ex: &Exe
         horizon: log.trials.iter().map(|t| (t.trial, t.horizon)).collect(),
     };
     let title = format!("{} [{}]: max error per trial", le.path.display(), ex.summary.controller);
-    crate::plot::learning_curves(
-        &[curve],
-        ex.summary.segmental.is_some(),
-        &title,
-        &out.file(&format!("{prefix}learning_curve.svg")),
-    )?;
+    let with_horizon = ex.summary.segmental.is_some();
+    crate::plot::learning_curves(&[curve], with_horizon, &title, &out.file(&format!("{prefix}learning_curve.svg")))?;
+    // Tracking, error and torque over time for the first and the last kept trial.
+    let mut shown: Vec<(String, &Trace)> = Vec::new();
+    if let Some((i, t)) = log.traces.first() {
+        shown.push((format!("trial {i}"), t));
+    }
+    if let Some((i, t)) = log.traces.last().filter(|_| log.traces.len() > 1) {
+        shown.push((format!("trial {i}"), t));
+    }
+    let name = le.path.file_name().map_or(String::new(), |n| n.to_string_lossy().into_owned());
+    let title = format!("{name} [{}]", ex.summary.controller);
+    crate::plot::trace_plots(&shown, &title, |f| out.file(&format!("{prefix}{f}")))?;
     Ok(())
 }
 
@@ -424,8 +441,9 @@ fn finish(
 /// `ilnn resume <dir> [--trials M]`: continue a run from its checkpoint up to `M` trials in all.
 pub fn resume(dir: &Path, trials: Option<usize>, quiet: bool) -> Result<(), Failure> {
     let cp_path = dir.join("checkpoint.json");
-    let text = std::fs::read(&cp_path)
-        .map_err(|e| anyhow!("cannot read `{}`: {e}; only folders written by `ilnn run` can be resumed", cp_path.display()))?;
+    let text = std::fs::read(&cp_path).map_err(|e| {
+        anyhow!("cannot read `{}`: {e}; only folders written by `ilnn run` can be resumed", cp_path.display())
+    })?;
     let cp: Checkpoint =
         serde_json::from_slice(&text).map_err(|e| anyhow!("`{}` is not a valid checkpoint: {e}", cp_path.display()))?;
     let mut le = LoadedExperiment::read_in(&dir.join("experiment.toml"), &cp.base_dir)?;
@@ -433,7 +451,12 @@ pub fn resume(dir: &Path, trials: Option<usize>, quiet: bool) -> Result<(), Fail
         le.exp.trials = n;
     }
     if le.exp.trials < cp.progress.next_trial {
-        return Err(anyhow!("`{}` already has {} trials; ask for more with --trials", dir.display(), cp.progress.next_trial).into());
+        return Err(anyhow!(
+            "`{}` already has {} trials; ask for more with --trials",
+            dir.display(),
+            cp.progress.next_trial
+        )
+        .into());
     }
     let mut setup = setup(&le)?;
     let mut ctrl = controllers::build(&cp.controller, &le, &setup)?;

@@ -30,10 +30,8 @@ pub fn validate(path: &Path, set: &[String]) -> Result<(), Failure> {
     match &reference {
         Err(e) => problems.push(file(e)),
         Ok(r) => match dof {
-            Some(d) if d != r.dof => problems.push(file(&format!(
-                "invalid `reference`: it describes {} joints, the plant controls {d}",
-                r.dof
-            ))),
+            Some(d) if d != r.dof => problems
+                .push(file(&format!("invalid `reference`: it describes {} joints, the plant controls {d}", r.dof))),
             None => dof = Some(r.dof),
             _ => {}
         },

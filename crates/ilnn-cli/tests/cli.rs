@@ -302,3 +302,116 @@ fn liu_rbf_example_reproduces_the_published_errors() {
         assert!(e < 1.5 * published && e > published / 1.5, "joint {j}: {e:e} vs published {published:e}");
     }
 }
+
+#[test]
+fn resumed_run_equals_the_uninterrupted_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let exp = root().join("examples/two_link.toml");
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    let o = ilnn(&["run", exp.to_str().unwrap(), "--out", a.to_str().unwrap(), "--trials", "10", "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(a.join("checkpoint.json").is_file());
+    let o = ilnn(&["resume", a.to_str().unwrap(), "--trials", "20", "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = ilnn(&["run", exp.to_str().unwrap(), "--out", b.to_str().unwrap(), "--trials", "20", "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in ["trials.csv", "trace_first.csv", "trace_last.csv", "state.json"] {
+        assert_eq!(std::fs::read(a.join(f)).unwrap(), std::fs::read(b.join(f)).unwrap(), "{f} differs");
+    }
+    assert_eq!(summary(&a)["trials"].as_array().unwrap().len(), 20);
+    let o = ilnn(&["resume", dir.path().to_str().unwrap()]);
+    assert_clean_failure(&o, 2, &["checkpoint.json"]);
+}
+
+#[test]
+fn plots_are_svg_with_labelled_axes_and_the_plotted_series() {
+    let dir = tempfile::tempdir().unwrap();
+    let exp = experiment(dir.path(), "short.toml", "", "");
+    let out = dir.path().join("out");
+    let o = ilnn(&["run", exp.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let checks: [(&str, &[&str], usize); 4] = [
+        ("learning_curve.svg", &["trial", "max |q_d − q| (rad)", "\nilnn\n"], 1),
+        (
+            "tracking.svg",
+            &["time (s)", "joint 0 (rad)", "joint 1 (rad)", "\nq_d\n", "\nq, trial 0\n", "\nq, trial 2\n"],
+            6,
+        ),
+        ("error.svg", &["time (s)", "max_j |q_d − q| (rad)", "\ntrial 0\n", "\ntrial 2\n"], 2),
+        ("torque.svg", &["time (s)", "τ0 (N·m)", "τ1 (N·m)"], 4),
+    ];
+    for (file, labels, series) in checks {
+        let text = std::fs::read_to_string(out.join(file)).unwrap();
+        assert!(text.starts_with("<svg") && text.trim_end().ends_with("</svg>"), "{file} is not an SVG document");
+        for l in labels {
+            assert!(text.contains(l), "{file}: `{l}` missing");
+        }
+        // Data polylines have many points (legend swatches have two).
+        let data = text
+            .split("<polyline")
+            .skip(1)
+            .filter(|p| p.split("points=\"").nth(1).is_some_and(|pts| pts.split(' ').count() > 20))
+            .count();
+        assert!(data >= series, "{file}: {data} data series, expected {series}");
+    }
+}
+
+#[test]
+fn sweep_runs_the_grid_and_a_bad_point_fails_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let exp = experiment(dir.path(), "sweep.toml", "", "");
+    let out = dir.path().join("sw");
+    let o = ilnn(&[
+        "sweep",
+        exp.to_str().unwrap(),
+        "--set",
+        "controller.gamma=[100],[150],[-1]",
+        "--set",
+        "controller.deadzone=[5e-5],[1e-4]",
+        "--threads",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("2 of 6 points failed"));
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(table.contains("failed: ") && table.contains("`controller.gamma`: must not be negative"), "{table}");
+    let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    assert_eq!(rows.len(), 6);
+    // Sorted by final error: the four good points first, ascending.
+    let finals: Vec<f64> = rows.iter().take(4).map(|r| r.split(',').nth(2).unwrap().parse().unwrap()).collect();
+    assert!(finals.windows(2).all(|w| w[0] <= w[1]), "{finals:?}");
+    assert!(rows[4].contains("failed") && rows[5].contains("failed"));
+    let good: Vec<&str> = rows.iter().take(4).map(|r| r.split(',').next().unwrap()).collect();
+    for p in good {
+        assert!(out.join(p).join("summary.json").is_file(), "{p} has no summary");
+    }
+}
+
+#[test]
+fn validate_lists_every_problem() {
+    let dir = tempfile::tempdir().unwrap();
+    let ok = experiment(dir.path(), "ok.toml", "", "");
+    let o = ilnn(&["validate", ok.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("ok: 2 joints"));
+    let bad = experiment(
+        dir.path(),
+        "bad.toml",
+        "joints = [\"shoulder\", \"wrist\"]\ncontrol_period = 0.0015",
+        "trials = 0\n[controller]\ndeadzone = [-1.0]\nlead = 2\n[controller.kernel_f]\nkind = \"previous_trial\"\n",
+    );
+    let text = std::fs::read_to_string(&bad).unwrap().replacen("trials = 3\n", "", 1);
+    std::fs::write(&bad, text).unwrap();
+    let o = ilnn(&["validate", bad.to_str().unwrap()]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    for needle in
+        ["`trials`", "`wrist`", "`controller.deadzone`", "`controller.lead`", "`controller.kernel_f`", "5 problem(s)"]
+    {
+        assert!(err.contains(needle), "`{needle}` missing from:\n{err}");
+    }
+    assert!(!err.contains("panicked"));
+}

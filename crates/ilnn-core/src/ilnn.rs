@@ -241,7 +241,8 @@ impl IlnnConfig {
         let n_x = 2 * dof;
         let formulation = match &self.formulation {
             Formulation::Literal { k1 } => keep(
-                broadcast("controller.formulation.k1", k1, n_x).and_then(|v| non_negative("controller.formulation.k1", v)),
+                broadcast("controller.formulation.k1", k1, n_x)
+                    .and_then(|v| non_negative("controller.formulation.k1", v)),
                 problems,
             )
             .map(|k1| (false, n_x, vec![], k1)),
@@ -252,11 +253,13 @@ impl IlnnConfig {
                     problems,
                 );
                 let p = keep(
-                    broadcast("controller.formulation.kp", kp, dof).and_then(|v| non_negative("controller.formulation.kp", v)),
+                    broadcast("controller.formulation.kp", kp, dof)
+                        .and_then(|v| non_negative("controller.formulation.kp", v)),
                     problems,
                 );
                 let d = keep(
-                    broadcast("controller.formulation.kd", kd, dof).and_then(|v| non_negative("controller.formulation.kd", v)),
+                    broadcast("controller.formulation.kd", kd, dof)
+                        .and_then(|v| non_negative("controller.formulation.kd", v)),
                     problems,
                 );
                 match (l, p, d) {
@@ -301,7 +304,8 @@ impl IlnnConfig {
         let g0 = keep(self.nominal_matrix(dof, m, n), problems);
         let [lo, hi] = self.sv_band;
         if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi >= lo) {
-            problems.push(ConfigError::new("controller.sv_band", "must be [σ_min, σ_max] with 0 < σ_min ≤ σ_max").into());
+            problems
+                .push(ConfigError::new("controller.sv_band", "must be [σ_min, σ_max] with 0 < σ_min ≤ σ_max").into());
         }
         if !(self.pinv_threshold.is_finite() && self.pinv_threshold >= 0.0 && self.pinv_threshold < 1.0) {
             problems.push(ConfigError::new("controller.pinv_threshold", "must be in [0, 1)").into());
