@@ -9,6 +9,8 @@ mod controllers;
 mod inspect;
 mod output;
 mod plot;
+#[cfg(feature = "render")]
+mod render;
 mod run;
 mod summary;
 mod sweep;
@@ -135,6 +137,26 @@ enum Command {
         #[arg(long)]
         trials: usize,
     },
+    /// Render a trial of a run folder as PNG frames and an animated GIF (needs the `render` feature).
+    Render {
+        /// The output folder of an `ilnn run`.
+        dir: PathBuf,
+        /// The trial (its trace must have been kept: first, last, or all with `[output] traces = "all"`).
+        #[arg(long)]
+        trial: usize,
+        /// Frames folder (default: `<dir>/frames_<trial>`).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Frames per second of simulated time.
+        #[arg(long, default_value_t = 25.0)]
+        fps: f64,
+        /// Image width.
+        #[arg(long, default_value_t = 480)]
+        width: u32,
+        /// Image height.
+        #[arg(long, default_value_t = 360)]
+        height: u32,
+    },
     /// Overlay the learning curves (and horizons) of finished run folders in one SVG.
     Plot {
         /// Run folders (each with a trials.csv).
@@ -190,6 +212,7 @@ fn main() -> ExitCode {
         }
         Command::Bench { quick, out } => bench::bench(quick, out.as_deref()).map_err(Failure::Other),
         Command::BenchChild { samples, trials } => bench::child(samples, trials).map_err(Failure::Other),
+        Command::Render { dir, trial, out, fps, width, height } => render_cmd(dir, trial, out, fps, width, height),
         Command::Plot { runs, out, horizon, title, force } => plot_runs(&runs, &out, horizon, &title, force),
         Command::Run { experiment, out, force, trials, quiet, set } => {
             run::run(&run::RunArgs { experiment, out, force, trials, quiet, set })
@@ -218,6 +241,29 @@ fn main() -> ExitCode {
             ExitCode::from(1)
         }
     }
+}
+
+#[cfg(feature = "render")]
+fn render_cmd(
+    dir: PathBuf,
+    trial: usize,
+    out: Option<PathBuf>,
+    fps: f64,
+    width: u32,
+    height: u32,
+) -> Result<(), Failure> {
+    if !(fps.is_finite() && fps > 0.0) || width == 0 || height == 0 {
+        return Err(anyhow::anyhow!("--fps, --width and --height must be positive").into());
+    }
+    render::render(&render::RenderArgs { dir, trial, out, fps, width, height }).map_err(Failure::Input)
+}
+
+#[cfg(not(feature = "render"))]
+fn render_cmd(_: PathBuf, _: usize, _: Option<PathBuf>, _: f64, _: u32, _: u32) -> Result<(), Failure> {
+    Err(anyhow::anyhow!(
+        "this ilnn was built without rendering; rebuild with `cargo build --release -p ilnn-cli --features render` (needs EGL: Debian libegl1 libegl-mesa0 libgl1-mesa-dri)"
+    )
+    .into())
 }
 
 fn plot_runs(runs: &[PathBuf], out: &std::path::Path, horizon: bool, title: &str, force: bool) -> Result<(), Failure> {

@@ -1,0 +1,119 @@
+//! `ilnn render <dir> --trial N` (cargo feature `render`): PNG frames of the arm following the reference,
+//! through MuJoCo's offscreen renderer (EGL, headless on Mesa's software renderer; shadows and multisampling
+//! off), and an animated GIF. The arm is posed from the trial's trace (`trace_*.csv` of a run folder); the
+//! desired tip path is not drawn, the reference is in `tracking.svg`.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, anyhow, bail};
+use ilnn_mujoco::mujoco_rs::prelude::*;
+use ilnn_mujoco::mujoco_rs::renderer::MjRenderer;
+use ilnn_mujoco::{ModelSource, controlled_joints, load_model};
+
+use crate::config::LoadedExperiment;
+use crate::run::Checkpoint;
+
+/// Arguments of `ilnn render`.
+pub struct RenderArgs {
+    /// A run folder.
+    pub dir: PathBuf,
+    /// The trial to render (its trace must have been kept).
+    pub trial: usize,
+    /// Frames folder (default `<dir>/frames_<trial>`).
+    pub out: Option<PathBuf>,
+    /// Frames per second of simulated time.
+    pub fps: f64,
+    /// Image size.
+    pub width: u32,
+    /// Image size.
+    pub height: u32,
+}
+
+fn trace_file(dir: &Path, trial: usize, trials: usize) -> anyhow::Result<PathBuf> {
+    let mut names = vec![format!("trace_{trial}.csv")];
+    if trial == 0 {
+        names.push("trace_first.csv".into());
+    }
+    if trial + 1 == trials {
+        names.push("trace_last.csv".into());
+    }
+    names.iter().map(|n| dir.join(n)).find(|p| p.is_file()).ok_or_else(|| {
+        anyhow!(
+            "trial {trial} has no trace in `{}`; run with `[output] traces = \"all\"` to keep every trial",
+            dir.display()
+        )
+    })
+}
+
+/// Render the frames and the GIF.
+pub fn render(args: &RenderArgs) -> anyhow::Result<()> {
+    let cp: Checkpoint = serde_json::from_slice(
+        &std::fs::read(args.dir.join("checkpoint.json"))
+            .with_context(|| format!("`{}` is not a run folder", args.dir.display()))?,
+    )?;
+    let le = LoadedExperiment::read_in(&args.dir.join("experiment.toml"), &cp.base_dir)?;
+    let trace = trace_file(&args.dir, args.trial, cp.trials.len())?;
+    let mut model = load_model(&ModelSource::Path(le.model_path()))?;
+    let joints = controlled_joints(&model, le.exp.plant.joints.as_deref())?;
+    // Speed: no shadows, no multisampling; the offscreen buffer holds the image.
+    {
+        let vis = model.vis_mut();
+        vis.quality.shadowsize = 0;
+        vis.quality.offsamples = 0;
+        vis.global.offwidth = vis.global.offwidth.max(args.width as i32);
+        vis.global.offheight = vis.global.offheight.max(args.height as i32);
+    }
+    let camera = match model.name_to_id(MjtObjBase::mjOBJ_CAMERA, "side") {
+        Some(id) => MjvCamera::new_fixed(id),
+        None => MjvCamera::new_free(&model),
+    };
+    let mut renderer =
+        MjRenderer::builder().width(args.width).height(args.height).camera(camera).build(&model).map_err(|e| {
+            anyhow!(
+                "cannot start the offscreen renderer ({e}); it needs EGL (Debian: libegl1 libegl-mesa0 libgl1-mesa-dri)"
+            )
+        })?;
+    let mut data = model.make_data();
+    let mut rdr = csv::Reader::from_path(&trace)?;
+    let header = rdr.headers()?.clone();
+    let cols: Vec<usize> = (0..joints.len())
+        .map(|j| {
+            header
+                .iter()
+                .position(|h| h == format!("q{j}"))
+                .ok_or_else(|| anyhow!("`{}` has no column q{j}", trace.display()))
+        })
+        .collect::<anyhow::Result<_>>()?;
+    let rows: Vec<csv::StringRecord> = rdr.records().collect::<Result<_, _>>()?;
+    if rows.is_empty() {
+        bail!("`{}` is empty", trace.display());
+    }
+    let period = le.exp.plant.control_period.unwrap_or(model.opt().timestep);
+    let every = ((1.0 / args.fps) / period).round().max(1.0) as usize;
+    let out = args.out.clone().unwrap_or_else(|| args.dir.join(format!("frames_{}", args.trial)));
+    std::fs::create_dir_all(&out)?;
+    let (w, h) = (args.width as u16, args.height as u16);
+    let gif_tmp = out.join(".trial.gif.tmp");
+    let mut gif = gif::Encoder::new(std::fs::File::create(&gif_tmp)?, w, h, &[])?;
+    gif.set_repeat(gif::Repeat::Infinite)?;
+    let mut frames = 0;
+    for (k, row) in rows.iter().enumerate().step_by(every) {
+        for (cj, &c) in joints.iter().zip(&cols) {
+            data.qpos_mut()[cj.qpos_adr] =
+                row[c].parse().with_context(|| format!("row {k} of `{}`", trace.display()))?;
+        }
+        data.forward();
+        renderer.sync_data(&mut data)?;
+        renderer.render()?;
+        renderer.save_rgb(out.join(format!("frame_{frames:04}.png")))?;
+        let rgb = renderer.rgb_flat().ok_or_else(|| anyhow!("the renderer produced no image"))?;
+        let mut frame = gif::Frame::from_rgb_speed(w, h, rgb, 10);
+        frame.delay = (100.0 * every as f64 * period).round() as u16;
+        gif.write_frame(&frame)?;
+        frames += 1;
+    }
+    drop(gif);
+    std::fs::rename(&gif_tmp, out.join("trial.gif"))?;
+    println!("{frames} frames of trial {} -> {} (and trial.gif)", args.trial, out.display());
+    Ok(())
+}
