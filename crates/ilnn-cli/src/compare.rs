@@ -45,8 +45,8 @@ pub fn compare(args: &CompareArgs) -> Result<(), Failure> {
     // Build everything first: any bad setting fails before anything runs or is written.
     let mut runs = Vec::new();
     for name in &names {
-        let s = setup(&le)?;
-        let c = controllers::build(name, &le, &s)?;
+        let mut s = setup(&le)?;
+        let c = controllers::build(name, &le, &mut s)?;
         runs.push((s, c));
     }
     let out = OutDir::create(&args.out, args.force)?;

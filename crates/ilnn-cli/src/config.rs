@@ -46,6 +46,24 @@ pub struct InitialState {
     pub qd: Vec<f64>,
 }
 
+/// Task-space tracking (`[task]`): the reference is the path of a site.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TaskConfig {
+    /// The site (e.g. `tip`).
+    pub site: String,
+    /// Tracked world axes of its position: `["x", "z"]` for an arm in the x-z plane, `["x", "y", "z"]`.
+    pub axes: Vec<String>,
+    /// The reference gives displacements from the site's initial position (so every trial starts on the
+    /// path). Default true.
+    #[serde(default = "yes")]
+    pub relative: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
 /// Settings of the baselines run by `ilnn compare` (`[baselines.*]`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields, default)]
@@ -110,6 +128,9 @@ pub struct Experiment {
     /// Initial state of every trial. Default: `x_d(0)`.
     #[serde(default)]
     pub initial: Option<InitialState>,
+    /// Task-space tracking of a site; absent: joint space.
+    #[serde(default)]
+    pub task: Option<TaskConfig>,
     /// Baselines for `ilnn compare`.
     #[serde(default)]
     pub baselines: BaselinesConfig,
@@ -209,6 +230,7 @@ impl LoadedExperiment {
             timestep: p.timestep,
             disable_contacts: p.disable_contacts,
             disturbance: p.disturbance.clone(),
+            task: self.exp.task.as_ref().map(|t| ilnn_mujoco::TaskSpace { site: t.site.clone(), axes: t.axes.clone() }),
         }
     }
 

@@ -1,6 +1,6 @@
 //! Building a controller by name from an experiment's sections.
 
-use ilnn_core::{ComputedTorque, Controller, Ilnn, Pd, PdIlc, Plant, Rbf};
+use ilnn_core::{ComputedTorque, Controller, Ilnn, NominalG, NominalModel, Pd, PdIlc, Plant, Rbf};
 use ilnn_mujoco::{ModelSource, MujocoPlant};
 
 use crate::config::LoadedExperiment;
@@ -10,14 +10,34 @@ use crate::run::{Setup, in_file};
 pub const NAMES: [&str; 5] = ["ilnn", "rbf", "pd", "pd-ilc", "ct"];
 
 /// Build controller `name` (`ilnn`, `rbf`, `pd`, `pd-ilc`, `ct`) for the experiment.
-pub fn build(name: &str, le: &LoadedExperiment, setup: &Setup) -> anyhow::Result<Box<dyn Controller>> {
+pub fn build(name: &str, le: &LoadedExperiment, setup: &mut Setup) -> anyhow::Result<Box<dyn Controller>> {
     let r = &setup.reference;
-    let dof = setup.plant.input_dim();
+    let (n, m) = (setup.plant.tracked(), setup.plant.input_dim());
     let b = &le.exp.baselines;
+    if name != "ilnn" && le.exp.task.is_some() {
+        anyhow::bail!(
+            "{}: controller `{name}` tracks joints only; task space (`[task]`) runs with `ilnn`",
+            le.path.display()
+        );
+    }
     Ok(match name {
         "ilnn" => {
-            let settings = le.exp.controller.validate(dof, dof).map_err(|e| in_file(le, e))?;
-            Box::new(Ilnn::new(settings, r).map_err(|e| in_file(le, e))?)
+            let mut cfg = le.exp.controller.clone();
+            let q0: Vec<f64> = setup.x0[setup.x0.len() - 2 * m..setup.x0.len() - m].to_vec();
+            let along = match cfg.nominal {
+                NominalG::Model { along_path: true, diagonal, scale } => Some((diagonal, scale)),
+                _ => None,
+            };
+            let plant = &mut setup.plant;
+            cfg.resolve_nominal(|diagonal| plant.input_matrix(&q0, diagonal));
+            let settings = cfg.validate(n, m).map_err(|e| in_file(le, e))?;
+            let mut ilnn = Ilnn::new(settings, r).map_err(|e| in_file(le, e))?;
+            if let Some((diagonal, scale)) = along {
+                let model = MujocoPlant::load(&ModelSource::Path(le.model_path()), &le.plant_options())
+                    .map_err(|e| in_file(le, e))?;
+                ilnn.set_nominal_model(Box::new(ModelNominal { plant: model, diagonal }), scale);
+            }
+            Box::new(ilnn)
         }
         "rbf" => Box::new(Rbf::new(&b.rbf, r).map_err(|e| in_file(le, e))?),
         "pd" => Box::new(Pd::new(&b.pd, r).map_err(|e| in_file(le, e))?),
@@ -30,4 +50,20 @@ pub fn build(name: &str, le: &LoadedExperiment, setup: &Setup) -> anyhow::Result
         }
         other => anyhow::bail!("unknown controller `{other}`; choose from {}", NAMES.join(", ")),
     })
+}
+
+/// `nominal.along_path`: the model's input matrix at the measured posture (a separate model instance).
+struct ModelNominal {
+    plant: MujocoPlant,
+    diagonal: bool,
+}
+
+impl NominalModel for ModelNominal {
+    fn input_matrix(&mut self, x: &[f64], out: &mut [f64]) {
+        let m = self.plant.input_dim();
+        let q = &x[x.len() - 2 * m..x.len() - m];
+        for (o, v) in out.iter_mut().zip(self.plant.input_matrix(q, self.diagonal).into_iter().flatten()) {
+            *o = v;
+        }
+    }
 }

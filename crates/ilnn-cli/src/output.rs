@@ -127,7 +127,8 @@ pub fn trials_csv(trials: &[TrialSummary]) -> anyhow::Result<Vec<u8>> {
     Ok(w.into_inner()?)
 }
 
-/// A trace as CSV: `t, q_des0.., q0.., qd_des0.., qd0.., u0..` per sample (the last sample has no `u`).
+/// A trace as CSV: `t, q_des0.., q0.., qd_des0.., qd0.., u0.., state0..` (`state*`: the state after
+/// `[q; q̇]`, e.g. the joints `[q; q̇]` of a task-space plant) per sample (the last sample has no `u`).
 pub fn trace_csv(trace: &Trace) -> anyhow::Result<Vec<u8>> {
     let (dof, m) = (trace.dof, trace.m);
     let mut w = csv::Writer::from_writer(Vec::new());
@@ -137,6 +138,7 @@ pub fn trace_csv(trace: &Trace) -> anyhow::Result<Vec<u8>> {
     header.extend((0..dof).map(|j| format!("qd_des{j}")));
     header.extend((0..dof).map(|j| format!("qd{j}")));
     header.extend((0..m).map(|j| format!("u{j}")));
+    header.extend((0..trace.extra_dim).map(|j| format!("state{j}")));
     w.write_record(&header)?;
     for k in 0..trace.samples() {
         let mut row = vec![format!("{}", k as f64 * trace.period)];
@@ -149,6 +151,8 @@ pub fn trace_csv(trace: &Trace) -> anyhow::Result<Vec<u8>> {
         } else {
             row.extend((0..m).map(|_| String::new()));
         }
+        let e = trace.extra_dim;
+        row.extend(trace.extra[k * e..(k + 1) * e].iter().map(|v| v.to_string()));
         w.write_record(&row)?;
     }
     Ok(w.into_inner()?)

@@ -262,3 +262,53 @@ pub fn trace_plots(traces: &Traces<'_>, title: &str, out: impl Fn(&str) -> std::
     root.present()?;
     Ok(())
 }
+
+/// `path.svg`: the tracked 2D path, desired against achieved (first and last trial), equal axis scales.
+pub fn path_plot(traces: &Traces<'_>, title: &str, axes: [&str; 2], out: &std::path::Path) -> anyhow::Result<()> {
+    let Some((_, first)) = traces.first() else { return Ok(()) };
+    if first.dof != 2 {
+        return Ok(());
+    }
+    let all = || traces.iter().flat_map(|(_, t)| t.q.iter().chain(&t.q_des).copied().collect::<Vec<_>>());
+    let xs = span(all().step_by(2));
+    let ys = span(all().skip(1).step_by(2));
+    let half = ((xs.1 - xs.0).max(ys.1 - ys.0)) / 2.0;
+    let (cx, cy) = ((xs.0 + xs.1) / 2.0, (ys.0 + ys.1) / 2.0);
+    let root = SVGBackend::new(out, (640, 640)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let mut c = ChartBuilder::on(&root)
+        .caption(format!("{title}: end-effector path"), ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(cx - half..cx + half, cy - half..cy + half)?;
+    c.configure_mesh()
+        .x_desc(format!("{} (m)", axes[0]))
+        .y_desc(format!("{} (m)", axes[1]))
+        .axis_desc_style(("sans-serif", 15))
+        .label_style(("sans-serif", 13))
+        .draw()?;
+    let n0 = first.samples();
+    c.draw_series(LineSeries::new(
+        indices(n0).map(|k| (first.q_des[2 * k], first.q_des[2 * k + 1])),
+        BLACK.stroke_width(4),
+    ))?
+    .label("desired")
+    .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(4)));
+    for (i, (label, tr)) in traces.iter().enumerate() {
+        let colour = COLOURS[(i + 1) % COLOURS.len()];
+        c.draw_series(LineSeries::new(
+            indices(tr.samples()).map(|k| (tr.q[2 * k], tr.q[2 * k + 1])),
+            colour.stroke_width(2),
+        ))?
+        .label(format!("achieved, {label}"))
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+    }
+    c.configure_series_labels()
+        .label_font(("sans-serif", 14))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()?;
+    root.present()?;
+    Ok(())
+}

@@ -189,9 +189,38 @@ pub struct Setup {
 /// Load the plant, reference and initial state of an experiment (validating all of it).
 pub fn setup(le: &LoadedExperiment) -> anyhow::Result<Setup> {
     le.validate_top()?;
-    let plant = le.plant()?;
-    let reference = le.reference(plant.sample_period(), plant.input_dim())?;
-    let x0 = le.initial_state(&reference)?;
+    let mut plant = le.plant()?;
+    let mut reference = le.reference(plant.sample_period(), plant.tracked())?;
+    let x0 = match &le.exp.task {
+        None => le.initial_state(&reference)?,
+        Some(task) => {
+            let m = plant.input_dim();
+            let init = le.exp.initial.as_ref().ok_or_else(|| {
+                in_file(
+                    le,
+                    "task space needs the initial joint posture: add `[initial] q = [...]` (one value per joint)",
+                )
+            })?;
+            if init.q.len() != m || init.q.iter().any(|v| !v.is_finite()) {
+                return Err(in_file(le, format!("invalid `initial.q`: needs {m} finite joint angles")));
+            }
+            let x0 = plant.state_at_posture(&init.q);
+            let n = plant.tracked();
+            if task.relative {
+                for k in 0..=reference.intervals() {
+                    for i in 0..n {
+                        reference.q[k * n + i] += x0[i];
+                    }
+                }
+            } else {
+                let d = (0..n).map(|i| (reference.q[i] - x0[i]).abs()).fold(0.0, f64::max);
+                if d > 1e-9 {
+                    eprintln!("warning: the reference starts {d:.3e} m from the site's initial position");
+                }
+            }
+            x0
+        }
+    };
     Ok(Setup { plant, reference, x0 })
 }
 
@@ -376,6 +405,12 @@ pub fn write_outputs(out: &OutDir, prefix: &str, le: &LoadedExperiment, ex: &Exe
     let name = le.path.file_name().map_or(String::new(), |n| n.to_string_lossy().into_owned());
     let title = format!("{name} [{}]", ex.summary.controller);
     crate::plot::trace_plots(&shown, &title, |f| out.file(&format!("{prefix}{f}")))?;
+    if let Some(task) = &le.exp.task
+        && task.axes.len() == 2
+    {
+        let axes = [task.axes[0].as_str(), task.axes[1].as_str()];
+        crate::plot::path_plot(&shown, &title, axes, &out.file(&format!("{prefix}path.svg")))?;
+    }
     Ok(())
 }
 
@@ -386,7 +421,7 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
         le.exp.trials = n;
     }
     let mut setup = setup(&le)?;
-    let mut ctrl = controllers::build("ilnn", &le, &setup)?;
+    let mut ctrl = controllers::build("ilnn", &le, &mut setup)?;
     let out = OutDir::create(&args.out, args.force)?;
     let base = std::path::absolute(&le.base).unwrap_or_else(|_| le.base.clone());
     finish(&le, &mut setup, ctrl.as_mut(), out, None, base, args.quiet, &args.experiment)
@@ -459,7 +494,7 @@ pub fn resume(dir: &Path, trials: Option<usize>, quiet: bool) -> Result<(), Fail
         .into());
     }
     let mut setup = setup(&le)?;
-    let mut ctrl = controllers::build(&cp.controller, &le, &setup)?;
+    let mut ctrl = controllers::build(&cp.controller, &le, &mut setup)?;
     let out = OutDir::create(dir, true)?;
     let base = cp.base_dir.clone();
     finish(&le, &mut setup, ctrl.as_mut(), out, Some(cp), base, quiet, dir)

@@ -96,7 +96,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
                 le.exp.trials = n;
             }
             let mut s = setup(&le)?;
-            let mut c = controllers::build("ilnn", &le, &s)?;
+            let mut c = controllers::build("ilnn", &le, &mut s)?;
             let ex = execute(&le, &mut s, c.as_mut(), true, None, None)?;
             write_outputs(&out, &format!("{name}/"), &le, &ex)?;
             out.write(&format!("{name}/experiment.toml"), toml::to_string(&le.exp)?.as_bytes())?;

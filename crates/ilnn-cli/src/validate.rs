@@ -19,7 +19,7 @@ pub fn validate(path: &Path, set: &[String]) -> Result<(), Failure> {
     // The plant; when it cannot be loaded, go on with the joints and period the file names.
     let plant = le.plant();
     let (mut dof, period) = match &plant {
-        Ok(p) => (Some(p.input_dim()), p.sample_period()),
+        Ok(p) => (Some(p.tracked()), p.sample_period()),
         Err(e) => {
             problems.push(e.to_string());
             let p = &le.exp.plant;
@@ -36,16 +36,21 @@ pub fn validate(path: &Path, set: &[String]) -> Result<(), Failure> {
             _ => {}
         },
     }
-    if let Some(d) = dof {
-        for e in le.exp.controller.problems(d, d) {
+    let joints = plant.as_ref().map(|p| p.input_dim()).ok().or(dof);
+    if let (Some(d), Some(m)) = (dof, joints) {
+        let mut cfg = le.exp.controller.clone();
+        // A model-derived nominal is checked for its shape only (the plant derives it at run time).
+        cfg.resolve_nominal(|_| vec![vec![1.0; m]; d]);
+        for e in cfg.problems(d, m) {
             problems.push(file(&e));
         }
-        if let Err(e) = le.exp.baselines.ct.gains(d) {
+        if let Err(e) = le.exp.baselines.ct.gains(m) {
             problems.push(file(&e));
         }
     }
     if let Ok(r) = &reference
         && dof == Some(r.dof)
+        && le.exp.task.is_none()
     {
         if let Err(e) = le.initial_state(r) {
             problems.push(e.to_string());

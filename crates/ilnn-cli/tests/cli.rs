@@ -415,3 +415,59 @@ fn validate_lists_every_problem() {
     }
     assert!(!err.contains("panicked"));
 }
+
+fn column_range(path: &Path, name: &str) -> (f64, f64) {
+    let mut rdr = csv::Reader::from_path(path).unwrap();
+    let i = rdr.headers().unwrap().iter().position(|h| h == name).unwrap();
+    rdr.records()
+        .map(|r| r.unwrap()[i].parse::<f64>().unwrap())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)))
+}
+
+#[test]
+fn three_link_arm_tracks_its_tip_path_and_the_joints_stay_bounded() {
+    let dir = tempfile::tempdir().unwrap();
+    let exp = root().join("examples/three_link_task_space.toml");
+    let out = dir.path().join("task");
+    let o = ilnn(&["run", exp.to_str().unwrap(), "--out", out.to_str().unwrap(), "--trials", "100", "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = summary(&out);
+    let first = s["first_trial_below"]["1e-4"].as_u64().expect("reaches 1e-4 m") as usize;
+    assert!(first < 30, "first trial below 1e-4 m: {first}");
+    let trials = s["trials"].as_array().unwrap();
+    assert!(trials[first..].iter().all(|t| t["max_abs_error"].as_f64().unwrap() < 1e-4), "stays below 1e-4 m");
+    // Joint motion (state0..2 are the joints of the task-space plant) is the same in trial 0 and trial 99.
+    for j in 0..3 {
+        let (a, b) = (
+            column_range(&out.join("trace_first.csv"), &format!("state{j}")),
+            column_range(&out.join("trace_last.csv"), &format!("state{j}")),
+        );
+        assert!((a.0 - b.0).abs() < 0.05 && (a.1 - b.1).abs() < 0.05, "joint {j}: {a:?} then {b:?}");
+        assert!(b.0 > -std::f64::consts::PI && b.1 < std::f64::consts::PI);
+    }
+    let svg = std::fs::read_to_string(out.join("path.svg")).unwrap();
+    assert!(svg.contains("x (m)") && svg.contains("z (m)") && svg.contains("\ndesired\n"));
+    // Baselines are joint-space controllers: a clear error.
+    let o = ilnn(&[
+        "compare",
+        exp.to_str().unwrap(),
+        "--controllers",
+        "pd",
+        "--out",
+        dir.path().join("c").to_str().unwrap(),
+    ]);
+    assert_clean_failure(&o, 2, &["tracks joints only"]);
+}
+
+#[test]
+fn seven_joint_arm_tracks_below_1e4_within_30_trials() {
+    let dir = tempfile::tempdir().unwrap();
+    let exp = root().join("examples/seven_dof.toml");
+    let out = dir.path().join("seven");
+    let o = ilnn(&["run", exp.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = summary(&out);
+    assert_eq!(s["joints"].as_array().unwrap().len(), 7);
+    assert!(s["first_trial_below"]["1e-4"].as_u64().expect("reaches 1e-4 rad") < 30);
+    assert!(s["final_max_abs_error"].as_f64().unwrap() < 1e-4);
+}

@@ -99,6 +99,51 @@ pub enum NominalG {
         /// Rows of `Ĝ_0`.
         rows: Vec<Vec<f64>>,
     },
+    /// Derived from the plant's model at the initial posture, deliberately inexact: `diag(M)⁻¹` (joint
+    /// space) or `J diag(M)⁻¹` (task space) when `diagonal`, `M⁻¹` or `J M⁻¹` otherwise, times `scale`.
+    /// The experiment runner replaces it by the matrix (see [`IlnnConfig::resolve_nominal`]).
+    Model {
+        /// Factor on the derived matrix. Default 1.
+        #[serde(default = "unit_scale")]
+        scale: f64,
+        /// Keep only the diagonal of `M` (a rough nominal). Default true.
+        #[serde(default = "yes")]
+        diagonal: bool,
+        /// Give each local network its own `Ĝ_0[k]`, from the model at the posture measured at sample `k`
+        /// when that network first acts (for task space, where `J M⁻¹` changes along the path). Default false:
+        /// one matrix at the initial posture for every sample.
+        #[serde(default)]
+        along_path: bool,
+    },
+}
+
+/// A plant model that gives the nominal input matrix at a measured state, for `nominal.along_path`.
+pub trait NominalModel: Send {
+    /// `Ĝ_0` (row-major `n × m`) at the plant state `x` into `out`.
+    fn input_matrix(&mut self, x: &[f64], out: &mut [f64]);
+}
+
+fn unit_scale() -> f64 {
+    1.0
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// A posture term acting only in the null space of `Ĝ` (`controller.null_space`), for tasks with more
+/// joints than tracked coordinates: `u += (I − Ĝ⁺Ĝ)(K_p ⊙ (q_0 − q) − K_d ⊙ q̇)`. Needs the joint state after
+/// the tracked state (`x = [p; ṗ; q; q̇]`, as the task-space MuJoCo plant gives it).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NullSpaceConfig {
+    /// Rest posture `q_0` per joint, rad. Default: the initial posture (filled in by the runner).
+    #[serde(default)]
+    pub posture: Vec<f64>,
+    /// `K_p` per joint (or one broadcast), N·m/rad.
+    pub kp: Vec<f64>,
+    /// `K_d` per joint (or one broadcast), N·m·s/rad.
+    pub kd: Vec<f64>,
 }
 
 impl Default for NominalG {
@@ -144,6 +189,8 @@ pub struct IlnnConfig {
     /// Lead between a stored control and its error: past trials pair `u(k)` with `e(k + lead)`; 0 or 1.
     /// Default 1.
     pub lead: usize,
+    /// Null-space posture term (task space with redundant joints). Default none.
+    pub null_space: Option<NullSpaceConfig>,
 }
 
 impl Default for IlnnConfig {
@@ -164,6 +211,7 @@ impl Default for IlnnConfig {
             damping: 1e-6,
             k2: K2Mode::default(),
             lead: 1,
+            null_space: None,
         }
     }
 }
@@ -214,9 +262,19 @@ pub struct IlnnSettings {
     kernel: Kernel,
     kernel_f: Kernel,
     kernel_g: Kernel,
+    /// `(q_0, K_p, K_d)` of the null-space term (`q_0` empty: the state's posture at `k = 0` of trial 0).
+    null_space: Option<(Vec<f64>, Vec<f64>, Vec<f64>)>,
 }
 
 impl IlnnConfig {
+    /// Replace a `model` nominal by the matrix the plant derived (`n × m` rows, before `scale`).
+    pub fn resolve_nominal(&mut self, derived: impl FnOnce(bool) -> Vec<Vec<f64>>) {
+        if let NominalG::Model { scale, diagonal, .. } = self.nominal {
+            let rows = derived(diagonal).into_iter().map(|r| r.into_iter().map(|v| v * scale).collect()).collect();
+            self.nominal = NominalG::Matrix { rows };
+        }
+    }
+
     /// Check every value against the plant's dimensions; the first error, naming its key.
     pub fn validate(&self, dof: usize, m: usize) -> Result<IlnnSettings, CoreError> {
         let mut problems = Vec::new();
@@ -318,10 +376,29 @@ impl IlnnConfig {
             problems.push(ConfigError::new("controller.lead", "must be 0 or 1").into());
         }
         keep(self.basis.build(n_x), problems);
+        let null_space = match &self.null_space {
+            None => Some(None),
+            Some(ns) => {
+                let posture = if ns.posture.is_empty() {
+                    Ok(vec![])
+                } else {
+                    broadcast("controller.null_space.posture", &ns.posture, m)
+                };
+                let kp = broadcast("controller.null_space.kp", &ns.kp, m)
+                    .and_then(|v| non_negative("controller.null_space.kp", v));
+                let kd = broadcast("controller.null_space.kd", &ns.kd, m)
+                    .and_then(|v| non_negative("controller.null_space.kd", v));
+                match (keep(posture, problems), keep(kp, problems), keep(kd, problems)) {
+                    (Some(p), Some(kp), Some(kd)) => Some(Some((p, kp, kd))),
+                    _ => None,
+                }
+            }
+        };
         let (composite, n, lambda, fb) = formulation?;
         let g0 = g0?;
         let zero_rows: Vec<bool> = (0..n).map(|r| g0[r * m..(r + 1) * m].iter().all(|v| *v == 0.0)).collect();
         Some(IlnnSettings {
+            null_space: null_space?,
             config: self.clone(),
             dof,
             m,
@@ -362,6 +439,13 @@ impl IlnnConfig {
                     g[(off + j) * m + j] = 1.0 / inertia[j];
                 }
                 g
+            }
+            NominalG::Model { .. } => {
+                return Err(ConfigError::new(
+                    "controller.nominal",
+                    "`kind = \"model\"` is derived from the plant by the experiment runner; give `diagonal_inertia` or `matrix` here",
+                )
+                .into());
             }
             NominalG::Matrix { rows } => {
                 if rows.len() != n || rows.iter().any(|r| r.len() != m) {
@@ -413,6 +497,9 @@ pub struct IlnnState {
     pub g_offset: Vec<f64>,
     /// Number of learning updates each network received.
     pub updates: Vec<u32>,
+    /// Networks whose `Ĝ_0` was set from the plant model along the path (`nominal.along_path`).
+    #[serde(default)]
+    pub nominal_set: Vec<bool>,
 }
 
 impl IlnnState {
@@ -488,6 +575,11 @@ pub struct Ilnn {
     prev_u: Vec<f64>,
     prev_k: Option<usize>,
     notes: TrialNotes,
+    u0: Vec<f64>,
+    w: Vec<f64>,
+    du: Vec<f64>,
+    nominal_model: Option<(Box<dyn NominalModel>, f64)>,
+    g_scratch: Vec<f64>,
 }
 
 impl Ilnn {
@@ -508,6 +600,7 @@ impl Ilnn {
             wg: vec![0.0; samples * modes[2] * n * l * m],
             g_offset: vec![0.0; samples * n * l * m],
             updates: vec![0; samples],
+            nominal_set: vec![false; samples],
         };
         // Ŵ_l(init): weights with φ_k(x_d)ᵀ Ŵ_l = row l of Ĝ_0, along g_direction.
         let mut xr = vec![0.0; 2 * settings.dof];
@@ -549,6 +642,7 @@ impl Ilnn {
             wg: vec![],
             g_offset: vec![],
             updates: vec![],
+            nominal_set: vec![],
         };
         if (state.n, state.m, state.basis_len, state.samples, state.modes)
             != (expect.n, expect.m, expect.basis_len, expect.samples, expect.modes)
@@ -565,6 +659,7 @@ impl Ilnn {
             || state.wg.len() != samples * c
             || state.g_offset.len() != samples * d
             || state.updates.len() != samples
+            || (state.nominal_set.len() != samples && !state.nominal_set.is_empty())
         {
             return Err(CoreError::State("saved state arrays have the wrong lengths".into()));
         }
@@ -595,8 +690,47 @@ impl Ilnn {
             prev_u: vec![0.0; m],
             prev_k: None,
             notes: TrialNotes::default(),
+            u0: vec![0.0; m],
+            w: vec![0.0; n],
+            du: vec![0.0; m],
+            nominal_model: None,
+            g_scratch: vec![0.0; n * m],
             s: settings,
         })
+    }
+
+    /// Set each network's `Ĝ_0` from `model` at the state measured when it first acts (`nominal.along_path`),
+    /// times `scale`.
+    pub fn set_nominal_model(&mut self, model: Box<dyn NominalModel>, scale: f64) {
+        if self.state.nominal_set.len() != self.state.samples {
+            self.state.nominal_set = vec![false; self.state.samples];
+        }
+        self.nominal_model = Some((model, scale));
+    }
+
+    /// `Ĝ_0[k]` from the plant model at `x`, along the weight direction (first visit of network `k`).
+    fn nominal_from_model(&mut self, k: usize, x: &[f64]) {
+        let Some((model, scale)) = self.nominal_model.as_mut() else { return };
+        if self.state.nominal_set[k] {
+            return;
+        }
+        let (n, m, l) = (self.s.n, self.s.m, self.state.basis_len);
+        model.input_matrix(x, &mut self.g_scratch);
+        let dir = &mut self.wpast[..l];
+        g_direction(self.basis.as_ref(), &self.xr, &mut self.phi, dir);
+        let off = &mut self.state.g_offset[k * n * l * m..(k + 1) * n * l * m];
+        for r in 0..n {
+            for a in 0..l {
+                for b in 0..m {
+                    let g = if self.s.zero_rows[r] { 0.0 } else { *scale * self.g_scratch[r * m + b] };
+                    off[(r * l + a) * m + b] = g * dir[a];
+                }
+            }
+        }
+        self.state.nominal_set[k] = true;
+        if let Some(c) = &mut self.cache {
+            c.valid[k] = false;
+        }
     }
 
     /// The learned state (plain data).
@@ -711,6 +845,45 @@ impl Ilnn {
         self.state.updates[k] += 1;
     }
 
+    /// `u += (I − Ĝ⁺Ĝ)(K_p ⊙ (q_0 − q) − K_d ⊙ q̇)`, with `q`, `q̇` after the tracked state in `x`.
+    fn null_space_term(&mut self, k: usize, x: &[f64], u: &mut [f64]) -> Result<(), CoreError> {
+        let (n, m) = (self.s.n, self.s.m);
+        let off = 2 * self.s.dof;
+        if x.len() < off + 2 * m {
+            return Err(CoreError::Dimension(format!(
+                "controller.null_space needs the joint state after the tracked state ({} values), the plant gives {}; use a task-space plant",
+                off + 2 * m,
+                x.len()
+            )));
+        }
+        let Some((posture, kp, kd)) = self.s.null_space.as_mut() else { return Ok(()) };
+        if posture.is_empty() {
+            // The rest posture defaults to the first measured one (every trial starts there).
+            posture.extend_from_slice(&x[off..off + m]);
+        }
+        for j in 0..m {
+            self.u0[j] = kp[j] * (posture[j] - x[off + j]) - kd[j] * x[off + m + j];
+        }
+        // Ĝ u0, then u0 − Ĝ⁺ Ĝ u0.
+        self.eval_g(k);
+        for r in 0..n {
+            self.w[r] = (0..m).map(|b| self.gmat[r * m + b] * self.u0[b]).sum();
+        }
+        match &self.cache {
+            Some(c) => {
+                let p = &c.pinv[k * m * n..(k + 1) * m * n];
+                for i in 0..m {
+                    self.du[i] = (0..n).map(|j| p[i * n + j] * self.w[j]).sum();
+                }
+            }
+            None => self.damped.solve(&self.gmat, &self.w, &mut self.du),
+        }
+        for j in 0..m {
+            u[j] += self.u0[j] - self.du[j];
+        }
+        Ok(())
+    }
+
     /// Projection: clamp the singular values of `Ĝ_k(x_d)` into the band, correcting `Ŵ_l(init)`.
     fn project_g(&mut self, k: usize) {
         let (n, m, l) = (self.s.n, self.s.m, self.state.basis_len);
@@ -769,6 +942,9 @@ impl Controller for Ilnn {
             self.learn(j, true);
             self.reference.state_at(k, &mut self.xr);
         }
+        if self.nominal_model.is_some() {
+            self.nominal_from_model(k, x);
+        }
         self.basis.eval(x, &self.xr, &mut self.phi);
         // x̂̇_d (eq. 7), with the current trial's term.
         let gamma = &self.s.gamma;
@@ -822,6 +998,9 @@ impl Controller for Ilnn {
         } else {
             self.eval_g(k);
             self.damped.solve(&self.gmat, &self.v, u);
+        }
+        if self.s.null_space.is_some() {
+            self.null_space_term(k, x, u)?;
         }
         self.prev_u.copy_from_slice(u);
         if self.s.config.lead == 1 {

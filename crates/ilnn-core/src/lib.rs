@@ -33,7 +33,7 @@ pub use computed_torque::{ComputedTorque, ComputedTorqueConfig};
 pub use controller::{Controller, TrialNotes};
 pub use deadzone::{deadzone, deadzone_scalar};
 pub use error::{ConfigError, CoreError, KernelError, PlantError};
-pub use ilnn::{Formulation, Ilnn, IlnnConfig, IlnnSettings, IlnnState, NominalG};
+pub use ilnn::{Formulation, Ilnn, IlnnConfig, IlnnSettings, IlnnState, NominalG, NominalModel, NullSpaceConfig};
 pub use kernel::{Kernel, KernelSpec};
 pub use law::{DampedSolver, K2Mode, clamp_singular_values, pseudo_inverse};
 pub use log::{EndReason, Trace, TrialLog, TrialSummary};

@@ -60,6 +60,12 @@ pub struct Trace {
     pub qd_des: Vec<f64>,
     /// Applied `u` at `k = 0 .. K−1`, N·m.
     pub u: Vec<f64>,
+    /// State components after `[q; q̇]` (e.g. the joints of a task-space plant), `extra_dim` per sample.
+    #[serde(default)]
+    pub extra: Vec<f64>,
+    /// Components per sample in `extra`.
+    #[serde(default)]
+    pub extra_dim: usize,
 }
 
 impl Trace {

@@ -64,6 +64,8 @@ impl Runner {
             q_des: Vec::with_capacity((horizon + 1) * dof),
             qd_des: Vec::with_capacity((horizon + 1) * dof),
             u: Vec::with_capacity(horizon * m),
+            extra: Vec::with_capacity((horizon + 1) * (plant.state_dim() - 2 * dof)),
+            extra_dim: plant.state_dim() - 2 * dof,
         });
         let (mut max_e, mut max_k, mut sum_e2, mut max_u, mut saturated) = (0.0f64, 0, 0.0f64, 0.0f64, 0usize);
         let mut stopped_at = None;
@@ -93,6 +95,7 @@ impl Runner {
                 t.qd.extend_from_slice(&self.x[dof..2 * dof]);
                 t.q_des.extend_from_slice(qd);
                 t.qd_des.extend_from_slice(reference.qd_at(k));
+                t.extra.extend_from_slice(&self.x[2 * dof..]);
             }
             if ek > opts.divergence_limit {
                 return Err(CoreError::Diverged {

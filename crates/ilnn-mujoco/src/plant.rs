@@ -31,6 +31,19 @@ pub struct MujocoPlantOptions {
     pub disable_contacts: bool,
     /// Torque disturbances added on the controlled joints (`qfrc_applied`) at every MuJoCo step.
     pub disturbance: Vec<SinusoidalTorque>,
+    /// Task space: track a site's position instead of the joints.
+    pub task: Option<TaskSpace>,
+}
+
+/// Task-space tracking: the state is `x = [p; ṗ; q; q̇]`, with `p` the chosen world axes of a site's
+/// position, followed by the controlled joints' positions and velocities.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TaskSpace {
+    /// The site (e.g. the end effector).
+    pub site: String,
+    /// World axes of its position that are tracked: `x`, `y`, `z`.
+    pub axes: Vec<String>,
 }
 
 /// A torque disturbance `d_j(t) = a_j sin(2π f t + φ)` on each controlled joint (N·m, Hz, rad).
@@ -67,6 +80,8 @@ pub struct MujocoPlant {
     period: f64,
     full_m: Vec<f64>,
     disturbance: Vec<SinusoidalTorque>,
+    /// Task space: site id and axis indices.
+    task: Option<(usize, Vec<usize>)>,
 }
 
 impl MujocoPlant {
@@ -114,6 +129,35 @@ impl MujocoPlant {
         if !(period.is_finite() && period > 0.0) || substeps < 1.0 || (ratio - substeps).abs() > 1e-9 * ratio.max(1.0) {
             return Err(MujocoError::ControlPeriod { period, timestep });
         }
+        let task = match &opts.task {
+            None => None,
+            Some(t) => {
+                let site = model.name_to_id(MjtObjBase::mjOBJ_SITE, &t.site).ok_or_else(|| MujocoError::Invalid {
+                    key: "task.site".into(),
+                    reason: format!("site `{}` is not in the model", t.site),
+                })?;
+                let axes = t
+                    .axes
+                    .iter()
+                    .map(|a| match a.as_str() {
+                        "x" => Ok(0),
+                        "y" => Ok(1),
+                        "z" => Ok(2),
+                        other => Err(MujocoError::Invalid {
+                            key: "task.axes".into(),
+                            reason: format!("`{other}` is not x, y or z"),
+                        }),
+                    })
+                    .collect::<Result<Vec<usize>, _>>()?;
+                if axes.is_empty() || axes.len() > joints.len() {
+                    return Err(MujocoError::Invalid {
+                        key: "task.axes".into(),
+                        reason: format!("needs 1 to {} axes (no more than the controlled joints)", joints.len().min(3)),
+                    });
+                }
+                Some((site, axes))
+            }
+        };
         let nv = model.ffi().nv as usize;
         let model = Arc::new(model);
         let data = MjData::new(model.clone());
@@ -127,6 +171,7 @@ impl MujocoPlant {
             period,
             full_m: vec![0.0; nv * nv],
             disturbance: opts.disturbance.clone(),
+            task,
         })
     }
 
@@ -143,6 +188,56 @@ impl MujocoPlant {
     /// MuJoCo steps per sample.
     pub fn substeps(&self) -> usize {
         self.substeps
+    }
+
+    /// Tracked coordinates: the task axes, or the joints.
+    pub fn tracked(&self) -> usize {
+        self.task.as_ref().map_or(self.joints.len(), |(_, a)| a.len())
+    }
+
+    /// The state `x` of the plant at rest at posture `q` (joint space `[q; 0]`, task space `[p(q); 0; q; 0]`).
+    pub fn state_at_posture(&mut self, q: &[f64]) -> Vec<f64> {
+        let m = self.joints.len();
+        match &self.task {
+            None => [q, &vec![0.0; m][..]].concat(),
+            Some((site, axes)) => {
+                probe_at(&mut self.probe, &self.joints, q, None);
+                let p = self.probe.site_xpos()[*site];
+                let n = axes.len();
+                let mut x = vec![0.0; 2 * n + 2 * m];
+                for (i, a) in axes.iter().enumerate() {
+                    x[i] = p[*a];
+                }
+                x[2 * n..2 * n + m].copy_from_slice(q);
+                x
+            }
+        }
+    }
+
+    /// The model's input matrix at posture `q`, row-major: `M⁻¹` (`m × m`) in joint space, `J M⁻¹`
+    /// (`n × m`, `J` the site Jacobian's tracked rows over the controlled joints) in task space. With
+    /// `diagonal`, `M` is replaced by its diagonal.
+    pub fn input_matrix(&mut self, q: &[f64], diagonal: bool) -> Vec<Vec<f64>> {
+        use ilnn_core::nalgebra::DMatrix;
+        let m = self.joints.len();
+        probe_at(&mut self.probe, &self.joints, q, None);
+        let mut mass = vec![0.0; m * m];
+        self.copy_mass(&mut mass);
+        let mut mm = DMatrix::from_row_slice(m, m, &mass);
+        if diagonal {
+            mm = DMatrix::from_diagonal(&mm.diagonal());
+        }
+        let minv = mm.try_inverse().unwrap_or_else(|| DMatrix::identity(m, m));
+        let g = match &self.task {
+            None => minv,
+            Some((site, axes)) => {
+                let nv = self.model.ffi().nv as usize;
+                let (jacp, _) = self.probe.jac_site(true, false, *site);
+                let j = DMatrix::from_fn(axes.len(), m, |r, c| jacp[axes[r] * nv + self.joints[c].dof_adr]);
+                j * minv
+            }
+        };
+        (0..g.nrows()).map(|r| g.row(r).iter().copied().collect()).collect()
     }
 
     /// The simulation data (read-only).
@@ -192,7 +287,7 @@ fn probe_at(probe: &mut MjData<Arc<MjModel>>, joints: &[ControlledJoint], q: &[f
 
 impl Plant for MujocoPlant {
     fn state_dim(&self) -> usize {
-        2 * self.joints.len()
+        2 * self.joints.len() + self.task.as_ref().map_or(0, |(_, a)| 2 * a.len())
     }
 
     fn input_dim(&self) -> usize {
@@ -203,10 +298,13 @@ impl Plant for MujocoPlant {
         self.period
     }
 
+    /// In task space the joint part of `x0` sets the state; its task part is the consequence (pass
+    /// [`MujocoPlant::state_at_posture`] for a consistent `x0`).
     fn reset(&mut self, x0: &[f64]) -> Result<(), PlantError> {
-        let n = self.joints.len();
-        check_len("initial state", x0.len(), 2 * n)?;
+        check_len("initial state", x0.len(), self.state_dim())?;
         ilnn_core::plant::check_finite_state(x0)?;
+        let n = self.joints.len();
+        let x0 = &x0[self.state_dim() - 2 * n..];
         self.data.reset();
         for (j, cj) in self.joints.iter().enumerate() {
             self.data.qpos_mut()[cj.qpos_adr] = x0[j];
@@ -218,10 +316,23 @@ impl Plant for MujocoPlant {
 
     fn state(&self, x: &mut [f64]) {
         let n = self.joints.len();
+        let off = match &self.task {
+            None => 0,
+            Some((site, axes)) => {
+                let p = self.data.site_xpos()[*site];
+                let v = self.data.object_velocity(MjtObjBase::mjOBJ_SITE, *site, false);
+                let t = axes.len();
+                for (i, a) in axes.iter().enumerate() {
+                    x[i] = p[*a];
+                    x[t + i] = v[3 + *a];
+                }
+                2 * t
+            }
+        };
         let (qpos, qvel) = (self.data.qpos(), self.data.qvel());
         for (j, cj) in self.joints.iter().enumerate() {
-            x[j] = qpos[cj.qpos_adr];
-            x[n + j] = qvel[cj.dof_adr];
+            x[off + j] = qpos[cj.qpos_adr];
+            x[off + n + j] = qvel[cj.dof_adr];
         }
     }
 
@@ -253,6 +364,12 @@ impl Plant for MujocoPlant {
                 }
             }
             self.data.step();
+        }
+        if self.task.is_some() {
+            // mj_step leaves positions of the previous state; the site's position and velocity of the new one.
+            self.data.kinematics();
+            self.data.com_pos();
+            self.data.com_vel();
         }
         self.check_warnings()?;
         for (i, v) in self.data.qpos().iter().chain(self.data.qvel()).enumerate() {
