@@ -33,6 +33,12 @@ pub struct PlantConfig {
     /// Torque disturbances `a sin(2π f t + φ)` on the controlled joints. Default none.
     #[serde(default)]
     pub disturbance: Vec<SinusoidalTorque>,
+    /// Actuator torque limits per controlled joint (or one broadcast), N·m; replace the model's ctrlrange.
+    #[serde(default)]
+    pub torque_limits: Option<Vec<f64>>,
+    /// A payload: mass added to a body from a given trial on. Default none.
+    #[serde(default)]
+    pub payload: Option<ilnn_mujoco::Payload>,
 }
 
 /// The initial state (`[initial]`); default: the reference's first sample, at its velocity.
@@ -131,6 +137,9 @@ pub struct Experiment {
     /// Task-space tracking of a site; absent: joint space.
     #[serde(default)]
     pub task: Option<TaskConfig>,
+    /// Measurement noise and initial-state errors (seeded). Default: none.
+    #[serde(default)]
+    pub scenario: Option<ilnn_core::Scenario>,
     /// Baselines for `ilnn compare`.
     #[serde(default)]
     pub baselines: BaselinesConfig,
@@ -150,13 +159,76 @@ pub struct LoadedExperiment {
     pub exp: Experiment,
 }
 
-/// One-line description of a TOML error with its line number.
+/// The dotted key defined on line `line` (1-based) of a TOML text: the `key = ...` there, inside the last
+/// `[table]` header above it.
+fn key_at(text: &str, line: usize) -> Option<String> {
+    let lines: Vec<&str> = text.lines().collect();
+    let here = lines.get(line.checked_sub(1)?)?.trim();
+    let key = here
+        .split_once('=')
+        .map(|(k, _)| k.trim().trim_matches('"').to_string())
+        .filter(|k| !k.is_empty() && !k.starts_with('['));
+    let table = lines[..line - 1].iter().rev().find_map(|l| {
+        let l = l.trim();
+        (l.starts_with('[') && !l.starts_with("[["))
+            .then(|| l.trim_matches(|c| c == '[' || c == ']').trim().to_string())
+    });
+    match (table, key) {
+        (Some(t), Some(k)) => Some(format!("{t}.{k}")),
+        (None, Some(k)) => Some(k),
+        (Some(t), None) if here.starts_with('[') => {
+            Some(here.trim_matches(|c| c == '[' || c == ']').trim().to_string()).or(Some(t))
+        }
+        _ => None,
+    }
+}
+
+/// When an error points at a table header (serde reports errors inside tagged tables there), the key of
+/// that table whose value fails: the one whose removal turns the error into "missing field `key`".
+fn key_in_table(text: &str, header_line: usize) -> Option<String> {
+    let lines: Vec<&str> = text.lines().collect();
+    let table =
+        lines.get(header_line.checked_sub(1)?)?.trim().trim_matches(|c| c == '[' || c == ']').trim().to_string();
+    let doc: toml::Table = toml::from_str(text).ok()?;
+    let path: Vec<&str> = table.split('.').collect();
+    let find = |d: &toml::Table| -> Option<toml::Table> {
+        let mut t = d;
+        for p in &path {
+            t = t.get(*p)?.as_table()?;
+        }
+        Some(t.clone())
+    };
+    // The tag `kind` last: removing it always fails as "missing field `kind`".
+    let mut keys: Vec<String> = find(&doc)?.keys().cloned().collect();
+    keys.sort_by_key(|k| k == "kind");
+    keys.into_iter()
+        .find(|k| {
+            let mut d = doc.clone();
+            let mut t = &mut d;
+            for p in &path {
+                t = t.get_mut(*p).and_then(|v| v.as_table_mut()).expect("table exists");
+            }
+            t.remove(k);
+            match toml::Value::Table(d).try_into::<Experiment>() {
+                Err(e) => e.message().contains(&format!("missing field `{k}`")),
+                Ok(_) => true,
+            }
+        })
+        .map(|k| format!("{table}.{k}"))
+}
+
+/// One-line description of a TOML error with its line number and the key defined there.
 fn toml_error(path: &Path, text: &str, e: &toml::de::Error) -> String {
     let msg = e.message().split_whitespace().collect::<Vec<_>>().join(" ");
     match e.span() {
         Some(span) => {
             let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
-            format!("{}:{line}: {msg}", path.display())
+            let header = text.lines().nth(line - 1).is_some_and(|l| l.trim_start().starts_with('['));
+            let key = if header { key_in_table(text, line).or_else(|| key_at(text, line)) } else { key_at(text, line) };
+            match key {
+                Some(key) => format!("{}:{line}: invalid `{key}`: {msg}", path.display()),
+                None => format!("{}:{line}: {msg}", path.display()),
+            }
         }
         None => format!("{}: {msg}", path.display()),
     }
@@ -230,6 +302,8 @@ impl LoadedExperiment {
             timestep: p.timestep,
             disable_contacts: p.disable_contacts,
             disturbance: p.disturbance.clone(),
+            torque_limits: p.torque_limits.clone(),
+            payload: p.payload.clone(),
             task: self.exp.task.as_ref().map(|t| ilnn_mujoco::TaskSpace { site: t.site.clone(), axes: t.axes.clone() }),
         }
     }
@@ -244,8 +318,10 @@ impl LoadedExperiment {
                 self.path.display()
             );
         }
-        MujocoPlant::load(&ModelSource::Path(self.model_path()), &self.plant_options())
-            .map_err(|e| anyhow::anyhow!("{}: {e}", self.path.display()))
+        MujocoPlant::load(&ModelSource::Path(self.model_path()), &self.plant_options()).map_err(|e| match e.key() {
+            Some(key) => anyhow::anyhow!("{}: invalid `{key}`: {e}", self.path.display()),
+            None => anyhow::anyhow!("{}: {e}", self.path.display()),
+        })
     }
 
     /// Check the top-level values.
@@ -254,6 +330,7 @@ impl LoadedExperiment {
             trials: self.exp.trials,
             divergence_limit: self.exp.divergence_limit,
             traces: self.exp.output.traces,
+            scenario: self.exp.scenario.clone(),
         };
         opts.validate().map_err(|e| anyhow::anyhow!("{}: {e}", self.path.display()))?;
         if let Some(s) = &self.exp.segmental {

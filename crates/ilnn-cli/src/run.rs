@@ -239,6 +239,7 @@ pub fn execute(
         trials: le.exp.trials,
         divergence_limit: le.exp.divergence_limit,
         traces: le.exp.output.traces,
+        scenario: le.exp.scenario.clone(),
     };
     let reference = &setup.reference;
     let joints: Vec<String> = setup.plant.joints().iter().map(|j| j.name.clone()).collect();
@@ -286,6 +287,17 @@ pub fn execute(
     let start = Instant::now();
     let mut so_far = earlier.clone();
     let mut sink_error = None;
+    let base_dir = sink.map(|s| s.base_dir.clone()).unwrap_or_else(|| le.base.clone());
+    // The state after the last good trial (the starting state until one completes): what a divergence keeps.
+    let mut last_good = Checkpoint {
+        controller: name.clone(),
+        base_dir: base_dir.clone(),
+        progress: progress.clone(),
+        state: timed.learned_state(),
+        trials: so_far.clone(),
+        first_trace: first_trace.clone(),
+        elapsed_seconds: earlier_elapsed,
+    };
     let log = run_experiment(&mut setup.plant, &mut timed, reference, &setup.x0, &opts, &mut progress, |t, p, c| {
         if !quiet {
             match &bar {
@@ -300,23 +312,22 @@ pub fn execute(
             first_trace.clone_from(&t.trace);
         }
         so_far.push(t.summary.clone());
+        last_good = Checkpoint {
+            controller: c.name().to_string(),
+            base_dir: base_dir.clone(),
+            progress: p.clone(),
+            state: c.learned_state(),
+            trials: so_far.clone(),
+            first_trace: first_trace.clone(),
+            elapsed_seconds: earlier_elapsed + start.elapsed().as_secs_f64(),
+        };
         if let Some(sink) = sink
             && sink.every > 0
             && p.next_trial.is_multiple_of(sink.every)
+            && let Err(e) = write_checkpoint(sink.out, &last_good)
         {
-            let cp = Checkpoint {
-                controller: c.name().to_string(),
-                base_dir: sink.base_dir.clone(),
-                progress: p.clone(),
-                state: c.learned_state(),
-                trials: so_far.clone(),
-                first_trace: first_trace.clone(),
-                elapsed_seconds: earlier_elapsed + start.elapsed().as_secs_f64(),
-            };
-            if let Err(e) = write_checkpoint(sink.out, &cp) {
-                sink_error = Some(e);
-                return ControlFlow::Break(());
-            }
+            sink_error = Some(e);
+            return ControlFlow::Break(());
         }
         if INTERRUPTED.load(Ordering::SeqCst) { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
     });
@@ -336,14 +347,19 @@ pub fn execute(
     {
         log.traces.insert(0, (0, t.clone()));
     }
-    let checkpoint = Checkpoint {
-        controller: name.clone(),
-        base_dir: sink.map(|s| s.base_dir.clone()).unwrap_or_else(|| le.base.clone()),
-        progress: progress.clone(),
-        state: timed.learned_state(),
-        trials: log.trials.clone(),
-        first_trace,
-        elapsed_seconds: elapsed,
+    // After a divergence the learned state of the failed trial is not kept: the checkpoint is the last good one.
+    let checkpoint = if log.failure.is_some() {
+        last_good
+    } else {
+        Checkpoint {
+            controller: name.clone(),
+            base_dir,
+            progress: progress.clone(),
+            state: timed.learned_state(),
+            trials: log.trials.clone(),
+            first_trace,
+            elapsed_seconds: elapsed,
+        }
     };
     let ctx = SummaryContext {
         controller: &name,
@@ -358,13 +374,36 @@ pub fn execute(
     };
     let mut summary = Summary::new(ctx, log.trials.clone(), log.failure.as_ref());
     summary.interrupted = log.interrupted;
+    summary.warnings = scenario_warnings(le);
     Ok(Executed {
         summary,
-        state: timed.learned_state(),
+        state: checkpoint.state.clone(),
         control_seconds_per_sample: timed.seconds_per_sample(),
         log,
         checkpoint,
     })
+}
+
+/// Warnings about the scenario against the controller's deadzone (the theory needs every trial to start
+/// inside the deadzone).
+fn scenario_warnings(le: &LoadedExperiment) -> Vec<String> {
+    let Some(sc) = &le.exp.scenario else { return vec![] };
+    let c = &le.exp.controller;
+    let eps = c.deadzone.iter().copied().fold(f64::INFINITY, f64::min);
+    let bound = match &c.formulation {
+        ilnn_core::Formulation::Composite { lambda, .. } => {
+            sc.initial_error_qd + lambda.iter().copied().fold(0.0, f64::max) * sc.initial_error_q
+        }
+        ilnn_core::Formulation::Literal { .. } => sc.initial_error_q.max(sc.initial_error_qd),
+    };
+    if bound > eps {
+        vec![format!(
+            "initial-state errors up to {bound:.3e} (in the units of the learning error) exceed the deadzone ε = {eps:.3e}: \
+             trials do not start inside the deadzone, so the error cannot settle at the deadzone floor"
+        )]
+    } else {
+        vec![]
+    }
 }
 
 /// Write one controller's files under `prefix` (`""` or `"<controller>/"`) of `out`.

@@ -69,6 +69,8 @@ pub struct Summary {
     pub failure: Option<FailureInfo>,
     /// Segmental training settings, or null.
     pub segmental: Option<SegmentalInfo>,
+    /// Warnings about the set-up (e.g. initial-state errors outside the deadzone).
+    pub warnings: Vec<String>,
     /// Whether Ctrl-C stopped the run before all trials (resume it with `ilnn resume`).
     pub interrupted: bool,
     /// Wall-clock time of the experiment, s.
@@ -121,6 +123,7 @@ impl Summary {
             failure: failure.map(FailureInfo::from),
             segmental: ctx.segmental.map(|s| SegmentalInfo { bound: s.bound, precision: s.precision }),
             interrupted: false,
+            warnings: vec![],
             elapsed_seconds: ctx.elapsed_seconds,
             seconds_per_sample: if simulated > 0 { ctx.elapsed_seconds / simulated as f64 } else { 0.0 },
             trials,

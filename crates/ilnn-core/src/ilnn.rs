@@ -176,8 +176,8 @@ pub struct IlnnConfig {
     pub gamma_g: Vec<f64>,
     /// Nominal `Ĝ_0`. Default: diagonal inertia 1 kg·m².
     pub nominal: NominalG,
-    /// Band `[σ_min, σ_max]` the singular values of `Ĝ` are clamped into after every update. Default
-    /// `[1e-3, 1e3]`.
+    /// Band `[σ_min, σ_max]` the singular values of `Ĝ` are clamped into, at the start (`Ĝ_0`) and after every
+    /// update: the projection that keeps `Ĝ` solvable, from rough knowledge of its bounds. Default `[1e-3, 1e3]`.
     pub sv_band: [f64; 2],
     /// Relative SVD threshold of the pseudo-inverse (singular values `≤ threshold · σ_max` are dropped).
     /// Default `1e-9`.
@@ -622,7 +622,13 @@ impl Ilnn {
                 }
             }
         }
-        Self::with_state(settings, reference, state)
+        let mut c = Self::with_state(settings, reference, state)?;
+        // The projection applies to Ĝ_0 too: clamp its singular values into the band.
+        for k in 0..samples {
+            c.project_g(k);
+        }
+        c.notes = TrialNotes::default();
+        Ok(c)
     }
 
     /// A controller that continues from saved learned state.

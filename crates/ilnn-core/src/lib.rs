@@ -24,6 +24,7 @@ pub mod plant;
 pub mod rbf;
 pub mod reference;
 pub mod runner;
+pub mod scenario;
 pub mod schedule;
 pub mod testing;
 
@@ -42,6 +43,7 @@ pub use plant::{ArmDynamics, Plant, StepInfo};
 pub use rbf::{Rbf, RbfCentres, RbfConfig, RbfInput, RbfModification, RbfRobust};
 pub use reference::{Reference, ReferenceSpec, Sinusoid};
 pub use runner::{ExperimentLog, ExperimentOptions, Progress, Runner, TraceSelect, TrialOptions, run_experiment};
+pub use scenario::Scenario;
 pub use schedule::{Extension, Growth, Schedule, SegmentalConfig};
 
 /// nalgebra, re-exported so that users never mix versions.

@@ -30,6 +30,11 @@ pub trait Plant {
     /// Hold `u` (length `m`) for one sample period and advance. Non-finite `u` is an error, as is a state
     /// that becomes non-finite.
     fn step(&mut self, u: &[f64]) -> Result<StepInfo, PlantError>;
+    /// Called before the reset of trial `trial` (0-based): trial-dependent changes (a payload from a given
+    /// trial on, a disturbance drawn per trial) happen here. Default: nothing.
+    fn begin_trial(&mut self, _trial: usize) -> Result<(), PlantError> {
+        Ok(())
+    }
     /// Actuator limits per input component, `(low, high)`, if any.
     fn input_limits(&self) -> Option<Vec<(f64, f64)>> {
         None

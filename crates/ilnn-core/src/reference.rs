@@ -104,6 +104,9 @@ impl Reference {
     }
 }
 
+/// The most samples a generated reference may have (memory grows linearly with it).
+pub const MAX_SAMPLES: usize = 50_000_000;
+
 /// One sinusoid per joint: `a sin(2π f t + φ)`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -194,7 +197,12 @@ impl ReferenceSpec {
         };
         let dof = self.dof();
         if dof == Some(0) {
-            return Err(ConfigError::new(key, "needs at least one joint"));
+            let field = match self {
+                ReferenceSpec::Sinusoids { .. } => "offset",
+                ReferenceSpec::MinimumJerk { .. } => "waypoints",
+                _ => "start",
+            };
+            return Err(ConfigError::new(format!("{key}.{field}"), "needs at least one value (one per joint)"));
         }
         let same = |name: &str, v: &[f64]| {
             if Some(v.len()) == dof {
@@ -263,6 +271,19 @@ impl ReferenceSpec {
         self.validate("reference")?;
         if !(period.is_finite() && period > 0.0) {
             return Err(CoreError::Reference("the sample period must be positive".into()));
+        }
+        let total: f64 = match self {
+            ReferenceSpec::Sinusoids { duration, .. }
+            | ReferenceSpec::RestToRest { duration, .. }
+            | ReferenceSpec::Sin4 { duration, .. } => *duration,
+            ReferenceSpec::MinimumJerk { durations, .. } => durations.iter().sum(),
+            ReferenceSpec::Csv { .. } => 0.0,
+        };
+        if total / period > MAX_SAMPLES as f64 {
+            return Err(CoreError::Config(ConfigError::new(
+                "reference.duration",
+                format!("gives {:.3e} samples at {period} s; at most {MAX_SAMPLES}", total / period),
+            )));
         }
         let steps = |duration: f64| (duration / period).round() as usize;
         let r = match self {

@@ -9,6 +9,7 @@ use crate::error::{ConfigError, CoreError};
 use crate::log::{EndReason, Trace, TrialLog, TrialSummary};
 use crate::plant::Plant;
 use crate::reference::Reference;
+use crate::scenario::Scenario;
 use crate::schedule::Schedule;
 
 /// Options of one trial.
@@ -30,13 +31,22 @@ pub struct TrialOptions {
 #[derive(Debug, Clone)]
 pub struct Runner {
     x: Vec<f64>,
+    xm: Vec<f64>,
+    x0: Vec<f64>,
     u: Vec<f64>,
+    scenario: Option<Scenario>,
 }
 
 impl Runner {
     /// For a plant with `n_x` states and `m` inputs.
     pub fn new(n_x: usize, m: usize) -> Self {
-        Self { x: vec![0.0; n_x], u: vec![0.0; m] }
+        Self { x: vec![0.0; n_x], xm: vec![0.0; n_x], x0: vec![0.0; n_x], u: vec![0.0; m], scenario: None }
+    }
+
+    /// Perturb the trials by `scenario` (measurement noise, initial-state error).
+    pub fn with_scenario(mut self, scenario: Option<Scenario>) -> Self {
+        self.scenario = scenario.filter(Scenario::is_active);
+        self
     }
 
     /// Run one trial from `x0`. Divergence (non-finite state or control, error above the limit, a
@@ -53,7 +63,13 @@ impl Runner {
         let m = plant.input_dim();
         let horizon = opts.horizon.min(reference.intervals());
         let trial = opts.trial;
-        plant.reset(x0).map_err(CoreError::PlantSetup)?;
+        plant.begin_trial(trial).map_err(|source| CoreError::Plant { trial, sample: 0, source })?;
+        self.x0.copy_from_slice(x0);
+        let mut rng = self.scenario.as_ref().map(|s| s.rng(trial));
+        if let (Some(s), Some(r)) = (&self.scenario, rng.as_mut()) {
+            s.perturb_initial(r, dof, &mut self.x0);
+        }
+        plant.reset(&self.x0).map_err(CoreError::PlantSetup)?;
         ctrl.begin_trial(trial)?;
         let mut trace = opts.trace.then(|| Trace {
             dof,
@@ -117,7 +133,11 @@ impl Runner {
             if k == horizon {
                 break;
             }
-            ctrl.control(k, &self.x, &mut self.u)?;
+            self.xm.copy_from_slice(&self.x);
+            if let (Some(s), Some(r)) = (&self.scenario, rng.as_mut()) {
+                s.add_noise(r, dof, &mut self.xm);
+            }
+            ctrl.control(k, &self.xm, &mut self.u)?;
             if let Some(i) = self.u.iter().position(|v| !v.is_finite()) {
                 return Err(CoreError::Diverged {
                     trial,
@@ -135,7 +155,11 @@ impl Runner {
             saturated += info.saturated;
             k += 1;
         }
-        let notes = ctrl.end_trial(k, &self.x)?;
+        self.xm.copy_from_slice(&self.x);
+        if let (Some(s), Some(r)) = (&self.scenario, rng.as_mut()) {
+            s.add_noise(r, dof, &mut self.xm);
+        }
+        let notes = ctrl.end_trial(k, &self.xm)?;
         let measured = k + 1;
         let summary = TrialSummary {
             trial,
@@ -176,6 +200,8 @@ pub struct ExperimentOptions {
     pub divergence_limit: f64,
     /// Traces to keep.
     pub traces: TraceSelect,
+    /// Measurement noise and initial-state errors, if any.
+    pub scenario: Option<Scenario>,
 }
 
 impl ExperimentOptions {
@@ -186,6 +212,9 @@ impl ExperimentOptions {
         }
         if !(self.divergence_limit.is_finite() && self.divergence_limit > 0.0) {
             return Err(ConfigError::new("divergence_limit", "must be a positive number of radians"));
+        }
+        if let Some(s) = &self.scenario {
+            s.validate()?;
         }
         Ok(())
     }
@@ -226,7 +255,7 @@ pub fn run_experiment<P: Plant + ?Sized, C: Controller + ?Sized>(
     progress: &mut Progress,
     mut on_trial: impl FnMut(&TrialLog, &Progress, &C) -> ControlFlow<()>,
 ) -> ExperimentLog {
-    let mut runner = Runner::new(plant.state_dim(), plant.input_dim());
+    let mut runner = Runner::new(plant.state_dim(), plant.input_dim()).with_scenario(opts.scenario.clone());
     let mut log = ExperimentLog::default();
     while progress.next_trial < opts.trials {
         let trial = progress.next_trial;

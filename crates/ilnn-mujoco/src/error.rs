@@ -2,6 +2,25 @@
 
 use thiserror::Error;
 
+impl MujocoError {
+    /// The experiment-file key the error is about, where there is one.
+    pub fn key(&self) -> Option<&str> {
+        match self {
+            MujocoError::ModelNotFound { .. } | MujocoError::ModelLoad { .. } | MujocoError::Urdf { .. } => {
+                Some("plant.model")
+            }
+            MujocoError::UnknownJoint { .. }
+            | MujocoError::UnsupportedJoint { .. }
+            | MujocoError::NoActuator { .. }
+            | MujocoError::NotMotor { .. }
+            | MujocoError::NoControlledJoints => Some("plant.joints"),
+            MujocoError::ControlPeriod { .. } => Some("plant.control_period"),
+            MujocoError::UnknownBody { .. } => Some("plant.payload.body"),
+            MujocoError::Invalid { .. } => None,
+        }
+    }
+}
+
 /// An error while loading or configuring a MuJoCo plant.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum MujocoError {

@@ -10,7 +10,7 @@ pub mod plant;
 
 pub use error::MujocoError;
 pub use model::{ControlledJoint, ModelSource, UrdfJoint, controlled_joints, joint_names, load_model, urdf_joints};
-pub use plant::{MujocoPlant, MujocoPlantOptions, SinusoidalTorque, TaskSpace};
+pub use plant::{MujocoPlant, MujocoPlantOptions, Payload, SinusoidalTorque, TaskSpace};
 
 /// mujoco-rs, re-exported so that users never mix versions.
 pub use mujoco_rs;

@@ -33,6 +33,23 @@ pub struct MujocoPlantOptions {
     pub disturbance: Vec<SinusoidalTorque>,
     /// Task space: track a site's position instead of the joints.
     pub task: Option<TaskSpace>,
+    /// Torque limits per controlled joint (or one broadcast), N·m: `ctrlrange = ±limit / gear`.
+    pub torque_limits: Option<Vec<f64>>,
+    /// Mass added to a body from a given trial on.
+    pub payload: Option<Payload>,
+}
+
+/// A payload: `mass` kg added to body `body` (at its centre of mass) from trial `from_trial` on, by
+/// editing the compiled model (no file is changed).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Payload {
+    /// The body.
+    pub body: String,
+    /// Added mass, kg (may be negative, not below zero in all).
+    pub mass: f64,
+    /// First trial (0-based) with the payload.
+    pub from_trial: usize,
 }
 
 /// Task-space tracking: the state is `x = [p; ṗ; q; q̇]`, with `p` the chosen world axes of a site's
@@ -57,6 +74,13 @@ pub struct SinusoidalTorque {
     /// Phase, rad. Default 0.
     #[serde(default)]
     pub phase: f64,
+    /// Draw the phase anew for every trial (uniform in [0, 2π), seeded by `seed` and the trial), so the
+    /// disturbance differs from trial to trial. Default false.
+    #[serde(default)]
+    pub random_phase: bool,
+    /// Seed of the per-trial phases. Default 0.
+    #[serde(default)]
+    pub seed: u64,
 }
 
 const WARNING_NAMES: [&str; 8] = [
@@ -82,6 +106,11 @@ pub struct MujocoPlant {
     disturbance: Vec<SinusoidalTorque>,
     /// Task space: site id and axis indices.
     task: Option<(usize, Vec<usize>)>,
+    /// Per-trial phases of the disturbances.
+    phases: Vec<f64>,
+    /// Payload: (body id, mass, from trial), and whether it is applied.
+    payload: Option<(usize, f64, usize)>,
+    payload_applied: bool,
 }
 
 impl MujocoPlant {
@@ -109,6 +138,44 @@ impl MujocoPlant {
             model.opt_mut().disableflags |= MjtDisableBit::mjDSBL_CONTACT as i32;
         }
         let joints = controlled_joints(&model, opts.joints.as_deref())?;
+        if let Some(lim) = &opts.torque_limits {
+            let lim = match lim.len() {
+                1 => vec![lim[0]; joints.len()],
+                n if n == joints.len() => lim.clone(),
+                n => {
+                    return Err(MujocoError::Invalid {
+                        key: "plant.torque_limits".into(),
+                        reason: format!("has {n} values, expected 1 or {} (one per controlled joint)", joints.len()),
+                    });
+                }
+            };
+            if lim.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
+                return Err(MujocoError::Invalid {
+                    key: "plant.torque_limits".into(),
+                    reason: "must be positive N·m".into(),
+                });
+            }
+            for (cj, l) in joints.iter().zip(&lim) {
+                model.actuator_ctrlrange_mut()[cj.actuator] = [-l / cj.gear.abs(), l / cj.gear.abs()];
+                model.actuator_ctrllimited_mut()[cj.actuator] = true;
+            }
+        }
+        let joints = controlled_joints(&model, opts.joints.as_deref())?;
+        let payload = match &opts.payload {
+            None => None,
+            Some(p) => {
+                let id = model
+                    .name_to_id(MjtObjBase::mjOBJ_BODY, &p.body)
+                    .ok_or_else(|| MujocoError::UnknownBody { body: p.body.clone() })?;
+                if !p.mass.is_finite() || model.body_mass()[id] + p.mass <= 0.0 {
+                    return Err(MujocoError::Invalid {
+                        key: "plant.payload.mass".into(),
+                        reason: format!("must be finite and leave body `{}` a positive mass", p.body),
+                    });
+                }
+                Some((id, p.mass, p.from_trial))
+            }
+        };
         for (i, d) in opts.disturbance.iter().enumerate() {
             let ok = d.amplitude.len() == joints.len()
                 && d.amplitude.iter().chain([&d.frequency, &d.phase]).all(|v| v.is_finite());
@@ -170,8 +237,11 @@ impl MujocoPlant {
             substeps: substeps as usize,
             period,
             full_m: vec![0.0; nv * nv],
+            phases: opts.disturbance.iter().map(|d| d.phase).collect(),
             disturbance: opts.disturbance.clone(),
             task,
+            payload,
+            payload_applied: false,
         })
     }
 
@@ -359,7 +429,8 @@ impl Plant for MujocoPlant {
                     applied[cj.dof_adr] = self
                         .disturbance
                         .iter()
-                        .map(|d| d.amplitude[j] * (2.0 * std::f64::consts::PI * d.frequency * t + d.phase).sin())
+                        .zip(&self.phases)
+                        .map(|(d, ph)| d.amplitude[j] * (2.0 * std::f64::consts::PI * d.frequency * t + ph).sin())
                         .sum();
                 }
             }
@@ -378,6 +449,32 @@ impl Plant for MujocoPlant {
             }
         }
         Ok(StepInfo { saturated })
+    }
+
+    /// Draws the per-trial disturbance phases, and adds the payload from its trial on.
+    fn begin_trial(&mut self, trial: usize) -> Result<(), PlantError> {
+        for (d, ph) in self.disturbance.iter().zip(self.phases.iter_mut()) {
+            if d.random_phase {
+                *ph = ilnn_core::scenario::trial_phase(d.seed, trial);
+            }
+        }
+        if let Some((body, mass, from)) = self.payload
+            && trial >= from
+            && !self.payload_applied
+        {
+            let mut model = (*self.model).clone();
+            model.body_mass_mut()[body] += mass;
+            {
+                let mut d = MjData::new(&mut model);
+                d.set_const();
+            }
+            let model = Arc::new(model);
+            self.data = MjData::new(model.clone());
+            self.probe = MjData::new(model.clone());
+            self.model = model;
+            self.payload_applied = true;
+        }
+        Ok(())
     }
 
     fn input_limits(&self) -> Option<Vec<(f64, f64)>> {

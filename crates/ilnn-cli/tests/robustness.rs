@@ -1,0 +1,193 @@
+//! The robustness scenarios of `examples/robustness/`, and the config loader against random and malformed
+//! experiment files.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use proptest::prelude::*;
+
+fn ilnn(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ilnn")).args(args).output().expect("ilnn runs")
+}
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().unwrap()
+}
+
+fn run(name: &str, dir: &Path) -> (Output, serde_json::Value) {
+    let exp = root().join("examples/robustness").join(format!("{name}.toml"));
+    let out = dir.join(name);
+    let o = ilnn(&["run", exp.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    let s = serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    (o, s)
+}
+
+fn errors(s: &serde_json::Value) -> Vec<f64> {
+    s["trials"].as_array().unwrap().iter().map(|t| t["max_abs_error"].as_f64().unwrap()).collect()
+}
+
+#[test]
+fn noise_300_trials_stay_near_their_best() {
+    let dir = tempfile::tempdir().unwrap();
+    let (o, s) = run("noise", dir.path());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let e = errors(&s);
+    assert_eq!(e.len(), 300);
+    assert_eq!(s["diverged"], false);
+    let best = e.iter().copied().fold(f64::INFINITY, f64::min);
+    let worst_late = e[50..].iter().copied().fold(0.0, f64::max);
+    assert!(worst_late <= 3.0 * best, "after trial 50: {worst_late:e} vs best {best:e}");
+}
+
+#[test]
+fn payload_is_learned_again_within_15_trials() {
+    let dir = tempfile::tempdir().unwrap();
+    let (o, s) = run("payload", dir.path());
+    assert!(o.status.success());
+    let e = errors(&s);
+    assert!(e[29] < 1e-4 && e[30] > 1e-4, "the payload shows at trial 30: {:e} → {:e}", e[29], e[30]);
+    let back = (31..e.len()).find(|&i| e[i] < 1e-4).expect("back below 1e-4");
+    assert!(back <= 45, "back below 1e-4 at trial {back}");
+}
+
+#[test]
+fn a_nominal_five_times_too_large_still_converges() {
+    let dir = tempfile::tempdir().unwrap();
+    let (o, s) = run("nominal_x5", dir.path());
+    assert!(o.status.success());
+    assert!(s["first_trial_below"]["1e-4"].as_u64().expect("converges") < 40);
+}
+
+#[test]
+fn torque_limits_saturate_then_the_feedforward_fits() {
+    let dir = tempfile::tempdir().unwrap();
+    let (o, s) = run("torque_limits", dir.path());
+    assert!(o.status.success());
+    let t = s["trials"].as_array().unwrap();
+    assert!(t[0]["saturated_fraction"].as_f64().unwrap() > 0.0, "the first trial saturates");
+    // `max_abs_torque` is the commanded torque: above the limit while saturated.
+    assert!(t[0]["max_abs_torque"].as_f64().unwrap() > 45.2);
+    let last = t.last().unwrap();
+    assert_eq!(last["saturated_fraction"].as_f64().unwrap(), 0.0);
+    assert!(last["max_abs_error"].as_f64().unwrap() < 1e-4);
+    assert_eq!(s["diverged"], false);
+}
+
+#[test]
+fn initial_errors_inside_converge_outside_warn_and_stay_bounded() {
+    let dir = tempfile::tempdir().unwrap();
+    let (o, s) = run("initial_inside", dir.path());
+    assert!(o.status.success());
+    assert!(s["warnings"].as_array().unwrap().is_empty());
+    assert!(s["final_max_abs_error"].as_f64().unwrap() < 1e-4);
+    let (o, s) = run("initial_outside", dir.path());
+    assert!(o.status.success());
+    assert!(s["warnings"][0].as_str().unwrap().contains("exceed the deadzone"));
+    let e = errors(&s);
+    assert!(e[10..].iter().all(|v| *v < 2e-3), "bounded: {:?}", &e[10..]);
+}
+
+#[test]
+fn disturbances_differ_per_trial_and_runs_repeat_exactly() {
+    let dir = tempfile::tempdir().unwrap();
+    let (o, s) = run("disturbance", dir.path());
+    assert!(o.status.success());
+    let e = errors(&s);
+    assert!(e[59] < e[0] && e[59] > 1e-5, "learned what repeats, not what does not: {:e}", e[59]);
+    let again = dir.path().join("again");
+    let exp = root().join("examples/robustness/disturbance.toml");
+    assert!(ilnn(&["run", exp.to_str().unwrap(), "--out", again.to_str().unwrap(), "--quiet"]).status.success());
+    assert_eq!(
+        std::fs::read(again.join("trials.csv")).unwrap(),
+        std::fs::read(dir.path().join("disturbance/trials.csv")).unwrap()
+    );
+}
+
+#[test]
+fn an_unstable_gain_is_caught_and_the_last_good_checkpoint_kept() {
+    let dir = tempfile::tempdir().unwrap();
+    let (o, s) = run("unstable_gain", dir.path());
+    assert_eq!(o.status.code(), Some(3), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(s["diverged"], true);
+    let (trial, sample) = (s["failure"]["trial"].as_u64().unwrap(), s["failure"]["sample"].as_u64().unwrap());
+    assert!(String::from_utf8_lossy(&o.stderr).contains(&format!("trial {trial}, sample {sample}")));
+    let out = dir.path().join("unstable_gain");
+    for f in ["summary.json", "trials.csv", "checkpoint.json", "experiment.toml"] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let cp: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("checkpoint.json")).unwrap()).unwrap();
+    assert_eq!(cp["progress"]["next_trial"].as_u64().unwrap(), trial, "the checkpoint is the last good trial");
+    assert_eq!(cp["trials"].as_array().unwrap().len() as u64, trial);
+}
+
+/// The demo experiment with an absolute model path, one `key = value` per line.
+fn base_text() -> String {
+    std::fs::read_to_string(root().join("examples/two_link.toml"))
+        .unwrap()
+        .replace("\"../models/two_link_arm.xml\"", &format!("{:?}", root().join("models/two_link_arm.xml")))
+}
+
+fn validate_text(text: &str) -> Output {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("e.toml");
+    std::fs::write(&p, text).unwrap();
+    // Validation never simulates: it must answer quickly, whatever the file.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_ilnn"))
+        .args(["validate", p.to_str().unwrap()])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed() > std::time::Duration::from_secs(20) {
+            child.kill().unwrap();
+            panic!("`ilnn validate` did not finish within 20 s on:\n{text}");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.wait_with_output().unwrap()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, .. ProptestConfig::default() })]
+
+    /// Replacing one value by anything: accepted, or rejected naming that key; never a panic.
+    #[test]
+    fn a_bad_value_is_rejected_naming_its_key(line_pick in any::<prop::sample::Index>(), token in prop_oneof![
+        Just("nan".to_string()), Just("-1.0".to_string()), Just("\"text\"".to_string()), Just("[1.0, nan]".to_string()),
+        Just("{ kind = \"bogus\" }".to_string()), Just("[]".to_string()), Just("1e400".to_string()), Just("true".to_string()),
+        any::<i64>().prop_map(|v| v.to_string()), any::<f64>().prop_map(|v| format!("{v:?}")),
+    ]) {
+        let text = base_text();
+        let lines: Vec<&str> = text.lines().collect();
+        let values: Vec<usize> = (0..lines.len()).filter(|&i| lines[i].contains(" = ") && !lines[i].starts_with('#')).collect();
+        let i = values[line_pick.index(values.len())];
+        let key = lines[i].split(" = ").next().unwrap().trim().to_string();
+        let mutated: Vec<String> = lines.iter().enumerate().map(|(j, l)| if j == i { format!("{key} = {token}") } else { l.to_string() }).collect();
+        let o = validate_text(&mutated.join("\n"));
+        let err = String::from_utf8_lossy(&o.stderr).to_string();
+        prop_assert!(!err.contains("panicked"), "{err}");
+        prop_assert!(o.status.code() == Some(0) || o.status.code() == Some(2), "exit {:?}: {err}", o.status.code());
+        if o.status.code() == Some(2) {
+            prop_assert!(err.contains(&key), "`{key} = {token}` rejected without naming `{key}`: {err}");
+        }
+    }
+
+    /// Truncated files, random bytes and unknown keys: a clean rejection, never a panic.
+    #[test]
+    fn malformed_files_never_panic(cut in 0usize..2000, junk in "[ -~\\n]{0,60}", unknown in "[a-z_]{1,12}") {
+        let text = base_text();
+        let cut = cut.min(text.len());
+        for candidate in [text[..cut].to_string(), format!("{}\n{junk}", &text[..cut]), format!("{unknown}_x = 1\n{text}")] {
+            let o = validate_text(&candidate);
+            let err = String::from_utf8_lossy(&o.stderr).to_string();
+            prop_assert!(!err.contains("panicked"), "{err}");
+            prop_assert!(o.status.code() == Some(0) || o.status.code() == Some(2), "exit {:?}: {err}", o.status.code());
+        }
+        let o = validate_text(&format!("{unknown}_x = 1\n{text}"));
+        prop_assert_eq!(o.status.code(), Some(2));
+        let name = format!("{unknown}_x");
+        prop_assert!(String::from_utf8_lossy(&o.stderr).contains(&name), "unknown key not named");
+    }
+}
