@@ -24,6 +24,29 @@ const COLOURS: [RGBColor; 6] = [
     RGBColor(23, 190, 207),
 ];
 
+/// Draw a labelled line series on a chart, with its legend swatch.
+macro_rules! line {
+    ($chart:expr, $points:expr, $colour:expr, $width:expr, $label:expr) => {{
+        let colour = $colour;
+        $chart
+            .draw_series(LineSeries::new($points, colour.stroke_width($width)))?
+            .label($label)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width($width)));
+    }};
+}
+
+/// Draw the legend box of a chart.
+macro_rules! legend {
+    ($chart:expr) => {
+        $chart
+            .configure_series_labels()
+            .label_font(("sans-serif", 14))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()?
+    };
+}
+
 /// Read `trials.csv` of a run folder into a curve labelled with the folder's name.
 pub fn read_curve(dir: &Path) -> anyhow::Result<Curve> {
     let path = dir.join("trials.csv");
@@ -101,15 +124,9 @@ pub fn learning_curves(curves: &[Curve], with_horizon: bool, title: &str, out: &
             .draw()?;
         for (i, c) in curves.iter().enumerate() {
             let colour = COLOURS[i % COLOURS.len()];
-            h.draw_series(LineSeries::new(c.horizon.iter().copied(), colour.stroke_width(2)))?
-                .label(c.label.clone())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+            line!(h, c.horizon.iter().copied(), colour, 2, c.label.clone());
         }
-        h.configure_series_labels()
-            .label_font(("sans-serif", 15))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()?;
+        legend!(h);
     }
     root.present().with_context(|| format!("cannot write `{}`", out.display()))?;
     Ok(())
@@ -166,26 +183,18 @@ pub fn trace_plots(traces: &Traces<'_>, title: &str, out: impl Fn(&str) -> std::
             .label_style(("sans-serif", 13))
             .draw()?;
         let n0 = first.samples();
-        c.draw_series(LineSeries::new(
-            indices(n0).map(|k| (k as f64 * t, first.q_des[k * dof + j])),
-            BLACK.stroke_width(3),
-        ))?
-        .label("q_d")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(3)));
+        line!(c, indices(n0).map(|k| (k as f64 * t, first.q_des[k * dof + j])), BLACK, 3, "q_d");
         for (i, (label, tr)) in traces.iter().enumerate() {
             let colour = COLOURS[(i + 1) % COLOURS.len()];
-            c.draw_series(LineSeries::new(
+            line!(
+                c,
                 indices(tr.samples()).map(|k| (k as f64 * t, tr.q[k * dof + j])),
-                colour.stroke_width(2),
-            ))?
-            .label(format!("q, {label}"))
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+                colour,
+                2,
+                format!("q, {label}")
+            );
         }
-        c.configure_series_labels()
-            .label_font(("sans-serif", 14))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()?;
+        legend!(c);
     }
     root.present()?;
     // Error over time (log).
@@ -212,18 +221,9 @@ pub fn trace_plots(traces: &Traces<'_>, title: &str, out: impl Fn(&str) -> std::
         .draw()?;
     for (i, (label, tr)) in traces.iter().enumerate() {
         let colour = COLOURS[(i + 1) % COLOURS.len()];
-        c.draw_series(LineSeries::new(
-            indices(tr.samples()).map(|k| (k as f64 * t, err(tr, k).max(lo))),
-            colour.stroke_width(2),
-        ))?
-        .label(label.clone())
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+        line!(c, indices(tr.samples()).map(|k| (k as f64 * t, err(tr, k).max(lo))), colour, 2, label.clone());
     }
-    c.configure_series_labels()
-        .label_font(("sans-serif", 14))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()?;
+    legend!(c);
     root.present()?;
     // Torque over time: one panel per input.
     let path = out("torque.svg");
@@ -246,18 +246,9 @@ pub fn trace_plots(traces: &Traces<'_>, title: &str, out: impl Fn(&str) -> std::
         for (i, (label, tr)) in traces.iter().enumerate() {
             let colour = COLOURS[(i + 1) % COLOURS.len()];
             let n = tr.u.len() / tr.m.max(1);
-            c.draw_series(LineSeries::new(
-                indices(n).map(|k| (k as f64 * t, tr.u[k * tr.m + j])),
-                colour.stroke_width(2),
-            ))?
-            .label(label.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+            line!(c, indices(n).map(|k| (k as f64 * t, tr.u[k * tr.m + j])), colour, 2, label.clone());
         }
-        c.configure_series_labels()
-            .label_font(("sans-serif", 14))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()?;
+        legend!(c);
     }
     root.present()?;
     Ok(())
@@ -289,26 +280,18 @@ pub fn path_plot(traces: &Traces<'_>, title: &str, axes: [&str; 2], out: &std::p
         .label_style(("sans-serif", 13))
         .draw()?;
     let n0 = first.samples();
-    c.draw_series(LineSeries::new(
-        indices(n0).map(|k| (first.q_des[2 * k], first.q_des[2 * k + 1])),
-        BLACK.stroke_width(4),
-    ))?
-    .label("desired")
-    .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(4)));
+    line!(c, indices(n0).map(|k| (first.q_des[2 * k], first.q_des[2 * k + 1])), BLACK, 4, "desired");
     for (i, (label, tr)) in traces.iter().enumerate() {
         let colour = COLOURS[(i + 1) % COLOURS.len()];
-        c.draw_series(LineSeries::new(
+        line!(
+            c,
             indices(tr.samples()).map(|k| (tr.q[2 * k], tr.q[2 * k + 1])),
-            colour.stroke_width(2),
-        ))?
-        .label(format!("achieved, {label}"))
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+            colour,
+            2,
+            format!("achieved, {label}")
+        );
     }
-    c.configure_series_labels()
-        .label_font(("sans-serif", 14))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()?;
+    legend!(c);
     root.present()?;
     Ok(())
 }

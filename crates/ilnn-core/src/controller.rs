@@ -47,3 +47,15 @@ pub trait Controller {
         Err(CoreError::State(format!("controller `{}` has no learned state to restore", self.name())))
     }
 }
+
+/// Restore a learned vector saved as `{ key: [...] }` into `into`, checking its length (for controllers whose
+/// learned state is one vector).
+pub fn restore_vector(state: &serde_json::Value, key: &str, into: &mut Vec<f64>) -> Result<(), CoreError> {
+    let v: Vec<f64> =
+        serde_json::from_value(state[key].clone()).map_err(|e| CoreError::State(format!("`{key}`: {e}")))?;
+    if v.len() != into.len() {
+        return Err(CoreError::State(format!("{} values of `{key}` saved, {} expected", v.len(), into.len())));
+    }
+    *into = v;
+    Ok(())
+}

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::controller::{Controller, TrialNotes};
+use crate::controller::{Controller, TrialNotes, restore_vector};
 use crate::error::{ConfigError, CoreError};
 use crate::ilnn::broadcast;
 use crate::reference::Reference;
@@ -213,13 +213,7 @@ impl Controller for PdIlc {
         Some(serde_json::json!({ "feedforward": self.uff }))
     }
     fn restore_state(&mut self, state: serde_json::Value) -> Result<(), CoreError> {
-        let v: Vec<f64> =
-            serde_json::from_value(state["feedforward"].clone()).map_err(|e| CoreError::State(e.to_string()))?;
-        if v.len() != self.uff.len() {
-            return Err(CoreError::State(format!("{} feedforward values saved, {} expected", v.len(), self.uff.len())));
-        }
-        self.uff = v;
-        Ok(())
+        restore_vector(&state, "feedforward", &mut self.uff)
     }
 }
 

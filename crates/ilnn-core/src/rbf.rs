@@ -15,7 +15,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::controller::{Controller, TrialNotes};
+use crate::controller::{Controller, TrialNotes, restore_vector};
 use crate::error::{ConfigError, CoreError};
 use crate::ilnn::broadcast;
 use crate::reference::Reference;
@@ -315,13 +315,7 @@ impl Controller for Rbf {
         Some(serde_json::json!({ "weights": self.w }))
     }
     fn restore_state(&mut self, state: serde_json::Value) -> Result<(), CoreError> {
-        let w: Vec<f64> =
-            serde_json::from_value(state["weights"].clone()).map_err(|e| CoreError::State(e.to_string()))?;
-        if w.len() != self.w.len() {
-            return Err(CoreError::State(format!("{} weights saved, {} expected", w.len(), self.w.len())));
-        }
-        self.w = w;
-        Ok(())
+        restore_vector(&state, "weights", &mut self.w)
     }
 }
 

@@ -295,3 +295,31 @@ fn problems_lists_every_bad_setting() {
     assert_eq!(keys.len(), 4);
     assert!(IlnnConfig::default().problems(2, 2).is_empty());
 }
+
+#[test]
+fn baseline_learned_state_round_trips_exactly() {
+    let r = reference();
+    let mut runner = Runner::new(4, 2);
+    let opts = |trial| TrialOptions { trial, horizon: 2000, bound: None, divergence_limit: 10.0, trace: false };
+    let mut a = PdIlc::new(&PdIlcConfig { q_cutoff: Some(20.0), ..Default::default() }, &r).unwrap();
+    for t in 0..3 {
+        runner.run_trial(&mut arm(), &mut a, &r, &x0(&r), opts(t)).unwrap();
+    }
+    let saved = serde_json::to_string(&a.learned_state().unwrap()).unwrap();
+    let mut b = PdIlc::new(&PdIlcConfig { q_cutoff: Some(20.0), ..Default::default() }, &r).unwrap();
+    b.restore_state(serde_json::from_str(&saved).unwrap()).unwrap();
+    let (ta, tb) = (
+        runner.run_trial(&mut arm(), &mut a, &r, &x0(&r), opts(3)).unwrap(),
+        runner.run_trial(&mut arm(), &mut b, &r, &x0(&r), opts(3)).unwrap(),
+    );
+    assert_eq!(ta.summary, tb.summary);
+    let mut short = PdIlc::new(
+        &PdIlcConfig::default(),
+        &ReferenceSpec::Sin4 { duration: 0.5, start: vec![0.0, 0.0], amplitude: vec![0.1, 0.1] }
+            .build(1e-3, Path::new("."))
+            .unwrap(),
+    )
+    .unwrap();
+    let e = short.restore_state(serde_json::from_str(&saved).unwrap()).unwrap_err().to_string();
+    assert!(e.contains("feedforward") && e.contains("expected"), "{e}");
+}
