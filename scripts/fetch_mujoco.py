@@ -35,7 +35,8 @@ LIB_NAME = f"libmujoco.so.{VERSION}"
 LIB_SHA256 = "23496b023ee80fb61ab71167e94bc649f9941710fde96b18bb8204fb332523ad"
 
 ROOT = Path(__file__).resolve().parent.parent
-DEPS = ROOT / ".deps"
+# ILNN_DEPS_DIR moves the folder (the provisioning test uses a temporary one).
+DEPS = Path(os.environ["ILNN_DEPS_DIR"]) if os.environ.get("ILNN_DEPS_DIR") else ROOT / ".deps"
 LIB_DIR = DEPS / f"mujoco-{VERSION}" / "lib"
 WHEEL_DIR = DEPS / "wheels"
 
