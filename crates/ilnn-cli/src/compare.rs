@@ -57,11 +57,11 @@ pub fn compare(args: &CompareArgs) -> Result<(), Failure> {
     }
     let write = || -> anyhow::Result<()> {
         for ex in &done {
-            write_outputs(&out, &format!("{}/", ex.summary.controller), &le, ex)?;
+            write_outputs(&out, &format!("{}/", ex.summary.run.controller), &le, ex)?;
         }
         let mut w = csv::Writer::from_writer(Vec::new());
         let mut header = vec!["trial".to_string()];
-        header.extend(done.iter().map(|e| e.summary.controller.clone()));
+        header.extend(done.iter().map(|e| e.summary.run.controller.clone()));
         w.write_record(&header)?;
         for t in 0..le.exp.trials {
             let mut row = vec![t.to_string()];
@@ -74,7 +74,7 @@ pub fn compare(args: &CompareArgs) -> Result<(), Failure> {
         let curves: Vec<Curve> = done
             .iter()
             .map(|e| Curve {
-                label: e.summary.controller.clone(),
+                label: e.summary.run.controller.clone(),
                 error: e.summary.trials.iter().map(|t| (t.trial, t.max_abs_error)).collect(),
                 horizon: e.summary.trials.iter().map(|t| (t.trial, t.horizon)).collect(),
             })
@@ -101,7 +101,7 @@ pub fn compare(args: &CompareArgs) -> Result<(), Failure> {
         let last = s.trials.len().saturating_sub(1);
         println!(
             "{:<8} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>11.3}{}",
-            s.controller,
+            s.run.controller,
             at(ex, 0),
             at(ex, 1),
             at(ex, 5),
@@ -110,14 +110,14 @@ pub fn compare(args: &CompareArgs) -> Result<(), Failure> {
             at(ex, last),
             fmt(s.first_trial_below["1e-3"]),
             fmt(s.first_trial_below["1e-4"]),
-            s.parameter_count,
+            s.run.parameter_count,
             ex.control_seconds_per_sample * 1e6,
             s.failure.as_ref().map(|f| format!("  diverged: {}", f.message)).unwrap_or_default()
         );
     }
     println!("-> {}", dir.display());
     let diverged: Vec<&str> =
-        done.iter().filter(|e| e.summary.diverged).map(|e| e.summary.controller.as_str()).collect();
+        done.iter().filter(|e| e.summary.diverged).map(|e| e.summary.run.controller.as_str()).collect();
     if !diverged.is_empty() {
         return Err(Failure::Diverged(format!(
             "{} diverged; outputs written to {}",

@@ -310,14 +310,6 @@ impl LoadedExperiment {
 
     /// Load the plant.
     pub fn plant(&self) -> anyhow::Result<MujocoPlant> {
-        if let Some(t) = self.exp.plant.control_period
-            && !t.is_finite()
-        {
-            anyhow::bail!(
-                "{}: invalid `plant.control_period`: must be a finite number of seconds",
-                self.path.display()
-            );
-        }
         MujocoPlant::load(&ModelSource::Path(self.model_path()), &self.plant_options()).map_err(|e| match e.key() {
             Some(key) => anyhow::anyhow!("{}: invalid `{key}`: {e}", self.path.display()),
             None => anyhow::anyhow!("{}: {e}", self.path.display()),

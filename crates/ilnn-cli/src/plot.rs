@@ -146,6 +146,33 @@ fn indices(n: usize) -> impl Iterator<Item = usize> {
     (0..n).step_by(s).chain((n > 0 && !(n - 1).is_multiple_of(s)).then_some(n - 1))
 }
 
+/// One panel of a quantity against time (s) on `[0, t_end]`, with labelled axes.
+fn time_panel<'a, 'b>(
+    area: &'a DrawingArea<SVGBackend<'b>, plotters::coord::Shift>,
+    t_end: f64,
+    (lo, hi): (f64, f64),
+    y_desc: &str,
+) -> anyhow::Result<
+    ChartContext<
+        'a,
+        SVGBackend<'b>,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+> {
+    let mut c = ChartBuilder::on(area)
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(70)
+        .build_cartesian_2d(0.0..t_end, lo..hi)?;
+    c.configure_mesh()
+        .x_desc("time (s)")
+        .y_desc(y_desc)
+        .axis_desc_style(("sans-serif", 15))
+        .label_style(("sans-serif", 13))
+        .draw()?;
+    Ok(c)
+}
+
 /// Per-trial traces to draw: `(label, trace)`.
 pub type Traces<'a> = [(String, &'a ilnn_core::Trace)];
 
@@ -175,17 +202,7 @@ pub fn trace_plots(traces: &Traces<'_>, title: &str, out: impl Fn(&str) -> std::
             span(traces.iter().flat_map(|(_, tr)| {
                 (0..tr.samples()).flat_map(move |k| [tr.q[k * tr.dof + j], tr.q_des[k * tr.dof + j]])
             }));
-        let mut c = ChartBuilder::on(area)
-            .margin(10)
-            .x_label_area_size(35)
-            .y_label_area_size(70)
-            .build_cartesian_2d(0.0..t_end, lo..hi)?;
-        c.configure_mesh()
-            .x_desc("time (s)")
-            .y_desc(format!("joint {j} (rad)"))
-            .axis_desc_style(("sans-serif", 15))
-            .label_style(("sans-serif", 13))
-            .draw()?;
+        let mut c = time_panel(area, t_end, (lo, hi), &format!("joint {j} (rad)"))?;
         let n0 = first.samples();
         line!(c, indices(n0).map(|k| (k as f64 * t, first.q_des[k * dof + j])), BLACK, 3, "q_d");
         for (i, (label, tr)) in traces.iter().enumerate() {
@@ -236,17 +253,7 @@ pub fn trace_plots(traces: &Traces<'_>, title: &str, out: impl Fn(&str) -> std::
     let root = root.titled(&format!("{title}: torque"), ("sans-serif", 20))?;
     for (j, area) in root.split_evenly((m, 1)).iter().enumerate() {
         let (lo, hi) = span(traces.iter().flat_map(|(_, tr)| tr.u.iter().skip(j).step_by(tr.m.max(1)).copied()));
-        let mut c = ChartBuilder::on(area)
-            .margin(10)
-            .x_label_area_size(35)
-            .y_label_area_size(70)
-            .build_cartesian_2d(0.0..t_end, lo..hi)?;
-        c.configure_mesh()
-            .x_desc("time (s)")
-            .y_desc(format!("τ{j} (N·m)"))
-            .axis_desc_style(("sans-serif", 15))
-            .label_style(("sans-serif", 13))
-            .draw()?;
+        let mut c = time_panel(area, t_end, (lo, hi), &format!("τ{j} (N·m)"))?;
         for (i, (label, tr)) in traces.iter().enumerate() {
             let colour = COLOURS[(i + 1) % COLOURS.len()];
             let n = tr.u.len() / tr.m.max(1);

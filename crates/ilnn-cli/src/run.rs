@@ -19,7 +19,7 @@ use crate::Failure;
 use crate::config::LoadedExperiment;
 use crate::controllers;
 use crate::output::{OutDir, trace_csv, trials_csv};
-use crate::summary::{Summary, SummaryContext};
+use crate::summary::{RunInfo, Summary, SummaryContext};
 
 /// Arguments of `ilnn run`.
 pub struct RunArgs {
@@ -362,13 +362,15 @@ pub fn execute(
         }
     };
     let ctx = SummaryContext {
-        controller: &name,
-        model: le.exp.plant.model.clone(),
-        experiment: le.path.display().to_string(),
-        joints,
-        samples: reference.intervals(),
-        sample_period: reference.period,
-        parameter_count: timed.parameter_count(),
+        run: RunInfo {
+            controller: name.clone(),
+            model: le.exp.plant.model.clone(),
+            experiment: le.path.display().to_string(),
+            joints,
+            samples: reference.intervals(),
+            sample_period: reference.period,
+            parameter_count: timed.parameter_count(),
+        },
         segmental: progress.schedule.segmental.as_ref(),
         elapsed_seconds: elapsed,
     };
@@ -426,11 +428,11 @@ pub fn write_outputs(out: &OutDir, prefix: &str, le: &LoadedExperiment, ex: &Exe
         out.write_json(&format!("{prefix}state.json"), state)?;
     }
     let curve = crate::plot::Curve {
-        label: ex.summary.controller.clone(),
+        label: ex.summary.run.controller.clone(),
         error: log.trials.iter().map(|t| (t.trial, t.max_abs_error)).collect(),
         horizon: log.trials.iter().map(|t| (t.trial, t.horizon)).collect(),
     };
-    let title = format!("{} [{}]: max error per trial", le.path.display(), ex.summary.controller);
+    let title = format!("{} [{}]: max error per trial", le.path.display(), ex.summary.run.controller);
     let with_horizon = ex.summary.segmental.is_some();
     crate::plot::learning_curves(&[curve], with_horizon, &title, &out.file(&format!("{prefix}learning_curve.svg")))?;
     // Tracking, error and torque over time for the first and the last kept trial.
@@ -442,7 +444,7 @@ pub fn write_outputs(out: &OutDir, prefix: &str, le: &LoadedExperiment, ex: &Exe
         shown.push((format!("trial {i}"), t));
     }
     let name = le.path.file_name().map_or(String::new(), |n| n.to_string_lossy().into_owned());
-    let title = format!("{name} [{}]", ex.summary.controller);
+    let title = format!("{name} [{}]", ex.summary.run.controller);
     crate::plot::trace_plots(&shown, &title, |f| out.file(&format!("{prefix}{f}")))?;
     if let Some(task) = &le.exp.task
         && task.axes.len() == 2

@@ -38,9 +38,9 @@ pub struct SegmentalInfo {
     pub precision: f64,
 }
 
-/// The summary of one controller's experiment.
+/// What was run: the first fields of `summary.json`.
 #[derive(Debug, Serialize)]
-pub struct Summary {
+pub struct RunInfo {
     /// Controller name.
     pub controller: String,
     /// Model file.
@@ -55,6 +55,14 @@ pub struct Summary {
     pub sample_period: f64,
     /// Learned parameters.
     pub parameter_count: usize,
+}
+
+/// The summary of one controller's experiment.
+#[derive(Debug, Serialize)]
+pub struct Summary {
+    /// What was run.
+    #[serde(flatten)]
+    pub run: RunInfo,
     /// One object per trial.
     pub trials: Vec<TrialSummary>,
     /// Max of `max_abs_error` over all trials, stopped or not, rad.
@@ -81,20 +89,8 @@ pub struct Summary {
 
 /// Everything [`Summary::new`] needs besides the trials.
 pub struct SummaryContext<'a> {
-    /// Controller name.
-    pub controller: &'a str,
-    /// Model file.
-    pub model: String,
-    /// Experiment file.
-    pub experiment: String,
-    /// Joints.
-    pub joints: Vec<String>,
-    /// `N`.
-    pub samples: usize,
-    /// `T`.
-    pub sample_period: f64,
-    /// Learned parameters.
-    pub parameter_count: usize,
+    /// What was run.
+    pub run: RunInfo,
     /// Segmental settings.
     pub segmental: Option<&'a SegmentalConfig>,
     /// Wall time.
@@ -106,16 +102,10 @@ impl Summary {
     pub fn new(ctx: SummaryContext<'_>, trials: Vec<TrialSummary>, failure: Option<&CoreError>) -> Self {
         let thresholds = [("1e-3", 1e-3), ("1e-4", 1e-4), ("1e-5", 1e-5)];
         let first =
-            thresholds.iter().map(|(k, v)| (k.to_string(), first_trial_below(&trials, ctx.samples, *v))).collect();
+            thresholds.iter().map(|(k, v)| (k.to_string(), first_trial_below(&trials, ctx.run.samples, *v))).collect();
         let simulated: usize = trials.iter().map(|t| t.stopped_at.unwrap_or(t.horizon)).sum();
         Self {
-            controller: ctx.controller.to_string(),
-            model: ctx.model,
-            experiment: ctx.experiment,
-            joints: ctx.joints,
-            samples: ctx.samples,
-            sample_period: ctx.sample_period,
-            parameter_count: ctx.parameter_count,
+            run: ctx.run,
             peak_error: peak_error(&trials),
             final_max_abs_error: final_max_abs_error(&trials),
             first_trial_below: first,

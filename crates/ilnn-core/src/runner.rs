@@ -12,6 +12,25 @@ use crate::reference::Reference;
 use crate::scenario::Scenario;
 use crate::schedule::Schedule;
 
+/// What the controller sees: the state `x`, plus the scenario's measurement noise (written into `xm`) if
+/// there is one.
+fn measured<'a>(
+    scenario: &Option<Scenario>,
+    x: &'a [f64],
+    xm: &'a mut [f64],
+    rng: Option<&mut rand_chacha::ChaCha8Rng>,
+    dof: usize,
+) -> &'a [f64] {
+    match (scenario, rng) {
+        (Some(s), Some(r)) => {
+            xm.copy_from_slice(x);
+            s.add_noise(r, dof, xm);
+            xm
+        }
+        _ => x,
+    }
+}
+
 /// Options of one trial.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrialOptions {
@@ -133,11 +152,7 @@ impl Runner {
             if k == horizon {
                 break;
             }
-            self.xm.copy_from_slice(&self.x);
-            if let (Some(s), Some(r)) = (&self.scenario, rng.as_mut()) {
-                s.add_noise(r, dof, &mut self.xm);
-            }
-            ctrl.control(k, &self.xm, &mut self.u)?;
+            ctrl.control(k, measured(&self.scenario, &self.x, &mut self.xm, rng.as_mut(), dof), &mut self.u)?;
             if let Some(i) = self.u.iter().position(|v| !v.is_finite()) {
                 return Err(CoreError::Diverged {
                     trial,
@@ -155,11 +170,7 @@ impl Runner {
             saturated += info.saturated;
             k += 1;
         }
-        self.xm.copy_from_slice(&self.x);
-        if let (Some(s), Some(r)) = (&self.scenario, rng.as_mut()) {
-            s.add_noise(r, dof, &mut self.xm);
-        }
-        let notes = ctrl.end_trial(k, &self.xm)?;
+        let notes = ctrl.end_trial(k, measured(&self.scenario, &self.x, &mut self.xm, rng.as_mut(), dof))?;
         let measured = k + 1;
         let summary = TrialSummary {
             trial,

@@ -191,9 +191,15 @@ impl MujocoPlant {
         }
         let timestep = model.opt().timestep;
         let period = opts.control_period.unwrap_or(timestep);
+        if !(period.is_finite() && period > 0.0) {
+            return Err(MujocoError::Invalid {
+                key: "plant.control_period".into(),
+                reason: format!("{period} is not a positive number of seconds"),
+            });
+        }
         let ratio = period / timestep;
         let substeps = ratio.round();
-        if !(period.is_finite() && period > 0.0) || substeps < 1.0 || (ratio - substeps).abs() > 1e-9 * ratio.max(1.0) {
+        if substeps < 1.0 || (ratio - substeps).abs() > 1e-9 * ratio.max(1.0) {
             return Err(MujocoError::ControlPeriod { period, timestep });
         }
         let task = match &opts.task {
