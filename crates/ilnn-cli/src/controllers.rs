@@ -32,6 +32,8 @@ pub fn build(name: &str, le: &LoadedExperiment, setup: &mut Setup) -> anyhow::Re
             cfg.resolve_nominal(|diagonal| plant.input_matrix(&q0, diagonal));
             let settings = cfg.validate(n, m).map_err(|e| in_file(le, e))?;
             let mut ilnn = Ilnn::new(settings, r).map_err(|e| in_file(le, e))?;
+            let g_true = setup.plant.input_matrix(&q0, false);
+            setup.margin = ilnn.sample_rate_margin(&g_true, setup.plant.sample_period());
             if let Some((diagonal, scale)) = along {
                 let model = MujocoPlant::load(&ModelSource::Path(le.model_path()), &le.plant_options())
                     .map_err(|e| in_file(le, e))?;

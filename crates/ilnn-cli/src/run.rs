@@ -9,8 +9,8 @@ use std::time::{Duration, Instant};
 
 use anyhow::anyhow;
 use ilnn_core::{
-    Controller, CoreError, ExperimentLog, ExperimentOptions, Plant, Progress, Reference, Schedule, Trace, TraceSelect,
-    TrialNotes, TrialSummary, run_experiment,
+    Controller, CoreError, ExperimentLog, ExperimentOptions, Plant, Progress, Reference, SampleRateMargin, Schedule,
+    Trace, TraceSelect, TrialNotes, TrialSummary, run_experiment,
 };
 use ilnn_mujoco::MujocoPlant;
 use serde::{Deserialize, Serialize};
@@ -184,6 +184,9 @@ pub struct Setup {
     pub reference: Reference,
     /// The initial state.
     pub x0: Vec<f64>,
+    /// The ILNN's sample-rate margin against the plant's true input matrix at the initial posture (set when
+    /// the ILNN is built; `None` for other controllers and where the linear model does not apply).
+    pub margin: Option<SampleRateMargin>,
 }
 
 /// Load the plant, reference and initial state of an experiment (validating all of it).
@@ -221,7 +224,7 @@ pub fn setup(le: &LoadedExperiment) -> anyhow::Result<Setup> {
             x0
         }
     };
-    Ok(Setup { plant, reference, x0 })
+    Ok(Setup { plant, reference, x0, margin: None })
 }
 
 /// Run one controller through the experiment, printing the table (or a progress bar) unless `quiet`,
@@ -282,6 +285,11 @@ pub fn execute(
             le.exp.trials
         );
         print_header();
+    }
+    let mut warnings = scenario_warnings(le);
+    warnings.extend(setup.margin.and_then(|m| m.verdict()));
+    for w in &warnings {
+        eprintln!("warning: {w}");
     }
     let mut timed = Timed::new(ctrl);
     let start = Instant::now();
@@ -376,7 +384,8 @@ pub fn execute(
     };
     let mut summary = Summary::new(ctx, log.trials.clone(), log.failure.as_ref());
     summary.interrupted = log.interrupted;
-    summary.warnings = scenario_warnings(le);
+    summary.warnings = warnings;
+    summary.sample_rate_margin = setup.margin;
     Ok(Executed {
         summary,
         state: checkpoint.state.clone(),

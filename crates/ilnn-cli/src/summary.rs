@@ -3,7 +3,7 @@
 use std::collections::BTreeMap;
 
 use ilnn_core::metrics::{final_max_abs_error, first_trial_below, peak_error};
-use ilnn_core::{CoreError, SegmentalConfig, TrialSummary};
+use ilnn_core::{CoreError, SampleRateMargin, SegmentalConfig, TrialSummary};
 use serde::Serialize;
 
 /// Where and why an experiment diverged.
@@ -79,6 +79,8 @@ pub struct Summary {
     pub segmental: Option<SegmentalInfo>,
     /// Warnings about the set-up (e.g. initial-state errors outside the deadzone).
     pub warnings: Vec<String>,
+    /// The ILNN's linearised sample-rate margin (docs/robustness.md), or null.
+    pub sample_rate_margin: Option<SampleRateMargin>,
     /// Whether Ctrl-C stopped the run before all trials (resume it with `ilnn resume`).
     pub interrupted: bool,
     /// Wall-clock time of the experiment, s.
@@ -114,6 +116,7 @@ impl Summary {
             segmental: ctx.segmental.map(|s| SegmentalInfo { bound: s.bound, precision: s.precision }),
             interrupted: false,
             warnings: vec![],
+            sample_rate_margin: None,
             elapsed_seconds: ctx.elapsed_seconds,
             seconds_per_sample: if simulated > 0 { ctx.elapsed_seconds / simulated as f64 } else { 0.0 },
             trials,

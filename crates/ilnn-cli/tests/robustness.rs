@@ -50,12 +50,70 @@ fn payload_is_learned_again_within_15_trials() {
     assert!(back <= 45, "back below 1e-4 at trial {back}");
 }
 
+/// The first trial below 1e-4 rad, checking that the error stays below it from there on.
+fn below_1e4_for_good(s: &serde_json::Value) -> usize {
+    let e = errors(s);
+    let first = s["first_trial_below"]["1e-4"].as_u64().expect("converges") as usize;
+    assert!(e[first..].iter().all(|v| *v < 1e-4), "grows back after trial {first}: {e:?}");
+    first
+}
+
 #[test]
-fn a_nominal_five_times_too_large_still_converges() {
+fn a_nominal_five_times_too_large_or_too_small_converges_with_one_gain_set() {
     let dir = tempfile::tempdir().unwrap();
-    let (o, s) = run("nominal_x5", dir.path());
+    let (o, large) = run("nominal_x5", dir.path());
     assert!(o.status.success());
-    assert!(s["first_trial_below"]["1e-4"].as_u64().expect("converges") < 40);
+    let (o, small) = run("nominal_x0.2", dir.path());
+    assert!(o.status.success());
+    assert!(below_1e4_for_good(&large) < 40);
+    assert!(below_1e4_for_good(&small) < 40);
+    // Both inside the sample-rate bound, no warning; the input gains T·|eig(G Ĝ⁺)| are 5T and T/5.
+    for (s, gain) in [(&small, 5e-3), (&large, 2e-4)] {
+        let m = &s["sample_rate_margin"];
+        assert!(m["contraction"].as_f64().unwrap() < 1.0 && m["pole_radius"].as_f64().unwrap() < 1.0, "{m}");
+        assert!((m["input_gain"].as_f64().unwrap() - gain).abs() < 1e-12, "{m}");
+        assert_eq!(s["warnings"], serde_json::json!([]));
+    }
+    // The same two files differ only in the factor.
+    let text = |n: &str| std::fs::read_to_string(root().join(format!("examples/robustness/{n}.toml"))).unwrap();
+    let strip =
+        |t: String| t.lines().filter(|l| !l.starts_with('#') && !l.starts_with("scale")).collect::<Vec<_>>().join("\n");
+    assert_eq!(strip(text("nominal_x5")), strip(text("nominal_x0.2")));
+}
+
+#[test]
+fn gains_beyond_the_sample_rate_bound_are_reported_before_the_run() {
+    // The default gains with the ×0.2 nominal: converges, then grows back, as the warning says.
+    let dir = tempfile::tempdir().unwrap();
+    let exp = root().join("examples/robustness/nominal_x0.2.toml");
+    let out = dir.path().join("fast");
+    let o = ilnn(&[
+        "run",
+        exp.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--trials",
+        "30",
+        "--set",
+        "controller.gamma=[150]",
+        "--set",
+        "controller.gamma_f=[150]",
+        "--set",
+        "controller.formulation.lambda=[20]",
+        "--set",
+        "controller.formulation.kp=[400]",
+    ]);
+    assert!(o.status.success());
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(stderr.contains("warning: the learning gains exceed the sample-rate bound"), "{stderr}");
+    let s: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    let c = s["sample_rate_margin"]["contraction"].as_f64().unwrap();
+    assert!((c - 4.0).abs() < 1e-6, "a(3(Γ + Γ_f) + 2K_d) = 5e-3 · 980: contraction {c}");
+    assert!(s["warnings"][0].as_str().unwrap().contains("4.00 > 1 at 1.00 of the Nyquist frequency"));
+    let e = errors(&s);
+    let best = e.iter().copied().fold(f64::INFINITY, f64::min);
+    assert!(best < 1e-5 && e[29] > 100.0 * best, "falls, then grows: {e:?}");
 }
 
 #[test]

@@ -35,6 +35,7 @@ use crate::deadzone::deadzone;
 use crate::error::{ConfigError, CoreError};
 use crate::kernel::{Kernel, KernelSpec};
 use crate::law::{DampedSolver, K2Mode, clamp_singular_values, pseudo_inverse};
+use crate::margin::{LoopGains, SampleRateMargin, sample_rate_margin};
 use crate::reference::Reference;
 use crate::schedule::Extension;
 
@@ -755,6 +756,42 @@ impl Ilnn {
     /// The validated settings.
     pub fn settings(&self) -> &IlnnSettings {
         &self.s
+    }
+
+    /// The linearised sample-rate margin (see [`crate::margin`]) of the composite loop at sample 0, for the
+    /// true input matrix `g_true` (`n × m`, row-major rows as the plant gives them) and the sample period
+    /// `period` (s), with `Ĝ` as it is now (before the first trial: `Ĝ_0` after projection). `None` for the
+    /// literal formulation and for kernels with decaying modes, where that model does not apply.
+    pub fn sample_rate_margin(&self, g_true: &[Vec<f64>], period: f64) -> Option<SampleRateMargin> {
+        let (n, m, l) = (self.s.n, self.s.m, self.state.basis_len);
+        let (k, kf) = (&self.s.kernel, &self.s.kernel_f);
+        if !self.s.composite || k.decays() || kf.decays() || g_true.len() != n || g_true.iter().any(|r| r.len() != m) {
+            return None;
+        }
+        let mut xr = vec![0.0; 2 * self.s.dof];
+        let mut phi = vec![0.0; l];
+        self.reference.state_at(0, &mut xr);
+        self.basis.eval(&xr, &xr, &mut phi);
+        let p2: f64 = phi.iter().map(|p| p * p).sum();
+        // Ĝ_k(x_d) at k = 0 from Ŵ_l(init) and the learned sums.
+        let size = n * l * m;
+        let off = &self.state.g_offset[..size];
+        let mut w = vec![0.0; size];
+        self.s.kernel_g.output(&self.state.wg[..self.state.modes[2] * size], None, |_| 1.0, &mut w);
+        let ghat = DMatrix::from_fn(n, m, |r, b| {
+            (0..l).map(|a| phi[a] * (off[(r * l + a) * m + b] - self.s.gamma_g[r] * w[(r * l + a) * m + b])).sum()
+        });
+        let g = DMatrix::from_fn(n, m, |r, b| g_true[r][b]);
+        let a = (g * pseudo_inverse(&ghat, self.s.config.pinv_threshold)) * period;
+        let gains = LoopGains {
+            lambda: self.s.lambda.clone(),
+            kp: self.s.fb[..n].to_vec(),
+            kd: self.s.fb[n..].to_vec(),
+            current: (0..n).map(|r| self.s.gamma[r] * k.f(0) + self.s.gamma_f[r] * kf.f(0) * p2).collect(),
+            learning: (0..n).map(|r| self.s.gamma[r] * k.f(1) + self.s.gamma_f[r] * kf.f(1) * p2).collect(),
+            lead: self.s.config.lead,
+        };
+        Some(sample_rate_margin(&a, period, &gains))
     }
 
     /// Start every never-trained network in `range` from network `src`'s weights (segmental option).

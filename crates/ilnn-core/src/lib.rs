@@ -18,6 +18,7 @@ pub mod ilnn;
 pub mod kernel;
 pub mod law;
 pub mod log;
+pub mod margin;
 pub mod metrics;
 pub mod pd;
 pub mod plant;
@@ -38,6 +39,7 @@ pub use ilnn::{Formulation, Ilnn, IlnnConfig, IlnnSettings, IlnnState, NominalG,
 pub use kernel::{Kernel, KernelSpec};
 pub use law::{DampedSolver, K2Mode, clamp_singular_values, pseudo_inverse};
 pub use log::{EndReason, Trace, TrialLog, TrialSummary};
+pub use margin::{LoopGains, SampleRateMargin, sample_rate_margin};
 pub use pd::{Pd, PdConfig, PdIlc, PdIlcConfig};
 pub use plant::{ArmDynamics, Plant, StepInfo};
 pub use rbf::{Rbf, RbfCentres, RbfConfig, RbfInput, RbfModification, RbfRobust};

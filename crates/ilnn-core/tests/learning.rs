@@ -323,3 +323,47 @@ fn baseline_learned_state_round_trips_exactly() {
     let e = short.restore_state(serde_json::from_str(&saved).unwrap()).unwrap_err().to_string();
     assert!(e.contains("feedforward") && e.contains("expected"), "{e}");
 }
+
+/// `Ĝ_0 = 0.2 M(q_0)⁻¹` (torques five times too strong), as rows for `nominal.kind = "matrix"`.
+fn five_times_too_strong() -> (NominalG, Vec<Vec<f64>>) {
+    let m = arm().mass(&[0.0, 0.0]);
+    let det = m[0] * m[3] - m[1] * m[2];
+    let g = vec![vec![m[3] / det, -m[1] / det], vec![-m[2] / det, m[0] / det]];
+    let rows = g.iter().map(|r| r.iter().map(|v| 0.2 * v).collect()).collect();
+    (NominalG::Matrix { rows }, g)
+}
+
+#[test]
+fn the_sample_rate_margin_predicts_the_late_growth_and_its_remedy() {
+    let r = reference();
+    let (nominal, g_true) = five_times_too_strong();
+    // The default gains with torques five times too strong: a(3(Γ + Γ_f) + 2K_d) = 5e-3 · 980 > 4.
+    let fast = IlnnConfig { nominal: nominal.clone(), ..IlnnConfig::default() };
+    let margin = ilnn(&fast, &r).sample_rate_margin(&g_true, 1e-3).unwrap();
+    assert!((margin.input_gain - 5e-3).abs() < 1e-12, "{margin:?}");
+    assert!((margin.contraction - 4.0).abs() < 1e-6 && margin.pole_radius < 1.0, "{margin:?}");
+    let log = run(&fast, 60);
+    let e = errors(&log);
+    // It converges first (the low frequencies contract), then the Nyquist mode grows by about the predicted
+    // factor per trial until the divergence check stops the run.
+    let best = e.iter().copied().fold(f64::INFINITY, f64::min);
+    assert!(best < 1e-5, "converges first: {e:?}");
+    assert!(matches!(log.failure, Some(CoreError::Diverged { .. })), "{:?}", log.failure);
+    let tail = &e[e.len() - 6..];
+    let growth = (tail[5] / tail[0]).powf(0.2);
+    assert!(growth > 2.0 && growth < margin.contraction, "growth per trial {growth} vs contraction 4: {e:?}");
+    // Gains inside the bound: Γ = Γ_f = 75, K_d = 40 (a · 530 = 2.65 < 4), K_p and Λ for the weak case.
+    let robust = IlnnConfig {
+        nominal,
+        gamma: vec![75.0],
+        gamma_f: vec![75.0],
+        formulation: Formulation::Composite { lambda: vec![10.0], kp: vec![1600.0], kd: vec![40.0] },
+        ..IlnnConfig::default()
+    };
+    let margin = ilnn(&robust, &r).sample_rate_margin(&g_true, 1e-3).unwrap();
+    assert!(margin.contraction < 1.0 && margin.verdict().is_none(), "{margin:?}");
+    let e = errors(&run(&robust, 60));
+    let first = e.iter().position(|v| *v < 1e-4).expect("converges");
+    assert!(first <= 10 && e[first..].iter().all(|v| *v < 1e-4), "first below 1e-4: {first}; {e:?}");
+    assert!(e[59] < 1.1 * 5e-5 / 10.0, "at the floor ε/Λ: {:e}", e[59]);
+}
