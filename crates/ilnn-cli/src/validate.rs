@@ -7,6 +7,7 @@ use ilnn_core::{Pd, PdIlc, Plant, Rbf};
 
 use crate::Failure;
 use crate::config::LoadedExperiment;
+use crate::controllers;
 
 /// Check the experiment and print every problem; `Err` (exit 2) when there is any.
 pub fn validate(path: &Path, set: &[String]) -> Result<(), Failure> {
@@ -66,6 +67,18 @@ pub fn validate(path: &Path, set: &[String]) -> Result<(), Failure> {
             problems.push(file(&e));
         }
     }
+    // The ILNN's settings as `run` derives them, for its sample-rate margin (a warning, not a problem).
+    let margin = if problems.is_empty() {
+        match crate::run::setup(&le).and_then(|mut s| controllers::ilnn_settings(&le, &mut s).map(|_| s.margin)) {
+            Ok(m) => m,
+            Err(e) => {
+                problems.push(e.to_string());
+                None
+            }
+        }
+    } else {
+        None
+    };
     if problems.is_empty() {
         let (p, r) = (plant.expect("no problems"), reference.expect("no problems"));
         let joints: Vec<&str> = p.joints().iter().map(|j| j.name.as_str()).collect();
@@ -78,6 +91,15 @@ pub fn validate(path: &Path, set: &[String]) -> Result<(), Failure> {
             r.period,
             le.exp.trials
         );
+        if let Some(m) = margin {
+            println!(
+                "sample-rate margin: contraction {:.3}, pole radius {:.3}, T·|eig(G Ĝ⁺)| up to {:.3e}",
+                m.contraction, m.pole_radius, m.input_gain
+            );
+            if let Some(w) = m.verdict() {
+                eprintln!("warning: {w}");
+            }
+        }
         return Ok(());
     }
     for p in &problems {

@@ -18,7 +18,8 @@ fn stderr(o: &Output) -> String {
 fn assert_clean_failure(o: &Output, code: i32, needles: &[&str]) {
     let err = stderr(o);
     assert_eq!(o.status.code(), Some(code), "stderr: {err}");
-    assert_eq!(err.trim_end().lines().count(), 1, "one line expected: {err}");
+    // One error line (after any warnings about the set-up).
+    assert_eq!(err.trim_end().lines().filter(|l| !l.starts_with("warning: ")).count(), 1, "one line expected: {err}");
     assert!(!err.contains("panicked") && !err.contains("backtrace"), "{err}");
     for n in needles {
         assert!(err.contains(n), "`{n}` missing from: {err}");
@@ -178,6 +179,8 @@ fn divergence_exits_3_and_writes_the_summary() {
     let out = dir.path().join("out");
     let o = ilnn(&["run", exp.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
     assert_clean_failure(&o, 3, &["diverged at trial", "sample"]);
+    // Predicted before the run: the gains are far beyond the sample-rate bound.
+    assert!(stderr(&o).starts_with("warning: the feedback within a trial is unstable"), "{}", stderr(&o));
     let s = summary(&out);
     assert_eq!(s["diverged"], true);
     assert!(s["failure"]["trial"].is_u64() && s["failure"]["sample"].is_u64());
@@ -396,7 +399,14 @@ fn validate_lists_every_problem() {
     let ok = experiment(dir.path(), "ok.toml", "", "");
     let o = ilnn(&["validate", ok.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
-    assert!(String::from_utf8_lossy(&o.stdout).contains("ok: 2 joints"));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("ok: 2 joints") && out.contains("sample-rate margin: contraction"), "{out}");
+    assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
+    // Gains beyond the sample-rate bound are a warning, not a problem: exit 0.
+    let fast = experiment(dir.path(), "fast.toml", "", "[controller]\ngamma = [400]\ngamma_f = [400]\n");
+    let o = ilnn(&["validate", fast.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("warning: the feedback within a trial is unstable"), "{}", stderr(&o));
     let bad = experiment(
         dir.path(),
         "bad.toml",

@@ -267,6 +267,47 @@ pub struct IlnnSettings {
     null_space: Option<(Vec<f64>, Vec<f64>, Vec<f64>)>,
 }
 
+impl IlnnSettings {
+    /// The linearised sample-rate margin (see [`crate::margin`]) of the composite loop at sample 0 of
+    /// `reference`, for the true input matrix `g_true` (`n` rows of `m`, as the plant gives them) and the
+    /// sample period `period` (s), with `Ĝ = Ĝ_0` after its projection into `sv_band` (as a fresh [`Ilnn`]
+    /// starts). `None` for the literal formulation, for kernels with decaying modes (where that model does not
+    /// apply) and when `g_true` has the wrong shape.
+    pub fn sample_rate_margin(
+        &self,
+        reference: &Reference,
+        g_true: &[Vec<f64>],
+        period: f64,
+    ) -> Result<Option<SampleRateMargin>, CoreError> {
+        let (n, m) = (self.n, self.m);
+        let (k, kf) = (&self.kernel, &self.kernel_f);
+        if !self.composite || k.decays() || kf.decays() || g_true.len() != n || g_true.iter().any(|r| r.len() != m) {
+            return Ok(None);
+        }
+        let basis = self.config.basis.build(2 * self.dof)?;
+        let mut xr = vec![0.0; 2 * self.dof];
+        let mut phi = vec![0.0; basis.len()];
+        reference.state_at(0, &mut xr);
+        basis.eval(&xr, &xr, &mut phi);
+        let p2: f64 = phi.iter().map(|p| p * p).sum();
+        // Ĝ_k(x_d) = Ĝ_0 for every basis (Ŵ_l(init) is built so), then projected as in `Ilnn::new`.
+        let mut ghat = DMatrix::from_row_slice(n, m, &self.g0);
+        let [lo, hi] = self.config.sv_band;
+        clamp_singular_values(&mut ghat, lo, hi, &self.zero_rows);
+        let g = DMatrix::from_fn(n, m, |r, b| g_true[r][b]);
+        let a = (g * pseudo_inverse(&ghat, self.config.pinv_threshold)) * period;
+        let gains = LoopGains {
+            lambda: self.lambda.clone(),
+            kp: self.fb[..n].to_vec(),
+            kd: self.fb[n..].to_vec(),
+            current: (0..n).map(|r| self.gamma[r] * k.f(0) + self.gamma_f[r] * kf.f(0) * p2).collect(),
+            learning: (0..n).map(|r| self.gamma[r] * k.f(1) + self.gamma_f[r] * kf.f(1) * p2).collect(),
+            lead: self.config.lead,
+        };
+        Ok(Some(sample_rate_margin(&a, period, &gains)))
+    }
+}
+
 impl IlnnConfig {
     /// Replace a `model` nominal by the matrix the plant derived (`n × m` rows, before `scale`).
     pub fn resolve_nominal(&mut self, derived: impl FnOnce(bool) -> Vec<Vec<f64>>) {
@@ -756,42 +797,6 @@ impl Ilnn {
     /// The validated settings.
     pub fn settings(&self) -> &IlnnSettings {
         &self.s
-    }
-
-    /// The linearised sample-rate margin (see [`crate::margin`]) of the composite loop at sample 0, for the
-    /// true input matrix `g_true` (`n × m`, row-major rows as the plant gives them) and the sample period
-    /// `period` (s), with `Ĝ` as it is now (before the first trial: `Ĝ_0` after projection). `None` for the
-    /// literal formulation and for kernels with decaying modes, where that model does not apply.
-    pub fn sample_rate_margin(&self, g_true: &[Vec<f64>], period: f64) -> Option<SampleRateMargin> {
-        let (n, m, l) = (self.s.n, self.s.m, self.state.basis_len);
-        let (k, kf) = (&self.s.kernel, &self.s.kernel_f);
-        if !self.s.composite || k.decays() || kf.decays() || g_true.len() != n || g_true.iter().any(|r| r.len() != m) {
-            return None;
-        }
-        let mut xr = vec![0.0; 2 * self.s.dof];
-        let mut phi = vec![0.0; l];
-        self.reference.state_at(0, &mut xr);
-        self.basis.eval(&xr, &xr, &mut phi);
-        let p2: f64 = phi.iter().map(|p| p * p).sum();
-        // Ĝ_k(x_d) at k = 0 from Ŵ_l(init) and the learned sums.
-        let size = n * l * m;
-        let off = &self.state.g_offset[..size];
-        let mut w = vec![0.0; size];
-        self.s.kernel_g.output(&self.state.wg[..self.state.modes[2] * size], None, |_| 1.0, &mut w);
-        let ghat = DMatrix::from_fn(n, m, |r, b| {
-            (0..l).map(|a| phi[a] * (off[(r * l + a) * m + b] - self.s.gamma_g[r] * w[(r * l + a) * m + b])).sum()
-        });
-        let g = DMatrix::from_fn(n, m, |r, b| g_true[r][b]);
-        let a = (g * pseudo_inverse(&ghat, self.s.config.pinv_threshold)) * period;
-        let gains = LoopGains {
-            lambda: self.s.lambda.clone(),
-            kp: self.s.fb[..n].to_vec(),
-            kd: self.s.fb[n..].to_vec(),
-            current: (0..n).map(|r| self.s.gamma[r] * k.f(0) + self.s.gamma_f[r] * kf.f(0) * p2).collect(),
-            learning: (0..n).map(|r| self.s.gamma[r] * k.f(1) + self.s.gamma_f[r] * kf.f(1) * p2).collect(),
-            lead: self.s.config.lead,
-        };
-        Some(sample_rate_margin(&a, period, &gains))
     }
 
     /// Start every never-trained network in `range` from network `src`'s weights (segmental option).

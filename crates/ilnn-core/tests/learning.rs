@@ -339,7 +339,7 @@ fn the_sample_rate_margin_predicts_the_late_growth_and_its_remedy() {
     let (nominal, g_true) = five_times_too_strong();
     // The default gains with torques five times too strong: a(3(Γ + Γ_f) + 2K_d) = 5e-3 · 980 > 4.
     let fast = IlnnConfig { nominal: nominal.clone(), ..IlnnConfig::default() };
-    let margin = ilnn(&fast, &r).sample_rate_margin(&g_true, 1e-3).unwrap();
+    let margin = fast.validate(2, 2).unwrap().sample_rate_margin(&r, &g_true, 1e-3).unwrap().unwrap();
     assert!((margin.input_gain - 5e-3).abs() < 1e-12, "{margin:?}");
     assert!((margin.contraction - 4.0).abs() < 1e-6 && margin.pole_radius < 1.0, "{margin:?}");
     let log = run(&fast, 60);
@@ -360,7 +360,7 @@ fn the_sample_rate_margin_predicts_the_late_growth_and_its_remedy() {
         formulation: Formulation::Composite { lambda: vec![10.0], kp: vec![1600.0], kd: vec![40.0] },
         ..IlnnConfig::default()
     };
-    let margin = ilnn(&robust, &r).sample_rate_margin(&g_true, 1e-3).unwrap();
+    let margin = robust.validate(2, 2).unwrap().sample_rate_margin(&r, &g_true, 1e-3).unwrap().unwrap();
     assert!(margin.contraction < 1.0 && margin.verdict().is_none(), "{margin:?}");
     let e = errors(&run(&robust, 60));
     let first = e.iter().position(|v| *v < 1e-4).expect("converges");
