@@ -213,6 +213,16 @@ mod tests {
     }
 
     #[test]
+    fn at_low_frequency_the_contraction_is_one_minus_lambda_l_over_kq() {
+        // z → 1: h → ∞ and Q → 1 − Λ L / (K_p + Λ C_0), whatever the input gain. With the shipped ×0.2 gains
+        // (Λ = 10, K_p = 1600, C_0 = L = 150) that is the supremum: 1 − 1500/3100.
+        let t = 1e-3;
+        let m = sample_rate_margin(&DMatrix::from_element(1, 1, 5e-3), t, &scalar(10.0, 1600.0, 40.0, 150.0));
+        assert!((m.contraction - (1.0 - 1500.0 / 3100.0)).abs() < 1e-6, "{m:?}");
+        assert!(m.at_nyquist_fraction < 1e-3);
+    }
+
+    #[test]
     fn a_diagonal_plant_gives_the_worst_of_its_modes() {
         let t = 1e-3;
         let g = scalar(20.0, 400.0, 40.0, 150.0);
