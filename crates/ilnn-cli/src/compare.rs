@@ -53,7 +53,11 @@ pub fn compare(args: &CompareArgs) -> Result<(), Failure> {
     let mut done: Vec<Executed> = Vec::new();
     crate::run::install_interrupt_handler();
     for (s, c) in runs.iter_mut() {
-        done.push(execute(&le, s, c.as_mut(), args.quiet, None, None).map_err(Failure::Other)?);
+        let ex = execute(&le, s, c.as_mut(), args.quiet, None, None).map_err(Failure::Other)?;
+        if args.quiet {
+            crate::run::print_warnings(&ex.summary.warnings);
+        }
+        done.push(ex);
     }
     let write = || -> anyhow::Result<()> {
         for ex in &done {

@@ -227,9 +227,9 @@ pub fn setup(le: &LoadedExperiment) -> anyhow::Result<Setup> {
     Ok(Setup { plant, reference, x0, margin: None })
 }
 
-/// Run one controller through the experiment, printing the table (or a progress bar) unless `quiet`,
-/// from `resume` if given, saving checkpoints into `sink` if given. Ctrl-C (see [`INTERRUPTED`]) stops
-/// after the current trial.
+/// Run one controller through the experiment, printing its set-up warnings and the table (or a progress bar)
+/// unless `quiet`, from `resume` if given, saving checkpoints into `sink` if given. Ctrl-C (see
+/// [`INTERRUPTED`]) stops after the current trial.
 pub fn execute(
     le: &LoadedExperiment,
     setup: &mut Setup,
@@ -288,8 +288,8 @@ pub fn execute(
     }
     let mut warnings = scenario_warnings(le);
     warnings.extend(setup.margin.and_then(|m| m.verdict()));
-    for w in &warnings {
-        eprintln!("warning: {w}");
+    if !quiet {
+        print_warnings(&warnings);
     }
     let mut timed = Timed::new(ctrl);
     let start = Instant::now();
@@ -395,6 +395,13 @@ pub fn execute(
     })
 }
 
+/// Print set-up warnings on stderr (before a run, or after a `--quiet` one).
+pub fn print_warnings(warnings: &[String]) {
+    for w in warnings {
+        eprintln!("warning: {w}");
+    }
+}
+
 /// Warnings about the scenario against the controller's deadzone (the theory needs every trial to start
 /// inside the deadzone).
 fn scenario_warnings(le: &LoadedExperiment) -> Vec<String> {
@@ -491,6 +498,9 @@ fn finish(
     install_interrupt_handler();
     let sink = CheckpointSink { out: &out, every: le.exp.output.checkpoint_every, base_dir };
     let ex = execute(le, setup, ctrl, quiet, resume, Some(&sink)).map_err(Failure::Other)?;
+    if quiet {
+        print_warnings(&ex.summary.warnings);
+    }
     let write = || -> anyhow::Result<()> {
         write_outputs(&out, "", le, &ex)?;
         write_checkpoint(&out, &ex.checkpoint)?;

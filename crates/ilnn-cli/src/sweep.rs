@@ -65,11 +65,21 @@ pub fn grid(axes: &[String]) -> anyhow::Result<Vec<Vec<String>>> {
     Ok(points)
 }
 
+/// The figures of one point that ran.
+struct PointStats {
+    final_error: Option<f64>,
+    peak: f64,
+    below: Option<usize>,
+    diverged: bool,
+    /// The sample-rate margin's contraction (docs/algorithm.md), if it applies.
+    contraction: Option<f64>,
+}
+
 /// The outcome of one point.
 struct PointResult {
     name: String,
     assignments: Vec<String>,
-    outcome: Result<(Option<f64>, f64, Option<usize>, bool), String>,
+    outcome: Result<PointStats, String>,
 }
 
 /// Run the sweep.
@@ -90,7 +100,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
     println!("{}: {} points on {threads} threads", args.experiment.display(), points.len());
     let run_point = |(i, assignments): (usize, &Vec<String>)| -> PointResult {
         let name = format!("p{i:03}");
-        let outcome = (|| -> anyhow::Result<(Option<f64>, f64, Option<usize>, bool)> {
+        let outcome = (|| -> anyhow::Result<PointStats> {
             let mut le = LoadedExperiment::read_with(&args.experiment, assignments)?;
             if let Some(n) = args.trials {
                 le.exp.trials = n;
@@ -101,7 +111,13 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
             write_outputs(&out, &format!("{name}/"), &le, &ex)?;
             out.write(&format!("{name}/experiment.toml"), toml::to_string(&le.exp)?.as_bytes())?;
             let sm = &ex.summary;
-            Ok((sm.final_max_abs_error, sm.peak_error, sm.first_trial_below["1e-4"], sm.diverged))
+            Ok(PointStats {
+                final_error: sm.final_max_abs_error,
+                peak: sm.peak_error,
+                below: sm.first_trial_below["1e-4"],
+                diverged: sm.diverged,
+                contraction: sm.sample_rate_margin.map(|m| m.contraction),
+            })
         })()
         .map_err(|e| crate::one_line(&e));
         PointResult { name, assignments: assignments.clone(), outcome }
@@ -109,44 +125,63 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
     let mut results: Vec<PointResult> = pool.install(|| points.par_iter().enumerate().map(run_point).collect());
     results.sort_by(|a, b| {
         let key = |r: &PointResult| match &r.outcome {
-            Ok((Some(e), _, _, false)) => *e,
+            Ok(PointStats { final_error: Some(e), diverged: false, .. }) => *e,
             _ => f64::INFINITY,
         };
         key(a).total_cmp(&key(b)).then_with(|| a.name.cmp(&b.name))
     });
     let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record(["point", "settings", "final_max_abs_error", "peak_error", "first_trial_below_1e-4", "status"])
-        .map_err(|e| Failure::Other(e.into()))?;
-    println!("{:<6} {:>12} {:>12} {:>8}  settings", "point", "final rad", "peak rad", "<1e-4");
+    w.write_record([
+        "point",
+        "settings",
+        "final_max_abs_error",
+        "peak_error",
+        "first_trial_below_1e-4",
+        "contraction",
+        "status",
+    ])
+    .map_err(|e| Failure::Other(e.into()))?;
+    println!("{:<6} {:>12} {:>12} {:>8} {:>8}  settings", "point", "final rad", "peak rad", "<1e-4", "margin");
     let mut failed = 0;
     for r in &results {
         let settings = r.assignments.join(" ");
         let row = match &r.outcome {
-            Ok((fin, peak, below, diverged)) => {
-                let fin_s = fin.map_or("n/a".to_string(), |v| format!("{v:.4e}"));
-                let below_s = below.map_or("never".to_string(), |v| v.to_string());
-                let status = if *diverged { "diverged" } else { "ok" };
+            Ok(p) => {
+                let fin_s = p.final_error.map_or("n/a".to_string(), |v| format!("{v:.4e}"));
+                let below_s = p.below.map_or("never".to_string(), |v| v.to_string());
+                let margin_s = p.contraction.map_or("-".to_string(), |v| format!("{v:.3}"));
+                let status = if p.diverged { "diverged" } else { "ok" };
                 println!(
-                    "{:<6} {:>12} {:>12.4e} {:>8}  {settings}{}",
+                    "{:<6} {:>12} {:>12.4e} {:>8} {:>8}  {settings}{}",
                     r.name,
                     fin_s,
-                    peak,
+                    p.peak,
                     below_s,
-                    if *diverged { "  (diverged)" } else { "" }
+                    margin_s,
+                    if p.diverged { "  (diverged)" } else { "" }
                 );
                 [
                     r.name.clone(),
                     settings,
-                    fin.map_or(String::new(), |v| v.to_string()),
-                    peak.to_string(),
-                    below.map_or(String::new(), |v| v.to_string()),
+                    p.final_error.map_or(String::new(), |v| v.to_string()),
+                    p.peak.to_string(),
+                    p.below.map_or(String::new(), |v| v.to_string()),
+                    p.contraction.map_or(String::new(), |v| v.to_string()),
                     status.into(),
                 ]
             }
             Err(msg) => {
                 failed += 1;
-                println!("{:<6} {:>12} {:>12} {:>8}  {settings}  failed: {msg}", r.name, "-", "-", "-");
-                [r.name.clone(), settings, String::new(), String::new(), String::new(), format!("failed: {msg}")]
+                println!("{:<6} {:>12} {:>12} {:>8} {:>8}  {settings}  failed: {msg}", r.name, "-", "-", "-", "-");
+                [
+                    r.name.clone(),
+                    settings,
+                    String::new(),
+                    String::new(),
+                    String::new(),
+                    String::new(),
+                    format!("failed: {msg}"),
+                ]
             }
         };
         w.write_record(&row).map_err(|e| Failure::Other(e.into()))?;

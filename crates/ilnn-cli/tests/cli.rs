@@ -388,8 +388,11 @@ fn sweep_runs_the_grid_and_a_bad_point_fails_alone() {
     assert!(finals.windows(2).all(|w| w[0] <= w[1]), "{finals:?}");
     assert!(rows[4].contains("failed") && rows[5].contains("failed"));
     let good: Vec<&str> = rows.iter().take(4).map(|r| r.split(',').next().unwrap()).collect();
-    for p in good {
+    for (p, row) in good.iter().zip(&rows) {
         assert!(out.join(p).join("summary.json").is_file(), "{p} has no summary");
+        // The margin column is the summary's contraction.
+        let c: f64 = row.split(',').nth(5).unwrap().parse().unwrap();
+        assert_eq!(c, summary(&out.join(p))["sample_rate_margin"]["contraction"].as_f64().unwrap());
     }
 }
 
