@@ -11,20 +11,27 @@ use crate::plot::{Curve, learning_curves};
 use crate::run::{Executed, execute, setup, write_outputs};
 
 /// Arguments of `ilnn compare`.
+#[derive(Debug, clap::Args)]
 pub struct CompareArgs {
-    /// Experiment file.
+    /// The experiment file (TOML); `[baselines.*]` configure the baselines.
     pub experiment: PathBuf,
-    /// Controller names.
+    /// Comma-separated controllers.
+    #[arg(long, value_delimiter = ',', default_value = "ilnn,rbf,pd,pd-ilc,ct")]
     pub controllers: Vec<String>,
     /// Output folder.
+    #[arg(long)]
     pub out: PathBuf,
-    /// Replace an existing folder.
+    /// Replace an existing non-empty output folder.
+    #[arg(long)]
     pub force: bool,
-    /// Override `trials`.
+    /// Override the number of trials.
+    #[arg(long)]
     pub trials: Option<usize>,
-    /// `key=value` overrides.
+    /// Override a key of the experiment file (repeatable).
+    #[arg(long, value_name = "KEY=VALUE")]
     pub set: Vec<String>,
-    /// No per-trial tables.
+    /// Do not print the per-trial tables.
+    #[arg(long, short)]
     pub quiet: bool,
 }
 

@@ -37,46 +37,9 @@ enum Command {
         model: PathBuf,
     },
     /// Run a learning experiment from an experiment file.
-    Run {
-        /// The experiment file (TOML).
-        experiment: PathBuf,
-        /// Output folder (summary.json, trials.csv, traces, learned state).
-        #[arg(long)]
-        out: PathBuf,
-        /// Replace an existing non-empty output folder.
-        #[arg(long)]
-        force: bool,
-        /// Override the number of trials.
-        #[arg(long)]
-        trials: Option<usize>,
-        /// Do not print the per-trial table.
-        #[arg(long, short)]
-        quiet: bool,
-        /// Override a key of the experiment file: `--set controller.lead=0` (repeatable).
-        #[arg(long, value_name = "KEY=VALUE")]
-        set: Vec<String>,
-    },
+    Run(run::RunArgs),
     /// Run a grid of settings in parallel: one output folder per point, a table sorted by final error.
-    Sweep {
-        /// The experiment file (TOML).
-        experiment: PathBuf,
-        /// An axis of the grid: `--set controller.gamma=[100],[150]` (repeatable; commas inside brackets,
-        /// braces or quotes do not split).
-        #[arg(long, value_name = "KEY=V1,V2,...", required = true)]
-        set: Vec<String>,
-        /// Output folder.
-        #[arg(long)]
-        out: PathBuf,
-        /// Replace an existing non-empty output folder.
-        #[arg(long)]
-        force: bool,
-        /// Override the number of trials of every point.
-        #[arg(long)]
-        trials: Option<usize>,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-    },
+    Sweep(sweep::SweepArgs),
     /// Check an experiment file as `run` would (files, joints, ranges, kernels, control period) without
     /// simulating; lists every problem.
     Validate {
@@ -98,28 +61,7 @@ enum Command {
         quiet: bool,
     },
     /// Run several controllers (ilnn, rbf, pd, pd-ilc, ct) through the same experiment and compare them.
-    Compare {
-        /// The experiment file (TOML); `[baselines.*]` configure the baselines.
-        experiment: PathBuf,
-        /// Comma-separated controllers.
-        #[arg(long, value_delimiter = ',', default_value = "ilnn,rbf,pd,pd-ilc,ct")]
-        controllers: Vec<String>,
-        /// Output folder.
-        #[arg(long)]
-        out: PathBuf,
-        /// Replace an existing non-empty output folder.
-        #[arg(long)]
-        force: bool,
-        /// Override the number of trials.
-        #[arg(long)]
-        trials: Option<usize>,
-        /// Override a key of the experiment file (repeatable).
-        #[arg(long, value_name = "KEY=VALUE")]
-        set: Vec<String>,
-        /// Do not print the per-trial tables.
-        #[arg(long, short)]
-        quiet: bool,
-    },
+    Compare(compare::CompareArgs),
     /// Measure the testbed against the bare physics (ratios), and peak memory; writes bench.json.
     Bench {
         /// Shorter runs (10 trials, fewer memory points).
@@ -202,21 +144,15 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Inspect { model } => inspect::inspect(&model).map_err(Failure::Input),
-        Command::Sweep { experiment, set, out, force, trials, threads } => {
-            sweep::sweep(&sweep::SweepArgs { experiment, set, out, force, trials, threads })
-        }
+        Command::Sweep(args) => sweep::sweep(&args),
         Command::Validate { experiment, set } => validate::validate(&experiment, &set),
         Command::Resume { dir, trials, quiet } => run::resume(&dir, trials, quiet),
-        Command::Compare { experiment, controllers, out, force, trials, set, quiet } => {
-            compare::compare(&compare::CompareArgs { experiment, controllers, out, force, trials, set, quiet })
-        }
+        Command::Compare(args) => compare::compare(&args),
         Command::Bench { quick, out } => bench::bench(quick, out.as_deref()).map_err(Failure::Other),
         Command::BenchChild { samples, trials } => bench::child(samples, trials).map_err(Failure::Other),
         Command::Render { dir, trial, out, fps, width, height } => render_cmd(dir, trial, out, fps, width, height),
         Command::Plot { runs, out, horizon, title, force } => plot_runs(&runs, &out, horizon, &title, force),
-        Command::Run { experiment, out, force, trials, quiet, set } => {
-            run::run(&run::RunArgs { experiment, out, force, trials, quiet, set })
-        }
+        Command::Run(args) => run::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

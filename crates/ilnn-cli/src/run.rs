@@ -22,18 +22,24 @@ use crate::output::{OutDir, trace_csv, trials_csv};
 use crate::summary::{RunInfo, Summary, SummaryContext};
 
 /// Arguments of `ilnn run`.
+#[derive(Debug, clap::Args)]
 pub struct RunArgs {
-    /// Experiment file.
+    /// The experiment file (TOML).
     pub experiment: PathBuf,
-    /// Output folder.
+    /// Output folder (summary.json, trials.csv, traces, learned state).
+    #[arg(long)]
     pub out: PathBuf,
-    /// Replace an existing folder.
+    /// Replace an existing non-empty output folder.
+    #[arg(long)]
     pub force: bool,
-    /// Override `trials`.
+    /// Override the number of trials.
+    #[arg(long)]
     pub trials: Option<usize>,
-    /// No table.
+    /// Do not print the per-trial table.
+    #[arg(long, short)]
     pub quiet: bool,
-    /// `key=value` overrides.
+    /// Override a key of the experiment file: `--set controller.lead=0` (repeatable).
+    #[arg(long, value_name = "KEY=VALUE")]
     pub set: Vec<String>,
 }
 

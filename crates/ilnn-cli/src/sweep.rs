@@ -12,18 +12,25 @@ use crate::output::OutDir;
 use crate::run::{execute, setup, write_outputs};
 
 /// Arguments of `ilnn sweep`.
+#[derive(Debug, clap::Args)]
 pub struct SweepArgs {
-    /// Experiment file.
+    /// The experiment file (TOML).
     pub experiment: PathBuf,
-    /// `key=v1,v2,...` axes of the grid.
+    /// An axis of the grid: `--set controller.gamma=[100],[150]` (repeatable; commas inside brackets,
+    /// braces or quotes do not split).
+    #[arg(long, value_name = "KEY=V1,V2,...", required = true)]
     pub set: Vec<String>,
     /// Output folder.
+    #[arg(long)]
     pub out: PathBuf,
-    /// Replace an existing folder.
+    /// Replace an existing non-empty output folder.
+    #[arg(long)]
     pub force: bool,
-    /// Override `trials` for every point.
+    /// Override the number of trials of every point.
+    #[arg(long)]
     pub trials: Option<usize>,
     /// Worker threads (default: all cores).
+    #[arg(long)]
     pub threads: Option<usize>,
 }
 
