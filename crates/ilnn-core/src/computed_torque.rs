@@ -9,7 +9,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::controller::{Controller, TrialNotes};
+use crate::controller::Controller;
 use crate::error::{ConfigError, CoreError};
 use crate::ilnn::broadcast;
 use crate::plant::ArmDynamics;
@@ -83,9 +83,6 @@ impl Controller for ComputedTorque {
     fn name(&self) -> &str {
         "ct"
     }
-    fn begin_trial(&mut self, _trial: usize) -> Result<(), CoreError> {
-        Ok(())
-    }
     fn control(&mut self, k: usize, x: &[f64], u: &mut [f64]) -> Result<(), CoreError> {
         let dof = self.reference.dof;
         let (q, v) = (&x[..dof], &x[dof..2 * dof]);
@@ -100,9 +97,6 @@ impl Controller for ComputedTorque {
             *ur = self.b[r] + (0..dof).map(|c| self.m[r * dof + c] * self.a[c]).sum::<f64>();
         }
         Ok(())
-    }
-    fn end_trial(&mut self, _k_end: usize, _x_end: &[f64]) -> Result<TrialNotes, CoreError> {
-        Ok(TrialNotes::default())
     }
     fn parameter_count(&self) -> usize {
         0

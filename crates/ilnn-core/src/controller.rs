@@ -26,12 +26,17 @@ pub struct TrialNotes {
 pub trait Controller {
     /// Short name (`ilnn`, `rbf`, `pd`, ...).
     fn name(&self) -> &str;
-    /// Prepare trial `trial` (0-based).
-    fn begin_trial(&mut self, trial: usize) -> Result<(), CoreError>;
+    /// Prepare trial `trial` (0-based). Default: nothing to do.
+    fn begin_trial(&mut self, _trial: usize) -> Result<(), CoreError> {
+        Ok(())
+    }
     /// Compute `u(k)` from the state `x(k)` measured now. Must not allocate in steady state.
     fn control(&mut self, k: usize, x: &[f64], u: &mut [f64]) -> Result<(), CoreError>;
-    /// Finish the trial with the last measured sample `k_end` and its state.
-    fn end_trial(&mut self, k_end: usize, x_end: &[f64]) -> Result<TrialNotes, CoreError>;
+    /// Finish the trial with the last measured sample `k_end` and its state. Default: nothing to learn,
+    /// empty notes.
+    fn end_trial(&mut self, _k_end: usize, _x_end: &[f64]) -> Result<TrialNotes, CoreError> {
+        Ok(TrialNotes::default())
+    }
     /// Number of learned parameters (weights, feedforward values), for comparisons.
     fn parameter_count(&self) -> usize;
     /// The segmental schedule grew the horizon; `init_from_last` asks to start never-trained samples from

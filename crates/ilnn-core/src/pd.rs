@@ -62,9 +62,6 @@ impl Controller for Pd {
     fn name(&self) -> &str {
         "pd"
     }
-    fn begin_trial(&mut self, _trial: usize) -> Result<(), CoreError> {
-        Ok(())
-    }
     /// `τ_j = Kp_j e_j + Kd_j ė_j`.
     fn control(&mut self, k: usize, x: &[f64], u: &mut [f64]) -> Result<(), CoreError> {
         for (j, uj) in u.iter_mut().enumerate() {
@@ -72,9 +69,6 @@ impl Controller for Pd {
             *uj = self.kp[j] * e + self.kd[j] * ed;
         }
         Ok(())
-    }
-    fn end_trial(&mut self, _k_end: usize, _x_end: &[f64]) -> Result<TrialNotes, CoreError> {
-        Ok(TrialNotes::default())
     }
     fn parameter_count(&self) -> usize {
         0
@@ -179,9 +173,6 @@ fn filtfilt(v: &mut [f64], dof: usize, len: usize, alpha: f64) {
 impl Controller for PdIlc {
     fn name(&self) -> &str {
         "pd-ilc"
-    }
-    fn begin_trial(&mut self, _trial: usize) -> Result<(), CoreError> {
-        Ok(())
     }
     fn control(&mut self, k: usize, x: &[f64], u: &mut [f64]) -> Result<(), CoreError> {
         self.record(k, x);

@@ -15,7 +15,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::controller::{Controller, TrialNotes, restore_vector};
+use crate::controller::{Controller, restore_vector};
 use crate::error::{ConfigError, CoreError};
 use crate::ilnn::broadcast;
 use crate::reference::Reference;
@@ -262,9 +262,6 @@ impl Controller for Rbf {
     fn name(&self) -> &str {
         "rbf"
     }
-    fn begin_trial(&mut self, _trial: usize) -> Result<(), CoreError> {
-        Ok(())
-    }
     fn control(&mut self, k: usize, x: &[f64], u: &mut [f64]) -> Result<(), CoreError> {
         let dof = self.reference.dof;
         let dt = self.reference.period;
@@ -304,9 +301,6 @@ impl Controller for Rbf {
             }
         }
         Ok(())
-    }
-    fn end_trial(&mut self, _k_end: usize, _x_end: &[f64]) -> Result<TrialNotes, CoreError> {
-        Ok(TrialNotes::default())
     }
     fn parameter_count(&self) -> usize {
         self.w.len()
