@@ -198,8 +198,14 @@ pub struct Setup {
 /// Load the plant, reference and initial state of an experiment (validating all of it).
 pub fn setup(le: &LoadedExperiment) -> anyhow::Result<Setup> {
     le.validate_top()?;
-    let mut plant = le.plant()?;
-    let mut reference = le.reference(plant.sample_period(), plant.tracked())?;
+    let plant = le.plant()?;
+    let reference = le.reference(plant.sample_period(), plant.tracked())?;
+    setup_with(le, plant, reference)
+}
+
+/// [`setup`] from a plant and a reference already loaded (at the plant's period, with its joint count): the
+/// initial state, and the reference moved to the site for a relative task.
+pub fn setup_with(le: &LoadedExperiment, mut plant: MujocoPlant, mut reference: Reference) -> anyhow::Result<Setup> {
     let x0 = match &le.exp.task {
         None => le.initial_state(&reference)?,
         Some(task) => {

@@ -67,43 +67,43 @@ pub fn validate(path: &Path, set: &[String]) -> Result<(), Failure> {
             problems.push(file(&e));
         }
     }
-    // The ILNN's settings as `run` derives them, for its sample-rate margin (a warning, not a problem).
-    let margin = if problems.is_empty() {
-        match crate::run::setup(&le).and_then(|mut s| controllers::ilnn_settings(&le, &mut s).map(|_| s.margin)) {
-            Ok(m) => m,
-            Err(e) => {
-                problems.push(e.to_string());
-                None
-            }
-        }
-    } else {
-        None
-    };
     if problems.is_empty() {
-        let (p, r) = (plant.expect("no problems"), reference.expect("no problems"));
-        let joints: Vec<&str> = p.joints().iter().map(|j| j.name.as_str()).collect();
-        println!(
-            "{}: ok: {} joints ({}), {} samples of {} s, {} trials",
-            path.display(),
-            joints.len(),
-            joints.join(", "),
-            r.intervals(),
-            r.period,
-            le.exp.trials
-        );
-        if let Some(m) = margin {
-            println!(
-                "sample-rate margin: contraction {:.3}, pole radius {:.3}, T·|eig(G Ĝ⁺)| up to {:.3e}",
-                m.contraction, m.pole_radius, m.input_gain
-            );
-            if let Some(w) = m.verdict() {
-                eprintln!("warning: {w}");
+        // The plant and reference loaded above, set up as `run` does; the ILNN's settings as `run` derives them,
+        // for its sample-rate margin (a warning, not a problem).
+        let ready = crate::run::setup_with(&le, plant.expect("no problems"), reference.expect("no problems"))
+            .and_then(|mut s| controllers::ilnn_settings(&le, &mut s).map(|_| s));
+        match ready {
+            Ok(s) => {
+                print_ok(path, &s, le.exp.trials);
+                return Ok(());
             }
+            Err(e) => problems.push(e.to_string()),
         }
-        return Ok(());
     }
     for p in &problems {
         eprintln!("error: {p}");
     }
     Err(Failure::Reported(format!("{} problem(s) in {}", problems.len(), path.display())))
+}
+
+/// The `ok` line, and the sample-rate margin with its warning if any.
+fn print_ok(path: &Path, s: &crate::run::Setup, trials: usize) {
+    let joints: Vec<&str> = s.plant.joints().iter().map(|j| j.name.as_str()).collect();
+    println!(
+        "{}: ok: {} joints ({}), {} samples of {} s, {trials} trials",
+        path.display(),
+        joints.len(),
+        joints.join(", "),
+        s.reference.intervals(),
+        s.reference.period,
+    );
+    if let Some(m) = s.margin {
+        println!(
+            "sample-rate margin: contraction {:.3}, pole radius {:.3}, T·|eig(G Ĝ⁺)| up to {:.3e}",
+            m.contraction, m.pole_radius, m.input_gain
+        );
+        if let Some(w) = m.verdict() {
+            eprintln!("warning: {w}");
+        }
+    }
 }
