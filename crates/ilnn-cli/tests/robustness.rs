@@ -15,9 +15,15 @@ fn root() -> PathBuf {
 }
 
 fn run(name: &str, dir: &Path) -> (Output, serde_json::Value) {
+    run_with(name, dir, &[])
+}
+
+/// Run `examples/robustness/<name>.toml` into `<dir>/<name>` with extra arguments; the output and summary.
+fn run_with(name: &str, dir: &Path, extra: &[&str]) -> (Output, serde_json::Value) {
     let exp = root().join("examples/robustness").join(format!("{name}.toml"));
     let out = dir.join(name);
-    let o = ilnn(&["run", exp.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    let args = [&["run", exp.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"], extra].concat();
+    let o = ilnn(&args);
     let s = serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
     (o, s)
 }
@@ -85,29 +91,25 @@ fn a_nominal_five_times_too_large_or_too_small_converges_with_one_gain_set() {
 fn gains_beyond_the_sample_rate_bound_are_reported_before_the_run() {
     // The default gains with the ×0.2 nominal: converges, then grows back, as the warning says.
     let dir = tempfile::tempdir().unwrap();
-    let exp = root().join("examples/robustness/nominal_x0.2.toml");
-    let out = dir.path().join("fast");
-    let o = ilnn(&[
-        "run",
-        exp.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-        "--trials",
-        "30",
-        "--set",
-        "controller.gamma=[150]",
-        "--set",
-        "controller.gamma_f=[150]",
-        "--set",
-        "controller.formulation.lambda=[20]",
-        "--set",
-        "controller.formulation.kp=[400]",
-    ]);
+    let (o, s) = run_with(
+        "nominal_x0.2",
+        dir.path(),
+        &[
+            "--trials",
+            "30",
+            "--set",
+            "controller.gamma=[150]",
+            "--set",
+            "controller.gamma_f=[150]",
+            "--set",
+            "controller.formulation.lambda=[20]",
+            "--set",
+            "controller.formulation.kp=[400]",
+        ],
+    );
     assert!(o.status.success());
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert!(stderr.contains("warning: the learning gains exceed the sample-rate bound"), "{stderr}");
-    let s: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
     let c = s["sample_rate_margin"]["contraction"].as_f64().unwrap();
     assert!((c - 4.0).abs() < 1e-6, "a(3(Γ + Γ_f) + 2K_d) = 5e-3 · 980: contraction {c}");
     assert!(s["warnings"][0].as_str().unwrap().contains("4.00 > 1 at 1.00 of the Nyquist frequency"));
@@ -153,10 +155,9 @@ fn disturbances_differ_per_trial_and_runs_repeat_exactly() {
     let e = errors(&s);
     assert!(e[59] < e[0] && e[59] > 1e-5, "learned what repeats, not what does not: {:e}", e[59]);
     let again = dir.path().join("again");
-    let exp = root().join("examples/robustness/disturbance.toml");
-    assert!(ilnn(&["run", exp.to_str().unwrap(), "--out", again.to_str().unwrap(), "--quiet"]).status.success());
+    assert!(run("disturbance", &again).0.status.success());
     assert_eq!(
-        std::fs::read(again.join("trials.csv")).unwrap(),
+        std::fs::read(again.join("disturbance/trials.csv")).unwrap(),
         std::fs::read(dir.path().join("disturbance/trials.csv")).unwrap()
     );
 }
