@@ -5,7 +5,7 @@ PY ?= python3
 CARGO ?= cargo
 DEMO_OUT ?= out/two_link
 
-.PHONY: demo test mujoco peers lint bench ci dist test-slurm python
+.PHONY: demo test mujoco peers lint bench ci dist test-slurm python render soak
 
 mujoco:
 	@command -v $(PY) >/dev/null 2>&1 || { echo "error: python3 is needed to provision MuJoCo; install it (Debian: apt-get install python3 python3-pip)" >&2; exit 2; }
@@ -22,8 +22,14 @@ demo: mujoco
 
 test: mujoco peers
 	$(CARGO) test --workspace --release
+	bash scripts/render_check.sh
 	bash scripts/dist.sh --check
 	bash scripts/python_check.sh
+
+# The `render` feature: built, and `ilnn render` run headless on a meshed peer arm (installs Debian's EGL and
+# Mesa packages when they are missing).
+render: mujoco peers
+	bash scripts/render_check.sh
 
 # The Python package: the wheel (maturin, abi3) into .deps/wheels-built/, installed into .deps/venv/, and
 # its tests (docs/python.md).
@@ -39,9 +45,15 @@ dist: mujoco
 test-slurm: mujoco
 	bash scripts/slurm_check.sh
 
+# Opt-in: 20,000 trials of the demo with checkpoints; peak memory and checkpoint size after 20,000 trials
+# within 10 % of after 1,000 (docs/scale-out.md). About 6 minutes.
+soak: mujoco
+	$(CARGO) build --release -p ilnn-cli
+	$(PY) scripts/soak.py
+
 lint: mujoco
 	$(CARGO) fmt --all -- --check
-	$(CARGO) clippy --workspace --all-targets --release -- -D warnings
+	$(CARGO) clippy --workspace --all-targets --all-features --release -- -D warnings
 
 bench: mujoco
 	$(CARGO) bench --workspace

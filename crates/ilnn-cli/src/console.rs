@@ -49,11 +49,16 @@ pub fn print_warnings(warnings: &[String]) {
     }
 }
 
-/// Print the header of the per-trial table.
-fn print_header() {
+/// Print the header of the per-trial table, errors in `unit` (rad, or m in task space).
+fn print_header(unit: &str) {
     println!(
         "{:>5} {:>7} {:>12} {:>12} {:>12} {:>8}",
-        "trial", "horizon", "max|e| rad", "rms rad", "peak τ N·m", "sat %"
+        "trial",
+        "horizon",
+        format!("max|e| {unit}"),
+        format!("rms {unit}"),
+        "peak τ N·m",
+        "sat %"
     );
 }
 
@@ -77,17 +82,19 @@ pub struct Console {
     quiet: bool,
     bar: Option<indicatif::ProgressBar>,
     warnings: Vec<String>,
+    unit: &'static str,
 }
 
 impl Console {
     /// A console observer.
     pub fn new(quiet: bool) -> Self {
-        Self { quiet, bar: None, warnings: vec![] }
+        Self { quiet, bar: None, warnings: vec![], unit: "rad" }
     }
 }
 
 impl Observer for Console {
     fn started(&mut self, s: &Started<'_>) {
+        self.unit = s.tracked.unit();
         if self.quiet {
             self.warnings = s.warnings.to_vec();
             return;
@@ -114,7 +121,7 @@ impl Observer for Console {
             s.first_trial,
             s.trials
         );
-        print_header();
+        print_header(self.unit);
         if let Some(g) = s.gains {
             println!("{}", g.report(s.period));
         }
@@ -130,7 +137,7 @@ impl Observer for Console {
         }
         match &self.bar {
             Some(pb) => {
-                pb.set_message(format!("max error {:.3e} rad", t.max_abs_error));
+                pb.set_message(format!("max error {:.3e} {}", t.max_abs_error, self.unit));
                 pb.inc(1);
             }
             None => print_row(t),

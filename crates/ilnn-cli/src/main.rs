@@ -1,6 +1,7 @@
-//! The `ilnn` command. Exit codes: 0 success, 2 bad input (missing or malformed files, bad values, an
-//! output folder that exists), 3 the experiment diverged (outputs are written with `diverged: true`),
-//! 1 anything else.
+//! The `ilnn` command. Exit codes, and no others: 0 success; 2 bad input or a problem the user fixes
+//! (missing or malformed files, bad values, an output folder that exists or is in use by another process,
+//! a file that cannot be written, a full disk); 3 the experiment diverged (outputs are written with
+//! `diverged: true`); 130 / 143 stopped by SIGINT / SIGTERM after saving (`docs/cli.md`).
 
 mod bench;
 mod compare_cmd;
@@ -137,8 +138,6 @@ pub enum Failure {
     Reported(String),
     /// SIGINT (Ctrl-C) or SIGTERM stopped the run after saving: exit 130 or 143.
     Interrupted(String),
-    /// Anything else: exit 1.
-    Other(anyhow::Error),
 }
 
 impl From<anyhow::Error> for Failure {
@@ -149,7 +148,8 @@ impl From<anyhow::Error> for Failure {
 
 impl From<ilnn_experiment::ExperimentError> for Failure {
     fn from(e: ilnn_experiment::ExperimentError) -> Self {
-        if e.is_input() { Failure::Input(e.into()) } else { Failure::Other(e.into()) }
+        // Bad input, an output that cannot be written and a folder in use are all for the user to fix.
+        Failure::Input(e.into())
     }
 }
 
@@ -166,9 +166,9 @@ fn main() -> ExitCode {
         }
         Command::Resume { dir, trials, quiet } => run_cmd::resume(&dir, trials, quiet),
         Command::Compare(args) => compare_cmd::compare(&args),
-        Command::Bench { quick, out } => bench::bench(quick, out.as_deref()).map_err(Failure::Other),
-        Command::BenchChild { samples, trials } => bench::child(samples, trials).map_err(Failure::Other),
-        Command::BenchSweepChild { points, threads } => bench::sweep_child(points, threads).map_err(Failure::Other),
+        Command::Bench { quick, out } => bench::bench(quick, out.as_deref()).map_err(Failure::Input),
+        Command::BenchChild { samples, trials } => bench::child(samples, trials).map_err(Failure::Input),
+        Command::BenchSweepChild { points, threads } => bench::sweep_child(points, threads).map_err(Failure::Input),
         Command::Render { dir, trial, out, fps, width, height } => render_cmd(dir, trial, out, fps, width, height),
         Command::Plot { runs, out, horizon, title, force } => plot_runs(&runs, &out, horizon, &title, force),
         Command::Run(args) => run_cmd::run(&args),
@@ -190,10 +190,6 @@ fn main() -> ExitCode {
         Err(Failure::Interrupted(msg)) => {
             eprintln!("{msg}");
             ExitCode::from(console::interrupted_exit_code())
-        }
-        Err(Failure::Other(e)) => {
-            eprintln!("error: {}", one_line(&e));
-            ExitCode::from(1)
         }
     }
 }
@@ -231,7 +227,7 @@ fn plot_runs(runs: &[PathBuf], out: &std::path::Path, horizon: bool, title: &str
     let curves = runs.iter().map(|d| ilnn_experiment::read_curve(d)).collect::<Result<Vec<_>, _>>()?;
     let tmp = out.with_extension("svg.tmp");
     ilnn_experiment::learning_curves(&curves, horizon, title, &tmp)?;
-    std::fs::rename(&tmp, out).map_err(|e| Failure::Other(e.into()))?;
+    std::fs::rename(&tmp, out).map_err(|e| anyhow::anyhow!("cannot write `{}`: {e}", out.display()))?;
     println!("wrote {}", out.display());
     Ok(())
 }

@@ -13,7 +13,7 @@ use ilnn_mujoco::mujoco_rs::prelude::*;
 use ilnn_mujoco::mujoco_rs::renderer::MjRenderer;
 use ilnn_mujoco::{ModelSource, controlled_joints, load_scene};
 
-use ilnn_experiment::{Checkpoint, LoadedExperiment};
+use ilnn_experiment::read_checkpoint;
 
 /// Arguments of `ilnn render`.
 pub struct RenderArgs {
@@ -49,15 +49,12 @@ fn trace_file(dir: &Path, trial: usize, trials: usize) -> anyhow::Result<PathBuf
 
 /// Render the frames and the GIF.
 pub fn render(args: &RenderArgs) -> anyhow::Result<()> {
-    let cp: Checkpoint = serde_json::from_slice(
-        &std::fs::read(args.dir.join("checkpoint.json"))
-            .with_context(|| format!("`{}` is not a run folder", args.dir.display()))?,
-    )?;
-    let le = LoadedExperiment::read_in(&args.dir.join("experiment.toml"), &cp.base_dir)?;
+    // The run folder as `resume` reads it: the checkpoint checked, the experiment's paths from the folder.
+    let (cp, le, _) = read_checkpoint(&args.dir, None)?;
     let trace = trace_file(&args.dir, args.trial, cp.trials.len())?;
-    let p = &le.exp.plant;
-    let mut model = load_scene(&ModelSource::Path(le.model_path()), p.actuators, p.joints.as_deref())?;
-    let joints = controlled_joints(&model, le.exp.plant.options.joints.as_deref())?;
+    let opts = &le.exp.plant.options;
+    let mut model = load_scene(&ModelSource::Path(le.model_path()), opts.actuators, opts.joints.as_deref())?;
+    let joints = controlled_joints(&model, opts.joints.as_deref())?;
     // Speed: no shadows, no multisampling; the offscreen buffer holds the image.
     {
         let vis = model.vis_mut();
@@ -69,12 +66,18 @@ pub fn render(args: &RenderArgs) -> anyhow::Result<()> {
     let mut data = model.make_data();
     let mut rdr = csv::Reader::from_path(&trace)?;
     let header = rdr.headers()?.clone();
+    // The joint positions: `q*` in joint space; in task space the state after the tracked `[p; ṗ]`, whose
+    // first columns are the joints' `q`.
+    let column = |j: usize| match le.tracked() {
+        ilnn_experiment::Tracked::Joints => format!("q{j}"),
+        ilnn_experiment::Tracked::Task => format!("state{j}"),
+    };
     let cols: Vec<usize> = (0..joints.len())
         .map(|j| {
             header
                 .iter()
-                .position(|h| h == format!("q{j}"))
-                .ok_or_else(|| anyhow!("`{}` has no column q{j}", trace.display()))
+                .position(|h| h == column(j))
+                .ok_or_else(|| anyhow!("`{}` has no column {}", trace.display(), column(j)))
         })
         .collect::<anyhow::Result<_>>()?;
     let rows: Vec<csv::StringRecord> = rdr.records().collect::<Result<_, _>>()?;

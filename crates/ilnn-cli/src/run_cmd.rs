@@ -66,8 +66,9 @@ fn report(outcome: &Outcome, shown: &Path) -> Result<(), Failure> {
     let s = outcome.summary();
     let dir = outcome.saved_to().expect("a saved run").to_path_buf();
     let fmt = |v: Option<usize>| v.map_or("never".to_string(), |i| i.to_string());
+    let unit = s.run.unit;
     println!(
-        "final max error {} rad, peak {:.4e} rad, below 1e-4 from trial {}; {:.2} s ({:.0} ns/sample) -> {}",
+        "final max error {} {unit}, peak {:.4e} {unit}, below 1e-4 from trial {}; {:.2} s ({:.0} ns/sample) -> {}",
         s.final_max_abs_error.map_or("n/a".into(), |v| format!("{v:.4e}")),
         s.peak_error,
         fmt(s.first_trial_below["1e-4"]),

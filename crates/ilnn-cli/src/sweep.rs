@@ -118,7 +118,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
-        .map_err(|e| Failure::Other(anyhow::anyhow!("cannot start {threads} threads: {e}")))?;
+        .map_err(|e| Failure::Input(anyhow::anyhow!("cannot start {threads} threads: {e}")))?;
     install_interrupt_handler();
     let which = shard.map_or(String::new(), |(i, n)| format!(" (shard {i}/{n})"));
     println!("{}: {} of {all} points{which} on {threads} threads", experiment.display(), mine.len());
@@ -136,7 +136,17 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
 
 fn print_table(sweep: &Sweep, records: &[&PointRecord]) {
     let keys = &sweep.spec().grid.keys;
-    println!("{:<6} {:>12} {:>12} {:>8} {:>8}  settings", "point", "final rad", "peak rad", "<1e-4", "margin");
+    // The errors' unit: that of the experiment's tracked coordinates (rad, or m in task space).
+    let unit = ilnn_experiment::LoadedExperiment::read_with(&sweep.spec().experiment, &[])
+        .map_or("rad", |le| le.tracked().unit());
+    println!(
+        "{:<6} {:>12} {:>12} {:>8} {:>8}  settings",
+        "point",
+        format!("final {unit}"),
+        format!("peak {unit}"),
+        "<1e-4",
+        "margin"
+    );
     for r in records {
         let settings: Vec<String> = keys.iter().zip(&r.values).map(|(k, v)| format!("{k}={v}")).collect();
         let settings = settings.join(" ");

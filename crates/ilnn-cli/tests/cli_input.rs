@@ -161,9 +161,10 @@ fn small_mismatches_found_by_trying_it_are_fixed() {
     let o = ilnn(&["run", plain.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let cp_path = out.join("checkpoint.json");
-    let mut cp: serde_json::Value = serde_json::from_slice(&std::fs::read(&cp_path).unwrap()).unwrap();
-    cp["progress"]["schedule"]["samples"] = 0.into();
-    std::fs::write(&cp_path, serde_json::to_vec(&cp).unwrap()).unwrap();
+    let mut cp = ilnn_experiment::parse_checkpoint(&std::fs::read(&cp_path).unwrap(), &cp_path).unwrap();
+    cp.progress.schedule.samples = 0;
+    // Edited with its checksum made anew (else the checksum refuses it first), so the schedule check speaks.
+    std::fs::write(&cp_path, ilnn_experiment::checkpoint_bytes(&cp).unwrap()).unwrap();
     let before = std::fs::read(out.join("trials.csv")).unwrap();
     let o = ilnn(&["resume", out.to_str().unwrap(), "--trials", "5"]);
     assert_clean_failure(&o, 2, &["does not match `experiment.toml`", "0 samples"]);
@@ -254,4 +255,35 @@ fn an_error_inside_an_inline_table_names_the_key_and_its_line() {
     let line = text.lines().position(|l| l.contains("kp = \"fast\"")).unwrap() + 1;
     let o = ilnn(&["validate", exp.to_str().unwrap()]);
     assert_clean_failure(&o, 2, &[&format!("inline.toml:{line}: invalid `controller.formulation.kp`")]);
+}
+
+#[test]
+fn messages_name_what_is_wrong_and_partial_tables_take_their_defaults() {
+    let dir = tempfile::tempdir().unwrap();
+    // A joint named twice is named as such (not reported as a singular mass matrix).
+    let dup = experiment(dir.path(), "dup.toml", "joints = [\"shoulder\", \"shoulder\"]", "");
+    let out = dir.path().join("dup");
+    let o = ilnn(&["run", dup.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_clean_failure(&o, 2, &["`plant.joints`", "joint `shoulder` is named twice"]);
+    // `validate` lists it among its problems.
+    let o = ilnn(&["validate", dup.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("joint `shoulder` is named twice") && !stderr(&o).contains("singular"),
+        "{}",
+        stderr(&o)
+    );
+    // `[controller.nominal]` with only `along_path` is the model's nominal (before, ``missing field `kind` ``);
+    // with only `inertia`, a diagonal inertia, whose margin is not the model nominal's.
+    let margin = |name: &str, table: &str| {
+        let e = experiment(dir.path(), name, "", "");
+        std::fs::write(&e, std::fs::read_to_string(&e).unwrap() + "\n" + table).unwrap();
+        let o = ilnn(&["validate", e.to_str().unwrap()]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        let out = String::from_utf8_lossy(&o.stdout).into_owned();
+        out.lines().find(|l| l.starts_with("sample-rate margin")).unwrap().to_string()
+    };
+    let model = margin("default.toml", "");
+    assert_eq!(margin("path.toml", "[controller.nominal]\nalong_path = true\n"), model);
+    assert_ne!(margin("inertia.toml", "[controller.nominal]\ninertia = [0.05]\n"), model);
 }

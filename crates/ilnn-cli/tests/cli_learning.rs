@@ -212,6 +212,17 @@ fn three_link_arm_tracks_its_tip_path_and_the_joints_stay_bounded() {
     }
     let svg = std::fs::read_to_string(out.join("path.svg")).unwrap();
     assert!(svg.contains("x (m)") && svg.contains("z (m)") && svg.contains("\ndesired\n"));
+    // Errors in metres everywhere: the last line, the summary, the trace columns, the plot axes.
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains(" m, peak ") && !stdout.contains(" rad"), "{stdout}");
+    assert_eq!((s["tracked"].as_str(), s["unit"].as_str()), (Some("task"), Some("m")));
+    let header = std::fs::read_to_string(out.join("trace_last.csv")).unwrap().lines().next().unwrap().to_string();
+    assert!(header.starts_with("t,p_des0,p_des1,p0,p1,pd_des0,pd_des1,pd0,pd1,u0,"), "{header}");
+    for (f, axis) in [("learning_curve.svg", "max |p_d − p| (m)"), ("error.svg", "(m)"), ("tracking.svg", "axis 0 (m)")]
+    {
+        let svg = std::fs::read_to_string(out.join(f)).unwrap();
+        assert!(svg.contains(axis) && !svg.contains("(rad)"), "{f}: no `{axis}`");
+    }
     // Without the nominal along the path, the single rough matrix at the start grows back (to about 2 m).
     let single = dir.path().join("single");
     let o = ilnn(&[

@@ -3,81 +3,11 @@
 
 mod common;
 
-use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
-use std::time::{Duration, Instant};
+use std::path::Path;
+use std::process::Command;
 
 use common::*;
 use rand::RngExt;
-
-/// An experiment whose trials take long enough to be killed in the middle: a 10 s reach at 1 ms with RK4
-/// (about 40 ms a trial), a checkpoint after every trial, every trial's trace kept.
-fn slow_experiment(dir: &Path, trials: usize) -> PathBuf {
-    let model = root().join("models/two_link_arm.xml");
-    let text = format!(
-        "trials = {trials}\n[plant]\nmodel = {model:?}\ncontrol_period = 0.001\nintegrator = \"rk4\"\n\n[reference]\n\
-         kind = \"rest_to_rest\"\nduration = 10.0\nstart = [0.0, 0.0]\ngoal = [0.6, -0.4]\n\n[output]\ncheckpoint_every = 1\n\
-         traces = \"all\"\n"
-    );
-    let p = dir.join("slow.toml");
-    std::fs::write(&p, text).unwrap();
-    p
-}
-
-/// Every file of a folder (recursively) but `timing.json` and the hidden temporary files a killed process
-/// leaves, by relative path.
-fn files(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
-    let mut out = BTreeMap::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap().flatten() {
-            let p = e.path();
-            if e.file_name().to_string_lossy().starts_with('.') {
-                continue;
-            }
-            if p.is_dir() {
-                stack.push(p);
-            } else if p.file_name().unwrap() != "timing.json" {
-                out.insert(p.strip_prefix(dir).unwrap().to_path_buf(), std::fs::read(&p).unwrap());
-            }
-        }
-    }
-    out
-}
-
-fn assert_same_files(a: &Path, b: &Path) {
-    let (fa, fb) = (files(a), files(b));
-    assert_eq!(fa.keys().collect::<Vec<_>>(), fb.keys().collect::<Vec<_>>(), "the same files");
-    for (name, bytes) in &fa {
-        assert!(bytes == &fb[name], "{} differs", name.display());
-    }
-}
-
-/// The next trial of the checkpoint in `dir`, if there is one yet.
-fn next_trial(dir: &Path) -> Option<u64> {
-    let cp: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("checkpoint.json")).ok()?).ok()?;
-    cp["progress"]["next_trial"].as_u64()
-}
-
-/// Start `ilnn args...`, wait until the checkpoint of `watch` reaches trial `at`, and send `signal`.
-fn kill_at(args: &[&str], watch: &Path, at: u64, signal: &str) -> Child {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_ilnn"))
-        .args(args)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let start = Instant::now();
-    while next_trial(watch).is_none_or(|t| t < at) {
-        assert!(child.try_wait().unwrap().is_none(), "finished before trial {at}: make the trials longer");
-        assert!(start.elapsed() < Duration::from_secs(120), "no checkpoint at trial {at}");
-        std::thread::sleep(Duration::from_millis(2));
-    }
-    let ok = Command::new("kill").arg(format!("-{signal}")).arg(child.id().to_string()).status().unwrap();
-    assert!(ok.success());
-    child
-}
 
 fn killed_run_resumes_to_the_same_result(signal: &str) {
     let dir = tempfile::tempdir().unwrap();

@@ -45,6 +45,18 @@ fn render_writes_png_frames_and_a_gif() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("trial 7 has no trace"));
 }
 
+/// A PNG's width, height and number of distinct RGB colours.
+fn png_colours(path: &Path) -> (u32, u32, usize) {
+    let mut r = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap())).read_info().unwrap();
+    let mut buf = vec![0; r.output_buffer_size().unwrap()];
+    let info = r.next_frame(&mut buf).unwrap();
+    let channels = info.color_type.samples();
+    assert!(channels >= 3, "{}: {:?}", path.display(), info.color_type);
+    let colours: std::collections::HashSet<&[u8]> =
+        buf[..info.buffer_size()].chunks(channels).map(|c| &c[..3]).collect();
+    (info.width, info.height, colours.len())
+}
+
 /// The pixels of the first frame of a rendered GIF, as RGBA.
 fn first_gif_frame(path: &Path) -> (usize, usize, Vec<u8>) {
     let mut opts = gif::DecodeOptions::new();
@@ -72,6 +84,20 @@ fn a_meshed_arm_without_lights_or_floor_is_framed_lit_and_on_a_floor() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // Every PNG frame has the asked size and is a picture, not one flat colour.
+    let frames = out.join("frames_1");
+    let mut pngs: Vec<_> = std::fs::read_dir(&frames)
+        .unwrap()
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "png"))
+        .collect();
+    pngs.sort();
+    assert!(pngs.len() > 10, "{} frames", pngs.len());
+    for p in [&pngs[0], &pngs[pngs.len() / 2], &pngs[pngs.len() - 1]] {
+        let (pw, ph, colours) = png_colours(p);
+        assert_eq!((pw, ph), (240, 180), "{}", p.display());
+        assert!(colours > 50, "{}: only {colours} colours", p.display());
+    }
     let (w, h, px) = first_gif_frame(&out.join("frames_1/trial.gif"));
     let lum = |i: usize| (px[4 * i] as u32 + px[4 * i + 1] as u32 + px[4 * i + 2] as u32) / 3;
     let black = (0..w * h).filter(|&i| lum(i) < 8).count();

@@ -1,5 +1,9 @@
 //! Checkpoints: everything needed to continue an experiment exactly where it stopped, written atomically,
-//! with only relative paths and the model's hash.
+//! with only relative paths, the model's hash and a checksum of their own content.
+//!
+//! The checksum is the sha256 of the checkpoint's content as it is written (compact JSON, without the
+//! `checksum` key that ends the file), so a file truncated at any byte or with any byte changed is refused
+//! on reading, never resumed as a different run.
 
 use std::path::{Path, PathBuf};
 
@@ -53,10 +57,59 @@ pub struct CheckpointSink<'a> {
     pub model_sha256: Option<String>,
 }
 
-/// Write `checkpoint.json` and the wall-clock figures so far (`timing.json`) into `out`, each atomically.
+/// What ends `checkpoint.json` after its content's closing brace is taken off: `,"checksum":"<hex>"}`.
+const CHECKSUM_OPEN: &[u8] = b",\"checksum\":\"";
+/// Hex digits of a sha256.
+const HEX_LEN: usize = 64;
+
+fn sha256_hex(bytes: &[u8]) -> String {
+    Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// `checkpoint.json`'s bytes: the checkpoint as compact JSON (`content`), with `"checksum"`, the sha256 of
+/// exactly those bytes, added as its last key.
+pub fn checkpoint_bytes(cp: &Checkpoint) -> Result<Vec<u8>> {
+    let mut bytes = serde_json::to_vec(cp)?;
+    let sum = sha256_hex(&bytes);
+    debug_assert_eq!(bytes.last(), Some(&b'}'));
+    bytes.pop();
+    bytes.extend_from_slice(CHECKSUM_OPEN);
+    bytes.extend_from_slice(sum.as_bytes());
+    bytes.extend_from_slice(b"\"}");
+    Ok(bytes)
+}
+
+/// Parse `checkpoint.json`'s bytes (shown as `path` in messages), refusing a torn or altered file: the
+/// content must hash to the checksum it ends with.
+pub fn parse_checkpoint(bytes: &[u8], path: &Path) -> Result<Checkpoint> {
+    let bad = |why: &str| {
+        input!(
+            "`{}` is damaged ({why}); it cannot be resumed: rerun with `ilnn run`, or restore the folder from a copy",
+            path.display()
+        )
+    };
+    let tail = CHECKSUM_OPEN.len() + HEX_LEN + 2;
+    if bytes.len() < tail + 2 || !bytes.ends_with(b"\"}") {
+        return Err(bad("it is cut short, or has no checksum at its end"));
+    }
+    let (body, end) = bytes.split_at(bytes.len() - tail);
+    let want = &end[CHECKSUM_OPEN.len()..CHECKSUM_OPEN.len() + HEX_LEN];
+    if !end.starts_with(CHECKSUM_OPEN) || !want.iter().all(u8::is_ascii_hexdigit) {
+        return Err(bad("it is cut short, or has no checksum at its end"));
+    }
+    let mut content = body.to_vec();
+    content.push(b'}');
+    if sha256_hex(&content).as_bytes() != want {
+        return Err(bad("its content does not match its checksum"));
+    }
+    serde_json::from_slice(&content).map_err(|e| bad(&format!("not a checkpoint: {e}")))
+}
+
+/// Write `checkpoint.json` (with its checksum) and the wall-clock figures so far (`timing.json`) into
+/// `out`, each atomically.
 pub fn write_checkpoint(out: &OutDir, cp: &Checkpoint, timing: &Timing) -> Result<()> {
     out.write("timing.json", &serde_json::to_vec_pretty(timing)?)?;
-    out.write("checkpoint.json", &serde_json::to_vec(cp)?)
+    out.write("checkpoint.json", &checkpoint_bytes(cp)?)
 }
 
 /// sha256 of a file, hex.
@@ -66,8 +119,11 @@ pub fn file_sha256(path: &Path) -> Result<String> {
 }
 
 /// `base` as seen from the run folder `target` (which need not exist yet): relative when both are on the
-/// same file system tree, else absolute.
+/// same file system tree, else absolute. Both are resolved as the file system resolves them (symbolic links
+/// followed), so `..` from the run folder leads where it should; an empty `base` (a bare file name's
+/// folder) is the working directory.
 pub fn relative_base(base: &Path, target: &Path) -> PathBuf {
+    let base = if base.as_os_str().is_empty() { Path::new(".") } else { base };
     let abs = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| std::path::absolute(p).unwrap_or(p.to_path_buf()));
     let base = abs(base);
     let parent = target.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
@@ -83,8 +139,7 @@ pub fn read_checkpoint(dir: &Path, trials: Option<usize>) -> Result<(Checkpoint,
     let text = std::fs::read(&cp_path).map_err(|e| {
         input!("cannot read `{}`: {e}; only folders written by `ilnn run` can be resumed", cp_path.display())
     })?;
-    let cp: Checkpoint =
-        serde_json::from_slice(&text).map_err(|e| input!("`{}` is not a valid checkpoint: {e}", cp_path.display()))?;
+    let cp = parse_checkpoint(&text, &cp_path)?;
     let base = dir.join(&cp.base_dir);
     let mut le = LoadedExperiment::read_in(&dir.join("experiment.toml"), &base)?;
     if let Some(shown) = &cp.experiment {

@@ -96,6 +96,7 @@ impl Comparison {
                 label: o.summary().run.controller.clone(),
                 error: o.summary().trials.iter().map(|t| (t.trial, t.max_abs_error)).collect(),
                 horizon: o.summary().trials.iter().map(|t| (t.trial, t.horizon)).collect(),
+                tracked: self.le.tracked(),
             })
             .collect();
         let title = format!("{}: max error per trial", self.le.path.display());

@@ -10,9 +10,14 @@ pub enum ExperimentError {
     /// an output folder that exists. The message names the file, the key and the fix (the CLI's exit 2).
     #[error("{0}")]
     Input(String),
-    /// The outputs or a checkpoint could not be written (the CLI's exit 1).
+    /// The outputs or a checkpoint could not be written (a full disk, a read-only folder); the message names
+    /// the file and the cause (`ENOSPC` for a full disk). The CLI's exit 2: the user fixes it and resumes.
     #[error("{0}")]
     Output(String),
+    /// Another process holds the output folder's lock (one writer per run folder); the message names its
+    /// pid. The CLI's exit 2.
+    #[error("{0}")]
+    InUse(String),
 }
 
 impl ExperimentError {

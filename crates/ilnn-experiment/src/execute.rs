@@ -12,7 +12,7 @@ use ilnn_core::{
 };
 
 use crate::checkpoint::{Checkpoint, CheckpointSink, write_checkpoint};
-use crate::error::{ExperimentError, Result, input};
+use crate::error::{Result, input};
 use crate::loaded::LoadedExperiment;
 use crate::output::trace_csv;
 use crate::registry::ControllerKind;
@@ -29,6 +29,8 @@ pub struct Started<'a> {
     pub controller: &'a str,
     /// The controlled joints.
     pub joints: &'a [String],
+    /// What the errors are of (their unit: rad or m).
+    pub tracked: crate::Tracked,
     /// Control intervals per trial `N`.
     pub samples: usize,
     /// Sample period `T`, s.
@@ -132,6 +134,7 @@ pub fn execute(
         experiment: &le.path,
         controller: &name,
         joints: &joints,
+        tracked: le.tracked(),
         samples: reference.intervals(),
         period: reference.period,
         first_trial: progress.next_trial,
@@ -148,44 +151,43 @@ pub fn execute(
     let mut sink_error = None;
     let base_dir = sink.map(|s| s.base_dir.clone()).unwrap_or_else(|| le.base.clone());
     let model_sha256 = sink.and_then(|s| s.model_sha256.clone());
-    let gains = setup.gains.clone();
-    // The state after the last good trial (the starting state until one completes): what a divergence keeps.
-    let mut last_good = Checkpoint {
+    // Every checkpoint of this run: what changes from one to the next is the progress, the learned state, the
+    // trials so far and the first trace.
+    let checkpoint_of = |progress: &Progress,
+                         state: Option<serde_json::Value>,
+                         trials: &[TrialSummary],
+                         first_trace: &Option<ilnn_core::Trace>| Checkpoint {
         controller: name.clone(),
         base_dir: base_dir.clone(),
-        progress: progress.clone(),
-        state: timed.save_state(),
-        trials: so_far.clone(),
-        first_trace: first_trace.clone(),
         model_sha256: model_sha256.clone(),
+        progress: progress.clone(),
+        state,
+        trials: trials.to_vec(),
+        first_trace: first_trace.clone(),
         experiment: Some(le.path.display().to_string()),
         gains: setup.gains.clone(),
     };
+    // The state after the last good trial (the starting state until one completes): what a divergence keeps.
+    // Only its progress, state and number of trials are kept per trial; the checkpoint is made when needed.
+    let mut last_good = (progress.clone(), timed.save_state(), so_far.len());
     // Resumable from the start: the checkpoint before the first trial, then the folder goes live.
     if let Some(sink) = sink {
-        write_checkpoint(sink.out, &last_good, &Timing::new(earlier_elapsed, &so_far, 0.0))?;
+        let cp = checkpoint_of(&last_good.0, last_good.1.clone(), &so_far, &first_trace);
+        write_checkpoint(sink.out, &cp, &Timing::new(earlier_elapsed, &so_far, 0.0))?;
         sink.out.commit()?;
     }
+    let tracked = le.tracked();
     let log = run_experiment(&mut setup.plant, &mut timed, reference, &setup.x0, &opts, &mut progress, |t, p, c| {
         observer.trial(&t.summary);
         if t.summary.trial == 0 {
             first_trace.clone_from(&t.trace);
         }
         so_far.push(t.summary.clone());
-        last_good = Checkpoint {
-            controller: c.name().to_string(),
-            base_dir: base_dir.clone(),
-            progress: p.clone(),
-            state: c.save_state(),
-            trials: so_far.clone(),
-            first_trace: first_trace.clone(),
-            model_sha256: model_sha256.clone(),
-            experiment: Some(le.path.display().to_string()),
-            gains: gains.clone(),
-        };
+        last_good = (p.clone(), c.save_state(), so_far.len());
         // Every trace of `traces = "all"` goes to disk as its trial ends: a resumed run has them all.
         if let (Some(sink), Some(trace), TraceSelect::All) = (sink, &t.trace, le.exp.output.traces)
-            && let Err(e) = trace_csv(trace).and_then(|b| sink.out.write(&format!("trace_{}.csv", t.summary.trial), &b))
+            && let Err(e) =
+                trace_csv(trace, tracked).and_then(|b| sink.out.write(&format!("trace_{}.csv", t.summary.trial), &b))
         {
             sink_error = Some(e);
             return ControlFlow::Break(());
@@ -195,7 +197,7 @@ pub fn execute(
             && p.next_trial.is_multiple_of(sink.every)
             && let Err(e) = write_checkpoint(
                 sink.out,
-                &last_good,
+                &checkpoint_of(p, last_good.1.clone(), &so_far, &first_trace),
                 &Timing::new(earlier_elapsed + start.elapsed().as_secs_f64(), &so_far, c.seconds_per_sample()),
             )
         {
@@ -206,7 +208,7 @@ pub fn execute(
     });
     observer.finished();
     if let Some(e) = sink_error {
-        return Err(ExperimentError::Output(format!("cannot write checkpoint.json: {e}")));
+        return Err(e);
     }
     let elapsed = earlier_elapsed + start.elapsed().as_secs_f64();
     // Prepend the trials (and the first trace) from before a resume.
@@ -220,19 +222,10 @@ pub fn execute(
     }
     // After a divergence the learned state of the failed trial is not kept: the checkpoint is the last good one.
     let checkpoint = if log.failure.is_some() {
-        last_good
+        let (p, state, n) = last_good;
+        checkpoint_of(&p, state, &so_far[..n], &first_trace)
     } else {
-        Checkpoint {
-            controller: name.clone(),
-            base_dir,
-            progress: progress.clone(),
-            state: timed.save_state(),
-            trials: log.trials.clone(),
-            first_trace,
-            model_sha256,
-            experiment: Some(le.path.display().to_string()),
-            gains: setup.gains.clone(),
-        }
+        checkpoint_of(&progress, timed.save_state(), &log.trials, &first_trace)
     };
     let ctx = SummaryContext {
         run: RunInfo {
@@ -240,6 +233,8 @@ pub fn execute(
             model: le.exp.plant.model.clone(),
             experiment: le.path.display().to_string(),
             joints,
+            tracked: le.tracked(),
+            unit: le.tracked().unit(),
             samples: reference.intervals(),
             sample_period: reference.period,
             parameter_count: timed.parameter_count(),

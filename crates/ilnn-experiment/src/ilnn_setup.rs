@@ -129,10 +129,11 @@ pub fn ilnn_settings(le: &LoadedExperiment, setup: &mut Setup) -> Result<(IlnnSe
         return Err(in_file(
             le,
             format!(
-                "invalid `segmental.precision`: P = {:e} rad is below the floor the deadzone lets the error settle at, \
-                 max ε/Λ = {floor:.3e} rad, so the horizon would never grow; raise `segmental.precision` above it, \
+                "invalid `segmental.precision`: P = {:e} {unit} is below the floor the deadzone lets the error settle at, \
+                 max ε/Λ = {floor:.3e} {unit}, so the horizon would never grow; raise `segmental.precision` above it, \
                  or narrow `controller.deadzone`",
-                seg.precision
+                seg.precision,
+                unit = le.tracked().unit()
             ),
         ));
     }

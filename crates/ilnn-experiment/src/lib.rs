@@ -36,6 +36,7 @@ mod error;
 mod execute;
 mod experiment;
 mod file;
+mod folder_lock;
 mod ilnn_setup;
 mod loaded;
 mod out_dir;
@@ -49,11 +50,13 @@ mod summary;
 mod sweep;
 mod table_edits;
 mod toml_keys;
+mod tracked;
 mod validate;
 
 pub use baseline_setup::{build_baseline, derive_baselines};
 pub use checkpoint::{
-    Checkpoint, CheckpointSink, check_against, file_sha256, read_checkpoint, relative_base, write_checkpoint,
+    Checkpoint, CheckpointSink, check_against, checkpoint_bytes, file_sha256, parse_checkpoint, read_checkpoint,
+    relative_base, write_checkpoint,
 };
 pub use comparison::{Comparison, peak_torque};
 pub use controllers::build;
@@ -61,9 +64,10 @@ pub use error::{ExperimentError, Result};
 pub use execute::{Executed, Observer, Silent, Started, execute};
 pub use experiment::{Experiment, resume};
 pub use file::{ExperimentConfig, InitialState, OutputConfig, PlantConfig, TaskConfig};
+pub use folder_lock::FolderLock;
 pub use ilnn_setup::{GAIN_POSTURES, build_ilnn, ilnn_settings, record_gains};
 pub use loaded::LoadedExperiment;
-pub use out_dir::OutDir;
+pub use out_dir::{OutDir, write_atomic};
 pub use outcome::Outcome;
 pub use output::{trace_csv, trials_csv, write_outputs};
 pub use plot::{Curve, learning_curves, path_plot, read_curve, trace_plots};
@@ -73,6 +77,7 @@ pub use setup::{BaselineDerivation, Setup, in_file, setup, setup_with};
 pub use summary::{FailureInfo, RunInfo, SegmentalInfo, Summary, SummaryContext, Timing};
 pub use sweep::{Grid, PointRecord, PointStatus, Sweep, SweepSpec, shard_points, sorted, split_values};
 pub use table_edits::apply_override;
+pub use tracked::Tracked;
 pub use validate::validate;
 
 /// ilnn-core, re-exported: one dependency gives the whole API.

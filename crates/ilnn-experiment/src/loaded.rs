@@ -8,7 +8,7 @@ use ilnn_mujoco::{ModelSource, MujocoPlant, MujocoPlantOptions};
 
 use crate::error::{Result, input};
 use crate::file::ExperimentConfig;
-use crate::table_edits::{apply_override, apply_preset, default_formulation_kind, given_gains};
+use crate::table_edits::{apply_override, apply_preset, default_formulation_kind, default_nominal_kind, given_gains};
 use crate::toml_keys::toml_error;
 
 /// A loaded experiment with the folder its relative paths are resolved against.
@@ -80,7 +80,9 @@ impl LoadedExperiment {
             apply_override(&mut table, o).map_err(|e| input!("--set {o}: {e}"))?;
         }
         let preset = apply_preset(&mut table).map_err(|e| input!("{}: {e}", path.display()))?;
-        let defaulted = default_formulation_kind(&mut table) || preset;
+        let formulation = default_formulation_kind(&mut table);
+        let nominal = default_nominal_kind(&mut table);
+        let defaulted = formulation || nominal || preset;
         let exp: ExperimentConfig = match text {
             Some(text) if overrides.is_empty() && !defaulted => {
                 toml::from_str(text).map_err(|e| input!("{}", toml_error(path, text, &e)))?
@@ -110,6 +112,11 @@ impl LoadedExperiment {
             exp.controller.nominal = NominalG::Model { scale: 1.0, diagonal: false, along_path };
         }
         Ok(Self { path: path.to_path_buf(), base, exp, given, allow_unstable: false, sv_band_given, baseline_keys })
+    }
+
+    /// What the experiment tracks: a site's position when it has a `[task]`, else the joints.
+    pub fn tracked(&self) -> crate::Tracked {
+        crate::Tracked::of(self.exp.task.is_some())
     }
 
     /// The model path resolved against the experiment's folder.

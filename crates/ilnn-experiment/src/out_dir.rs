@@ -1,5 +1,5 @@
 //! Output folders written atomically: everything goes to a temporary sibling folder that replaces the
-//! target only when complete.
+//! target only when complete; one writer per folder ([`FolderLock`]).
 
 use std::fs;
 use std::io::Write;
@@ -9,22 +9,26 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use serde::Serialize;
 
 use crate::error::{ExperimentError, Result, input};
+use crate::folder_lock::FolderLock;
 
 /// An output folder being written: everything goes to a temporary sibling folder first, which
 /// [`OutDir::commit`] renames into place, so an existing folder is untouched until the new one is complete
 /// (bad input never damages it). After the commit the folder is *live*: every file is still written
 /// atomically (a temporary name in the folder, then a rename), so a kill at any moment leaves each file
-/// either old or new, never half-written.
+/// either old or new, never half-written. The folder's lock is held from creation to drop, so a second
+/// process writing into the same folder is refused at once.
 pub struct OutDir {
     target: PathBuf,
     tmp: PathBuf,
     force: bool,
     committed: AtomicBool,
+    _lock: FolderLock,
 }
 
 impl OutDir {
     /// Check the target (an existing non-empty folder needs `force`) and create the temporary folder.
     pub fn create(target: &Path, force: bool) -> Result<Self> {
+        let lock = FolderLock::acquire(target)?;
         if target.exists() {
             if !target.is_dir() {
                 return Err(input!(
@@ -49,7 +53,7 @@ impl OutDir {
             fs::remove_dir_all(&tmp).map_err(|e| input!("cannot remove `{}`: {e}", tmp.display()))?;
         }
         fs::create_dir_all(&tmp).map_err(|e| input!("cannot create `{}`: {e}", tmp.display()))?;
-        Ok(Self { target: target.to_path_buf(), tmp, force, committed: AtomicBool::new(false) })
+        Ok(Self { target: target.to_path_buf(), tmp, force, committed: AtomicBool::new(false), _lock: lock })
     }
 
     /// An existing folder, live (committed): what `resume` continues in. Temporary files a killed process
@@ -58,6 +62,7 @@ impl OutDir {
         if !target.is_dir() {
             return Err(input!("`{}` is not a folder", target.display()));
         }
+        let lock = FolderLock::acquire(target)?;
         for e in fs::read_dir(target).map_err(|e| input!("cannot read `{}`: {e}", target.display()))?.flatten() {
             let name = e.file_name().to_string_lossy().into_owned();
             if name.starts_with('.') && name.contains(".tmp-") && e.path().is_file() {
@@ -69,6 +74,7 @@ impl OutDir {
             tmp: target.to_path_buf(),
             force: false,
             committed: AtomicBool::new(true),
+            _lock: lock,
         })
     }
 
@@ -89,17 +95,7 @@ impl OutDir {
 
     /// Write a file into the folder atomically: a temporary name beside it, then a rename.
     pub fn write(&self, name: &str, bytes: &[u8]) -> Result<()> {
-        let path = self.file(name);
-        let dir = path.parent().unwrap_or(Path::new("."));
-        fs::create_dir_all(dir)?;
-        let file = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-        let tmp = dir.join(format!(".{file}.tmp-{}", std::process::id()));
-        let mut f = fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_data()?;
-        drop(f);
-        fs::rename(&tmp, &path)?;
-        Ok(())
+        write_atomic(&self.file(name), bytes)
     }
 
     /// Write JSON, pretty-printed.
@@ -121,11 +117,22 @@ impl OutDir {
                 )));
             }
             let old = self.tmp.with_extension("old");
-            fs::rename(&self.target, &old)?;
-            fs::rename(&self.tmp, &self.target)?;
-            fs::remove_dir_all(&old)?;
+            let moved = |from: &Path, to: &Path| {
+                fs::rename(from, to).map_err(|e| {
+                    ExperimentError::Output(format!("cannot move `{}` to `{}`: {e}", from.display(), to.display()))
+                })
+            };
+            moved(&self.target, &old)?;
+            moved(&self.tmp, &self.target)?;
+            fs::remove_dir_all(&old).map_err(|e| write_error(&old, &e))?;
         } else {
-            fs::rename(&self.tmp, &self.target)?;
+            fs::rename(&self.tmp, &self.target).map_err(|e| {
+                ExperimentError::Output(format!(
+                    "cannot move `{}` to `{}`: {e}",
+                    self.tmp.display(),
+                    self.target.display()
+                ))
+            })?;
         }
         self.committed.store(true, Ordering::SeqCst);
         Ok(self.target.clone())
@@ -138,4 +145,39 @@ impl Drop for OutDir {
             let _ = fs::remove_dir_all(&self.tmp);
         }
     }
+}
+
+/// Write `path` atomically: the bytes go to a hidden temporary name beside it (removed again if anything
+/// fails), are synced, then renamed over `path`; a kill or a full disk leaves the old file or the new one.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    fs::create_dir_all(dir).map_err(|e| write_error(dir, &e))?;
+    let file = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let tmp = dir.join(format!(".{file}.tmp-{}", std::process::id()));
+    let written = (|| {
+        let mut f = fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_data()?;
+        drop(f);
+        fs::rename(&tmp, path)
+    })();
+    written.map_err(|e| {
+        let _ = fs::remove_file(&tmp);
+        write_error(path, &e)
+    })
+}
+
+/// The error of writing `path`: names the file and the cause, and for a full disk says `ENOSPC` and what to
+/// do (the last checkpoint is intact: free space, then resume).
+pub(crate) fn write_error(path: &Path, e: &std::io::Error) -> ExperimentError {
+    const ENOSPC: i32 = 28;
+    const EDQUOT: i32 = 122;
+    let cause = match e.raw_os_error() {
+        Some(ENOSPC) => format!("{e} (ENOSPC): the disk is full; free space, then continue with `ilnn resume`"),
+        Some(EDQUOT) => {
+            format!("{e} (EDQUOT): the disk quota is used up; free space, then continue with `ilnn resume`")
+        }
+        _ => e.to_string(),
+    };
+    ExperimentError::Output(format!("cannot write `{}`: {cause}", path.display()))
 }

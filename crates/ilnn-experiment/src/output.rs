@@ -8,6 +8,7 @@ use serde::Serialize;
 
 use crate::error::Result;
 use crate::out_dir::OutDir;
+use crate::tracked::Tracked;
 
 /// One row of `trials.csv`.
 #[derive(Debug, Serialize)]
@@ -46,16 +47,18 @@ pub fn trials_csv(trials: &[TrialSummary]) -> Result<Vec<u8>> {
     Ok(w.into_inner()?)
 }
 
-/// A trace as CSV: `t, q_des0.., q0.., qd_des0.., qd0.., u0.., state0..` (`state*`: the state after
-/// `[q; q̇]`, e.g. the joints `[q; q̇]` of a task-space plant) per sample (the last sample has no `u`).
-pub fn trace_csv(trace: &Trace) -> Result<Vec<u8>> {
-    let (dof, m) = (trace.dof, trace.m);
+/// A trace as CSV: `t, q_des0.., q0.., qd_des0.., qd0.., u0.., state0..` in joint space and
+/// `t, p_des0.., p0.., pd_des0.., pd0.., u0.., state0..` in task space ([`Tracked::symbol`]; `state*`: the
+/// state after the tracked `[p; ṗ]`, i.e. the joints `[q; q̇]` of a task-space plant) per sample (the last
+/// sample has no `u`).
+pub fn trace_csv(trace: &Trace, tracked: Tracked) -> Result<Vec<u8>> {
+    let (dof, m, s) = (trace.dof, trace.m, tracked.symbol());
     let mut w = csv::Writer::from_writer(Vec::new());
     let mut header = vec!["t".to_string()];
-    header.extend((0..dof).map(|j| format!("q_des{j}")));
-    header.extend((0..dof).map(|j| format!("q{j}")));
-    header.extend((0..dof).map(|j| format!("qd_des{j}")));
-    header.extend((0..dof).map(|j| format!("qd{j}")));
+    header.extend((0..dof).map(|j| format!("{s}_des{j}")));
+    header.extend((0..dof).map(|j| format!("{s}{j}")));
+    header.extend((0..dof).map(|j| format!("{s}d_des{j}")));
+    header.extend((0..dof).map(|j| format!("{s}d{j}")));
     header.extend((0..m).map(|j| format!("u{j}")));
     header.extend((0..trace.extra_dim).map(|j| format!("state{j}")));
     w.write_record(&header)?;
@@ -92,7 +95,7 @@ pub fn write_outputs(out: &OutDir, prefix: &str, le: &LoadedExperiment, ex: &Exe
             TraceSelect::FirstLast if i + 1 == n => "trace_last.csv".to_string(),
             _ => format!("trace_{trial}.csv"),
         };
-        out.write(&format!("{prefix}{name}"), &trace_csv(trace)?)?;
+        out.write(&format!("{prefix}{name}"), &trace_csv(trace, le.tracked())?)?;
     }
     if le.exp.output.save_state
         && let Some(state) = &ex.state
@@ -103,6 +106,7 @@ pub fn write_outputs(out: &OutDir, prefix: &str, le: &LoadedExperiment, ex: &Exe
         label: ex.summary.run.controller.clone(),
         error: log.trials.iter().map(|t| (t.trial, t.max_abs_error)).collect(),
         horizon: log.trials.iter().map(|t| (t.trial, t.horizon)).collect(),
+        tracked: le.tracked(),
     };
     let title = format!("{} [{}]: max error per trial", le.path.display(), ex.summary.run.controller);
     let with_horizon = ex.summary.segmental.is_some();
@@ -117,7 +121,7 @@ pub fn write_outputs(out: &OutDir, prefix: &str, le: &LoadedExperiment, ex: &Exe
     }
     let name = le.path.file_name().map_or(String::new(), |n| n.to_string_lossy().into_owned());
     let title = format!("{name} [{}]", ex.summary.run.controller);
-    crate::plot::trace_plots(&shown, &title, |f| out.file(&format!("{prefix}{f}")))?;
+    crate::plot::trace_plots(&shown, &title, le.tracked(), |f| out.file(&format!("{prefix}{f}")))?;
     if let Some(task) = &le.exp.task
         && task.axes.len() == 2
     {

@@ -5,6 +5,7 @@ use std::path::Path;
 use plotters::prelude::*;
 
 use crate::error::{ExperimentError, Result, input};
+use crate::tracked::Tracked;
 
 impl<E: std::error::Error + Send + Sync> From<DrawingAreaErrorKind<E>> for ExperimentError {
     fn from(e: DrawingAreaErrorKind<E>) -> Self {
@@ -20,6 +21,8 @@ pub struct Curve {
     pub error: Vec<(usize, f64)>,
     /// `(trial, horizon)`.
     pub horizon: Vec<(usize, usize)>,
+    /// What the errors are of (their unit on the axis).
+    pub tracked: Tracked,
 }
 
 const COLOURS: [RGBColor; 10] = [
@@ -58,7 +61,8 @@ macro_rules! legend {
     };
 }
 
-/// Read `trials.csv` of a run folder into a curve labelled with the folder's name.
+/// Read `trials.csv` of a run folder into a curve labelled with the folder's name (what it tracks from its
+/// `summary.json`, joints where that does not say).
 pub fn read_curve(dir: &Path) -> Result<Curve> {
     let path = dir.join("trials.csv");
     let bad = |e: &dyn std::fmt::Display| input!("cannot read `{}`: {e}", path.display());
@@ -71,6 +75,11 @@ pub fn read_curve(dir: &Path) -> Result<Curve> {
         label: dir.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
         error: vec![],
         horizon: vec![],
+        tracked: std::fs::read(dir.join("summary.json"))
+            .ok()
+            .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
+            .and_then(|v| serde_json::from_value(v["tracked"].clone()).ok())
+            .unwrap_or(Tracked::Joints),
     };
     for rec in rdr.records() {
         let rec = rec.map_err(|e| bad(&e))?;
@@ -81,8 +90,11 @@ pub fn read_curve(dir: &Path) -> Result<Curve> {
     Ok(c)
 }
 
-/// Max error against trial (log scale), and optionally the horizon against trial below it.
+/// Max error against trial (log scale, in the unit of the curves' tracked coordinates), and optionally the
+/// horizon against trial below it.
 pub fn learning_curves(curves: &[Curve], with_horizon: bool, title: &str, out: &Path) -> Result<()> {
+    let tracked = curves.first().map_or(Tracked::Joints, |c| c.tracked);
+    let (sym, unit) = (tracked.symbol(), tracked.unit());
     let height = if with_horizon { 760 } else { 460 };
     let root = SVGBackend::new(out, (820, height)).into_drawing_area();
     root.fill(&WHITE)?;
@@ -102,7 +114,7 @@ pub fn learning_curves(curves: &[Curve], with_horizon: bool, title: &str, out: &
     chart
         .configure_mesh()
         .x_desc("trial")
-        .y_desc("max |q_d − q| (rad)")
+        .y_desc(format!("max |{sym}_d − {sym}| ({unit})"))
         .axis_desc_style(("sans-serif", 16))
         .label_style(("sans-serif", 14))
         .y_label_formatter(&|v| format!("{v:.0e}"))
@@ -193,9 +205,16 @@ fn span(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-/// `tracking.svg` (q_d and q of each joint over time), `error.svg` (max_j |q_d − q| over time, log) and
-/// `torque.svg` (u of each input over time) for the given trials, into `dir` with file prefix `prefix`.
-pub fn trace_plots(traces: &Traces<'_>, title: &str, out: impl Fn(&str) -> std::path::PathBuf) -> Result<()> {
+/// `tracking.svg` (q_d and q of each tracked coordinate over time), `error.svg` (max_j |q_d − q| over
+/// time, log) and `torque.svg` (u of each input over time) for the given trials, into the files `out`
+/// names; `p` and m instead of `q` and rad in task space.
+pub fn trace_plots(
+    traces: &Traces<'_>,
+    title: &str,
+    tracked: Tracked,
+    out: impl Fn(&str) -> std::path::PathBuf,
+) -> Result<()> {
+    let (sym, unit) = (tracked.symbol(), tracked.unit());
     let Some((_, first)) = traces.first() else { return Ok(()) };
     let (dof, m, t) = (first.dof, first.m, first.period);
     let t_end = traces.iter().map(|(_, tr)| tr.samples()).max().unwrap_or(1) as f64 * t;
@@ -209,9 +228,9 @@ pub fn trace_plots(traces: &Traces<'_>, title: &str, out: impl Fn(&str) -> std::
             span(traces.iter().flat_map(|(_, tr)| {
                 (0..tr.samples()).flat_map(move |k| [tr.q[k * tr.dof + j], tr.q_des[k * tr.dof + j]])
             }));
-        let mut c = time_panel(area, t_end, (lo, hi), &format!("joint {j} (rad)"))?;
+        let mut c = time_panel(area, t_end, (lo, hi), &format!("{} ({unit})", tracked.coordinate(j)))?;
         let n0 = first.samples();
-        line!(c, indices(n0).map(|k| (k as f64 * t, first.q_des[k * dof + j])), BLACK, 3, "q_d");
+        line!(c, indices(n0).map(|k| (k as f64 * t, first.q_des[k * dof + j])), BLACK, 3, format!("{sym}_d"));
         for (i, (label, tr)) in traces.iter().enumerate() {
             let colour = COLOURS[(i + 1) % COLOURS.len()];
             line!(
@@ -219,7 +238,7 @@ pub fn trace_plots(traces: &Traces<'_>, title: &str, out: impl Fn(&str) -> std::
                 indices(tr.samples()).map(|k| (k as f64 * t, tr.q[k * dof + j])),
                 colour,
                 2,
-                format!("q, {label}")
+                format!("{sym}, {label}")
             );
         }
         legend!(c);
@@ -242,7 +261,7 @@ pub fn trace_plots(traces: &Traces<'_>, title: &str, out: impl Fn(&str) -> std::
         .build_cartesian_2d(0.0..t_end, (lo..hi).log_scale())?;
     c.configure_mesh()
         .x_desc("time (s)")
-        .y_desc("max_j |q_d − q| (rad)")
+        .y_desc(format!("max_j |{sym}_d − {sym}| ({unit})"))
         .y_label_formatter(&|v| format!("{v:.0e}"))
         .axis_desc_style(("sans-serif", 15))
         .label_style(("sans-serif", 13))

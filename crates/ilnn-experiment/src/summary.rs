@@ -53,6 +53,10 @@ pub struct RunInfo {
     pub experiment: String,
     /// Controlled joints.
     pub joints: Vec<String>,
+    /// What the errors are of: `joints` or `task` (a site's position).
+    pub tracked: crate::Tracked,
+    /// The unit of every error in this summary and in `trials.csv`: `rad` (joints) or `m` (task space).
+    pub unit: &'static str,
     /// Control intervals per trial `N`.
     pub samples: usize,
     /// Sample period `T`, s.

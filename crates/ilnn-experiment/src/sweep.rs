@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{ExperimentError, Result, input};
 use crate::execute::Silent;
 use crate::experiment::{Experiment, resume};
-use crate::out_dir::OutDir;
+use crate::out_dir::write_atomic;
 use crate::outcome::Outcome;
 
 /// Split `v1,v2,...` at the commas that are not inside brackets, braces or quotes.
@@ -252,8 +252,7 @@ impl Sweep {
             Err(e) => return Err(e),
         };
         if record.status != PointStatus::Interrupted {
-            std::fs::create_dir_all(&dir)?;
-            OutDir::open_live(&dir)?.write("point.json", &serde_json::to_vec_pretty(&record)?)?;
+            write_atomic(&record_path, &serde_json::to_vec_pretty(&record)?)?;
         }
         Ok(record)
     }
@@ -325,7 +324,7 @@ impl Sweep {
     /// Write `sweep.csv` from every point's record (all must have ended).
     pub fn write_csv(&self) -> Result<PathBuf> {
         let records = self.records()?;
-        OutDir::open_live(&self.out)?.write("sweep.csv", &self.csv(&records)?)?;
+        write_atomic(&self.out.join("sweep.csv"), &self.csv(&records)?)?;
         Ok(self.out.join("sweep.csv"))
     }
 }

@@ -69,6 +69,32 @@ pub(crate) fn default_formulation_kind(table: &mut toml::Table) -> bool {
     true
 }
 
+/// A `[controller.nominal]` table without `kind` gets the kind its keys imply: `inertia` a diagonal inertia,
+/// `rows` a matrix, anything else (`scale`, `diagonal`, `along_path`, or nothing) the model's. Returns
+/// whether it added one.
+pub(crate) fn default_nominal_kind(table: &mut toml::Table) -> bool {
+    let Some(n) = table
+        .get_mut("controller")
+        .and_then(|c| c.as_table_mut())
+        .and_then(|c| c.get_mut("nominal"))
+        .and_then(|n| n.as_table_mut())
+    else {
+        return false;
+    };
+    if n.contains_key("kind") {
+        return false;
+    }
+    let kind = if n.contains_key("inertia") {
+        "diagonal_inertia"
+    } else if n.contains_key("rows") {
+        "matrix"
+    } else {
+        "model"
+    };
+    n.insert("kind".into(), toml::Value::String(kind.into()));
+    true
+}
+
 /// Set a dotted key in a TOML table, creating tables on the way.
 pub fn apply_override(table: &mut toml::Table, assignment: &str) -> crate::Result<()> {
     let (key, value) =

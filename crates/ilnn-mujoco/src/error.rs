@@ -10,6 +10,7 @@ impl MujocoError {
                 Some("plant.model")
             }
             MujocoError::UnknownJoint { .. }
+            | MujocoError::DuplicateJoint { .. }
             | MujocoError::UnsupportedJoint { .. }
             | MujocoError::NoActuator { .. }
             | MujocoError::NotMotor { .. }
@@ -55,6 +56,12 @@ pub enum MujocoError {
         joint: String,
         /// Joints the model has.
         available: String,
+    },
+    /// A controlled joint is named more than once.
+    #[error("joint `{joint}` is named twice in `joints`; list each controlled joint once")]
+    DuplicateJoint {
+        /// The joint.
+        joint: String,
     },
     /// A controlled joint is not a hinge or slide joint.
     #[error("joint `{joint}` is a {kind} joint; only hinge and slide joints can be controlled")]

@@ -51,7 +51,7 @@ pub fn load_model_with(
 
 /// [`load_model_with`] dressed for pictures: where the model has no light, a directional light from above
 /// its extent; where it has no skybox, a gradient sky; where it has no plane, a floor (visual only: no contacts) just below its lowest geom at
-/// `qpos0`. The dynamics are untouched.
+/// `qpos0`; collision geoms of bodies that have visual ones are hidden. The dynamics are untouched.
 pub fn load_scene(source: &ModelSource, mode: ActuatorMode, joints: Option<&[String]>) -> Result<MjModel, MujocoError> {
     let (mut spec, shown) = edited_spec(source, mode, joints)?;
     let load_err = |e: String| MujocoError::ModelLoad { path: shown.clone(), message: error_text(&e) };
@@ -92,7 +92,32 @@ pub fn load_scene(source: &ModelSource, mode: ActuatorMode, joints: Option<&[Str
         floor.set_contype(0);
         floor.set_conaffinity(0);
     }
-    spec.compile().map_err(|e| load_err(e.to_string()))
+    let mut model = spec.compile().map_err(|e| load_err(e.to_string()))?;
+    hide_collision_geoms(&mut model);
+    Ok(model)
+}
+
+/// MuJoCo's geom group that its default visual options hide.
+const HIDDEN_GROUP: i32 = 3;
+
+/// Move the collision geoms (those that take part in contacts) of every body that also has a visual geom
+/// (no contacts) into a hidden group, so pictures show the visual meshes, not the coarse collision shapes
+/// drawn over them. Bodies with collision geoms only keep them visible.
+fn hide_collision_geoms(model: &mut MjModel) {
+    let ngeom = model.ffi().ngeom as usize;
+    let collides = |m: &MjModel, g: usize| m.geom_contype()[g] != 0 || m.geom_conaffinity()[g] != 0;
+    let mut has_visual = vec![false; model.ffi().nbody as usize];
+    for g in 0..ngeom {
+        if !collides(model, g) {
+            has_visual[model.geom_bodyid()[g] as usize] = true;
+        }
+    }
+    for g in 0..ngeom {
+        let body = model.geom_bodyid()[g] as usize;
+        if body != 0 && has_visual[body] && collides(model, g) {
+            model.geom_group_mut()[g] = HIDDEN_GROUP;
+        }
+    }
 }
 
 /// The model's spec with the actuator edits of [`load_model_with`], and its name for messages.
@@ -130,6 +155,7 @@ fn edited_spec(
     }
     // Inspect the compiled model for the joints, their actuators and limits, then edit the spec.
     let model = spec.compile().map_err(|e| load_err(e.to_string()))?;
+    check_unique(joints)?;
     let ids = match joints {
         Some(names) => names.iter().map(|n| joint_id(&model, n)).collect::<Result<Vec<_>, _>>()?,
         None => (0..model.ffi().njnt as usize)
@@ -299,6 +325,15 @@ fn is_motor(model: &MjModel, a: usize) -> bool {
         && model.actuator_dyntype()[a] == MjtDyn::mjDYN_NONE
 }
 
+/// Each controlled joint named once.
+fn check_unique(names: Option<&[String]>) -> Result<(), MujocoError> {
+    let names = names.unwrap_or_default();
+    match names.iter().enumerate().find_map(|(i, n)| names[..i].contains(n).then_some(n)) {
+        Some(dup) => Err(MujocoError::DuplicateJoint { joint: dup.clone() }),
+        None => Ok(()),
+    }
+}
+
 /// Resolve the controlled joints: the names given, or by default every joint driven by a motor actuator,
 /// in actuator order.
 pub fn controlled_joints(model: &MjModel, names: Option<&[String]>) -> Result<Vec<ControlledJoint>, MujocoError> {
@@ -308,6 +343,7 @@ pub fn controlled_joints(model: &MjModel, names: Option<&[String]>) -> Result<Ve
             model.actuator_trntype()[a] == MjtTrn::mjTRN_JOINT && model.actuator_trnid()[a][0] as usize == jid
         })
     };
+    check_unique(names)?;
     let ids: Vec<usize> = match names {
         Some(names) => names.iter().map(|n| joint_id(model, n)).collect::<Result<_, _>>()?,
         None => {
@@ -349,4 +385,32 @@ pub fn controlled_joints(model: &MjModel, names: Option<&[String]>) -> Result<Ve
             })
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pictures_hide_collision_geoms_only_where_a_body_has_visual_ones() {
+        // Link `a` has a visual mesh stand-in (no contacts) over its collision capsule; link `b` only a
+        // collision box, which must stay visible.
+        let xml = r#"<mujoco><worldbody>
+            <body name="a"><joint name="ja" type="hinge"/>
+              <geom name="a_visual" type="box" size="0.1 0.1 0.1" contype="0" conaffinity="0"/>
+              <geom name="a_collision" type="capsule" size="0.05 0.1"/>
+              <body name="b" pos="0 0 0.3"><joint name="jb" type="hinge"/>
+                <geom name="b_collision" type="box" size="0.05 0.05 0.05"/>
+              </body>
+            </body></worldbody>
+            <actuator><motor joint="ja"/><motor joint="jb"/></actuator></mujoco>"#;
+        let model = load_scene(&ModelSource::Xml(xml.into()), ActuatorMode::Model, None).unwrap();
+        let group = |name: &str| model.geom_group()[model.name_to_id(MjtObjBase::mjOBJ_GEOM, name).unwrap()];
+        assert_eq!(group("a_visual"), 0);
+        assert_eq!(group("a_collision"), HIDDEN_GROUP);
+        assert_eq!(group("b_collision"), 0);
+        // The dynamics are those of the plain model.
+        let plain = load_model(&ModelSource::Xml(xml.into())).unwrap();
+        assert_eq!(model.body_mass(), plain.body_mass());
+    }
 }

@@ -1,8 +1,10 @@
 //! Helpers shared by the CLI's end-to-end tests.
 #![allow(dead_code)]
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
 
 pub fn ilnn(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_ilnn")).args(args).output().expect("ilnn runs")
@@ -52,4 +54,86 @@ pub fn column_range(path: &Path, name: &str) -> (f64, f64) {
     rdr.records()
         .map(|r| r.unwrap()[i].parse::<f64>().unwrap())
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)))
+}
+
+/// An experiment whose trials take long enough to be killed in the middle: a 10 s reach at 1 ms with RK4
+/// (about 40 ms a trial), a checkpoint after every trial, every trial's trace kept.
+pub fn slow_experiment(dir: &Path, trials: usize) -> PathBuf {
+    let model = root().join("models/two_link_arm.xml");
+    let text = format!(
+        "trials = {trials}\n[plant]\nmodel = {model:?}\ncontrol_period = 0.001\nintegrator = \"rk4\"\n\n[reference]\n\
+         kind = \"rest_to_rest\"\nduration = 10.0\nstart = [0.0, 0.0]\ngoal = [0.6, -0.4]\n\n[output]\ncheckpoint_every = 1\n\
+         traces = \"all\"\n"
+    );
+    let p = dir.join("slow.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+/// Every file of a folder (recursively) but `timing.json` and the hidden temporary files a killed process
+/// leaves, by relative path.
+pub fn files(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
+    let mut out = BTreeMap::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap().flatten() {
+            let p = e.path();
+            if e.file_name().to_string_lossy().starts_with('.') {
+                continue;
+            }
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.file_name().unwrap() != "timing.json" {
+                out.insert(p.strip_prefix(dir).unwrap().to_path_buf(), std::fs::read(&p).unwrap());
+            }
+        }
+    }
+    out
+}
+
+pub fn assert_same_files(a: &Path, b: &Path) {
+    let (fa, fb) = (files(a), files(b));
+    assert_eq!(fa.keys().collect::<Vec<_>>(), fb.keys().collect::<Vec<_>>(), "the same files");
+    for (name, bytes) in &fa {
+        let other = &fb[name];
+        if let Some(at) =
+            bytes.iter().zip(other).position(|(x, y)| x != y).or((bytes.len() != other.len()).then_some(0))
+        {
+            let around =
+                |b: &[u8]| String::from_utf8_lossy(&b[at.saturating_sub(80)..(at + 80).min(b.len())]).into_owned();
+            panic!(
+                "{} differs at byte {at} between {} and {}:\n{}\n{}",
+                name.display(),
+                a.display(),
+                b.display(),
+                around(bytes),
+                around(other)
+            );
+        }
+    }
+}
+
+/// The next trial of the checkpoint in `dir`, if there is one yet.
+pub fn next_trial(dir: &Path) -> Option<u64> {
+    let cp: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("checkpoint.json")).ok()?).ok()?;
+    cp["progress"]["next_trial"].as_u64()
+}
+
+/// Start `ilnn args...`, wait until the checkpoint of `watch` reaches trial `at`, and send `signal`.
+pub fn kill_at(args: &[&str], watch: &Path, at: u64, signal: &str) -> Child {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_ilnn"))
+        .args(args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    while next_trial(watch).is_none_or(|t| t < at) {
+        assert!(child.try_wait().unwrap().is_none(), "finished before trial {at}: make the trials longer");
+        assert!(start.elapsed() < Duration::from_secs(120), "no checkpoint at trial {at}");
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    let ok = Command::new("kill").arg(format!("-{signal}")).arg(child.id().to_string()).status().unwrap();
+    assert!(ok.success());
+    child
 }
