@@ -58,11 +58,14 @@ fn provisioning_is_idempotent_and_replaces_a_tampered_library() {
 
 #[test]
 fn peer_models_are_provisioned_offline_from_the_cached_wheel_and_only_once() {
-    let wheel = root().join(".deps/wheels/dm_control-1.0.50-py3-none-any.whl");
-    assert!(wheel.is_file(), "`make peers` has cached the dm-control wheel");
     let dir = tempfile::tempdir().unwrap();
     std::fs::create_dir_all(dir.path().join("wheels")).unwrap();
-    std::fs::copy(&wheel, dir.path().join("wheels").join(wheel.file_name().unwrap())).unwrap();
+    for name in ["dm_control-1.0.50-py3-none-any.whl", "example_robot_data-6.0.0-0-py3-none-any.whl"] {
+        let wheel = root().join(".deps/wheels").join(name);
+        assert!(wheel.is_file(), "`make peers` has cached {name}");
+        let to = dir.path().join("wheels").join(name);
+        std::fs::hard_link(&wheel, &to).or_else(|_| std::fs::copy(&wheel, &to).map(drop)).unwrap();
+    }
     let peers = |deps: &Path| {
         Command::new("python3")
             .arg(root().join("scripts/fetch_peers.py"))
@@ -80,6 +83,25 @@ fn peer_models_are_provisioned_offline_from_the_cached_wheel_and_only_once() {
         assert!(models.join(m).is_file(), "{m} missing");
     }
     assert!(models.join("third_party/kinova/meshes_decimated/arm.stl").is_file());
+    // The ROS description packages, in their layout: package.xml, the four URDFs and the meshes they name.
+    let erd = dir.path().join("example-robot-data-6.0.0/share/example-robot-data");
+    // (Its package.xml names it `example_robot_descriptions`; the URIs say `example-robot-data`, the folder.)
+    assert!(
+        std::fs::read_to_string(erd.join("package.xml")).unwrap().contains("<name>example_robot_descriptions</name>")
+    );
+    for urdf in [
+        "robots/ur_description/urdf/ur5_robot.urdf",
+        "robots/panda_description/urdf/panda.urdf",
+        "robots/so_arm_description/urdf/so100.urdf",
+        "robots/kinova_description/robots/kinova.urdf",
+    ] {
+        let text = std::fs::read_to_string(erd.join(urdf)).unwrap();
+        for uri in text.split("filename=\"package://example-robot-data/").skip(1) {
+            let file = &uri[..uri.find('"').unwrap()];
+            assert!(erd.join(file).is_file(), "{urdf} names {file}, which is missing");
+        }
+    }
+    assert!(!erd.join("robots/ur_description/urdf/ur10_robot.urdf").exists(), "only what is needed is extracted");
     // Again: nothing to do, nothing printed; no temporary folder left.
     let o = peers(dir.path());
     assert!(o.status.success() && o.stderr.is_empty(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -94,6 +116,8 @@ fn peer_models_are_provisioned_offline_from_the_cached_wheel_and_only_once() {
     let o = peers(empty.path());
     assert_eq!(o.status.code(), Some(2));
     assert!(
-        String::from_utf8_lossy(&o.stderr).contains("fetch_peers: error: `pip download dm-control==1.0.50` failed")
+        String::from_utf8_lossy(&o.stderr).contains("fetch_peers: error: `pip download dm-control==1.0.50` failed"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
     );
 }

@@ -3,11 +3,15 @@
 use std::path::Path;
 
 use ilnn_mujoco::mujoco_rs::prelude::*;
-use ilnn_mujoco::{ModelSource, joint_names, load_model};
+use ilnn_mujoco::{ModelSource, UrdfOptions, import_urdf, joint_names, load_model};
 
-/// Print joints, actuators, timestep, sizes and the mass matrix at the initial pose.
+/// Print joints, actuators, timestep, sizes and the mass matrix at the initial pose; for a URDF first what
+/// it gives of each movable joint and what became of each mesh.
 pub fn inspect(path: &Path) -> anyhow::Result<()> {
     let model = load_model(&ModelSource::Path(path.to_path_buf()))?;
+    if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("urdf")) {
+        print_urdf(path)?;
+    }
     let f = model.ffi();
     println!("model: {}", path.display());
     println!("timestep: {} s   nq = {}   nv = {}   nu = {}", model.opt().timestep, f.nq, f.nv, f.nu);
@@ -57,6 +61,56 @@ pub fn inspect(path: &Path) -> anyhow::Result<()> {
     for r in 0..nv {
         let row: Vec<String> = (0..nv).map(|c| format!("{:>10.6}", m[r * nv + c])).collect();
         println!("  [{}]", row.join(" "));
+    }
+    Ok(())
+}
+
+/// A URDF's movable joints (type, range, effort and velocity limits, damping, friction, mimic, the child
+/// link's mass and inertia) and its meshes (converted, with their sizes, or dropped).
+fn print_urdf(path: &Path) -> anyhow::Result<()> {
+    let import = import_urdf(path, &UrdfOptions::default())?;
+    println!("URDF joints:");
+    for j in &import.robot.joints {
+        let kind = format!("{:?}", j.joint_type).to_lowercase();
+        if matches!(j.joint_type, urdf_rs::JointType::Fixed) {
+            continue;
+        }
+        let range = match j.joint_type {
+            urdf_rs::JointType::Continuous => "unlimited".to_string(),
+            _ => format!("range [{}, {}]", j.limit.lower, j.limit.upper),
+        };
+        let dynamics = j
+            .dynamics
+            .as_ref()
+            .map_or("damping 0 friction 0".to_string(), |d| format!("damping {} friction {}", d.damping, d.friction));
+        let child = import.robot.links.iter().find(|l| l.name == j.child.link);
+        let inertia = child.map_or(String::new(), |l| {
+            let i = &l.inertial.inertia;
+            format!(
+                "; child `{}` {} kg, inertia [{}, {}, {}, {}, {}, {}] kg·m²",
+                l.name, l.inertial.mass.value, i.ixx, i.iyy, i.izz, i.ixy, i.ixz, i.iyz
+            )
+        });
+        let mimic = j.mimic.as_ref().map_or(String::new(), |m| {
+            format!(
+                "; mimics {} (multiplier {}, offset {})",
+                m.joint,
+                m.multiplier.unwrap_or(1.0),
+                m.offset.unwrap_or(0.0)
+            )
+        });
+        println!(
+            "  {} {kind} {range} effort {} N·m velocity {} {dynamics}{inertia}{mimic}",
+            j.name, j.limit.effort, j.limit.velocity
+        );
+    }
+    let converted = import.meshes.iter().filter(|m| m.converted.is_some()).count();
+    println!("meshes: {converted} converted, {} dropped", import.meshes.len() - converted);
+    for m in &import.meshes {
+        match m.converted {
+            Some((v, f)) => println!("  {} {} {}: {v} vertices, {f} triangles", m.link, m.role, m.uri),
+            None => println!("  {} {} {}: dropped (`[plant] meshes`)", m.link, m.role, m.uri),
+        }
     }
     Ok(())
 }

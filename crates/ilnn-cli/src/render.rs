@@ -53,7 +53,7 @@ pub fn render(args: &RenderArgs) -> anyhow::Result<()> {
     let (cp, le, _) = read_checkpoint(&args.dir, None)?;
     let trace = trace_file(&args.dir, args.trial, cp.trials.len())?;
     let opts = &le.exp.plant.options;
-    let mut model = load_scene(&ModelSource::Path(le.model_path()), opts.actuators, opts.joints.as_deref())?;
+    let mut model = load_scene(&ModelSource::Path(le.model_path()), &le.plant_options())?;
     let joints = controlled_joints(&model, opts.joints.as_deref())?;
     // Speed: no shadows, no multisampling; the offscreen buffer holds the image.
     {

@@ -1,7 +1,8 @@
 //! Public peer models (`examples/peers/`, dm_control's models from the pinned `dm-control` wheel, provisioned
 //! by `make peers`), each run exactly as a new user would: only the model, the joints and a reference, no
 //! `[controller]` section. Each validates within 5 s (the gain search is bounded), learns below 1e-4 rad
-//! within 30 trials, and neither diverges nor drifts back above 1e-4 over 100 trials.
+//! within 30 trials, and neither diverges nor drifts back above 1e-4 over 100 trials. The ROS description
+//! packages of `example-robot-data` (URDFs with `package://` meshes) load in under 2 s and learn the same way.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -131,4 +132,61 @@ fn the_nominal_along_the_path_and_the_gain_ratio_are_measured_choices() {
     }
     let m_old = first_below("manipulator", "45", &extra).expect("learns");
     assert!(m_old.abs_diff(36) <= 2, "ratio 7.5: manipulator below 1e-4 from trial {m_old}");
+}
+
+/// A ROS description package as published (`example-robot-data`, provisioned by `make peers`): it loads in
+/// under 2 s with its `package://` COLLADA and STL meshes, and, given only the model, the joints and a
+/// reference, learns below 1e-4 rad within 30 trials; the figures of docs/own-arm.md's "From ROS" table
+/// (trial 0's error, the first trial below 1e-4 rad, trial 29's error; 2x slack, ±2 trials).
+fn ros_peer(name: &str, joints: usize, mesh: &str, (t0, first_doc, last_doc): (f64, usize, f64)) {
+    let file = root().join(format!("examples/peers/{name}.toml"));
+    let text = std::fs::read_to_string(&file).unwrap();
+    assert!(!text.contains("[controller") && text.contains(".urdf\""), "{name}: a URDF peer without settings");
+    let model = text.lines().find_map(|l| l.strip_prefix("model = \"")).unwrap().trim_end_matches('"');
+    let t = Instant::now();
+    let o = ilnn(&["inspect", file.parent().unwrap().join(model).to_str().unwrap()]);
+    let took = t.elapsed().as_secs_f64();
+    assert!(o.status.success(), "{name}: {}", String::from_utf8_lossy(&o.stderr));
+    assert!(took < 2.0, "{name}: loading took {took:.2} s");
+    let inspected = String::from_utf8_lossy(&o.stdout);
+    // Every mesh converted, those of kind `mesh` (COLLADA, which MuJoCo cannot read) among them.
+    assert!(inspected.contains(" 0 dropped") && inspected.contains(mesh), "{name}: {inspected}");
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let o = ilnn(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "-q"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{name}: {err}");
+    assert!(!err.contains("warning"), "{name}: run warns: {err}");
+    let s: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["joints"].as_array().unwrap().len(), joints);
+    let errors: Vec<f64> =
+        s["trials"].as_array().unwrap().iter().map(|t| t["max_abs_error"].as_f64().unwrap()).collect();
+    assert_eq!(errors.len(), 30);
+    let first = errors.iter().position(|e| *e < 1e-4).unwrap_or_else(|| panic!("{name} never learns: {errors:?}"));
+    assert!(errors[first..].iter().all(|e| *e < 1e-4), "{name}: drifts back above 1e-4: {errors:?}");
+    let near = |v: f64, doc: f64| (doc / 2.0..2.0 * doc).contains(&v);
+    assert!(near(errors[0], t0), "{name}: trial 0 {:e} vs documented {t0:e}", errors[0]);
+    assert!(first.abs_diff(first_doc) <= 2, "{name}: below 1e-4 from trial {first}, documented {first_doc}");
+    assert!(near(errors[29], last_doc), "{name}: trial 29 {:e} vs documented {last_doc:e}", errors[29]);
+    println!("{name}: {:.2e} in trial 0, below 1e-4 from trial {first}, {:.2e} in trial 29", errors[0], errors[29]);
+}
+
+#[test]
+fn universal_robots_ur5_from_its_ros_package_learns() {
+    ros_peer("ur5", 6, ".dae: ", (8.9e-4, 2, 7.4e-7));
+}
+
+#[test]
+fn franka_panda_from_its_ros_package_learns_with_the_fingers_left_alone() {
+    ros_peer("panda", 7, ".dae: ", (1.5e-3, 2, 7.4e-7));
+}
+
+#[test]
+fn the_so100_hobby_arm_from_its_ros_package_learns() {
+    ros_peer("so100", 5, ".stl: ", (4.6e-3, 3, 7.4e-7));
+}
+
+#[test]
+fn kinova_j2s6s200_from_its_ros_package_learns() {
+    ros_peer("kinova_j2s6s200", 6, ".dae: ", (3.4e-3, 2, 7.4e-7));
 }

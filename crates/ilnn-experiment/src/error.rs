@@ -57,6 +57,21 @@ impl From<toml::ser::Error> for ExperimentError {
     }
 }
 
+/// The error of writing `path`: names the file and the cause, and for a full disk says `ENOSPC` and what to
+/// do (the last checkpoint is intact: free space, then resume).
+pub(crate) fn write_error(path: &std::path::Path, e: &std::io::Error) -> ExperimentError {
+    const ENOSPC: i32 = 28;
+    const EDQUOT: i32 = 122;
+    let cause = match e.raw_os_error() {
+        Some(ENOSPC) => format!("{e} (ENOSPC): the disk is full; free space, then continue with `ilnn resume`"),
+        Some(EDQUOT) => {
+            format!("{e} (EDQUOT): the disk quota is used up; free space, then continue with `ilnn resume`")
+        }
+        _ => e.to_string(),
+    };
+    ExperimentError::Output(format!("cannot write `{}`: {cause}", path.display()))
+}
+
 /// The result of the experiment API.
 pub type Result<T, E = ExperimentError> = std::result::Result<T, E>;
 

@@ -117,6 +117,7 @@ pub fn execute(
         ),
     };
     let mut warnings = scenario_warnings(le);
+    warnings.extend(le.plant_warnings());
     warnings.extend(setup.margin.and_then(|m| m.verdict()));
     if let Some(g) = setup.gains.as_ref().filter(|g| !g.within_safety) {
         warnings.push(format!(

@@ -7,7 +7,7 @@ use std::fs::{self, File, OpenOptions};
 use std::io::{Read, Seek, Write};
 use std::path::{Path, PathBuf};
 
-use crate::error::{ExperimentError, Result, input};
+use crate::error::{ExperimentError, Result, input, write_error};
 
 /// How many times to try to lock a lock file that its previous holder removed in between (each try is one
 /// `open` and one non-blocking `try_lock`).
@@ -53,7 +53,7 @@ impl FolderLock {
                     file.set_len(0)
                         .and_then(|()| file.rewind())
                         .and_then(|()| file.write_all(pid.as_bytes()))
-                        .map_err(|e| crate::out_dir::write_error(&path, &e))?;
+                        .map_err(|e| write_error(&path, &e))?;
                     return Ok(Self { file, path });
                 }
                 Err(std::fs::TryLockError::WouldBlock) => {

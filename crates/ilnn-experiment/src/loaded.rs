@@ -124,12 +124,30 @@ impl LoadedExperiment {
         self.base.join(&self.exp.plant.model)
     }
 
-    /// Plant options.
+    /// Plant options, with `[plant] packages` folders resolved against the experiment's folder.
     pub fn plant_options(&self) -> MujocoPlantOptions {
         let mut options = self.exp.plant.options.clone();
+        for dir in options.packages.values_mut() {
+            *dir = self.base.join(&*dir);
+        }
         options.task =
             self.exp.task.as_ref().map(|t| ilnn_mujoco::TaskSpace { site: t.site.clone(), axes: t.axes.clone() });
         options
+    }
+
+    /// What loading the plant leaves out that the user should know of: a URDF's geometry dropped by
+    /// `[plant] meshes = "none"`.
+    pub fn plant_warnings(&self) -> Vec<String> {
+        let urdf = Path::new(&self.exp.plant.model).extension().is_some_and(|e| e.eq_ignore_ascii_case("urdf"));
+        if urdf && self.exp.plant.options.meshes == ilnn_mujoco::MeshSelect::None {
+            vec![format!(
+                "`[plant] meshes = \"none\"` drops every visual and collision geometry of `{}`: nothing collides and \
+                 nothing is drawn; the dynamics come from its `<inertial>`s",
+                self.exp.plant.model
+            )]
+        } else {
+            vec![]
+        }
     }
 
     /// Load the plant.

@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use serde::Serialize;
 
-use crate::error::{ExperimentError, Result, input};
+use crate::error::{ExperimentError, Result, input, write_error};
 use crate::folder_lock::FolderLock;
 
 /// An output folder being written: everything goes to a temporary sibling folder first, which
@@ -165,19 +165,4 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         let _ = fs::remove_file(&tmp);
         write_error(path, &e)
     })
-}
-
-/// The error of writing `path`: names the file and the cause, and for a full disk says `ENOSPC` and what to
-/// do (the last checkpoint is intact: free space, then resume).
-pub(crate) fn write_error(path: &Path, e: &std::io::Error) -> ExperimentError {
-    const ENOSPC: i32 = 28;
-    const EDQUOT: i32 = 122;
-    let cause = match e.raw_os_error() {
-        Some(ENOSPC) => format!("{e} (ENOSPC): the disk is full; free space, then continue with `ilnn resume`"),
-        Some(EDQUOT) => {
-            format!("{e} (EDQUOT): the disk quota is used up; free space, then continue with `ilnn resume`")
-        }
-        _ => e.to_string(),
-    };
-    ExperimentError::Output(format!("cannot write `{}`: {cause}", path.display()))
 }

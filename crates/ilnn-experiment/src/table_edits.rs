@@ -54,44 +54,40 @@ pub(crate) fn apply_preset(table: &mut toml::Table) -> crate::Result<bool> {
 /// `controller.formulation` without `kind` is the default formulation's, `composite` (so that
 /// `--set controller.formulation.kp=[100]` works on a file that names no formulation). True if it was added.
 pub(crate) fn default_formulation_kind(table: &mut toml::Table) -> bool {
-    let Some(f) = table
-        .get_mut("controller")
-        .and_then(|c| c.as_table_mut())
-        .and_then(|c| c.get_mut("formulation"))
-        .and_then(|f| f.as_table_mut())
-    else {
-        return false;
-    };
-    if f.contains_key("kind") {
-        return false;
-    }
-    f.insert("kind".into(), toml::Value::String("composite".into()));
-    true
+    default_kind(table, "formulation", |_| "composite")
 }
 
 /// A `[controller.nominal]` table without `kind` gets the kind its keys imply: `inertia` a diagonal inertia,
 /// `rows` a matrix, anything else (`scale`, `diagonal`, `along_path`, or nothing) the model's. Returns
 /// whether it added one.
 pub(crate) fn default_nominal_kind(table: &mut toml::Table) -> bool {
-    let Some(n) = table
+    default_kind(table, "nominal", |n| {
+        if n.contains_key("inertia") {
+            "diagonal_inertia"
+        } else if n.contains_key("rows") {
+            "matrix"
+        } else {
+            "model"
+        }
+    })
+}
+
+/// Give the table `controller.<section>`, if it has no `kind`, the kind `pick` chooses from its keys. True
+/// if it was added.
+fn default_kind(table: &mut toml::Table, section: &str, pick: impl Fn(&toml::Table) -> &'static str) -> bool {
+    let Some(t) = table
         .get_mut("controller")
         .and_then(|c| c.as_table_mut())
-        .and_then(|c| c.get_mut("nominal"))
-        .and_then(|n| n.as_table_mut())
+        .and_then(|c| c.get_mut(section))
+        .and_then(|f| f.as_table_mut())
     else {
         return false;
     };
-    if n.contains_key("kind") {
+    if t.contains_key("kind") {
         return false;
     }
-    let kind = if n.contains_key("inertia") {
-        "diagonal_inertia"
-    } else if n.contains_key("rows") {
-        "matrix"
-    } else {
-        "model"
-    };
-    n.insert("kind".into(), toml::Value::String(kind.into()));
+    let kind = pick(t);
+    t.insert("kind".into(), toml::Value::String(kind.into()));
     true
 }
 

@@ -6,9 +6,12 @@ impl MujocoError {
     /// The experiment-file key the error is about, where there is one.
     pub fn key(&self) -> Option<&str> {
         match self {
-            MujocoError::ModelNotFound { .. } | MujocoError::ModelLoad { .. } | MujocoError::Urdf { .. } => {
-                Some("plant.model")
-            }
+            MujocoError::ModelNotFound { .. }
+            | MujocoError::ModelLoad { .. }
+            | MujocoError::Urdf { .. }
+            | MujocoError::Inertial { .. } => Some("plant.model"),
+            MujocoError::PackageNotFound { .. } => Some("plant.packages"),
+            MujocoError::Mesh { .. } => Some("plant.meshes"),
             MujocoError::UnknownJoint { .. }
             | MujocoError::DuplicateJoint { .. }
             | MujocoError::UnsupportedJoint { .. }
@@ -47,6 +50,42 @@ pub enum MujocoError {
         /// The file.
         path: String,
         /// The parser's message.
+        message: String,
+    },
+    /// A link of a URDF that moves has no mass, a negative mass or an inertia that is not positive definite.
+    #[error("`{path}`: {message}")]
+    Inertial {
+        /// The URDF.
+        path: String,
+        /// The link.
+        link: String,
+        /// What is wrong and what is needed.
+        message: String,
+    },
+    /// A `package://` URI of a URDF resolves nowhere.
+    #[error(
+        "mesh `{uri}` of link `{link}`: package `{package}` not found; looked in: {searched}; name its folder with `[plant] packages = {{ {package} = \"path/to/{package}\" }}` (relative to the experiment file), or set `meshes = \"none\"` to run on the `<inertial>`s alone"
+    )]
+    PackageNotFound {
+        /// The URI.
+        uri: String,
+        /// The link whose mesh it is.
+        link: String,
+        /// The package name.
+        package: String,
+        /// Every place looked at, in order.
+        searched: String,
+    },
+    /// A mesh file of a URDF cannot be read.
+    #[error(
+        "mesh `{uri}` of link `{link}`: {message}; fix or replace the file, or set `[plant] meshes = \"collision\"` (no visual meshes) or `\"none\"` (no geometry: the dynamics come from the `<inertial>`s)"
+    )]
+    Mesh {
+        /// The URI as the URDF gives it.
+        uri: String,
+        /// The link whose mesh it is.
+        link: String,
+        /// Why it cannot be read.
         message: String,
     },
     /// A controlled joint is not in the model.

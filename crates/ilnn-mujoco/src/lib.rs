@@ -9,15 +9,19 @@ pub mod log;
 pub mod model;
 pub mod options;
 pub mod plant;
+pub mod ros_packages;
+pub mod urdf_import;
 
 pub use error::MujocoError;
 pub use log::{capture_mujoco_log, take_mujoco_log};
 pub use model::{
-    ActuatorMode, ControlledJoint, ModelSource, UrdfJoint, controlled_joints, joint_names, load_model, load_model_with,
-    load_scene, urdf_joints,
+    ActuatorMode, ControlledJoint, ModelSource, UrdfJoint, controlled_joints, joint_names, load_model, load_model_for,
+    load_model_with, load_scene, urdf_joints,
 };
-pub use options::{Integrator, MujocoPlantOptions, Payload, SinusoidalTorque, TaskSpace};
+pub use options::{Integrator, MeshSelect, MujocoPlantOptions, Payload, SinusoidalTorque, TaskSpace, UrdfOptions};
 pub use plant::MujocoPlant;
+pub use ros_packages::PackageSearch;
+pub use urdf_import::{MeshNote, UrdfImport, import_urdf};
 
 /// mujoco-rs, re-exported so that users never mix versions.
 pub use mujoco_rs;

@@ -7,6 +7,8 @@ use mujoco_rs::wrappers::mj_editing::{MjsActuator, MjtBuiltin, MjtLimited};
 use mujoco_rs::wrappers::mj_model::{MjtGeomBase, MjtLightType, MjtTexture};
 
 use crate::error::MujocoError;
+use crate::options::{MujocoPlantOptions, UrdfOptions};
+use crate::urdf_import::import_urdf;
 
 /// Where a model comes from.
 #[derive(Debug, Clone, PartialEq)]
@@ -17,23 +19,12 @@ pub enum ModelSource {
     Xml(String),
 }
 
-/// Which actuators drive the controlled joints (`[plant] actuators`).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ActuatorMode {
-    /// The model's own motors: every controlled joint needs a `<motor>` (gain fixed, no bias, no dynamics).
-    #[default]
-    Model,
-    /// Torque motors on the controlled joints: joints without an actuator get one, and position, velocity
-    /// or general actuators on them become motors (gear 1). Limits: the joint's `actuatorfrcrange`, else
-    /// the replaced actuator's `forcerange`, else none (`plant.torque_limits` overrides all). Motors that
-    /// are already there, and actuators on other joints or tendons, are left as they are.
-    Motors,
-}
+pub use crate::options::ActuatorMode;
 
-/// Load a model. URDF files get one torque motor per movable joint (MuJoCo adds none), with
-/// `ctrlrange = ±effort` from the URDF's `<limit effort>` where it is positive. Meshes and `<include>`d
-/// files load relative to the model's folder.
+/// Load a model. URDF files are imported as ROS packages ship them ([`crate::urdf_import`]: `package://`
+/// meshes, COLLADA, upper-case extensions) and get one torque motor per movable joint (MuJoCo adds none),
+/// with `ctrlrange = ±effort` from the URDF's `<limit effort>` where it is positive. Meshes and
+/// `<include>`d files of an MJCF load relative to the model's folder.
 pub fn load_model(source: &ModelSource) -> Result<MjModel, MujocoError> {
     load_model_with(source, ActuatorMode::Model, None)
 }
@@ -45,15 +36,22 @@ pub fn load_model_with(
     mode: ActuatorMode,
     joints: Option<&[String]>,
 ) -> Result<MjModel, MujocoError> {
-    let (mut spec, shown) = edited_spec(source, mode, joints)?;
+    let (mut spec, shown) = edited_spec(source, mode, joints, &UrdfOptions::default())?;
+    spec.compile().map_err(|e| MujocoError::ModelLoad { path: shown, message: error_text(&e.to_string()) })
+}
+
+/// [`load_model_with`] as a plant's options ask: their actuators, joints and URDF import options
+/// (`packages`, `meshes`).
+pub fn load_model_for(source: &ModelSource, opts: &MujocoPlantOptions) -> Result<MjModel, MujocoError> {
+    let (mut spec, shown) = edited_spec(source, opts.actuators, opts.joints.as_deref(), &opts.urdf())?;
     spec.compile().map_err(|e| MujocoError::ModelLoad { path: shown, message: error_text(&e.to_string()) })
 }
 
 /// [`load_model_with`] dressed for pictures: where the model has no light, a directional light from above
 /// its extent; where it has no skybox, a gradient sky; where it has no plane, a floor (visual only: no contacts) just below its lowest geom at
 /// `qpos0`; collision geoms of bodies that have visual ones are hidden. The dynamics are untouched.
-pub fn load_scene(source: &ModelSource, mode: ActuatorMode, joints: Option<&[String]>) -> Result<MjModel, MujocoError> {
-    let (mut spec, shown) = edited_spec(source, mode, joints)?;
+pub fn load_scene(source: &ModelSource, opts: &MujocoPlantOptions) -> Result<MjModel, MujocoError> {
+    let (mut spec, shown) = edited_spec(source, opts.actuators, opts.joints.as_deref(), &opts.urdf())?;
     let load_err = |e: String| MujocoError::ModelLoad { path: shown.clone(), message: error_text(&e) };
     let model = spec.compile().map_err(|e| load_err(e.to_string()))?;
     let stat = &model.ffi().stat;
@@ -125,6 +123,7 @@ fn edited_spec(
     source: &ModelSource,
     mode: ActuatorMode,
     joints: Option<&[String]>,
+    urdf_opts: &UrdfOptions,
 ) -> Result<(MjSpec, String), MujocoError> {
     let (shown, urdf) = match source {
         ModelSource::Xml(_) => ("<string>".to_string(), false),
@@ -136,20 +135,15 @@ fn edited_spec(
         }
     };
     let load_err = |e: String| MujocoError::ModelLoad { path: shown.clone(), message: error_text(&e) };
+    if urdf {
+        let ModelSource::Path(path) = source else { unreachable!("URDF comes from a file") };
+        return Ok((urdf_spec(path, urdf_opts)?, shown));
+    }
     let mut spec = match source {
         ModelSource::Xml(xml) => MjSpec::from_xml_string(xml),
         ModelSource::Path(path) => MjSpec::from_xml(path),
     }
     .map_err(|e| load_err(e.to_string()))?;
-    if urdf {
-        let ModelSource::Path(path) = source else { unreachable!("URDF comes from a file") };
-        let efforts: Vec<(String, Option<f64>)> =
-            urdf_joints(path)?.into_iter().map(|j| (j.name, (j.effort > 0.0).then_some(j.effort))).collect();
-        for (name, effort) in &efforts {
-            add_motor(&mut spec, name, effort.map(|e| (-e, e)));
-        }
-        return Ok((spec, shown));
-    }
     if mode == ActuatorMode::Model {
         return Ok((spec, shown));
     }
@@ -200,6 +194,17 @@ fn edited_spec(
         add_motor(&mut spec, name, *limit);
     }
     Ok((spec, shown))
+}
+
+/// A URDF's spec ([`import_urdf`]) with one torque motor per movable joint, limited by its effort.
+fn urdf_spec(path: &Path, opts: &UrdfOptions) -> Result<MjSpec, MujocoError> {
+    let mut spec = import_urdf(path, opts)?.spec;
+    let efforts: Vec<(String, Option<f64>)> =
+        urdf_joints(path)?.into_iter().map(|j| (j.name, (j.effort > 0.0).then_some(j.effort))).collect();
+    for (name, effort) in &efforts {
+        add_motor(&mut spec, name, effort.map(|e| (-e, e)));
+    }
+    Ok(spec)
 }
 
 /// Add a torque motor (gear 1) named `<joint>_motor` on `joint`, with `limit` as its control range.
@@ -404,7 +409,7 @@ mod tests {
               </body>
             </body></worldbody>
             <actuator><motor joint="ja"/><motor joint="jb"/></actuator></mujoco>"#;
-        let model = load_scene(&ModelSource::Xml(xml.into()), ActuatorMode::Model, None).unwrap();
+        let model = load_scene(&ModelSource::Xml(xml.into()), &MujocoPlantOptions::default()).unwrap();
         let group = |name: &str| model.geom_group()[model.name_to_id(MjtObjBase::mjOBJ_GEOM, name).unwrap()];
         assert_eq!(group("a_visual"), 0);
         assert_eq!(group("a_collision"), HIDDEN_GROUP);

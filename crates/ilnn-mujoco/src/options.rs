@@ -1,9 +1,10 @@
 //! The options of a MuJoCo plant as plain serde data: joints, sample period, physics overrides,
 //! disturbances, payloads, actuators, integrator.
 
-use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
 
-use crate::model::ActuatorMode;
+use serde::{Deserialize, Serialize};
 
 /// Options of a [`MujocoPlant`](crate::MujocoPlant) (plain data; the keys of an experiment file's `[plant]` besides `model`).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -36,6 +37,40 @@ pub struct MujocoPlantOptions {
     pub actuators: ActuatorMode,
     /// Override the model's integrator (`euler`, `rk4`, `implicit`, `implicitfast`). Default: the model's.
     pub integrator: Option<Integrator>,
+    /// URDF only: the folders of ROS packages for `package://` URIs, by name (relative to the experiment
+    /// file). Default none: `ROS_PACKAGE_PATH`, `AMENT_PREFIX_PATH` and the URDF's own ancestors are searched
+    /// (`docs/own-arm.md`, "From ROS").
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub packages: BTreeMap<String, PathBuf>,
+    /// URDF only: which geometry is loaded. Default `all`.
+    #[serde(skip_serializing_if = "MeshSelect::is_default")]
+    pub meshes: MeshSelect,
+}
+
+/// Which geometry of a URDF is loaded (`[plant] meshes`). The dynamics come from `<inertial>` either way.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MeshSelect {
+    /// Visual and collision geometry.
+    #[default]
+    All,
+    /// Collision geometry only (no visual meshes to read).
+    Collision,
+    /// No geometry at all: for broken or missing mesh files.
+    None,
+}
+
+impl MeshSelect {
+    fn is_default(&self) -> bool {
+        *self == MeshSelect::All
+    }
+}
+
+impl MujocoPlantOptions {
+    /// The URDF import options of these plant options.
+    pub fn urdf(&self) -> UrdfOptions {
+        UrdfOptions { packages: self.packages.clone(), meshes: self.meshes }
+    }
 }
 
 /// MuJoCo's integrators (`[plant] integrator`).
@@ -94,4 +129,27 @@ pub struct SinusoidalTorque {
     /// Seed of the per-trial phases. Default 0.
     #[serde(default)]
     pub seed: u64,
+}
+
+/// Which actuators drive the controlled joints (`[plant] actuators`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ActuatorMode {
+    /// The model's own motors: every controlled joint needs a `<motor>` (gain fixed, no bias, no dynamics).
+    #[default]
+    Model,
+    /// Torque motors on the controlled joints: joints without an actuator get one, and position, velocity
+    /// or general actuators on them become motors (gear 1). Limits: the joint's `actuatorfrcrange`, else
+    /// the replaced actuator's `forcerange`, else none (`plant.torque_limits` overrides all). Motors that
+    /// are already there, and actuators on other joints or tendons, are left as they are.
+    Motors,
+}
+
+/// How a URDF is imported: where its packages are and which geometry to keep.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct UrdfOptions {
+    /// `package://` folders by name (absolute, or relative to the working directory).
+    pub packages: BTreeMap<String, PathBuf>,
+    /// Which geometry is kept.
+    pub meshes: MeshSelect,
 }

@@ -14,7 +14,7 @@ use ilnn_core::{ArmDynamics, Plant, PlantError, StepInfo};
 use mujoco_rs::prelude::*;
 
 use crate::error::MujocoError;
-use crate::model::{ControlledJoint, ModelSource, controlled_joints, load_model_with};
+use crate::model::{ControlledJoint, ModelSource, controlled_joints, load_model_for};
 use crate::options::{Integrator, MujocoPlantOptions, SinusoidalTorque};
 
 impl Integrator {
@@ -76,7 +76,7 @@ pub struct MujocoPlant {
 impl MujocoPlant {
     /// Load a model and configure the plant.
     pub fn load(source: &ModelSource, opts: &MujocoPlantOptions) -> Result<Self, MujocoError> {
-        let model = load_model_with(source, opts.actuators, opts.joints.as_deref())?;
+        let model = load_model_for(source, opts)?;
         Self::from_model(model, opts)
     }
 
