@@ -302,15 +302,26 @@ fn add_geom<'a>(
 /// Read the mesh file (STL, COLLADA or OBJ, by content or extension in any case), merge its parts, scale
 /// it, and add it to the spec as `name`; the number of vertices and triangles, or why it cannot be read.
 fn add_mesh(spec: &mut MjSpec, name: &str, file: &Path, scale: [f64; 3]) -> Result<(usize, usize), String> {
+    let (vertices, faces) = read_mesh(file, scale)?;
+    let mesh = spec.add_mesh();
+    mesh.set_name(name).map_err(|e| e.to_string())?;
+    mesh.set_uservert(&vertices);
+    mesh.set_userface(&faces);
+    Ok((vertices.len() / 3, faces.len() / 3))
+}
+
+/// A mesh file's vertices (`x y z` each, scaled) and triangles (three vertex indices each), its parts
+/// merged and each distinct vertex kept once (STL and COLLADA repeat a vertex for every triangle it is in).
+fn read_mesh(file: &Path, scale: [f64; 3]) -> Result<(Vec<f32>, Vec<i32>), String> {
     let bytes = std::fs::read(file).map_err(|e| format!("cannot read `{}`: {e}", file.display()))?;
     // mesh-loader picks the format from the extension; a lower-case copy of the name lets `.STL`, `.DAE`
-    // and `.Obj` through (the bytes are the file's own).
+    // and `.Obj` through (the bytes are the file's own). The parts are merged here, not by mesh-loader (its
+    // merge offsets each part's indices by the last index of the one before, which is not its vertex count
+    // in an indexed mesh such as COLLADA's).
     let lower = PathBuf::from(file.to_string_lossy().to_lowercase());
     let scene = mesh_loader::Loader::default()
-        .merge_meshes(true)
         .load_from_slice(&bytes, &lower)
         .map_err(|e| format!("cannot read `{}`: {e}", file.display()))?;
-    // STL and COLLADA repeat a vertex for every triangle it is in: each distinct vertex is kept once.
     let mut vertices: Vec<f32> = Vec::new();
     let mut index: std::collections::HashMap<[u32; 3], i32> = std::collections::HashMap::new();
     let mut faces: Vec<i32> = Vec::new();
@@ -326,16 +337,18 @@ fn add_mesh(spec: &mut MjSpec, name: &str, file: &Path, scale: [f64; 3]) -> Resu
                 })
             })
             .collect();
-        faces.extend(m.faces.iter().flat_map(|f| f.iter().map(|&i| ids[i as usize])));
+        for f in &m.faces {
+            let tri = f.map(|i| ids.get(i as usize).copied());
+            match tri {
+                [Some(a), Some(b), Some(c)] => faces.extend([a, b, c]),
+                _ => return Err(format!("`{}` has a triangle with a vertex it does not define", file.display())),
+            }
+        }
     }
     if faces.is_empty() || vertices.iter().any(|v| !v.is_finite()) {
         return Err(format!("`{}` holds no triangles with finite vertices", file.display()));
     }
-    let mesh = spec.add_mesh();
-    mesh.set_name(name).map_err(|e| e.to_string())?;
-    mesh.set_uservert(&vertices);
-    mesh.set_userface(&faces);
-    Ok((vertices.len() / 3, faces.len() / 3))
+    Ok((vertices, faces))
 }
 
 #[cfg(test)]
@@ -362,6 +375,42 @@ mod tests {
         // 1 m along the flange's x, which is the arm's y after the quarter turn, then 1 m up.
         let p = pose.translation.vector;
         assert!((p - Vector3::new(0.0, 1.0, 1.0)).norm() < 1e-12, "{p}");
+    }
+
+    #[test]
+    fn the_parts_of_a_collada_file_keep_their_own_triangles() {
+        // Two cubes of half-size 1, the second 3 m along x: every triangle lies within one of them.
+        let cube = |id: &str, dx: i32| {
+            let v: Vec<String> = (0..8)
+                .map(|i| format!("{} {} {}", [-1, 1][i >> 2] + dx, [-1, 1][(i >> 1) & 1], [-1, 1][i & 1]))
+                .collect();
+            format!(
+                r##"<geometry id="{id}"><mesh><source id="{id}p"><float_array id="{id}a" count="24">{}</float_array>
+                <technique_common><accessor source="#{id}a" count="8" stride="3"><param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/></accessor></technique_common></source>
+                <vertices id="{id}v"><input semantic="POSITION" source="#{id}p"/></vertices>
+                <triangles count="12"><input semantic="VERTEX" source="#{id}v" offset="0"/><p>0 1 3 0 3 2 4 6 7 4 7 5 0 4 5 0 5 1 2 3 7 2 7 6 0 2 6 0 6 4 1 5 7 1 7 3</p></triangles></mesh></geometry>"##,
+                v.join(" ")
+            )
+        };
+        let dae = format!(
+            r##"<?xml version="1.0"?><COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+            <asset><unit meter="1"/><up_axis>Z_UP</up_axis></asset><library_geometries>{}{}</library_geometries>
+            <library_visual_scenes><visual_scene id="s"><node id="a"><instance_geometry url="#a"/></node><node id="b"><instance_geometry url="#b"/></node></visual_scene></library_visual_scenes>
+            <scene><instance_visual_scene url="#s"/></scene></COLLADA>"##,
+            cube("a", 0),
+            cube("b", 3)
+        );
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join("Two.DAE");
+        std::fs::write(&file, dae).unwrap();
+        let (v, f) = read_mesh(&file, [0.5, 0.5, 0.5]).unwrap();
+        assert_eq!((v.len() / 3, f.len() / 3), (16, 24));
+        for t in f.chunks(3) {
+            let xs: Vec<f32> = t.iter().map(|&i| v[3 * i as usize]).collect();
+            let first = xs.iter().all(|x| (-0.5..=0.5).contains(x));
+            let second = xs.iter().all(|x| (1.0..=2.0).contains(x));
+            assert!(first || second, "a triangle joins the two parts: x = {xs:?}");
+        }
     }
 
     #[test]
