@@ -76,6 +76,9 @@ fn report(outcome: &Outcome, shown: &Path) -> Result<(), Failure> {
         outcome.timing().seconds_per_sample * 1e9,
         dir.display()
     );
+    if let Some(w) = s.contraction_warning() {
+        eprintln!("warning: {w}");
+    }
     if let Some(f) = &outcome.log().failure {
         return Err(Failure::Diverged(format!("{}: {f}; outputs written to {}", shown.display(), dir.display())));
     }

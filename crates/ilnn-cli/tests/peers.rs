@@ -19,7 +19,7 @@ fn ilnn(args: &[&str]) -> std::process::Output {
 /// The peer's summary after 100 trials, with the validation time; asserts the shared claims and the figures
 /// of docs/own-arm.md's table: trial 0's error, the first trial below 1e-4 rad and trial 99's error (2x slack
 /// on errors, ±2 trials).
-fn peer(name: &str, (t0, first_doc, last_doc): (f64, usize, f64)) -> serde_json::Value {
+fn peer(name: &str, (t0, first_doc, last_doc): (f64, usize, f64), slow: bool) -> serde_json::Value {
     let file = root().join(format!("examples/peers/{name}.toml"));
     let text = std::fs::read_to_string(&file).unwrap();
     assert!(!text.contains("[controller"), "{name}: a peer file gives no controller settings");
@@ -35,8 +35,18 @@ fn peer(name: &str, (t0, first_doc, last_doc): (f64, usize, f64)) -> serde_json:
     let o = ilnn(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--trials", "100", "-q"]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{name}: {err}");
-    assert!(!err.contains("warning"), "{name}: run warns: {err}");
     let s: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    // Predicted and measured contraction side by side: within 2x, or (the arms the loop model does not
+    // capture, docs/own-arm.md) the run says by how much it learns slower.
+    let (predicted, measured) = contractions(&s);
+    if slow {
+        assert!(measured > 2.0 * predicted, "{name}: measured {measured} vs predicted {predicted}");
+        assert_eq!(err.matches("warning").count(), 1, "{name}: {err}");
+        assert!(err.contains("this arm learns slower than the loop model predicts"), "{name}: {err}");
+    } else {
+        assert!(measured < 2.0 * predicted && measured > predicted / 2.0, "{name}: {measured} vs {predicted}");
+        assert!(!err.contains("warning"), "{name}: run warns: {err}");
+    }
     let errors: Vec<f64> =
         s["trials"].as_array().unwrap().iter().map(|t| t["max_abs_error"].as_f64().unwrap()).collect();
     assert_eq!(errors.len(), 100);
@@ -56,21 +66,27 @@ fn peer(name: &str, (t0, first_doc, last_doc): (f64, usize, f64)) -> serde_json:
     s
 }
 
+/// The predicted (`sample_rate_margin.contraction`) and the measured per-trial contraction of a summary.
+fn contractions(s: &serde_json::Value) -> (f64, f64) {
+    let predicted = s["sample_rate_margin"]["contraction"].as_f64().expect("a predicted contraction");
+    (predicted, s["measured_contraction"].as_f64().expect("a measured contraction"))
+}
+
 #[test]
 fn dm_control_reacher_learns_at_its_20_ms_time_step() {
-    let s = peer("reacher", (3.2e-1, 27, 6.4e-6));
+    let s = peer("reacher", (3.2e-1, 27, 6.4e-6), true);
     assert_eq!(s["sample_period"], 0.02);
 }
 
 #[test]
 fn dm_control_manipulator_learns_with_the_gripper_left_alone() {
-    let s = peer("manipulator", (6.0e-2, 15, 5.4e-7));
+    let s = peer("manipulator", (6.0e-2, 15, 5.4e-7), true);
     assert_eq!(s["joints"].as_array().unwrap().len(), 4);
 }
 
 #[test]
 fn kinova_jaco_learns_with_motors_added_to_a_model_without_actuators() {
-    let s = peer("jaco", (5.1e-5, 0, 7.4e-7));
+    let s = peer("jaco", (5.1e-5, 0, 7.4e-7), false);
     assert_eq!(s["joints"].as_array().unwrap().len(), 6);
     assert_eq!(s["sample_period"], 0.002);
 }
@@ -159,6 +175,8 @@ fn ros_peer(name: &str, joints: usize, mesh: &str, (t0, first_doc, last_doc): (f
     assert!(!err.contains("warning"), "{name}: run warns: {err}");
     let s: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["joints"].as_array().unwrap().len(), joints);
+    let (predicted, measured) = contractions(&s);
+    assert!(measured < 2.0 * predicted && measured > predicted / 2.0, "{name}: {measured} vs {predicted}");
     let errors: Vec<f64> =
         s["trials"].as_array().unwrap().iter().map(|t| t["max_abs_error"].as_f64().unwrap()).collect();
     assert_eq!(errors.len(), 30);

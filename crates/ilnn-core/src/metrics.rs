@@ -26,6 +26,32 @@ pub fn first_trial_below(trials: &[TrialSummary], samples: usize, threshold: f64
     trials.iter().find(|t| t.completed && t.horizon == samples && t.max_abs_error < threshold).map(|t| t.trial)
 }
 
+/// How far above the lowest error a pair of trials must be to count in [`measured_contraction`]: near the
+/// settled level the error no longer contracts (the deadzone floor).
+pub const CONTRACTION_ABOVE_SETTLED: f64 = 10.0;
+
+/// The measured per-trial contraction: the median of `e_{i+1}/e_i` over consecutive completed
+/// whole-trajectory trials whose errors are both above [`CONTRACTION_ABOVE_SETTLED`] times the lowest error
+/// of the run (the settled level, the deadzone floor once learning has converged), with the number of
+/// pairs; `None` when no pair is that far above it (the run settled at once, or too few trials).
+pub fn measured_contraction(trials: &[TrialSummary], samples: usize) -> Option<(f64, usize)> {
+    let whole: Vec<&TrialSummary> = trials.iter().filter(|t| t.completed && t.horizon == samples).collect();
+    let settled = whole.iter().map(|t| t.max_abs_error).fold(f64::INFINITY, f64::min);
+    let above = |e: f64| e.is_finite() && e > CONTRACTION_ABOVE_SETTLED * settled;
+    let mut ratios: Vec<f64> = whole
+        .windows(2)
+        .filter(|w| w[1].trial == w[0].trial + 1 && above(w[0].max_abs_error) && above(w[1].max_abs_error))
+        .map(|w| w[1].max_abs_error / w[0].max_abs_error)
+        .collect();
+    if ratios.is_empty() {
+        return None;
+    }
+    ratios.sort_by(f64::total_cmp);
+    let n = ratios.len();
+    let median = if n % 2 == 1 { ratios[n / 2] } else { 0.5 * (ratios[n / 2 - 1] + ratios[n / 2]) };
+    Some((median, n))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -66,5 +92,22 @@ mod tests {
         assert_eq!(first_trial_below(&ts, 10, 1e-3), Some(2), "trial 1 covered only part of the trajectory");
         assert_eq!(first_trial_below(&ts, 10, 1e-4), Some(3));
         assert_eq!(first_trial_below(&ts, 10, 1e-5), None);
+    }
+
+    #[test]
+    fn the_measured_contraction_is_the_median_ratio_above_ten_times_the_settled_error() {
+        // 1, 0.5, 0.2, 0.1, then settled at 1e-3: the pairs above 1e-2 are 0.5, 0.4, 0.5; the median 0.5.
+        let es = [1.0, 0.5, 0.2, 0.1, 1e-3, 1e-3, 1.1e-3];
+        let ts: Vec<TrialSummary> = es.iter().enumerate().map(|(i, &e)| t(i, 10, true, e)).collect();
+        assert_eq!(measured_contraction(&ts, 10), Some((0.5, 3)));
+        // An even number of pairs: the mean of the middle two (0.5 and 0.4; 0.2 -> 1e-3 ends above 1e-2).
+        let even: Vec<TrialSummary> =
+            [1.0, 0.5, 0.2, 1e-3].iter().enumerate().map(|(i, &e)| t(i, 10, true, e)).collect();
+        assert_eq!(measured_contraction(&even, 10), Some((0.45, 2)));
+        // Trials that are not whole (segmental) or not consecutive do not pair; settled at once: none.
+        let gap =
+            [t(0, 10, true, 1.0), t(1, 5, true, 0.1), t(2, 10, true, 0.01), t(3, 10, true, 1e-3), t(4, 10, true, 1e-5)];
+        assert_eq!(measured_contraction(&gap, 10), Some((0.1, 1)), "only trials 2 and 3 pair");
+        assert_eq!(measured_contraction(&[t(0, 10, true, 1e-3), t(1, 10, true, 1e-3)], 10), None);
     }
 }

@@ -246,6 +246,7 @@ pub fn execute(
     summary.interrupted = log.interrupted;
     summary.warnings = warnings;
     summary.sample_rate_margin = setup.margin;
+    summary.warnings.extend(summary.contraction_warning());
     if kind == ControllerKind::Ilnn {
         summary.gains.clone_from(&setup.gains);
     }

@@ -2,7 +2,7 @@
 
 use std::collections::BTreeMap;
 
-use ilnn_core::metrics::{final_max_abs_error, first_trial_below, peak_error, progress};
+use ilnn_core::metrics::{final_max_abs_error, first_trial_below, measured_contraction, peak_error, progress};
 use ilnn_core::{CoreError, SampleRateMargin, SegmentalConfig, TrialSummary};
 use serde::Serialize;
 
@@ -87,8 +87,14 @@ pub struct Summary {
     pub segmental: Option<SegmentalInfo>,
     /// Warnings about the set-up (e.g. initial-state errors outside the deadzone).
     pub warnings: Vec<String>,
-    /// The ILNN's linearised sample-rate margin (docs/robustness.md), or null.
+    /// The ILNN's linearised sample-rate margin (docs/robustness.md), or null. Its `contraction` is the
+    /// predicted per-trial contraction.
     pub sample_rate_margin: Option<SampleRateMargin>,
+    /// The measured per-trial contraction beside it: the median ratio of successive whole trials' errors
+    /// while above 10 times the run's lowest error (`ilnn_core::metrics::measured_contraction`), or null.
+    pub measured_contraction: Option<f64>,
+    /// How many pairs of trials [`Summary::measured_contraction`] is the median of.
+    pub measured_contraction_pairs: usize,
     /// The ILNN gains chosen from the model and the sample period (absent when every gain was given).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gains: Option<ilnn_core::GainChoice>,
@@ -131,7 +137,28 @@ impl Timing {
     }
 }
 
+/// How far apart (as a factor, either way) the predicted and the measured contraction may be before a run
+/// warns.
+pub const CONTRACTION_TOLERANCE: f64 = 2.0;
+
 impl Summary {
+    /// The warning when the measured per-trial contraction is more than [`CONTRACTION_TOLERANCE`] times
+    /// from the predicted one (`sample_rate_margin.contraction`), either way.
+    pub fn contraction_warning(&self) -> Option<String> {
+        let predicted = self.sample_rate_margin.as_ref()?.contraction;
+        let measured = self.measured_contraction?;
+        let factor = if measured > predicted { measured / predicted } else { predicted / measured };
+        (predicted > 0.0 && factor > CONTRACTION_TOLERANCE).then(|| {
+            let how = if measured > predicted { "slower" } else { "faster" };
+            format!(
+                "the error fell by a median factor of {measured:.3} per trial (over {} pairs of trials), {factor:.1}x \
+                 from the predicted contraction {predicted:.3}: this arm learns {how} than the loop model predicts \
+                 (joint damping, friction and actuator dynamics are outside it; docs/own-arm.md)",
+                self.measured_contraction_pairs
+            )
+        })
+    }
+
     /// Build from the trials and the failure.
     pub fn new(ctx: SummaryContext<'_>, trials: Vec<TrialSummary>, failure: Option<&CoreError>) -> Self {
         let thresholds = [("1e-3", 1e-3), ("1e-4", 1e-4), ("1e-5", 1e-5)];
@@ -139,6 +166,7 @@ impl Summary {
             thresholds.iter().map(|(k, v)| (k.to_string(), first_trial_below(&trials, ctx.run.samples, *v))).collect();
         let (horizon_reached, full_trials) = progress(&trials, ctx.run.samples);
         let final_error = final_max_abs_error(&trials, ctx.run.samples);
+        let measured = measured_contraction(&trials, ctx.run.samples);
         Self {
             run: ctx.run,
             peak_error: peak_error(&trials),
@@ -155,6 +183,8 @@ impl Summary {
             interrupted: false,
             warnings: vec![],
             sample_rate_margin: None,
+            measured_contraction: measured.map(|m| m.0),
+            measured_contraction_pairs: measured.map_or(0, |m| m.1),
             gains: None,
             baseline_settings: None,
             trials,
