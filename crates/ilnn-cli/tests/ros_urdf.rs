@@ -211,6 +211,8 @@ fn packages_resolve_from_the_file_the_environment_or_beside_the_urdf_and_a_miss_
     let out = tmp.path().join("run");
     let o = ilnn(&["run", exp.to_str().unwrap(), "--out", out.to_str().unwrap(), "-q"]);
     assert!(o.status.success(), "{}", stderr(&o));
+    // Its Gazebo and transmission blocks are dropped without a word.
+    assert!(!stderr(&o).contains("gazebo") && !stderr(&o).contains("transmission"), "{}", stderr(&o));
     // ROS_PACKAGE_PATH (the package two levels below an entry) and AMENT_PREFIX_PATH (`share/<name>`).
     let with_env = |var: &str, value: &Path| {
         Command::new(env!("CARGO_BIN_EXE_ilnn"))
