@@ -3,13 +3,13 @@
 use std::path::Path;
 
 use ilnn_mujoco::mujoco_rs::prelude::*;
-use ilnn_mujoco::{ModelSource, UrdfOptions, import_urdf, joint_names, load_model};
+use ilnn_mujoco::{ModelSource, UrdfOptions, import_urdf, is_urdf, joint_names, load_model};
 
 /// Print joints, actuators, timestep, sizes and the mass matrix at the initial pose; for a URDF first what
 /// it gives of each movable joint and what became of each mesh.
 pub fn inspect(path: &Path) -> anyhow::Result<()> {
     let model = load_model(&ModelSource::Path(path.to_path_buf()))?;
-    if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("urdf")) {
+    if is_urdf(path) {
         print_urdf(path)?;
     }
     let f = model.ffi();

@@ -126,7 +126,7 @@ pub fn relative_base(base: &Path, target: &Path) -> PathBuf {
     let base = if base.as_os_str().is_empty() { Path::new(".") } else { base };
     let abs = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| std::path::absolute(p).unwrap_or(p.to_path_buf()));
     let base = abs(base);
-    let parent = target.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let parent = crate::paths::parent_dir(target);
     let target = abs(parent).join(target.file_name().unwrap_or_default());
     pathdiff::diff_paths(&base, &target).unwrap_or(base)
 }

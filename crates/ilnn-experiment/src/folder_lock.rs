@@ -23,7 +23,7 @@ pub struct FolderLock {
 impl FolderLock {
     /// The lock file of `folder`: `.<name>.lock` in its parent (the folder itself may not exist yet).
     pub fn path_of(folder: &Path) -> PathBuf {
-        let parent = folder.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        let parent = crate::paths::parent_dir(folder);
         let name = folder.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
         parent.join(format!(".{name}.lock"))
     }

@@ -42,6 +42,7 @@ mod loaded;
 mod out_dir;
 mod outcome;
 mod output;
+mod paths;
 mod plot;
 mod registry;
 mod runnable;

@@ -138,8 +138,9 @@ impl LoadedExperiment {
     /// What loading the plant leaves out that the user should know of: a URDF's geometry dropped by
     /// `[plant] meshes = "none"`.
     pub fn plant_warnings(&self) -> Vec<String> {
-        let urdf = Path::new(&self.exp.plant.model).extension().is_some_and(|e| e.eq_ignore_ascii_case("urdf"));
-        if urdf && self.exp.plant.options.meshes == ilnn_mujoco::MeshSelect::None {
+        if ilnn_mujoco::is_urdf(Path::new(&self.exp.plant.model))
+            && self.exp.plant.options.meshes == ilnn_mujoco::MeshSelect::None
+        {
             vec![format!(
                 "`[plant] meshes = \"none\"` drops every visual and collision geometry of `{}`: nothing collides and \
                  nothing is drawn; the dynamics come from its `<inertial>`s",

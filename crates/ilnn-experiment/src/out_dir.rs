@@ -45,7 +45,7 @@ impl OutDir {
                 ));
             }
         }
-        let parent = target.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        let parent = crate::paths::parent_dir(target);
         fs::create_dir_all(parent).map_err(|e| input!("cannot create `{}`: {e}", parent.display()))?;
         let name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
         let tmp = parent.join(format!(".{name}.tmp-{}", std::process::id()));
@@ -117,22 +117,11 @@ impl OutDir {
                 )));
             }
             let old = self.tmp.with_extension("old");
-            let moved = |from: &Path, to: &Path| {
-                fs::rename(from, to).map_err(|e| {
-                    ExperimentError::Output(format!("cannot move `{}` to `{}`: {e}", from.display(), to.display()))
-                })
-            };
             moved(&self.target, &old)?;
             moved(&self.tmp, &self.target)?;
             fs::remove_dir_all(&old).map_err(|e| write_error(&old, &e))?;
         } else {
-            fs::rename(&self.tmp, &self.target).map_err(|e| {
-                ExperimentError::Output(format!(
-                    "cannot move `{}` to `{}`: {e}",
-                    self.tmp.display(),
-                    self.target.display()
-                ))
-            })?;
+            moved(&self.tmp, &self.target)?;
         }
         self.committed.store(true, Ordering::SeqCst);
         Ok(self.target.clone())
@@ -147,10 +136,16 @@ impl Drop for OutDir {
     }
 }
 
+/// Rename `from` to `to`, an error naming both.
+fn moved(from: &Path, to: &Path) -> Result<()> {
+    fs::rename(from, to)
+        .map_err(|e| ExperimentError::Output(format!("cannot move `{}` to `{}`: {e}", from.display(), to.display())))
+}
+
 /// Write `path` atomically: the bytes go to a hidden temporary name beside it (removed again if anything
 /// fails), are synced, then renamed over `path`; a kill or a full disk leaves the old file or the new one.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let dir = crate::paths::parent_dir(path);
     fs::create_dir_all(dir).map_err(|e| write_error(dir, &e))?;
     let file = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     let tmp = dir.join(format!(".{file}.tmp-{}", std::process::id()));

@@ -15,8 +15,8 @@ pub mod urdf_import;
 pub use error::MujocoError;
 pub use log::{capture_mujoco_log, take_mujoco_log};
 pub use model::{
-    ActuatorMode, ControlledJoint, ModelSource, UrdfJoint, controlled_joints, joint_names, load_model, load_model_for,
-    load_model_with, load_scene, urdf_joints,
+    ActuatorMode, ControlledJoint, ModelSource, UrdfJoint, controlled_joints, is_urdf, joint_names, load_model,
+    load_model_for, load_model_with, load_scene, urdf_joints,
 };
 pub use options::{Integrator, MeshSelect, MujocoPlantOptions, Payload, SinusoidalTorque, TaskSpace, UrdfOptions};
 pub use plant::MujocoPlant;

@@ -8,7 +8,7 @@ use mujoco_rs::wrappers::mj_model::{MjtGeomBase, MjtLightType, MjtTexture};
 
 use crate::error::MujocoError;
 use crate::options::{MujocoPlantOptions, UrdfOptions};
-use crate::urdf_import::import_urdf;
+use crate::urdf_import::{UrdfImport, import_urdf};
 
 /// Where a model comes from.
 #[derive(Debug, Clone, PartialEq)]
@@ -131,7 +131,7 @@ fn edited_spec(
             if !path.is_file() {
                 return Err(MujocoError::ModelNotFound { path: path.display().to_string() });
             }
-            (path.display().to_string(), path.extension().is_some_and(|e| e.eq_ignore_ascii_case("urdf")))
+            (path.display().to_string(), is_urdf(path))
         }
     };
     let load_err = |e: String| MujocoError::ModelLoad { path: shown.clone(), message: error_text(&e) };
@@ -198,11 +198,9 @@ fn edited_spec(
 
 /// A URDF's spec ([`import_urdf`]) with one torque motor per movable joint, limited by its effort.
 fn urdf_spec(path: &Path, opts: &UrdfOptions) -> Result<MjSpec, MujocoError> {
-    let mut spec = import_urdf(path, opts)?.spec;
-    let efforts: Vec<(String, Option<f64>)> =
-        urdf_joints(path)?.into_iter().map(|j| (j.name, (j.effort > 0.0).then_some(j.effort))).collect();
-    for (name, effort) in &efforts {
-        add_motor(&mut spec, name, effort.map(|e| (-e, e)));
+    let UrdfImport { mut spec, robot, .. } = import_urdf(path, opts)?;
+    for j in movable_joints(&robot) {
+        add_motor(&mut spec, &j.name, (j.effort > 0.0).then_some((-j.effort, j.effort)));
     }
     Ok(spec)
 }
@@ -268,7 +266,12 @@ pub struct UrdfJoint {
 pub fn urdf_joints(path: &Path) -> Result<Vec<UrdfJoint>, MujocoError> {
     let robot = urdf_rs::read_file(path)
         .map_err(|e| MujocoError::Urdf { path: path.display().to_string(), message: error_text(&e.to_string()) })?;
-    Ok(robot
+    Ok(movable_joints(&robot))
+}
+
+/// The movable (revolute, continuous, prismatic) joints of a URDF robot.
+fn movable_joints(robot: &urdf_rs::Robot) -> Vec<UrdfJoint> {
+    robot
         .joints
         .iter()
         .filter(|j| {
@@ -283,7 +286,12 @@ pub fn urdf_joints(path: &Path) -> Result<Vec<UrdfJoint>, MujocoError> {
             range: (!matches!(j.joint_type, urdf_rs::JointType::Continuous) && j.limit.upper > j.limit.lower)
                 .then_some((j.limit.lower, j.limit.upper)),
         })
-        .collect())
+        .collect()
+}
+
+/// Whether `path` names a URDF (by its extension, in any case).
+pub fn is_urdf(path: &Path) -> bool {
+    path.extension().is_some_and(|e| e.eq_ignore_ascii_case("urdf"))
 }
 
 /// A controlled joint: its model addresses and its motor.
