@@ -36,7 +36,7 @@ fn an_experiment_built_in_code_is_the_same_as_its_file() {
         goal = [0.5, -0.4]
     "#;
     let from_text = Experiment::from_toml(text, "examples").unwrap().run().unwrap();
-    let bits = |o: &ilnn_experiment::Outcome| o.errors().iter().map(|e| e.to_bits()).collect::<Vec<_>>();
+    let bits = |o: &ilnn_experiment::Outcome| o.errors().unwrap().iter().map(|e| e.to_bits()).collect::<Vec<_>>();
     assert_eq!(bits(&in_code), bits(&from_text));
     assert_eq!(in_code.summary().gains.as_ref().map(|g| g.omega), from_text.summary().gains.as_ref().map(|g| g.omega));
     assert!(in_code.summary().gains.is_some(), "the gains were chosen from the model");
@@ -52,7 +52,7 @@ fn the_ilnn_ends_far_below_pd_feedback() {
     let cmp = exp.compare(&[ControllerKind::Ilnn, ControllerKind::Pd], &mut Silent).unwrap();
     let ilnn = cmp.get(ControllerKind::Ilnn).unwrap().final_error().unwrap();
     let pd = cmp.get(ControllerKind::Pd).unwrap();
-    let pd_errors = pd.errors();
+    let pd_errors = pd.errors().unwrap();
     assert!(pd_errors.windows(2).all(|w| w[0] == w[1]), "PD does not learn: {pd_errors:?}");
     assert!(ilnn < 0.1 * pd.final_error().unwrap(), "ilnn {ilnn:e}, pd {pd_errors:?}");
     assert!(pd.state_json().is_none());

@@ -6,7 +6,7 @@ import ilnn
 
 def test_an_experiment_runs_and_returns_numbers():
     r = ilnn.Experiment.from_toml("examples/two_link.toml", overrides={"trials": 3}).run()
-    assert r.summary["controller"] == "ilnn" and len(r.summary["trials"]) == 3
+    assert r.summary["controller"] == "ilnn" and r.summary["trials_run"] == 3
     assert r.errors.dtype == np.float64 and r.errors.shape == (3,)
     assert r.final_error == r.errors[-1] < 1e-4
     assert np.array_equal(r.trials["max_abs_error"], r.errors)

@@ -87,7 +87,7 @@ fn experiment_seconds(model: &Path, samples: usize, trials: usize) -> anyhow::Re
     let mut c = ilnn_for(&r, dof)?;
     let mut x0 = vec![0.0; 2 * dof];
     r.state_at(0, &mut x0);
-    let opts = ExperimentOptions { trials, divergence_limit: 10.0, traces: TraceSelect::None, scenario: None };
+    let opts = ExperimentOptions { trials, traces: TraceSelect::None, ..ExperimentOptions::default() };
     let mut progress = Progress { next_trial: 0, schedule: Schedule::new(None, r.intervals()) };
     let start = Instant::now();
     let log = run_experiment(&mut plant, &mut c, &r, &x0, &opts, &mut progress, |_, _, _| ControlFlow::Continue(()));

@@ -1,7 +1,8 @@
 //! `ilnn compare <experiment.toml> --controllers ilnn,rbf,pd,pd-ilc,ct --out <dir>`: every listed controller
 //! on the same plant, reference, resets and trials.
 
-use ilnn_experiment::{ControllerKind, OutDir, Outcome, peak_torque};
+use ilnn_experiment::core::TrialSummary;
+use ilnn_experiment::{ControllerKind, OutDir};
 
 use crate::Failure;
 use crate::console::{Console, install_interrupt_handler};
@@ -18,8 +19,8 @@ pub struct CompareArgs {
     pub controllers: Vec<String>,
 }
 
-fn at(o: &Outcome, trial: usize) -> String {
-    o.summary().trials.get(trial).map_or("-".into(), |t| format!("{:.2e}", t.max_abs_error))
+fn at(trials: &[TrialSummary], trial: usize) -> String {
+    trials.get(trial).map_or("-".into(), |t| format!("{:.2e}", t.max_abs_error))
 }
 
 /// Run the comparison and write `<dir>/<controller>/...`, `comparison.csv`, `controllers.csv`,
@@ -47,20 +48,21 @@ pub fn compare(args: &CompareArgs) -> Result<(), Failure> {
     let fmt = |v: Option<usize>| v.map_or("never".to_string(), |i| i.to_string());
     for o in cmp.outcomes() {
         let s = o.summary();
-        let last = s.trials.len().saturating_sub(1);
+        let t = o.trials()?;
+        let last = s.trials_run.saturating_sub(1);
         println!(
             "{:<8} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>9.2} {:>11.3}{}",
             s.run.controller,
-            at(o, 0),
-            at(o, 1),
-            at(o, 5),
-            at(o, 10),
-            at(o, 20),
-            at(o, last),
+            at(&t, 0),
+            at(&t, 1),
+            at(&t, 5),
+            at(&t, 10),
+            at(&t, 20),
+            at(&t, last),
             fmt(s.first_trial_below["1e-3"]),
             fmt(s.first_trial_below["1e-4"]),
             s.run.parameter_count,
-            peak_torque(o),
+            o.summary().peak_torque,
             o.control_seconds_per_sample() * 1e6,
             s.failure.as_ref().map(|f| format!("  diverged: {}", f.message)).unwrap_or_default()
         );

@@ -51,7 +51,7 @@ fn trace_file(dir: &Path, trial: usize, trials: usize) -> anyhow::Result<PathBuf
 pub fn render(args: &RenderArgs) -> anyhow::Result<()> {
     // The run folder as `resume` reads it: the checkpoint checked, the experiment's paths from the folder.
     let (cp, le, _) = read_checkpoint(&args.dir, None)?;
-    let trace = trace_file(&args.dir, args.trial, cp.trials.len())?;
+    let trace = trace_file(&args.dir, args.trial, cp.stats.trials)?;
     let opts = &le.exp.plant.options;
     let mut model = load_scene(&ModelSource::Path(le.model_path()), &le.plant_options())?;
     let joints = controlled_joints(&model, opts.joints.as_deref())?;

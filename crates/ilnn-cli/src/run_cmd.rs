@@ -85,7 +85,7 @@ fn report(outcome: &Outcome, shown: &Path) -> Result<(), Failure> {
     if outcome.interrupted() {
         return Err(Failure::Interrupted(format!(
             "interrupted after trial {}; outputs and checkpoint saved; continue with `ilnn resume {}`",
-            outcome.trials().len().saturating_sub(1),
+            s.trials_run.saturating_sub(1),
             dir.display()
         )));
     }

@@ -42,10 +42,12 @@ fn demo_learns_and_is_byte_identical_twice() {
     let s = summary(&a);
     assert_eq!(s["controller"], "ilnn");
     assert_eq!(s["diverged"], false);
-    assert_eq!(s["trials"].as_array().unwrap().len(), 60);
+    assert_eq!(s["trials_run"], 60);
+    let rows = trials(&a);
+    assert_eq!(rows.len(), 60);
     // The README's figures, with the automatic gains: 1.0e-4 rad in trial 0, below 1e-4 from trial 1
     // (1.7e-5 rad), settling at the deadzone floor ε/Λ = 5e-5/Λ ≈ 3.6e-7 rad (2x slack on errors, ±2 trials).
-    let e: Vec<f64> = s["trials"].as_array().unwrap().iter().map(|t| t["max_abs_error"].as_f64().unwrap()).collect();
+    let e = errors(&a);
     assert!((0.5e-4..2e-4).contains(&e[0]), "trial 0: {}", e[0]);
     assert!(s["first_trial_below"]["1e-4"].as_u64().unwrap() <= 3, "{}", s["first_trial_below"]);
     assert!(e[1] < 2.0 * 1.74e-5, "trial 1: {}", e[1]);
@@ -64,7 +66,7 @@ fn demo_learns_and_is_byte_identical_twice() {
     assert_eq!(s["measured_contraction_pairs"].as_u64().unwrap() as usize, pairs.len());
     assert_eq!(pairs.len(), 1);
     assert_eq!(measured, pairs[0]);
-    let t0 = &s["trials"][0];
+    let t0 = &rows[0];
     for key in [
         "trial",
         "horizon",
@@ -74,8 +76,14 @@ fn demo_learns_and_is_byte_identical_twice() {
         "rms_error",
         "max_abs_torque",
         "saturated_fraction",
+        "end",
+        "max_error_sample",
+        "k2_max",
+        "k2_premise_failed",
+        "sv_clamped",
+        "learned_samples",
     ] {
-        assert!(t0.get(key).is_some(), "trial object lacks `{key}`");
+        assert!(t0.get(key).is_some(), "trials.csv lacks `{key}`");
     }
     assert!(s["peak_error"].as_f64().unwrap() >= t0["max_abs_error"].as_f64().unwrap());
     assert_eq!(std::fs::read(a.join("trials.csv")).unwrap(), std::fs::read(b.join("trials.csv")).unwrap());
@@ -99,7 +107,8 @@ fn resumed_run_equals_the_uninterrupted_one() {
     for f in ["trials.csv", "trace_first.csv", "trace_last.csv", "state.json"] {
         assert_eq!(std::fs::read(a.join(f)).unwrap(), std::fs::read(b.join(f)).unwrap(), "{f} differs");
     }
-    assert_eq!(summary(&a)["trials"].as_array().unwrap().len(), 20);
+    assert_eq!(summary(&a)["trials_run"], 20);
+    assert_eq!(trials(&a).len(), 20);
     let o = ilnn(&["resume", dir.path().to_str().unwrap()]);
     assert_clean_failure(&o, 2, &["checkpoint.json"]);
 }

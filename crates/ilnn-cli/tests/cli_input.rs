@@ -95,7 +95,7 @@ fn divergence_exits_3_and_writes_the_summary() {
     let s = summary(&out);
     assert_eq!(s["diverged"], true);
     assert!(s["failure"]["trial"].is_u64() && s["failure"]["sample"].is_u64());
-    assert!(s["trials"].as_array().unwrap().iter().all(|t| t["max_abs_error"].is_f64()));
+    assert!(trials(&out).iter().all(|t| t["max_abs_error"].is_f64()));
 }
 
 #[test]
@@ -200,7 +200,7 @@ fn summaries_count_only_whole_trajectory_trials_and_an_unreachable_precision_is_
     assert!(o.status.success(), "{}", stderr(&o));
     let s = summary(&out);
     let samples = s["samples"].as_u64().unwrap();
-    let trials = s["trials"].as_array().unwrap();
+    let trials = trials(&out);
     let short: Vec<f64> = trials
         .iter()
         .filter(|t| t["completed"] == true && t["horizon"].as_u64().unwrap() < samples)

@@ -3,6 +3,8 @@
 
 mod common;
 
+use std::path::Path;
+
 use common::*;
 
 #[test]
@@ -15,9 +17,9 @@ fn segmental_example_keeps_the_bound_and_ends_precise() {
     let s = summary(&seg);
     let (b, p) = (s["segmental"]["bound"].as_f64().unwrap(), s["segmental"]["precision"].as_f64().unwrap());
     assert!(s["peak_error"].as_f64().unwrap() <= 1.05 * b, "peak {} vs B {b}", s["peak_error"]);
-    let trials = s["trials"].as_array().unwrap();
-    assert!(trials.iter().any(|t| t["stopped_at"].is_u64()), "some trial was stopped at the bound");
-    let last = trials.last().unwrap();
+    let rows = trials(&seg);
+    assert!(rows.iter().any(|t| t["stopped_at"].is_u64()), "some trial was stopped at the bound");
+    let last = rows.last().unwrap();
     assert_eq!(last["completed"], true);
     assert_eq!(last["horizon"], 2000);
     assert!(last["max_abs_error"].as_f64().unwrap() < p);
@@ -37,8 +39,8 @@ fn segmental_example_keeps_the_bound_and_ends_precise() {
     // docs/segmental.md's table (2x on errors and sample counts, ±2 trials): segmental peak 2.036e-3 rad
     // (1.02 B), first whole trial below P at 8 after 6,878 simulated samples; whole trajectory peak 6.972e-3
     // rad, below P at trial 4 after 10,000; both end at 2.5e-6 rad.
-    let below_p = |s: &serde_json::Value| {
-        let t = s["trials"].as_array().unwrap();
+    let below_p = |dir: &Path| {
+        let t = trials(dir);
         let i = t
             .iter()
             .position(|t| t["completed"] == true && t["horizon"] == 2000 && t["max_abs_error"].as_f64().unwrap() < p)
@@ -49,9 +51,10 @@ fn segmental_example_keeps_the_bound_and_ends_precise() {
     };
     let near = |v: f64, doc: f64| (doc / 2.0..2.0 * doc).contains(&v);
     for (name, run, peak, first, simulated) in
-        [("segmental", &s, 2.036e-3, 8, 6878.0), ("whole", &w, 6.972e-3, 4, 10_000.0)]
+        [("segmental", (&s, &seg), 2.036e-3, 8, 6878.0), ("whole", (&w, &whole), 6.972e-3, 4, 10_000.0)]
     {
-        let (i, n) = below_p(run);
+        let (run, dir) = run;
+        let (i, n) = below_p(dir);
         assert!(near(run["peak_error"].as_f64().unwrap(), peak), "{name}: peak {}", run["peak_error"]);
         assert!(i.abs_diff(first) <= 2 && near(n as f64, simulated), "{name}: below P at trial {i} after {n} samples");
         assert!(
@@ -78,7 +81,7 @@ fn segmental_example_keeps_the_bound_and_ends_precise() {
     assert!(o.status.success(), "{}", stderr(&o));
     let ps = summary(&paper);
     assert!(ps["first_trial_below"]["1e-3"].is_null() && ps["final_max_abs_error"].is_null());
-    let reach = ps["trials"].as_array().unwrap().iter().filter_map(|t| t["stopped_at"].as_u64()).max().unwrap();
+    let reach = trials(&paper).iter().filter_map(|t| t["stopped_at"].as_u64()).max().unwrap();
     assert!(near(reach as f64, 1354.0), "stops reached sample {reach}");
     assert!(near(ps["peak_error"].as_f64().unwrap(), 2.092e-3) && ps["peak_error"].as_f64().unwrap() / b < 1.06);
     // The plot of both runs parses as SVG and carries both series.
@@ -135,7 +138,8 @@ fn compare_ranks_the_ilnn_against_the_baselines() {
     for c in ["ilnn", "rbf", "pd", "pd-ilc", "ct"] {
         let s = summary(&out.join(c));
         assert_eq!(s["controller"], c);
-        assert_eq!(s["trials"].as_array().unwrap().len(), 60);
+        assert_eq!(s["trials_run"], 60);
+        assert_eq!(trials(&out.join(c)).len(), 60);
     }
     assert_eq!(summary(&out.join("rbf"))["parameter_count"], 14, "7 nodes per joint");
     let csv = std::fs::read_to_string(out.join("comparison.csv")).unwrap();
@@ -196,10 +200,10 @@ fn three_link_arm_tracks_its_tip_path_and_the_joints_stay_bounded() {
     let first = s["first_trial_below"]["1e-4"].as_u64().expect("reaches 1e-4 m") as usize;
     assert!(first <= 4, "first trial below 1e-4 m: {first}");
     assert!(s["first_trial_below"]["1e-5"].as_u64().unwrap().abs_diff(8) <= 2, "{}", s["first_trial_below"]);
-    let trials = s["trials"].as_array().unwrap();
-    let e = |i: usize| trials[i]["max_abs_error"].as_f64().unwrap();
+    let rows = trials(&out);
+    let e = |i: usize| rows[i]["max_abs_error"].as_f64().unwrap();
     assert!((2.1e-4..8.4e-4).contains(&e(0)) && (0.55e-6..2.2e-6).contains(&e(99)), "{} {}", e(0), e(99));
-    assert!(trials[first..].iter().all(|t| t["max_abs_error"].as_f64().unwrap() < 1e-4), "stays below 1e-4 m");
+    assert!(rows[first..].iter().all(|t| t["max_abs_error"].as_f64().unwrap() < 1e-4), "stays below 1e-4 m");
     assert!(stderr(&o).contains("no gains of the automatic family keep the safety factor"), "{}", stderr(&o));
     // Joint motion (state0..2 are the joints of the task-space plant) is the same in trial 0 and trial 99.
     for j in 0..3 {
@@ -237,7 +241,7 @@ fn three_link_arm_tracks_its_tip_path_and_the_joints_stay_bounded() {
         "controller.nominal.along_path=false",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let t = summary(&single)["trials"].as_array().unwrap().clone();
+    let t = trials(&single);
     let (e0, e20) = (t[0]["max_abs_error"].as_f64().unwrap(), t[20]["max_abs_error"].as_f64().unwrap());
     assert!(e0 < 1e-3 && e20 > 0.5, "single matrix: {e0:e} then {e20:e}");
     // Baselines are joint-space controllers: a clear error.
@@ -293,9 +297,7 @@ fn learning_g_changes_it_and_helps_on_a_wrong_nominal() {
             &format!("controller.gamma_g=[{gamma_g}]"),
         ]);
         assert!(o.status.success(), "{}", stderr(&o));
-        let s = summary(&out);
-        let e: Vec<f64> =
-            s["trials"].as_array().unwrap().iter().map(|t| t["max_abs_error"].as_f64().unwrap()).collect();
+        let e = errors(&out);
         let state: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("state.json")).unwrap()).unwrap();
         let wg_nonzero = state["wg"].as_array().unwrap().iter().any(|w| w.as_f64().unwrap() != 0.0);
         (e, wg_nonzero)
@@ -334,8 +336,7 @@ fn the_paper_preset_converges_then_grows_back_without_the_lead() {
         .concat();
         let o = ilnn(&args);
         assert!(o.status.success(), "{}", stderr(&o));
-        let s = summary(&out);
-        s["trials"].as_array().unwrap().iter().map(|t| t["max_abs_error"].as_f64().unwrap()).collect::<Vec<f64>>()
+        common::errors(&out)
     };
     let paper = errors(&[]);
     let best = (0..paper.len()).min_by(|a, b| paper[*a].total_cmp(&paper[*b])).unwrap();

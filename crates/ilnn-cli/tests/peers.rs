@@ -4,6 +4,8 @@
 //! within 30 trials, and neither diverges nor drifts back above 1e-4 over 100 trials. The ROS description
 //! packages of `example-robot-data` (URDFs with `package://` meshes) load in under 2 s and learn the same way.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
@@ -47,8 +49,7 @@ fn peer(name: &str, (t0, first_doc, last_doc): (f64, usize, f64), slow: bool) ->
         assert!(measured < 2.0 * predicted && measured > predicted / 2.0, "{name}: {measured} vs {predicted}");
         assert!(!err.contains("warning"), "{name}: run warns: {err}");
     }
-    let errors: Vec<f64> =
-        s["trials"].as_array().unwrap().iter().map(|t| t["max_abs_error"].as_f64().unwrap()).collect();
+    let errors = common::errors(&out);
     assert_eq!(errors.len(), 100);
     let first = errors.iter().position(|e| *e < 1e-4).unwrap_or_else(|| panic!("{name} never learns: {errors:?}"));
     assert!(first < 30, "{name}: below 1e-4 rad only from trial {first}: {errors:?}");
@@ -177,8 +178,7 @@ fn ros_peer(name: &str, joints: usize, mesh: &str, (t0, first_doc, last_doc): (f
     assert_eq!(s["joints"].as_array().unwrap().len(), joints);
     let (predicted, measured) = contractions(&s);
     assert!(measured < 2.0 * predicted && measured > predicted / 2.0, "{name}: {measured} vs {predicted}");
-    let errors: Vec<f64> =
-        s["trials"].as_array().unwrap().iter().map(|t| t["max_abs_error"].as_f64().unwrap()).collect();
+    let errors = common::errors(&out);
     assert_eq!(errors.len(), 30);
     let first = errors.iter().position(|e| *e < 1e-4).unwrap_or_else(|| panic!("{name} never learns: {errors:?}"));
     assert!(errors[first..].iter().all(|e| *e < 1e-4), "{name}: drifts back above 1e-4: {errors:?}");

@@ -1,6 +1,8 @@
 //! The robustness scenarios of `examples/robustness/`, and the config loader against random and malformed
 //! experiment files.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -18,13 +20,15 @@ fn run(name: &str, dir: &Path) -> (Output, serde_json::Value) {
     run_with(name, dir, &[])
 }
 
-/// Run `examples/robustness/<name>.toml` into `<dir>/<name>` with extra arguments; the output and summary.
+/// Run `examples/robustness/<name>.toml` into `<dir>/<name>` with extra arguments; the output and summary,
+/// with the rows of `trials.csv` beside it as its `trials`.
 fn run_with(name: &str, dir: &Path, extra: &[&str]) -> (Output, serde_json::Value) {
     let exp = root().join("examples/robustness").join(format!("{name}.toml"));
     let out = dir.join(name);
     let args = [&["run", exp.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"], extra].concat();
     let o = ilnn(&args);
-    let s = serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    let mut s: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    s["trials"] = common::trials(&out).into();
     (o, s)
 }
 
@@ -209,7 +213,8 @@ fn an_unstable_gain_is_caught_and_the_last_good_checkpoint_kept() {
     }
     let cp: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("checkpoint.json")).unwrap()).unwrap();
     assert_eq!(cp["progress"]["next_trial"].as_u64().unwrap(), trial, "the checkpoint is the last good trial");
-    assert_eq!(cp["trials"].as_array().unwrap().len() as u64, trial);
+    assert_eq!(cp["stats"]["trials"].as_u64().unwrap(), trial);
+    assert_eq!(common::trials(&out).len() as u64, trial, "trials.csv holds the good trials");
 }
 
 /// The demo experiment with an absolute model path, one `key = value` per line.

@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
 use common::*;
+use sha2::{Digest, Sha256};
 
 /// `ilnn args...` run in `cwd`.
 fn ilnn_in(cwd: &Path, args: &[&str]) -> Output {
@@ -220,4 +221,53 @@ fn a_torn_or_altered_checkpoint_is_refused_with_exit_2_and_the_folder_is_untouch
         assert_eq!(std::fs::read(&cp).unwrap(), d, "the checkpoint is left as it was");
         assert_eq!(std::fs::read(p.join("good/trials.csv")).unwrap(), trials);
     }
+}
+
+/// A run keeps no trial in its checkpoint: after 5 and after 60 trials `checkpoint.json` besides the learned
+/// state (whose digits change as it learns) differs by a few digits of its statistics only, while `trials.csv` holds every trial and is cut back by a resume to what
+/// the checkpoint covers (a half row a kill left is dropped).
+#[test]
+fn checkpoints_stay_the_same_size_and_trials_csv_is_the_journal() {
+    let dir = tempfile::tempdir().unwrap();
+    let exp = experiment(dir.path(), "e.toml", "", "[output]\ncheckpoint_every = 5\ntraces = \"first_last\"");
+    let size = |out: &Path| {
+        let mut cp: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(out.join("checkpoint.json")).unwrap()).unwrap();
+        cp.as_object_mut().unwrap().remove("state").expect("a learned state");
+        serde_json::to_vec(&cp).unwrap().len() as i64
+    };
+    let (short, long) = (dir.path().join("short"), dir.path().join("long"));
+    for (out, n) in [(&short, "5"), (&long, "60")] {
+        ok(&ilnn(&["run", exp.to_str().unwrap(), "--out", out.to_str().unwrap(), "-q", "--trials", n]), "run");
+    }
+    assert!((size(&long) - size(&short)).abs() < 100, "checkpoint {} vs {} bytes", size(&long), size(&short));
+    assert_eq!(trials(&long).len(), 60);
+    assert_eq!(summary(&long)["trials_run"], 60);
+    let cp: serde_json::Value = serde_json::from_slice(&std::fs::read(long.join("checkpoint.json")).unwrap()).unwrap();
+    let csv = std::fs::read(long.join("trials.csv")).unwrap();
+    assert_eq!(cp["journal"]["bytes"].as_u64().unwrap(), csv.len() as u64);
+    let sha: String = Sha256::digest(&csv).iter().map(|b| format!("{b:02x}")).collect();
+    assert_eq!(cp["journal"]["sha256"], sha.as_str());
+    assert_eq!(cp["stats"]["trials"], 60);
+    // A killed run's rows after its checkpoint, and half a row, go on resume; the result is the whole run's.
+    let whole = std::fs::read(long.join("trials.csv")).unwrap();
+    ok(
+        &ilnn(&["run", exp.to_str().unwrap(), "--out", short.to_str().unwrap(), "-q", "--force", "--trials", "40"]),
+        "40",
+    );
+    let mut torn = std::fs::read(short.join("trials.csv")).unwrap();
+    torn.extend_from_slice(&whole[torn.len()..torn.len() + 150]);
+    std::fs::write(short.join("trials.csv"), &torn).unwrap();
+    ok(&ilnn(&["resume", short.to_str().unwrap(), "--trials", "60", "-q"]), "resume");
+    assert_eq!(std::fs::read(short.join("trials.csv")).unwrap(), whole);
+    // Rows that do not match the checkpoint (a digit changed in a trial's notes) are refused, and left as
+    // they are.
+    let mut bad = whole.clone();
+    let at = bad.len() / 2 + bad[bad.len() / 2..].iter().position(|b| b.is_ascii_digit()).unwrap();
+    bad[at] = if bad[at] == b'1' { b'2' } else { b'1' };
+    let before_last = String::from_utf8_lossy(&bad).to_string();
+    std::fs::write(long.join("trials.csv"), &bad).unwrap();
+    let o = ilnn(&["resume", long.to_str().unwrap(), "--trials", "61", "-q"]);
+    assert_clean_failure(&o, 2, &["trials.csv", "does not match the checkpoint"]);
+    assert_eq!(std::fs::read_to_string(long.join("trials.csv")).unwrap(), before_last);
 }

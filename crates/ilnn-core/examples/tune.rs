@@ -15,7 +15,7 @@ fn main() {
     let mut ctrl = Ilnn::new(settings, &reference).unwrap();
     let mut x0 = vec![0.0; 4];
     reference.state_at(0, &mut x0);
-    let opts = ExperimentOptions { trials, divergence_limit: 10.0, traces: TraceSelect::None, scenario: None };
+    let opts = ExperimentOptions { trials, traces: TraceSelect::None, ..ExperimentOptions::default() };
     let mut progress = Progress { next_trial: 0, schedule: Schedule::new(None, reference.intervals()) };
     let log = run_experiment(&mut arm, &mut ctrl, &reference, &x0, &opts, &mut progress, |t, _, _| {
         let s = &t.summary;

@@ -36,7 +36,7 @@
 //! let mut ilnn = Ilnn::new(IlnnConfig::default().validate(2, 2).unwrap(), &reference).unwrap();
 //! let mut x0 = vec![0.0; 4];
 //! reference.state_at(0, &mut x0);
-//! let opts = ExperimentOptions { trials: 20, divergence_limit: 10.0, traces: TraceSelect::None, scenario: None };
+//! let opts = ExperimentOptions { trials: 20, traces: TraceSelect::None, ..ExperimentOptions::default() };
 //! let mut progress = Progress { next_trial: 0, schedule: Schedule::new(None, reference.intervals()) };
 //! let log = run_experiment(&mut arm, &mut ilnn, &reference, &x0, &opts, &mut progress, |_, _, _| {
 //!     ControlFlow::Continue(())
@@ -66,6 +66,7 @@ pub mod runner;
 pub mod scenario;
 pub mod schedule;
 pub mod testing;
+pub mod trial_stats;
 
 pub use analytic::{TwoLinkArm, TwoLinkParams};
 pub use auto_gains::{GainChoice, GainOverrides, Safety, choose_gains, feedback_bandwidth};
@@ -91,6 +92,7 @@ pub use reference_spec::{ReferenceSpec, Sinusoid};
 pub use runner::{ExperimentLog, ExperimentOptions, Progress, Runner, TraceSelect, TrialOptions, run_experiment};
 pub use scenario::Scenario;
 pub use schedule::{Extension, Growth, Schedule, SegmentalConfig};
+pub use trial_stats::{BELOW_THRESHOLDS, TrialStats};
 
 /// nalgebra, re-exported so that users never mix versions.
 pub use nalgebra;

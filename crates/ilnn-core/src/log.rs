@@ -94,3 +94,23 @@ pub struct TrialLog {
     /// The trace, where requested.
     pub trace: Option<Trace>,
 }
+
+#[cfg(test)]
+impl TrialSummary {
+    /// A trial of `horizon` samples with error `e`, completed or stopped at its horizon (for tests).
+    pub(crate) fn of(trial: usize, horizon: usize, completed: bool, e: f64) -> Self {
+        Self {
+            trial,
+            horizon,
+            completed,
+            stopped_at: (!completed).then_some(horizon),
+            end: if completed { EndReason::Completed } else { EndReason::BoundExceeded },
+            max_abs_error: e,
+            max_error_sample: 0,
+            rms_error: e,
+            max_abs_torque: 0.0,
+            saturated_fraction: 0.0,
+            notes: TrialNotes::default(),
+        }
+    }
+}

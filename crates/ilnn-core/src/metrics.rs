@@ -35,43 +35,60 @@ pub const CONTRACTION_ABOVE_SETTLED: f64 = 10.0;
 /// of the run (the settled level, the deadzone floor once learning has converged), with the number of
 /// pairs; `None` when no pair is that far above it (the run settled at once, or too few trials).
 pub fn measured_contraction(trials: &[TrialSummary], samples: usize) -> Option<(f64, usize)> {
-    let whole: Vec<&TrialSummary> = trials.iter().filter(|t| t.completed && t.horizon == samples).collect();
-    let settled = whole.iter().map(|t| t.max_abs_error).fold(f64::INFINITY, f64::min);
-    let above = |e: f64| e.is_finite() && e > CONTRACTION_ABOVE_SETTLED * settled;
-    let mut ratios: Vec<f64> = whole
-        .windows(2)
-        .filter(|w| w[1].trial == w[0].trial + 1 && above(w[0].max_abs_error) && above(w[1].max_abs_error))
-        .map(|w| w[1].max_abs_error / w[0].max_abs_error)
-        .collect();
-    if ratios.is_empty() {
-        return None;
+    let whole = || trials.iter().filter(|t| t.completed && t.horizon == samples);
+    let settled = whole().map(|t| t.max_abs_error).fold(f64::INFINITY, f64::min);
+    let mut pairs = ContractionPairs::new(settled);
+    whole().for_each(|t| pairs.push(t.trial, t.max_abs_error));
+    pairs.median()
+}
+
+/// The ratios [`measured_contraction`] takes the median of, gathered one completed whole-trajectory trial
+/// at a time (in trial order) once the settled error is known, e.g. while reading a run's trials back from
+/// disk: only the pairs above [`CONTRACTION_ABOVE_SETTLED`] times it are kept.
+#[derive(Debug, Clone)]
+pub struct ContractionPairs {
+    above: f64,
+    last: Option<(usize, f64)>,
+    ratios: Vec<f64>,
+}
+
+impl ContractionPairs {
+    /// Pairs above [`CONTRACTION_ABOVE_SETTLED`] times `settled`, the lowest error of the run's whole trials.
+    pub fn new(settled: f64) -> Self {
+        Self { above: CONTRACTION_ABOVE_SETTLED * settled, last: None, ratios: vec![] }
     }
-    ratios.sort_by(f64::total_cmp);
-    let n = ratios.len();
-    let median = if n % 2 == 1 { ratios[n / 2] } else { 0.5 * (ratios[n / 2 - 1] + ratios[n / 2]) };
-    Some((median, n))
+
+    /// The next completed whole-trajectory trial: a pair with the one before when they are consecutive and
+    /// both above the threshold.
+    pub fn push(&mut self, trial: usize, error: f64) {
+        let above = |e: f64| e.is_finite() && e > self.above;
+        if let Some((i, e)) = self.last
+            && trial == i + 1
+            && above(e)
+            && above(error)
+        {
+            self.ratios.push(error / e);
+        }
+        self.last = Some((trial, error));
+    }
+
+    /// The median ratio and the number of pairs; `None` without a pair.
+    pub fn median(mut self) -> Option<(f64, usize)> {
+        if self.ratios.is_empty() {
+            return None;
+        }
+        self.ratios.sort_by(f64::total_cmp);
+        let (r, n) = (&self.ratios, self.ratios.len());
+        Some((if n % 2 == 1 { r[n / 2] } else { 0.5 * (r[n / 2 - 1] + r[n / 2]) }, n))
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::log::EndReason;
-    use crate::log::TrialNotes;
 
     fn t(trial: usize, horizon: usize, completed: bool, e: f64) -> TrialSummary {
-        TrialSummary {
-            trial,
-            horizon,
-            completed,
-            stopped_at: (!completed).then_some(horizon),
-            end: if completed { EndReason::Completed } else { EndReason::BoundExceeded },
-            max_abs_error: e,
-            max_error_sample: 0,
-            rms_error: e,
-            max_abs_torque: 0.0,
-            saturated_fraction: 0.0,
-            notes: TrialNotes::default(),
-        }
+        TrialSummary::of(trial, horizon, completed, e)
     }
 
     #[test]

@@ -11,6 +11,7 @@ use crate::plant::Plant;
 use crate::reference::Reference;
 use crate::scenario::Scenario;
 use crate::schedule::Schedule;
+use crate::trial_stats::TrialStats;
 
 /// What the controller sees: the state `x`, plus the scenario's measurement noise (written into `xm`) if
 /// there is one.
@@ -205,14 +206,24 @@ pub enum TraceSelect {
 /// Options of an experiment.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExperimentOptions {
-    /// Trials in all (including those already run when resuming).
+    /// Trials in all (including those already run when resuming). Default 60.
     pub trials: usize,
-    /// An error above this (rad) is divergence.
+    /// An error above this is divergence, rad (m in task space). Default 10.
     pub divergence_limit: f64,
-    /// Traces to keep.
+    /// Traces to keep. Default the first and the last.
     pub traces: TraceSelect,
-    /// Measurement noise and initial-state errors, if any.
+    /// Measurement noise and initial-state errors, if any. Default none.
     pub scenario: Option<Scenario>,
+    /// Keep every trial's summary in [`ExperimentLog::trials`] (default); when false only their running
+    /// statistics [`ExperimentLog::stats`] are kept, so memory stays flat over any number of trials (the
+    /// caller sees each trial in `on_trial`, e.g. to append it to a file).
+    pub keep_trials: bool,
+}
+
+impl Default for ExperimentOptions {
+    fn default() -> Self {
+        Self { trials: 60, divergence_limit: 10.0, traces: TraceSelect::default(), scenario: None, keep_trials: true }
+    }
 }
 
 impl ExperimentOptions {
@@ -241,10 +252,12 @@ pub struct Progress {
 }
 
 /// What an experiment produced: per-trial summaries, the kept traces, and how it ended.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct ExperimentLog {
-    /// One summary per trial run.
+    /// One summary per trial run (empty unless [`ExperimentOptions::keep_trials`]).
     pub trials: Vec<TrialSummary>,
+    /// The running statistics of the trials run in this call.
+    pub stats: TrialStats,
     /// Kept traces, by trial index.
     pub traces: Vec<(usize, Trace)>,
     /// The divergence (or plant failure) that ended it early, if any.
@@ -267,7 +280,13 @@ pub fn run_experiment<P: Plant + ?Sized, C: Controller + Learner + ?Sized>(
     mut on_trial: impl FnMut(&TrialLog, &Progress, &C) -> ControlFlow<()>,
 ) -> ExperimentLog {
     let mut runner = Runner::new(plant.state_dim(), plant.input_dim()).with_scenario(opts.scenario.clone());
-    let mut log = ExperimentLog::default();
+    let mut log = ExperimentLog {
+        trials: vec![],
+        stats: TrialStats::new(reference.intervals()),
+        traces: vec![],
+        failure: None,
+        interrupted: false,
+    };
     while progress.next_trial < opts.trials {
         let trial = progress.next_trial;
         let trace = match opts.traces {
@@ -293,7 +312,10 @@ pub fn run_experiment<P: Plant + ?Sized, C: Controller + Learner + ?Sized>(
                 if let Some(t) = tl.trace.take() {
                     log.traces.push((trial, t));
                 }
-                log.trials.push(tl.summary);
+                log.stats.push(&tl.summary);
+                if opts.keep_trials {
+                    log.trials.push(tl.summary);
+                }
                 if flow.is_break() {
                     log.interrupted = progress.next_trial < opts.trials;
                     break;

@@ -29,7 +29,7 @@ fn ilnn(cfg: &IlnnConfig, r: &Reference) -> Ilnn {
 fn run(cfg: &IlnnConfig, trials: usize) -> ExperimentLog {
     let r = reference();
     let mut c = ilnn(cfg, &r);
-    let opts = ExperimentOptions { trials, divergence_limit: 10.0, traces: TraceSelect::None, scenario: None };
+    let opts = ExperimentOptions { trials, traces: TraceSelect::None, ..ExperimentOptions::default() };
     let mut p = Progress { next_trial: 0, schedule: Schedule::new(None, r.intervals()) };
     run_experiment(&mut arm(), &mut c, &r, &x0(&r), &opts, &mut p, |_, _, _| ControlFlow::Continue(()))
 }

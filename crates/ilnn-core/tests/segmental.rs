@@ -12,7 +12,7 @@ fn run(reference: &Reference, seg: SegmentalConfig, trials: usize) -> Experiment
     let mut c = Ilnn::new(IlnnConfig::default().validate(2, 2).unwrap(), reference).unwrap();
     let mut x0 = vec![0.0; 4];
     reference.state_at(0, &mut x0);
-    let opts = ExperimentOptions { trials, divergence_limit: 10.0, traces: TraceSelect::All, scenario: None };
+    let opts = ExperimentOptions { trials, traces: TraceSelect::All, ..ExperimentOptions::default() };
     let mut p = Progress { next_trial: 0, schedule: Schedule::new(Some(seg), reference.intervals()) };
     run_experiment(&mut arm, &mut c, reference, &x0, &opts, &mut p, |_, _, _| ControlFlow::Continue(()))
 }

@@ -7,11 +7,12 @@
 
 use std::path::{Path, PathBuf};
 
-use ilnn_core::{Progress, Trace, TrialSummary};
+use ilnn_core::{Progress, Trace, TrialStats};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 use crate::error::{Result, input};
+use crate::journal::JournalMark;
 use crate::loaded::LoadedExperiment;
 use crate::out_dir::OutDir;
 use crate::setup::Setup;
@@ -32,8 +33,11 @@ pub struct Checkpoint {
     pub progress: Progress,
     /// The controller's learned state.
     pub state: Option<serde_json::Value>,
-    /// Every trial so far.
-    pub trials: Vec<TrialSummary>,
+    /// The running statistics of every trial so far (the trials themselves are in `trials.csv`).
+    pub stats: TrialStats,
+    /// How many bytes of `trials.csv` hold the trials so far, and their sha256: a resume checks them and
+    /// cuts the file back to this length.
+    pub journal: JournalMark,
     /// Trace of trial 0, when kept.
     pub first_trace: Option<Trace>,
     /// The experiment file as the run named it (so that a resumed run's summary is the uninterrupted one's).
@@ -181,13 +185,14 @@ pub fn check_against(cp: &Checkpoint, setup: &Setup, dir: &Path) -> Result<()> {
     if samples != setup.reference.intervals()
         || horizon == 0
         || horizon > samples
-        || cp.trials.len() != cp.progress.next_trial
+        || cp.stats.trials != cp.progress.next_trial
+        || cp.stats.samples != samples
     {
         return Err(input!(
             "`{}` does not match `experiment.toml`: its schedule has {samples} samples and horizon {horizon}, and {} \
              trials for next trial {}; the reference has {} samples; rerun with `ilnn run` instead",
             dir.join("checkpoint.json").display(),
-            cp.trials.len(),
+            cp.stats.trials,
             cp.progress.next_trial,
             setup.reference.intervals()
         ));

@@ -5,12 +5,13 @@ use std::path::{Path, PathBuf};
 
 use ilnn_core::Formulation;
 
+use crate::curve::Curve;
 use crate::error::Result;
 use crate::loaded::LoadedExperiment;
 use crate::out_dir::OutDir;
 use crate::outcome::Outcome;
 use crate::output::write_outputs;
-use crate::plot::{Curve, learning_curves};
+use crate::plot::learning_curves;
 use crate::registry::ControllerKind;
 
 /// The outcomes of [`crate::Experiment::compare`], in the order asked for.
@@ -51,7 +52,7 @@ impl Comparison {
             row.extend(
                 self.outcomes
                     .iter()
-                    .map(|o| o.summary().trials.get(t).map_or(String::new(), |s| s.max_abs_error.to_string())),
+                    .map(|o| o.kept_trials().get(t).map_or(String::new(), |s| s.max_abs_error.to_string())),
             );
             w.write_record(&row)?;
         }
@@ -68,7 +69,7 @@ impl Comparison {
             w.write_record([
                 s.run.controller.clone(),
                 s.final_max_abs_error.map_or(String::new(), |v| v.to_string()),
-                peak_torque(o).to_string(),
+                s.peak_torque.to_string(),
                 feedback(&self.le, &s.run.controller),
             ])?;
         }
@@ -94,8 +95,8 @@ impl Comparison {
             .iter()
             .map(|o| Curve {
                 label: o.summary().run.controller.clone(),
-                error: o.summary().trials.iter().map(|t| (t.trial, t.max_abs_error)).collect(),
-                horizon: o.summary().trials.iter().map(|t| (t.trial, t.horizon)).collect(),
+                error: o.kept_trials().iter().map(|t| (t.trial, t.max_abs_error)).collect(),
+                horizon: o.kept_trials().iter().map(|t| (t.trial, t.horizon)).collect(),
                 tracked: self.le.tracked(),
             })
             .collect();
@@ -105,11 +106,6 @@ impl Comparison {
         out.write("experiment.toml", toml::to_string(&self.le.exp)?.as_bytes())?;
         out.commit()
     }
-}
-
-/// The largest commanded torque over every trial, N·m.
-pub fn peak_torque(o: &Outcome) -> f64 {
-    o.summary().trials.iter().map(|t| t.max_abs_torque).fold(0.0, f64::max)
 }
 
 /// The feedback gains controller `name` ran with, as `key=[values]` pairs (units in docs/config.md).

@@ -2,23 +2,25 @@
 //! and timing, and the summary of what ran.
 
 use std::ops::ControlFlow;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
+use ilnn_core::metrics::{ContractionPairs, measured_contraction};
 use ilnn_core::{
-    Controller, ExperimentLog, ExperimentOptions, GainChoice, Progress, Schedule, TraceSelect, TrialSummary,
-    run_experiment,
+    Controller, ExperimentLog, ExperimentOptions, GainChoice, Progress, Schedule, Trace, TraceSelect, TrialLog,
+    TrialStats, TrialSummary, run_experiment,
 };
 
 use crate::checkpoint::{Checkpoint, CheckpointSink, write_checkpoint};
 use crate::error::{Result, input};
+use crate::journal::{JournalMark, TrialJournal, for_each_trial, trials_csv};
 use crate::loaded::LoadedExperiment;
-use crate::output::trace_csv;
 use crate::registry::ControllerKind;
 use crate::runnable::{Runnable, Timed};
 use crate::setup::Setup;
 use crate::summary::{RunInfo, Summary, SummaryContext, Timing};
+use crate::trace_csv::trace_csv;
 
 /// What an [`Observer`] hears when a controller's experiment starts.
 #[derive(Debug)]
@@ -69,8 +71,10 @@ impl Observer for Silent {}
 pub struct Executed {
     /// The summary (schema of `summary.json`).
     pub summary: Summary,
-    /// The log (every trial, including those before a resume).
+    /// The log: every trial of a run in memory; none of a saving run, whose trials are in [`Executed::journal`].
     pub log: ExperimentLog,
+    /// A saving run's `trials.csv`, holding every trial (including those before a resume).
+    pub journal: Option<PathBuf>,
     /// The learned state at the end.
     pub state: Option<serde_json::Value>,
     /// Wall-clock figures.
@@ -81,9 +85,154 @@ pub struct Executed {
     pub mujoco_log: Vec<String>,
 }
 
+/// Where an experiment starts: the progress, the statistics of the trials before it, the first trace, the
+/// wall-clock time so far and how much of `trials.csv` those trials fill.
+struct StartPoint {
+    progress: Progress,
+    stats: TrialStats,
+    first_trace: Option<Trace>,
+    elapsed: f64,
+    journal: Option<JournalMark>,
+}
+
+impl StartPoint {
+    /// From the checkpoint of a resume (restoring the learned state into `ctrl`), or from the first trial.
+    fn new(
+        le: &LoadedExperiment,
+        samples: usize,
+        ctrl: &mut dyn Runnable,
+        resume: Option<(Checkpoint, f64)>,
+    ) -> Result<Self> {
+        let Some((cp, elapsed)) = resume else {
+            return Ok(Self {
+                progress: Progress { next_trial: 0, schedule: Schedule::new(le.exp.segmental.clone(), samples) },
+                stats: TrialStats::new(samples),
+                first_trace: None,
+                elapsed: 0.0,
+                journal: None,
+            });
+        };
+        if let Some(state) = cp.state {
+            ctrl.load_state(state).map_err(|e| input!("cannot restore the checkpoint: {e}"))?;
+        }
+        Ok(Self {
+            progress: cp.progress,
+            stats: cp.stats,
+            first_trace: cp.first_trace,
+            elapsed,
+            journal: Some(cp.journal),
+        })
+    }
+}
+
+/// What stays the same in every checkpoint of a run.
+struct CheckpointFrame {
+    controller: String,
+    base_dir: PathBuf,
+    model_sha256: Option<String>,
+    experiment: String,
+    gains: Option<GainChoice>,
+}
+
+impl CheckpointFrame {
+    fn new(controller: &str, le: &LoadedExperiment, setup: &Setup, sink: Option<&CheckpointSink<'_>>) -> Self {
+        Self {
+            controller: controller.to_string(),
+            base_dir: sink.map(|s| s.base_dir.clone()).unwrap_or_else(|| le.base.clone()),
+            model_sha256: sink.and_then(|s| s.model_sha256.clone()),
+            experiment: le.path.display().to_string(),
+            gains: setup.gains.clone(),
+        }
+    }
+
+    /// The checkpoint after `progress`, with the learned `state`, the trials' `stats` filling `journal` of
+    /// `trials.csv`, and the first trace.
+    fn at(
+        &self,
+        progress: &Progress,
+        state: Option<serde_json::Value>,
+        stats: &TrialStats,
+        journal: JournalMark,
+        first_trace: &Option<Trace>,
+    ) -> Checkpoint {
+        Checkpoint {
+            controller: self.controller.clone(),
+            base_dir: self.base_dir.clone(),
+            model_sha256: self.model_sha256.clone(),
+            progress: progress.clone(),
+            state,
+            stats: stats.clone(),
+            journal,
+            first_trace: first_trace.clone(),
+            experiment: Some(self.experiment.clone()),
+            gains: self.gains.clone(),
+        }
+    }
+}
+
+/// Where a run's trials ended up: a saving run's `trials.csv` (`None`: in memory), the mark of their
+/// `trials.csv`, and the measured contraction with its number of pairs.
+struct TrialsKept {
+    journal: Option<PathBuf>,
+    mark: JournalMark,
+    measured: Option<(f64, usize)>,
+}
+
+/// A saving run's files as trials end: every trial appended to `trials.csv`, every trace of
+/// `traces = "all"` written, and a checkpoint every `sink.every` trials.
+struct Saving<'a> {
+    sink: &'a CheckpointSink<'a>,
+    journal: TrialJournal,
+    tracked: crate::Tracked,
+    all_traces: bool,
+}
+
+impl Saving<'_> {
+    fn trial(&mut self, t: &TrialLog) -> Result<()> {
+        self.journal.append(&t.summary)?;
+        if let (Some(trace), true) = (&t.trace, self.all_traces) {
+            self.sink.out.write(&format!("trace_{}.csv", t.summary.trial), &trace_csv(trace, self.tracked)?)?;
+        }
+        Ok(())
+    }
+
+    /// After trial `t`: its row and trace, then the checkpoint when one is due before `next_trial`.
+    fn after_trial(
+        &mut self,
+        t: &TrialLog,
+        next_trial: usize,
+        cp: impl FnOnce(JournalMark) -> Checkpoint,
+        timing: impl FnOnce() -> Timing,
+    ) -> Result<()> {
+        self.trial(t)?;
+        if self.sink.every > 0 && next_trial.is_multiple_of(self.sink.every) {
+            self.checkpoint(cp, &timing())?;
+        }
+        Ok(())
+    }
+
+    /// Sync `trials.csv` for the last time: where the trials are, the mark of what it holds and the measured
+    /// contraction read back from it.
+    fn finish(mut self, stats: &TrialStats) -> Result<TrialsKept> {
+        let mark = self.journal.sync()?;
+        let measured = journal_contraction(self.journal.path(), stats)?;
+        Ok(TrialsKept { journal: Some(self.journal.path().to_path_buf()), mark, measured })
+    }
+
+    /// Sync `trials.csv`, then write the checkpoint of what it holds.
+    fn checkpoint(&mut self, cp: impl FnOnce(JournalMark) -> Checkpoint, timing: &Timing) -> Result<()> {
+        let mark = self.journal.sync()?;
+        write_checkpoint(self.sink.out, &cp(mark), timing)
+    }
+}
+
 /// Run one controller through the experiment, telling `observer` of its start (with the set-up warnings)
 /// and of every trial, from `resume` if given, saving checkpoints into `sink` if given. Setting `stop`
 /// stops after the current trial (the outcome is then `interrupted`).
+///
+/// A run with a `sink` keeps no trial in memory: each is appended to the folder's `trials.csv` as it ends,
+/// and only their running statistics ([`TrialStats`]) are held, so memory and checkpoints stay the same
+/// size over any number of trials. A `resume` needs the `sink` of the folder it continues.
 pub fn execute(
     le: &LoadedExperiment,
     setup: &mut Setup,
@@ -93,29 +242,179 @@ pub fn execute(
     resume: Option<(Checkpoint, f64)>,
     sink: Option<&CheckpointSink<'_>>,
 ) -> Result<Executed> {
+    if resume.is_some() && sink.is_none() {
+        return Err(input!("a resumed experiment continues its run folder: give the folder's checkpoint sink"));
+    }
+    let samples = setup.reference.intervals();
     let opts = ExperimentOptions {
         trials: le.exp.trials,
         divergence_limit: le.exp.divergence_limit,
         traces: le.exp.output.traces,
         scenario: le.exp.scenario.clone(),
+        keep_trials: sink.is_none(),
     };
-    let reference = &setup.reference;
-    let joints: Vec<String> = setup.plant.joints().iter().map(|j| j.name.clone()).collect();
     let name = ctrl.name().to_string();
-    let (mut progress, mut earlier, mut first_trace, earlier_elapsed) = match resume {
-        Some((cp, elapsed)) => {
-            if let Some(state) = cp.state {
-                ctrl.load_state(state).map_err(|e| input!("cannot restore the checkpoint: {e}"))?;
-            }
-            (cp.progress, cp.trials, cp.first_trace, elapsed)
-        }
-        None => (
-            Progress { next_trial: 0, schedule: Schedule::new(le.exp.segmental.clone(), reference.intervals()) },
-            vec![],
-            None,
-            0.0,
-        ),
+    let mut run = run_info(le, setup, &name);
+    let StartPoint { mut progress, mut stats, mut first_trace, elapsed: earlier_elapsed, journal: mark } =
+        StartPoint::new(le, samples, ctrl, resume)?;
+    let warnings = setup_warnings(le, setup);
+    let kind: ControllerKind = name.parse().map_err(|e: String| input!("{e}"))?;
+    let baseline_gains = setup.baselines.as_ref().and_then(|b| b.section(kind));
+    observer.started(&Started {
+        experiment: &le.path,
+        controller: &name,
+        joints: &run.joints,
+        tracked: run.tracked,
+        samples,
+        period: run.sample_period,
+        first_trial: progress.next_trial,
+        trials: le.exp.trials,
+        gains: setup.gains.as_ref().filter(|_| kind == ControllerKind::Ilnn),
+        baseline_settings: baseline_gains.as_ref(),
+        warnings: &warnings,
+    });
+    let mut timed = Timed::new(ctrl);
+    let start = Instant::now();
+    // Messages from the set-up belong to no run.
+    ilnn_mujoco::take_mujoco_log();
+    let frame = CheckpointFrame::new(&name, le, setup, sink);
+    // The state after the last good trial (the starting state until one completes): what a divergence keeps.
+    let mut last_good = (progress.clone(), timed.save_state());
+    let mut saving = match sink {
+        Some(sink) => Some(start_saving(
+            sink,
+            mark.as_ref(),
+            &stats,
+            le,
+            |mark| frame.at(&last_good.0, last_good.1.clone(), &stats, mark, &first_trace),
+            &Timing::new(earlier_elapsed, stats.simulated_samples, 0.0),
+        )?),
+        None => None,
     };
+    let mut sink_error = None;
+    let reference = &setup.reference;
+    let log = run_experiment(&mut setup.plant, &mut timed, reference, &setup.x0, &opts, &mut progress, |t, p, c| {
+        observer.trial(&t.summary);
+        if t.summary.trial == 0 {
+            first_trace.clone_from(&t.trace);
+        }
+        stats.push(&t.summary);
+        last_good = (p.clone(), c.save_state());
+        if let Some(s) = saving.as_mut() {
+            let timing = || {
+                let elapsed = earlier_elapsed + start.elapsed().as_secs_f64();
+                Timing::new(elapsed, stats.simulated_samples, c.seconds_per_sample())
+            };
+            let cp = |mark| frame.at(p, last_good.1.clone(), &stats, mark, &first_trace);
+            if let Err(e) = s.after_trial(t, p.next_trial, cp, timing) {
+                sink_error = Some(e);
+                return ControlFlow::Break(());
+            }
+        }
+        if stop.is_some_and(|s| s.load(Ordering::SeqCst)) { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
+    });
+    observer.finished();
+    if let Some(e) = sink_error {
+        return Err(e);
+    }
+    let elapsed = earlier_elapsed + start.elapsed().as_secs_f64();
+    let mut log = log;
+    // A resumed run's first trace is the checkpoint's.
+    if let Some(t) = &first_trace
+        && !log.traces.iter().any(|(i, _)| *i == 0)
+    {
+        log.traces.insert(0, (0, t.clone()));
+    }
+    // After a divergence the learned state of the failed trial is not kept: the checkpoint is the last good
+    // one (the failed trial is in no statistics and no file).
+    let (end_progress, end_state) = if log.failure.is_some() { last_good } else { (progress, timed.save_state()) };
+    let TrialsKept { journal, mark, measured } = match saving {
+        Some(s) => s.finish(&stats)?,
+        None => TrialsKept {
+            journal: None,
+            mark: JournalMark::of(&trials_csv(&log.trials)?),
+            measured: measured_contraction(&log.trials, samples),
+        },
+    };
+    let checkpoint = frame.at(&end_progress, end_state, &stats, mark, &first_trace);
+    run.parameter_count = timed.parameter_count();
+    let ctx = SummaryContext {
+        run,
+        segmental: checkpoint.progress.schedule.segmental.as_ref(),
+        warnings,
+        sample_rate_margin: setup.margin,
+        gains: setup.gains.clone().filter(|_| kind == ControllerKind::Ilnn),
+        baseline_settings: baseline_gains,
+        interrupted: log.interrupted,
+    };
+    let summary = Summary::new(ctx, &stats, measured, log.failure.as_ref());
+    Ok(Executed {
+        summary,
+        state: checkpoint.state.clone(),
+        timing: Timing::new(elapsed, stats.simulated_samples, timed.seconds_per_sample()),
+        mujoco_log: ilnn_mujoco::take_mujoco_log(),
+        log,
+        journal,
+        checkpoint,
+    })
+}
+
+/// What was run, as the summary names it (its parameter count is set once the run has ended).
+fn run_info(le: &LoadedExperiment, setup: &Setup, name: &str) -> RunInfo {
+    RunInfo {
+        controller: name.to_string(),
+        model: le.exp.plant.model.clone(),
+        experiment: le.path.display().to_string(),
+        joints: setup.plant.joints().iter().map(|j| j.name.clone()).collect(),
+        tracked: le.tracked(),
+        unit: le.tracked().unit(),
+        samples: setup.reference.intervals(),
+        sample_period: setup.reference.period,
+        parameter_count: 0,
+    }
+}
+
+/// Open a saving run's `trials.csv` (new, or as the resumed checkpoint left it) and make the folder
+/// resumable from the start: the checkpoint before the first trial (`checkpoint`, given the journal's
+/// length), then the folder goes live.
+fn start_saving<'a>(
+    sink: &'a CheckpointSink<'a>,
+    journal: Option<&JournalMark>,
+    stats: &TrialStats,
+    le: &LoadedExperiment,
+    checkpoint: impl FnOnce(JournalMark) -> Checkpoint,
+    timing: &Timing,
+) -> Result<Saving<'a>> {
+    let path = sink.out.file("trials.csv");
+    let journal = match journal {
+        Some(mark) => TrialJournal::resume(&path, mark, stats)?,
+        None => TrialJournal::create(&path)?,
+    };
+    let mut saving =
+        Saving { sink, journal, tracked: le.tracked(), all_traces: le.exp.output.traces == TraceSelect::All };
+    saving.checkpoint(checkpoint, timing)?;
+    sink.out.commit()?;
+    // The open file moved with its folder.
+    saving.journal.moved_to(sink.out.file("trials.csv"));
+    Ok(saving)
+}
+
+/// The measured contraction of a saving run, reading its whole-trajectory trials back from `trials.csv`
+/// (only the pairs above the settled level are held).
+fn journal_contraction(path: &Path, stats: &TrialStats) -> Result<Option<(f64, usize)>> {
+    let Some(settled) = stats.lowest_error else { return Ok(None) };
+    let mut pairs = ContractionPairs::new(settled);
+    for_each_trial(path, |t| {
+        if stats.is_whole(&t) {
+            pairs.push(t.trial, t.max_abs_error);
+        }
+    })?;
+    Ok(pairs.median())
+}
+
+/// Every warning about the set-up: the scenario against the deadzone, the plant's, the margin's verdict,
+/// and gains that miss the safety factor.
+fn setup_warnings(le: &LoadedExperiment, setup: &Setup) -> Vec<String> {
     let mut warnings = scenario_warnings(le);
     warnings.extend(le.plant_warnings());
     warnings.extend(setup.margin.and_then(|m| m.verdict()));
@@ -129,136 +428,7 @@ pub fn execute(
             g.describe()
         ));
     }
-    let kind: ControllerKind = name.parse().map_err(|e: String| input!("{e}"))?;
-    let baseline_gains = setup.baselines.as_ref().and_then(|b| b.section(kind));
-    observer.started(&Started {
-        experiment: &le.path,
-        controller: &name,
-        joints: &joints,
-        tracked: le.tracked(),
-        samples: reference.intervals(),
-        period: reference.period,
-        first_trial: progress.next_trial,
-        trials: le.exp.trials,
-        gains: setup.gains.as_ref().filter(|_| kind == ControllerKind::Ilnn),
-        baseline_settings: baseline_gains.as_ref(),
-        warnings: &warnings,
-    });
-    let mut timed = Timed::new(ctrl);
-    let start = Instant::now();
-    // Messages from the set-up belong to no run.
-    ilnn_mujoco::take_mujoco_log();
-    let mut so_far = earlier.clone();
-    let mut sink_error = None;
-    let base_dir = sink.map(|s| s.base_dir.clone()).unwrap_or_else(|| le.base.clone());
-    let model_sha256 = sink.and_then(|s| s.model_sha256.clone());
-    // Every checkpoint of this run: what changes from one to the next is the progress, the learned state, the
-    // trials so far and the first trace.
-    let checkpoint_of = |progress: &Progress,
-                         state: Option<serde_json::Value>,
-                         trials: &[TrialSummary],
-                         first_trace: &Option<ilnn_core::Trace>| Checkpoint {
-        controller: name.clone(),
-        base_dir: base_dir.clone(),
-        model_sha256: model_sha256.clone(),
-        progress: progress.clone(),
-        state,
-        trials: trials.to_vec(),
-        first_trace: first_trace.clone(),
-        experiment: Some(le.path.display().to_string()),
-        gains: setup.gains.clone(),
-    };
-    // The state after the last good trial (the starting state until one completes): what a divergence keeps.
-    // Only its progress, state and number of trials are kept per trial; the checkpoint is made when needed.
-    let mut last_good = (progress.clone(), timed.save_state(), so_far.len());
-    // Resumable from the start: the checkpoint before the first trial, then the folder goes live.
-    if let Some(sink) = sink {
-        let cp = checkpoint_of(&last_good.0, last_good.1.clone(), &so_far, &first_trace);
-        write_checkpoint(sink.out, &cp, &Timing::new(earlier_elapsed, &so_far, 0.0))?;
-        sink.out.commit()?;
-    }
-    let tracked = le.tracked();
-    let log = run_experiment(&mut setup.plant, &mut timed, reference, &setup.x0, &opts, &mut progress, |t, p, c| {
-        observer.trial(&t.summary);
-        if t.summary.trial == 0 {
-            first_trace.clone_from(&t.trace);
-        }
-        so_far.push(t.summary.clone());
-        last_good = (p.clone(), c.save_state(), so_far.len());
-        // Every trace of `traces = "all"` goes to disk as its trial ends: a resumed run has them all.
-        if let (Some(sink), Some(trace), TraceSelect::All) = (sink, &t.trace, le.exp.output.traces)
-            && let Err(e) =
-                trace_csv(trace, tracked).and_then(|b| sink.out.write(&format!("trace_{}.csv", t.summary.trial), &b))
-        {
-            sink_error = Some(e);
-            return ControlFlow::Break(());
-        }
-        if let Some(sink) = sink
-            && sink.every > 0
-            && p.next_trial.is_multiple_of(sink.every)
-            && let Err(e) = write_checkpoint(
-                sink.out,
-                &checkpoint_of(p, last_good.1.clone(), &so_far, &first_trace),
-                &Timing::new(earlier_elapsed + start.elapsed().as_secs_f64(), &so_far, c.seconds_per_sample()),
-            )
-        {
-            sink_error = Some(e);
-            return ControlFlow::Break(());
-        }
-        if stop.is_some_and(|s| s.load(Ordering::SeqCst)) { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
-    });
-    observer.finished();
-    if let Some(e) = sink_error {
-        return Err(e);
-    }
-    let elapsed = earlier_elapsed + start.elapsed().as_secs_f64();
-    // Prepend the trials (and the first trace) from before a resume.
-    let mut log = log;
-    earlier.append(&mut log.trials);
-    log.trials = earlier;
-    if let Some(t) = &first_trace
-        && !log.traces.iter().any(|(i, _)| *i == 0)
-    {
-        log.traces.insert(0, (0, t.clone()));
-    }
-    // After a divergence the learned state of the failed trial is not kept: the checkpoint is the last good one.
-    let checkpoint = if log.failure.is_some() {
-        let (p, state, n) = last_good;
-        checkpoint_of(&p, state, &so_far[..n], &first_trace)
-    } else {
-        checkpoint_of(&progress, timed.save_state(), &log.trials, &first_trace)
-    };
-    let ctx = SummaryContext {
-        run: RunInfo {
-            controller: name.clone(),
-            model: le.exp.plant.model.clone(),
-            experiment: le.path.display().to_string(),
-            joints,
-            tracked: le.tracked(),
-            unit: le.tracked().unit(),
-            samples: reference.intervals(),
-            sample_period: reference.period,
-            parameter_count: timed.parameter_count(),
-        },
-        segmental: progress.schedule.segmental.as_ref(),
-    };
-    let mut summary = Summary::new(ctx, log.trials.clone(), log.failure.as_ref());
-    summary.interrupted = log.interrupted;
-    summary.warnings = warnings;
-    summary.sample_rate_margin = setup.margin;
-    summary.warnings.extend(summary.contraction_warning());
-    if kind == ControllerKind::Ilnn {
-        summary.gains.clone_from(&setup.gains);
-    }
-    summary.baseline_settings = baseline_gains;
-    Ok(Executed {
-        summary,
-        state: checkpoint.state.clone(),
-        timing: Timing::new(elapsed, &log.trials, timed.seconds_per_sample()),
-        mujoco_log: ilnn_mujoco::take_mujoco_log(),
-        log,
-        checkpoint,
-    })
+    warnings
 }
 
 /// Warnings about the scenario against the controller's deadzone (the theory needs every trial to start

@@ -32,12 +32,14 @@ mod baseline_setup;
 mod checkpoint;
 mod comparison;
 mod controllers;
+mod curve;
 mod error;
 mod execute;
 mod experiment;
 mod file;
 mod folder_lock;
 mod ilnn_setup;
+mod journal;
 mod loaded;
 mod out_dir;
 mod outcome;
@@ -51,6 +53,7 @@ mod summary;
 mod sweep;
 mod table_edits;
 mod toml_keys;
+mod trace_csv;
 mod tracked;
 mod validate;
 
@@ -59,25 +62,28 @@ pub use checkpoint::{
     Checkpoint, CheckpointSink, check_against, checkpoint_bytes, file_sha256, parse_checkpoint, read_checkpoint,
     relative_base, write_checkpoint,
 };
-pub use comparison::{Comparison, peak_torque};
+pub use comparison::Comparison;
 pub use controllers::build;
+pub use curve::{CURVE_POINTS, Curve, CurveBuilder, read_curve};
 pub use error::{ExperimentError, Result};
 pub use execute::{Executed, Observer, Silent, Started, execute};
 pub use experiment::{Experiment, resume};
 pub use file::{ExperimentConfig, InitialState, OutputConfig, PlantConfig, TaskConfig};
 pub use folder_lock::FolderLock;
 pub use ilnn_setup::{GAIN_POSTURES, build_ilnn, ilnn_settings, record_gains};
+pub use journal::{JournalMark, TrialJournal, for_each_trial, read_trials, trials_csv};
 pub use loaded::LoadedExperiment;
 pub use out_dir::{OutDir, write_atomic};
 pub use outcome::Outcome;
-pub use output::{trace_csv, trials_csv, write_outputs};
-pub use plot::{Curve, learning_curves, path_plot, read_curve, trace_plots};
+pub use output::write_outputs;
+pub use plot::{learning_curves, path_plot, trace_plots};
 pub use registry::{BaselinesConfig, ControllerKind};
 pub use runnable::{Runnable, Timed};
 pub use setup::{BaselineDerivation, Setup, in_file, setup, setup_with};
 pub use summary::{CONTRACTION_TOLERANCE, FailureInfo, RunInfo, SegmentalInfo, Summary, SummaryContext, Timing};
 pub use sweep::{Grid, PointRecord, PointStatus, Sweep, SweepSpec, shard_points, sorted, split_values};
 pub use table_edits::apply_override;
+pub use trace_csv::trace_csv;
 pub use tracked::Tracked;
 pub use validate::validate;
 

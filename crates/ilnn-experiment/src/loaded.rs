@@ -166,6 +166,7 @@ impl LoadedExperiment {
             divergence_limit: self.exp.divergence_limit,
             traces: self.exp.output.traces,
             scenario: self.exp.scenario.clone(),
+            keep_trials: true,
         };
         opts.validate().map_err(|e| input!("{}: {e}", self.path.display()))?;
         if let Some(s) = &self.exp.segmental {

@@ -1,6 +1,9 @@
 //! What an experiment gave: its summary, every trial, the kept traces and the learned state.
 
+use std::borrow::Cow;
 use std::path::{Path, PathBuf};
+
+use ilnn_core::TrialSummary;
 
 use serde::de::DeserializeOwned;
 
@@ -8,6 +11,7 @@ use crate::checkpoint::{Checkpoint, relative_base, write_checkpoint};
 use crate::error::{Result, input};
 use crate::execute::Executed;
 use crate::file::ExperimentConfig;
+use crate::journal::read_trials;
 use crate::loaded::LoadedExperiment;
 use crate::out_dir::OutDir;
 use crate::output::write_outputs;
@@ -30,14 +34,24 @@ impl Outcome {
         &self.ex.summary
     }
 
-    /// Every trial's figures (`trials.csv`), including those run before a resume.
-    pub fn trials(&self) -> &[ilnn_core::TrialSummary] {
+    /// Every trial's figures (`trials.csv`), including those run before a resume: from memory for a run in
+    /// memory; read back from the folder's `trials.csv` for a saving run ([`crate::Experiment::run_saving`],
+    /// [`crate::resume`]), which keeps no trial in memory.
+    pub fn trials(&self) -> Result<Cow<'_, [TrialSummary]>> {
+        match &self.ex.journal {
+            Some(path) => Ok(Cow::Owned(read_trials(path)?)),
+            None => Ok(Cow::Borrowed(&self.ex.log.trials)),
+        }
+    }
+
+    /// The trials kept in memory (every trial of a run in memory).
+    pub(crate) fn kept_trials(&self) -> &[TrialSummary] {
         &self.ex.log.trials
     }
 
-    /// `max_abs_error` of every trial, rad.
-    pub fn errors(&self) -> Vec<f64> {
-        self.trials().iter().map(|t| t.max_abs_error).collect()
+    /// `max_abs_error` of every trial, rad ([`Outcome::trials`]).
+    pub fn errors(&self) -> Result<Vec<f64>> {
+        Ok(self.trials()?.iter().map(|t| t.max_abs_error).collect())
     }
 
     /// `max_abs_error` of the last trial that ran the whole trajectory, rad.
@@ -45,9 +59,9 @@ impl Outcome {
         self.ex.summary.final_max_abs_error
     }
 
-    /// The first whole-trajectory trial whose error is below `threshold` rad.
-    pub fn first_trial_below(&self, threshold: f64) -> Option<usize> {
-        ilnn_core::metrics::first_trial_below(self.trials(), self.ex.summary.run.samples, threshold)
+    /// The first whole-trajectory trial whose error is below `threshold` rad ([`Outcome::trials`]).
+    pub fn first_trial_below(&self, threshold: f64) -> Result<Option<usize>> {
+        Ok(ilnn_core::metrics::first_trial_below(&self.trials()?, self.ex.summary.run.samples, threshold))
     }
 
     /// Whether the experiment diverged (see [`Outcome::log`]'s `failure` for the trial and sample).
@@ -60,7 +74,7 @@ impl Outcome {
         self.ex.log.interrupted
     }
 
-    /// The trial log: trials, kept traces, the failure if any.
+    /// The trial log: the trials of a run in memory, the kept traces, the failure if any.
     pub fn log(&self) -> &ilnn_core::ExperimentLog {
         &self.ex.log
     }

@@ -4,25 +4,14 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use crate::error::{ExperimentError, Result, input};
+use crate::curve::Curve;
+use crate::error::{ExperimentError, Result};
 use crate::tracked::Tracked;
 
 impl<E: std::error::Error + Send + Sync> From<DrawingAreaErrorKind<E>> for ExperimentError {
     fn from(e: DrawingAreaErrorKind<E>) -> Self {
         ExperimentError::Output(format!("cannot draw a plot: {e}"))
     }
-}
-
-/// One run's per-trial series.
-pub struct Curve {
-    /// Legend label.
-    pub label: String,
-    /// `(trial, max_abs_error)`.
-    pub error: Vec<(usize, f64)>,
-    /// `(trial, horizon)`.
-    pub horizon: Vec<(usize, usize)>,
-    /// What the errors are of (their unit on the axis).
-    pub tracked: Tracked,
 }
 
 const COLOURS: [RGBColor; 10] = [
@@ -59,35 +48,6 @@ macro_rules! legend {
             .border_style(BLACK)
             .draw()?
     };
-}
-
-/// Read `trials.csv` of a run folder into a curve labelled with the folder's name (what it tracks from its
-/// `summary.json`, joints where that does not say).
-pub fn read_curve(dir: &Path) -> Result<Curve> {
-    let path = dir.join("trials.csv");
-    let bad = |e: &dyn std::fmt::Display| input!("cannot read `{}`: {e}", path.display());
-    let mut rdr = csv::Reader::from_path(&path).map_err(|e| bad(&e))?;
-    let header = rdr.headers().map_err(|e| bad(&e))?.clone();
-    let col =
-        |n: &str| header.iter().position(|h| h == n).ok_or_else(|| input!("`{}` has no column {n}", path.display()));
-    let (ct, ch, ce) = (col("trial")?, col("horizon")?, col("max_abs_error")?);
-    let mut c = Curve {
-        label: dir.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
-        error: vec![],
-        horizon: vec![],
-        tracked: std::fs::read(dir.join("summary.json"))
-            .ok()
-            .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
-            .and_then(|v| serde_json::from_value(v["tracked"].clone()).ok())
-            .unwrap_or(Tracked::Joints),
-    };
-    for rec in rdr.records() {
-        let rec = rec.map_err(|e| bad(&e))?;
-        let t: usize = rec[ct].parse().map_err(|e| bad(&e))?;
-        c.error.push((t, rec[ce].parse().map_err(|e| bad(&e))?));
-        c.horizon.push((t, rec[ch].parse().map_err(|e| bad(&e))?));
-    }
-    Ok(c)
 }
 
 /// Max error against trial (log scale, in the unit of the curves' tracked coordinates), and optionally the

@@ -2,8 +2,7 @@
 
 use std::collections::BTreeMap;
 
-use ilnn_core::metrics::{final_max_abs_error, first_trial_below, measured_contraction, peak_error, progress};
-use ilnn_core::{CoreError, SampleRateMargin, SegmentalConfig, TrialSummary};
+use ilnn_core::{BELOW_THRESHOLDS, CoreError, SampleRateMargin, SegmentalConfig, TrialStats};
 use serde::Serialize;
 
 /// Where and why an experiment diverged.
@@ -71,10 +70,12 @@ pub struct Summary {
     /// What was run.
     #[serde(flatten)]
     pub run: RunInfo,
-    /// One object per trial.
-    pub trials: Vec<TrialSummary>,
+    /// Trials run (every trial's figures are a row of `trials.csv`).
+    pub trials_run: usize,
     /// Max of `max_abs_error` over all trials, stopped or not, rad.
     pub peak_error: f64,
+    /// Max of `max_abs_torque` over all trials, N·m.
+    pub peak_torque: f64,
     /// `max_abs_error` of the last completed trial, rad.
     pub final_max_abs_error: Option<f64>,
     /// First completed whole-trajectory trial below 1e-3, 1e-4, 1e-5 rad.
@@ -123,12 +124,21 @@ pub struct SummaryContext<'a> {
     pub run: RunInfo,
     /// Segmental settings.
     pub segmental: Option<&'a SegmentalConfig>,
+    /// Warnings about the set-up ([`Summary::new`] adds the contraction's).
+    pub warnings: Vec<String>,
+    /// The predicted sample-rate margin, if any.
+    pub sample_rate_margin: Option<SampleRateMargin>,
+    /// The ILNN gains chosen from the model, if any.
+    pub gains: Option<ilnn_core::GainChoice>,
+    /// A baseline's settings as run, when derived from the model.
+    pub baseline_settings: Option<serde_json::Value>,
+    /// Whether a stop ended the run before all trials.
+    pub interrupted: bool,
 }
 
 impl Timing {
-    /// The figures of `elapsed_seconds` over `trials`, with the controller's share.
-    pub fn new(elapsed_seconds: f64, trials: &[TrialSummary], control_seconds_per_sample: f64) -> Self {
-        let simulated: usize = trials.iter().map(|t| t.stopped_at.unwrap_or(t.horizon)).sum();
+    /// The figures of `elapsed_seconds` over `simulated` samples, with the controller's share.
+    pub fn new(elapsed_seconds: f64, simulated: usize, control_seconds_per_sample: f64) -> Self {
         Self {
             elapsed_seconds,
             seconds_per_sample: if simulated > 0 { elapsed_seconds / simulated as f64 } else { 0.0 },
@@ -159,35 +169,41 @@ impl Summary {
         })
     }
 
-    /// Build from the trials and the failure.
-    pub fn new(ctx: SummaryContext<'_>, trials: Vec<TrialSummary>, failure: Option<&CoreError>) -> Self {
-        let thresholds = [("1e-3", 1e-3), ("1e-4", 1e-4), ("1e-5", 1e-5)];
-        let first =
-            thresholds.iter().map(|(k, v)| (k.to_string(), first_trial_below(&trials, ctx.run.samples, *v))).collect();
-        let (horizon_reached, full_trials) = progress(&trials, ctx.run.samples);
-        let final_error = final_max_abs_error(&trials, ctx.run.samples);
-        let measured = measured_contraction(&trials, ctx.run.samples);
-        Self {
+    /// Build from the trials' running statistics, the measured contraction
+    /// ([`ilnn_core::metrics::measured_contraction`] with its number of pairs) and the failure; the
+    /// warnings are the set-up's and, when the measured contraction is far from the predicted one, that.
+    pub fn new(
+        ctx: SummaryContext<'_>,
+        stats: &TrialStats,
+        measured: Option<(f64, usize)>,
+        failure: Option<&CoreError>,
+    ) -> Self {
+        // Keyed "1e-3", "1e-4", "1e-5".
+        let first = BELOW_THRESHOLDS.iter().map(|t| format!("{t:e}")).zip(stats.first_below).collect();
+        let mut s = Self {
             run: ctx.run,
-            peak_error: peak_error(&trials),
-            final_max_abs_error: final_error,
+            trials_run: stats.trials,
+            peak_error: stats.peak_error,
+            peak_torque: stats.peak_torque,
+            final_max_abs_error: stats.final_max_abs_error,
             first_trial_below: first,
             diverged: failure.is_some(),
             failure: failure.map(FailureInfo::from),
             segmental: ctx.segmental.map(|s| SegmentalInfo {
                 bound: s.bound,
                 precision: s.precision,
-                horizon_reached,
-                full_trials,
+                horizon_reached: stats.horizon_reached,
+                full_trials: stats.full_trials,
             }),
-            interrupted: false,
-            warnings: vec![],
-            sample_rate_margin: None,
+            interrupted: ctx.interrupted,
+            warnings: ctx.warnings,
+            sample_rate_margin: ctx.sample_rate_margin,
             measured_contraction: measured.map(|m| m.0),
             measured_contraction_pairs: measured.map_or(0, |m| m.1),
-            gains: None,
-            baseline_settings: None,
-            trials,
-        }
+            gains: ctx.gains,
+            baseline_settings: ctx.baseline_settings,
+        };
+        s.warnings.extend(s.contraction_warning());
+        s
     }
 }

@@ -84,7 +84,7 @@ impl RunResult {
     fn of(o: &Outcome) -> PyResult<Self> {
         Ok(Self {
             summary: serde_json::to_string(o.summary()).map_err(|e| PyRuntimeError::new_err(e.to_string()))?,
-            trials: o.trials().to_vec(),
+            trials: o.trials().map_err(error)?.into_owned(),
             traces: o.log().traces.clone(),
             state: o.state_json().map(|s| s.to_string()),
             saved_to: o.saved_to().map(|p| p.display().to_string()),
@@ -118,7 +118,9 @@ impl RunResult {
         self.summary(py)?.bind(py).get_item("diverged")?.extract()
     }
 
-    /// The per-trial records (the columns of `trials.csv`) as numpy arrays by name.
+    /// The per-trial records as numpy arrays named as the columns of `trials.csv`: `trial`, `horizon`,
+    /// `completed`, `max_abs_error`, `rms_error`, `max_abs_torque`, `saturated_fraction`, `max_error_sample`,
+    /// `sv_clamped`, `learned_samples`.
     #[getter]
     fn trials<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
@@ -130,6 +132,9 @@ impl RunResult {
         d.set_item("rms_error", PyArray1::from_iter(py, t.iter().map(|t| t.rms_error)))?;
         d.set_item("max_abs_torque", PyArray1::from_iter(py, t.iter().map(|t| t.max_abs_torque)))?;
         d.set_item("saturated_fraction", PyArray1::from_iter(py, t.iter().map(|t| t.saturated_fraction)))?;
+        d.set_item("max_error_sample", PyArray1::from_iter(py, t.iter().map(|t| t.max_error_sample as i64)))?;
+        d.set_item("sv_clamped", PyArray1::from_iter(py, t.iter().map(|t| t.notes.sv_clamped as i64)))?;
+        d.set_item("learned_samples", PyArray1::from_iter(py, t.iter().map(|t| t.notes.learned_samples as i64)))?;
         Ok(d)
     }
 

@@ -137,3 +137,34 @@ pub fn kill_at(args: &[&str], watch: &Path, at: u64, signal: &str) -> Child {
     assert!(ok.success());
     child
 }
+
+/// The rows of a run folder's `trials.csv`, one JSON object per trial keyed by column: integers, floats and
+/// booleans parsed, an empty field null, anything else a string.
+pub fn trials(dir: &Path) -> Vec<serde_json::Value> {
+    let mut rdr = csv::Reader::from_path(dir.join("trials.csv")).unwrap();
+    let header: Vec<String> = rdr.headers().unwrap().iter().map(String::from).collect();
+    let cell = |v: &str| -> serde_json::Value {
+        if v.is_empty() {
+            serde_json::Value::Null
+        } else if let Ok(i) = v.parse::<u64>() {
+            i.into()
+        } else if let Ok(x) = v.parse::<f64>() {
+            x.into()
+        } else if let Ok(b) = v.parse::<bool>() {
+            b.into()
+        } else {
+            v.into()
+        }
+    };
+    rdr.records()
+        .map(|r| {
+            let r = r.unwrap();
+            header.iter().cloned().zip(r.iter().map(cell)).collect::<serde_json::Map<_, _>>().into()
+        })
+        .collect()
+}
+
+/// `max_abs_error` of every trial of a run folder (from its `trials.csv`).
+pub fn errors(dir: &Path) -> Vec<f64> {
+    trials(dir).iter().map(|t| t["max_abs_error"].as_f64().unwrap()).collect()
+}
