@@ -21,7 +21,7 @@ fn ilnn(args: &[&str]) -> std::process::Output {
 /// The peer's summary after 100 trials, with the validation time; asserts the shared claims and the figures
 /// of docs/own-arm.md's table: trial 0's error, the first trial below 1e-4 rad and trial 99's error (2x slack
 /// on errors, ±2 trials).
-fn peer(name: &str, (t0, first_doc, last_doc): (f64, usize, f64), slow: bool) -> serde_json::Value {
+fn peer(name: &str, (t0, first_doc, last_doc): (f64, usize, f64)) -> serde_json::Value {
     let file = root().join(format!("examples/peers/{name}.toml"));
     let text = std::fs::read_to_string(&file).unwrap();
     assert!(!text.contains("[controller"), "{name}: a peer file gives no controller settings");
@@ -38,17 +38,12 @@ fn peer(name: &str, (t0, first_doc, last_doc): (f64, usize, f64), slow: bool) ->
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{name}: {err}");
     let s: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
-    // Predicted and measured contraction side by side: within 2x, or (the arms the loop model does not
-    // capture, docs/own-arm.md) the run says by how much it learns slower.
+    // Predicted (by the plant's own loop model) and measured contraction side by side, within 2x: the damped
+    // reacher and manipulator included (docs/own-arm.md).
     let (predicted, measured) = contractions(&s);
-    if slow {
-        assert!(measured > 2.0 * predicted, "{name}: measured {measured} vs predicted {predicted}");
-        assert_eq!(err.matches("warning").count(), 1, "{name}: {err}");
-        assert!(err.contains("this arm learns slower than the loop model predicts"), "{name}: {err}");
-    } else {
-        assert!(measured < 2.0 * predicted && measured > predicted / 2.0, "{name}: {measured} vs {predicted}");
-        assert!(!err.contains("warning"), "{name}: run warns: {err}");
-    }
+    assert_eq!(s["sample_rate_margin"]["model"], "plant", "{name}");
+    assert!(measured < 2.0 * predicted && measured > predicted / 2.0, "{name}: {measured} vs {predicted}");
+    assert!(!err.contains("warning"), "{name}: run warns: {err}");
     let errors = common::errors(&out);
     assert_eq!(errors.len(), 100);
     let first = errors.iter().position(|e| *e < 1e-4).unwrap_or_else(|| panic!("{name} never learns: {errors:?}"));
@@ -75,19 +70,19 @@ fn contractions(s: &serde_json::Value) -> (f64, f64) {
 
 #[test]
 fn dm_control_reacher_learns_at_its_20_ms_time_step() {
-    let s = peer("reacher", (3.2e-1, 27, 6.4e-6), true);
+    let s = peer("reacher", (3.2e-1, 27, 6.4e-6));
     assert_eq!(s["sample_period"], 0.02);
 }
 
 #[test]
 fn dm_control_manipulator_learns_with_the_gripper_left_alone() {
-    let s = peer("manipulator", (6.0e-2, 15, 5.4e-7), true);
+    let s = peer("manipulator", (6.0e-2, 15, 5.4e-7));
     assert_eq!(s["joints"].as_array().unwrap().len(), 4);
 }
 
 #[test]
 fn kinova_jaco_learns_with_motors_added_to_a_model_without_actuators() {
-    let s = peer("jaco", (5.1e-5, 0, 7.4e-7), false);
+    let s = peer("jaco", (5.1e-5, 0, 7.4e-7));
     assert_eq!(s["joints"].as_array().unwrap().len(), 6);
     assert_eq!(s["sample_period"], 0.002);
 }

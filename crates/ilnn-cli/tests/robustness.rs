@@ -101,7 +101,9 @@ fn a_nominal_five_times_too_large_or_too_small_converges_with_one_gain_set() {
     for (s, gain) in [(&small, 5e-3), (&large, 2e-4)] {
         let m = &s["sample_rate_margin"];
         assert!(m["contraction"].as_f64().unwrap() < 1.0 && m["pole_radius"].as_f64().unwrap() < 1.0, "{m}");
-        assert!((m["input_gain"].as_f64().unwrap() - gain).abs() < 1e-12, "{m}");
+        // The plant's own loop model (central differences of MuJoCo's step) gives them to 1e-8.
+        assert_eq!(m["model"], "plant");
+        assert!((m["input_gain"].as_f64().unwrap() - gain).abs() < 1e-8 * gain, "{m}");
         assert_eq!(s["warnings"], serde_json::json!([]));
     }
     // The same two files differ only in the factor.
@@ -136,7 +138,8 @@ fn gains_beyond_the_sample_rate_bound_are_reported_before_the_run() {
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert!(stderr.contains("warning: the learning gains exceed the sample-rate bound"), "{stderr}");
     let c = s["sample_rate_margin"]["contraction"].as_f64().unwrap();
-    assert!((c - 4.0).abs() < 1e-6, "a(3(Γ + Γ_f) + 2K_d) = 5e-3 · 980: contraction {c}");
+    // The hand-derived bound, on the plant's own loop model (central differences: to 1e-5).
+    assert!((c - 4.0).abs() < 1e-5, "a(3(Γ + Γ_f) + 2K_d) = 5e-3 · 980: contraction {c}");
     assert!(s["warnings"][0].as_str().unwrap().contains("4.00 > 1 at 1.00 of the Nyquist frequency"));
     let e = errors(&s);
     let best = e.iter().copied().fold(f64::INFINITY, f64::min);
@@ -287,4 +290,17 @@ proptest! {
         let name = format!("{unknown}_x");
         prop_assert!(String::from_utf8_lossy(&o.stderr).contains(&name), "unknown key not named");
     }
+}
+
+/// The plant's loop model steps the plant, within a bound: a control period of 7e18 s (an integer number of
+/// MuJoCo steps, so accepted) validates at once, on the hand model.
+#[test]
+fn an_absurd_control_period_validates_without_simulating_it() {
+    let text = base_text().replace("control_period = 0.001", "control_period = 7447654293990062919");
+    assert!(text.contains("7447654293990062919"), "the demo sets control_period");
+    let t = std::time::Instant::now();
+    let o = validate_text(&text);
+    assert!(t.elapsed().as_secs_f64() < 5.0, "{:?}", t.elapsed());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!err.contains("panicked"), "{err}");
 }

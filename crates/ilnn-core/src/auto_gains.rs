@@ -84,6 +84,21 @@ pub struct GainOverrides {
 }
 
 impl GainOverrides {
+    /// The keys of the gains to choose (those not given).
+    pub fn chosen_keys(&self) -> Vec<String> {
+        [
+            ("controller.formulation.lambda", self.lambda.is_none()),
+            ("controller.formulation.kp", self.kp.is_none()),
+            ("controller.formulation.kd", self.kd.is_none()),
+            ("controller.gamma", self.gamma.is_none()),
+            ("controller.gamma_f", self.gamma_f.is_none()),
+        ]
+        .iter()
+        .filter(|(_, c)| *c)
+        .map(|(k, _)| k.to_string())
+        .collect()
+    }
+
     /// Whether every gain was given (nothing to choose).
     pub fn all_given(&self) -> bool {
         self.lambda.is_some()
@@ -205,6 +220,7 @@ fn worst(
                 },
                 pole_radius: w.pole_radius.max(m.pole_radius),
                 input_gain: w.input_gain.max(m.input_gain),
+                model: w.model,
             },
         });
     }
@@ -342,13 +358,6 @@ pub fn choose_gains(
         Some(m) => (true, m),
         None => (false, worst(a_list, period, &lg, GRID, safety.gain_margin)?.0),
     };
-    let names = [
-        ("controller.formulation.lambda", given.lambda.is_none()),
-        ("controller.formulation.kp", given.kp.is_none()),
-        ("controller.formulation.kd", given.kd.is_none()),
-        ("controller.gamma", given.gamma.is_none()),
-        ("controller.gamma_f", given.gamma_f.is_none()),
-    ];
     let [lambda, kp, kd, gamma, gamma_f] = g;
     Ok(Some(GainChoice {
         omega,
@@ -357,7 +366,7 @@ pub fn choose_gains(
         kd,
         gamma,
         gamma_f,
-        chosen: names.iter().filter(|(_, c)| *c).map(|(k, _)| k.to_string()).collect(),
+        chosen: given.chosen_keys(),
         margin,
         postures,
         within_safety: within,

@@ -56,6 +56,7 @@ pub mod error;
 pub mod ilnn;
 pub mod kernel;
 pub mod law;
+pub mod linearise;
 pub mod log;
 pub mod margin;
 pub mod metrics;
@@ -85,7 +86,9 @@ pub use ilnn::{
 pub use kernel::{Kernel, KernelSpec};
 pub use law::{DampedSolver, K2Mode, clamp_singular_values, pseudo_inverse};
 pub use log::{EndReason, Trace, TrialLog, TrialNotes, TrialSummary};
-pub use margin::{LoopGains, SampleRateMargin, margin_on_grid, sample_rate_margin};
+pub use margin::{
+    LoopGains, LoopModel, SampleRateMargin, SampledLoop, loop_margin, margin_on_grid, sample_rate_margin,
+};
 pub use plant::{ArmDynamics, Plant, StepInfo};
 pub use reference::Reference;
 pub use reference_spec::{ReferenceSpec, Sinusoid};

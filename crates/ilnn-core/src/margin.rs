@@ -75,6 +75,20 @@ pub struct SampleRateMargin {
     pub pole_radius: f64,
     /// The largest modulus of the eigenvalues of `A = T G Ĝ⁺` (`T` times the effective input gain).
     pub input_gain: f64,
+    /// The loop model these figures are of.
+    #[serde(default)]
+    pub model: LoopModel,
+}
+
+/// Which model of the plant over one control period a margin is computed with.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LoopModel {
+    /// The hand model: an acceleration `G u` held over the period ([`SampledLoop::double_integrator`]).
+    #[default]
+    Hand,
+    /// The plant's own one-period map, linearised ([`SampledLoop::from_linearisation`]).
+    Plant,
 }
 
 impl SampleRateMargin {
@@ -128,7 +142,9 @@ pub fn sample_rate_margin(a: &DMatrix<f64>, period: f64, gains: &LoopGains) -> R
 }
 
 /// [`sample_rate_margin`] on `grid` uniform frequencies (plus the logarithmic set near 0): a coarser grid
-/// for searches (the automatic gains), the full [`GRID`] for the reported figure.
+/// for searches (the automatic gains), the full [`GRID`] for the reported figure. This is the fast path of
+/// the hand model ([`SampledLoop::double_integrator`] through [`loop_margin`] gives the same figures, a
+/// test holds them together): `n × n` solves instead of `2n × 2n`.
 pub fn margin_on_grid(
     a: &DMatrix<f64>,
     period: f64,
@@ -165,15 +181,9 @@ pub fn margin_on_grid(
     }
     let pole_radius = closed_loop_radius(a, t, c, &kv, &kq).ok_or_else(non_finite)?;
     let one = Complex::new(1.0, 0.0);
-    let mut worst = (0.0, 0.0);
-    let thetas = (1..=grid)
-        .map(|j| std::f64::consts::PI * j as f64 / grid as f64)
-        .chain((1..64).map(|j| std::f64::consts::PI / grid as f64 * 10f64.powf(-3.0 * j as f64 / 64.0)));
     let ac = a.map(|v| Complex::new(v, 0.0));
     let mut inner = DMatrix::<Complex<f64>>::zeros(n, n);
-    let mut q = DMatrix::<Complex<f64>>::zeros(n, n);
-    for theta in thetas {
-        let z = Complex::from_polar(1.0, theta);
+    let worst = worst_over_frequencies(n, grid, |z, q| {
         // Position per velocity of the sampled kinematics: h = T ((1 − c) + c z) / (z − 1).
         let h = (one * (1.0 - c) + z * c) / (z - one) * t;
         // inner = (z−1) I + A diag(K_v + h K_q)
@@ -183,7 +193,7 @@ pub fn margin_on_grid(
                 inner[(r, c)] = kz * a[(r, c)] + if r == c { z - one } else { 0.0.into() };
             }
         }
-        let Some(inv) = inner.clone().try_inverse() else { continue };
+        let Some(inv) = inner.clone().try_inverse() else { return false };
         let zl = if gains.lead == 1 { z } else { one };
         // Q = I − diag(1 + hΛ) inv A diag(z^lead L)
         let ia = inv * &ac;
@@ -193,12 +203,154 @@ pub fn margin_on_grid(
                 q[(r, c)] = if r == c { one } else { 0.0.into() } - left * ia[(r, c)] * zl * gains.learning[c];
             }
         }
-        let s = spectral_radius_complex(&q).ok_or_else(non_finite)?;
+        true
+    })
+    .ok_or_else(non_finite)?;
+    Ok(SampleRateMargin {
+        contraction: worst.0,
+        at_nyquist_fraction: worst.1,
+        pole_radius,
+        input_gain,
+        model: LoopModel::Hand,
+    })
+}
+
+/// One control period of the loop's plant, linear in the error state `e = [e_q; e_v]` (`2n`) and driven by the
+/// bracket `w` of (5): `e(k+1) = Φ e(k) − Ψ w(k)`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SampledLoop {
+    /// `Φ` (`2n × 2n`).
+    pub phi: DMatrix<f64>,
+    /// `Ψ` (`2n × n`).
+    pub psi: DMatrix<f64>,
+    /// Where `Φ` and `Ψ` come from.
+    pub model: LoopModel,
+}
+
+impl SampledLoop {
+    /// The hand model of the module documentation: an acceleration `A w / T` held over the sample,
+    /// `Φ = [[I, T I], [0, I]]`, `Ψ = [[c T A], [A]]`, `c` the velocity weight.
+    pub fn double_integrator(a: &DMatrix<f64>, period: f64, velocity_weight: f64) -> Self {
+        let n = a.nrows();
+        let mut phi = DMatrix::<f64>::identity(2 * n, 2 * n);
+        let mut psi = DMatrix::<f64>::zeros(2 * n, n);
+        for r in 0..n {
+            phi[(r, n + r)] = period;
+            for j in 0..n {
+                psi[(r, j)] = velocity_weight * period * a[(r, j)];
+                psi[(n + r, j)] = a[(r, j)];
+            }
+        }
+        Self { phi, psi, model: LoopModel::Hand }
+    }
+
+    /// The plant's own sampled model: `x(k+1) = F x(k) + B u(k)` about a posture (`x = [q; q̇]`, `2n`; `m`
+    /// inputs; [`crate::linearise::linearise_period`]), driven through the control law's `u = Ĝ⁺ w`:
+    /// `Φ = F`, `Ψ = B Ĝ⁺`. Unlike the hand model it carries whatever the plant does within a period:
+    /// damping, armature, the integrator and its substeps, actuator gear and dynamics.
+    pub fn from_linearisation(f: DMatrix<f64>, b: &DMatrix<f64>, ghat_pinv: &DMatrix<f64>) -> Self {
+        Self { phi: f, psi: b * ghat_pinv, model: LoopModel::Plant }
+    }
+
+    /// Tracked coordinates `n`.
+    pub fn n(&self) -> usize {
+        self.psi.ncols()
+    }
+}
+
+/// The margin of `plant` with `gains` on `grid` uniform frequencies plus a logarithmic set near 0:
+/// `Q(z) = I − [Λ I] (zI − Φ + Ψ K)⁻¹ Ψ L z^lead`, `K = [K_q K_v]`, its spectral radius over frequency, and the
+/// pole radius `ρ(Φ − Ψ K)` (the double integrator gives the module documentation's `Q`). The input gain is
+/// that of `Ψ`'s velocity rows (`A` of the hand model). Bounded like [`sample_rate_margin`].
+pub fn loop_margin(plant: &SampledLoop, gains: &LoopGains, grid: usize) -> Result<SampleRateMargin, CoreError> {
+    let n = plant.n();
+    if plant.psi.nrows() != 2 * n || plant.phi.shape() != (2 * n, 2 * n) {
+        return Err(CoreError::Dimension(format!(
+            "the sampled loop needs Φ 2n × 2n and Ψ 2n × n, got {:?} and {:?}",
+            plant.phi.shape(),
+            plant.psi.shape()
+        )));
+    }
+    for v in [&gains.lambda, &gains.kp, &gains.kd, &gains.current, &gains.learning] {
+        if v.len() != n {
+            return Err(CoreError::Dimension(format!("the margin needs one gain per tracked coordinate ({n})")));
+        }
+    }
+    let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+    let gains_finite = [&gains.lambda, &gains.kp, &gains.kd, &gains.current, &gains.learning].iter().all(|v| finite(v));
+    if !(finite(plant.phi.as_slice()) && finite(plant.psi.as_slice()) && gains_finite) {
+        return Err(CoreError::Dimension(
+            "the margin's input matrix, period and gains must be finite (is the model's mass matrix singular?)".into(),
+        ));
+    }
+    let non_finite = || CoreError::Dimension("the margin of these gains is not finite".into());
+    let k = feedback_matrix(gains, n);
+    let closed = &plant.phi - &plant.psi * &k;
+    let pole_radius = spectral_radius(&closed).ok_or_else(non_finite)?;
+    let input_gain = spectral_radius(&plant.psi.rows(n, n).into_owned()).ok_or_else(non_finite)?;
+    let one = Complex::new(1.0, 0.0);
+    let closed_c = closed.map(|v| Complex::new(-v, 0.0));
+    let psi_c = plant.psi.map(|v| Complex::new(v, 0.0));
+    let worst = worst_over_frequencies(n, grid, |z, q| {
+        // X = (zI − Φ + ΨK)⁻¹ Ψ
+        let mut m = closed_c.clone();
+        for d in 0..2 * n {
+            m[(d, d)] += z;
+        }
+        let Some(x) = m.lu().solve(&psi_c) else { return false };
+        let zl = if gains.lead == 1 { z } else { one };
+        // Q = I − (Λ X_q + X_v) diag(z^lead L)
+        for r in 0..n {
+            for c in 0..n {
+                let cx = x[(r, c)] * gains.lambda[r] + x[(n + r, c)];
+                q[(r, c)] = if r == c { one } else { 0.0.into() } - cx * zl * gains.learning[c];
+            }
+        }
+        true
+    })
+    .ok_or_else(non_finite)?;
+    Ok(SampleRateMargin {
+        contraction: worst.0,
+        at_nyquist_fraction: worst.1,
+        pole_radius,
+        input_gain,
+        model: plant.model,
+    })
+}
+
+/// `(sup ρ(Q), θ/π of it)` over `grid` uniform frequencies in `(0, π]` and 63 logarithmic ones near 0; `fill`
+/// writes `Q(z)` (`n × n`) at `z = e^{jθ}`, or returns false to skip a frequency (a singular system). `None`
+/// when an eigenvalue computation fails.
+fn worst_over_frequencies(
+    n: usize,
+    grid: usize,
+    mut fill: impl FnMut(Complex<f64>, &mut DMatrix<Complex<f64>>) -> bool,
+) -> Option<(f64, f64)> {
+    let thetas = (1..=grid)
+        .map(|j| std::f64::consts::PI * j as f64 / grid as f64)
+        .chain((1..64).map(|j| std::f64::consts::PI / grid as f64 * 10f64.powf(-3.0 * j as f64 / 64.0)));
+    let mut q = DMatrix::<Complex<f64>>::zeros(n, n);
+    let mut worst = (0.0, 0.0);
+    for theta in thetas {
+        if !fill(Complex::from_polar(1.0, theta), &mut q) {
+            continue;
+        }
+        let s = spectral_radius_complex(&q)?;
         if s > worst.0 {
             worst = (s, theta / std::f64::consts::PI);
         }
     }
-    Ok(SampleRateMargin { contraction: worst.0, at_nyquist_fraction: worst.1, pole_radius, input_gain })
+    Some(worst)
+}
+
+/// `K = [K_q K_v]` (`n × 2n`, diagonal blocks): `K_q = K_p + Λ C_0`, `K_v = K_d + C_0`.
+fn feedback_matrix(gains: &LoopGains, n: usize) -> DMatrix<f64> {
+    let mut k = DMatrix::<f64>::zeros(n, 2 * n);
+    for r in 0..n {
+        k[(r, r)] = gains.kp[r] + gains.lambda[r] * gains.current[r];
+        k[(r, n + r)] = gains.kd[r] + gains.current[r];
+    }
+    k
 }
 
 /// The largest closed-loop pole modulus of the feedback within a trial, `w = −K_q e_q − K_v e_v` with
@@ -314,6 +466,63 @@ mod tests {
         let both = sample_rate_margin(&DMatrix::from_diagonal(&nalgebra::dvector![1e-3, 6e-3]), t, &two).unwrap();
         assert!((both.contraction - m1.contraction.max(m2.contraction)).abs() < 1e-9);
         assert!((both.pole_radius - m1.pole_radius.max(m2.pole_radius)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_general_sampled_loop_of_the_double_integrator_is_the_hand_model() {
+        // Coupled 2 × 2 input matrices, both leads, both velocity weights, gains from slow to unstable.
+        let t = 2e-3;
+        for (i, scale) in [0.2, 1.0, 3.0, 12.0].iter().enumerate() {
+            let a = DMatrix::from_row_slice(2, 2, &[1.0, 0.3, -0.2, 0.7]) * (t * scale);
+            let g = LoopGains {
+                lambda: vec![20.0, 15.0],
+                kp: vec![400.0, 225.0],
+                kd: vec![40.0, 30.0],
+                current: vec![150.0, 120.0],
+                learning: vec![150.0, 100.0],
+                lead: i % 2,
+                velocity_weight: if i < 2 { 0.5 } else { 0.75 },
+            };
+            let hand = margin_on_grid(&a, t, &g, 256).unwrap();
+            let general = loop_margin(&SampledLoop::double_integrator(&a, t, g.velocity_weight), &g, 256).unwrap();
+            assert!(
+                (hand.contraction - general.contraction).abs() < 1e-9 * hand.contraction.max(1.0),
+                "{hand:?} {general:?}"
+            );
+            assert_eq!(hand.at_nyquist_fraction, general.at_nyquist_fraction);
+            assert!((hand.pole_radius - general.pole_radius).abs() < 1e-9, "{hand:?} {general:?}");
+            assert!((hand.input_gain - general.input_gain).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn joint_damping_slows_the_loop_the_hand_model_does_not_see() {
+        // One joint, M = 1e-4 kg·m², damping b = 0.01 N·m·s/rad, T = 20 ms (bT/M = 2), implicit damping as
+        // MuJoCo's Euler: v(k+1) = (M v + T u) / (M + T b). The exact nominal Ĝ = 1/M makes A = T for the hand
+        // model. The automatic family at ωT = 0.135 (Γ = Γ_f = 2.5 ω, so C_0 = L = 5 ω with a constant basis).
+        let (t, m, b) = (0.02, 1e-4, 0.01);
+        let w = 0.135 / t;
+        let g = scalar(w, w * w, 2.0 * w, 5.0 * w);
+        let hand = sample_rate_margin(&DMatrix::from_element(1, 1, t), t, &g).unwrap();
+        let s = m / (m + t * b);
+        let f = DMatrix::from_row_slice(2, 2, &[1.0, t * s, 0.0, s]);
+        let bu = DMatrix::from_row_slice(2, 1, &[t * t / (m + t * b), t / (m + t * b)]);
+        let plant = SampledLoop::from_linearisation(f.clone(), &bu, &DMatrix::from_element(1, 1, m));
+        let damped = loop_margin(&plant, &g, GRID).unwrap();
+        assert!((damped.input_gain - t * s).abs() < 1e-12, "the damped input gain is T M/(M + T b)");
+        assert!(hand.contraction < 0.4 && damped.contraction > 2.0 * hand.contraction, "{damped:?} vs {hand:?}");
+        // Independently: P = (zI − Φ)⁻¹ Ψ, Q = 1 − (Λ P_q + P_v) L z / (1 + K_q P_q + K_v P_v), max |Q| on the grid.
+        let (kq, kv) = (g.kp[0] + g.lambda[0] * g.current[0], g.kd[0] + g.current[0]);
+        let psi = &bu * m;
+        let worst = (1..=GRID)
+            .map(|j| {
+                let z = Complex::from_polar(1.0, std::f64::consts::PI * j as f64 / GRID as f64);
+                let (a11, a12, a22) = (z - f[(0, 0)], -f[(0, 1)] + Complex::new(0.0, 0.0), z - f[(1, 1)]);
+                let (pq, pv) = ((psi[(0, 0)] * a22 - a12 * psi[(1, 0)]) / (a11 * a22), psi[(1, 0)] / a22);
+                (1.0 - (pq * g.lambda[0] + pv) * g.learning[0] * z / (1.0 + pq * kq + pv * kv)).norm()
+            })
+            .fold(0.0, f64::max);
+        assert!((worst - damped.contraction).abs() < 1e-9, "{worst} vs {}", damped.contraction);
     }
 
     #[test]

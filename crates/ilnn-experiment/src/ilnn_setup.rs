@@ -1,6 +1,8 @@
 //! The ILNN's settings for an experiment's plant: the nominal from the model, the gains not given chosen
 //! from the model and the sample period, the projection band, the checks against the margin; and its build.
 
+use ilnn_core::linearise::linearise_period;
+use ilnn_core::nalgebra::DMatrix;
 use ilnn_core::{Formulation, GainOverrides, Ilnn, IlnnSettings, NominalG, NominalModel, Plant, Safety, choose_gains};
 use ilnn_mujoco::{ModelSource, MujocoError, MujocoPlant};
 
@@ -122,6 +124,7 @@ pub fn ilnn_settings(le: &LoadedExperiment, setup: &mut Setup) -> Result<(IlnnSe
     }
     setup.sv_band = (!le.sv_band_given).then_some(cfg.sv_band);
     let settings = cfg.validate(n, m).map_err(|e| in_file(le, e))?;
+    let linearised = plant_linearisation(le, setup, &settings);
     settings.check_against(&setup.reference, setup.plant.state_dim()).map_err(|e| in_file(le, e))?;
     if let (Some(seg), Some(floor)) = (&le.exp.segmental, settings.error_floor())
         && seg.precision < floor
@@ -139,6 +142,11 @@ pub fn ilnn_settings(le: &LoadedExperiment, setup: &mut Setup) -> Result<(IlnnSe
     }
     setup.margin =
         settings.sample_rate_margin_with(&setup.reference, &g_true, period, vw).map_err(|e| in_file(le, e))?;
+    if let Some((f, b)) = linearised
+        && let Some(plant_margin) = settings.sampled_margin(&setup.reference, f, &b).map_err(|e| in_file(le, e))?
+    {
+        setup.margin = Some(plant_margin);
+    }
     if let Some(margin) = setup.margin
         && margin.verdict().is_some()
         && !le.allow_unstable
@@ -147,6 +155,37 @@ pub fn ilnn_settings(le: &LoadedExperiment, setup: &mut Setup) -> Result<(IlnnSe
         return Err(in_file(le, refusal(&settings, &le.given, &setup.reference, &g_true, (period, vw), &margin)));
     }
     Ok((settings, along))
+}
+
+/// Most MuJoCo steps the plant's loop model may take (a central difference per state and input component).
+pub const LINEARISE_STEPS: usize = 200_000;
+
+/// The plant's own sampled model `(F, B)` of one control period ([`ilnn_core::linearise::linearise_period`],
+/// with zero input) at the initial posture (where the nominal is taken) moving at the reference's peak
+/// velocity, for joint-space tracking; `None` in task space or where the plant cannot be linearised there (the
+/// hand model's margin stands). Moving, joint friction slides (a constant force, which linearises away); at
+/// rest it would stick and hide the input (the Jaco's `frictionloss`: 0.96 predicted at rest, 0.18 measured).
+fn plant_linearisation(
+    le: &LoadedExperiment,
+    setup: &mut Setup,
+    settings: &IlnnSettings,
+) -> Option<(DMatrix<f64>, DMatrix<f64>)> {
+    let (n, m) = (setup.plant.tracked(), setup.plant.input_dim());
+    if le.exp.task.is_some() || setup.plant.state_dim() != 2 * n || !settings.margin_applies() {
+        return None;
+    }
+    // Bounded: the linearisation simulates 2(2n + m) periods, never more than one trial does, nor more than
+    // LINEARISE_STEPS MuJoCo steps (so `validate` stays quick whatever the file's period).
+    let periods = 2 * (2 * n + m);
+    if periods > setup.reference.intervals() || periods * setup.plant.substeps() > LINEARISE_STEPS {
+        return None;
+    }
+    let r = &setup.reference;
+    let speed = |k: usize| r.qd_at(k).iter().map(|v| v * v).sum::<f64>();
+    let fastest = (0..=r.intervals()).max_by(|a, b| speed(*a).total_cmp(&speed(*b))).unwrap_or(0);
+    let mut x = setup.x0.clone();
+    x[n..].copy_from_slice(r.qd_at(fastest));
+    linearise_period(&mut setup.plant, &x, &vec![0.0; m]).ok()
 }
 
 /// Write the gains chosen for `setup` into the experiment, so that its saved `experiment.toml` gives them

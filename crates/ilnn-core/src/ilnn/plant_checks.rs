@@ -7,7 +7,7 @@ use nalgebra::DMatrix;
 use crate::error::{ConfigError, CoreError};
 use crate::ilnn::{IlnnSettings, g_direction};
 use crate::law::{clamp_singular_values, pseudo_inverse};
-use crate::margin::{LoopGains, SampleRateMargin, sample_rate_margin};
+use crate::margin::{GRID, LoopGains, SampleRateMargin, SampledLoop, loop_margin, sample_rate_margin};
 use crate::reference::Reference;
 
 /// How far (a factor) the singular values of `Ĝ` may move from the nominal's before the projection clamps
@@ -45,6 +45,51 @@ impl IlnnSettings {
         Ok(Some(sample_rate_margin(&a, period, &gains)?))
     }
 
+    /// The sample-rate margin of the composite loop at sample 0 of `reference` on the plant's own sampled
+    /// model `x(k+1) = F x(k) + B u(k)` of one control period about the initial posture
+    /// ([`crate::linearise::linearise_period`]; `x = [q; q̇]`, `2n`), closed through `u = Ĝ_0⁺ w` with `Ĝ_0`
+    /// projected as a fresh [`crate::Ilnn`] starts ([`crate::margin::SampledLoop::from_linearisation`]).
+    /// `None` where the margin does not apply, or `F`, `B` have the wrong shape.
+    pub fn sampled_margin(
+        &self,
+        reference: &Reference,
+        f: DMatrix<f64>,
+        b: &DMatrix<f64>,
+    ) -> Result<Option<SampleRateMargin>, CoreError> {
+        let (n, m) = (self.n, self.m);
+        if f.shape() != (2 * n, 2 * n) || b.shape() != (2 * n, m) {
+            return Ok(None);
+        }
+        let (Some(gains), Some(plant)) = (self.loop_gains(reference)?, self.sampled_loop(f, b)) else {
+            return Ok(None);
+        };
+        Ok(Some(loop_margin(&plant, &gains, GRID)?))
+    }
+
+    /// The loop of [`IlnnSettings::sampled_margin`]: the plant's `F`, `B` closed through `Ĝ_0⁺`; `None` where
+    /// the margin does not apply or the shapes are wrong.
+    pub fn sampled_loop(&self, f: DMatrix<f64>, b: &DMatrix<f64>) -> Option<SampledLoop> {
+        let (n, m) = (self.n, self.m);
+        if f.shape() != (2 * n, 2 * n) || b.shape() != (2 * n, m) {
+            return None;
+        }
+        Some(SampledLoop::from_linearisation(f, b, &self.nominal_pinv(&self.g0)?))
+    }
+
+    /// `Ĝ_0⁺` (`m × n`) of the nominal `g0` (row-major `n × m`) projected into `sv_band` as a fresh
+    /// [`crate::Ilnn`] starts; `None` when the margin does not apply.
+    fn nominal_pinv(&self, g0: &[f64]) -> Option<DMatrix<f64>> {
+        let (n, m) = (self.n, self.m);
+        if !self.margin_applies() || g0.len() != n * m {
+            return None;
+        }
+        // Ĝ_k(x_d) = Ĝ_0 for every basis (Ŵ_l(init) is built so), then projected as in `Ilnn::new`.
+        let mut ghat = DMatrix::from_row_slice(n, m, g0);
+        let [lo, hi] = self.config.sv_band;
+        clamp_singular_values(&mut ghat, lo, hi, &self.zero_rows);
+        Some(pseudo_inverse(&ghat, self.config.pinv_threshold))
+    }
+
     /// Whether the linearised margin applies: the composite formulation with kernels that keep every past
     /// trial (no decaying modes).
     pub fn margin_applies(&self) -> bool {
@@ -62,15 +107,11 @@ impl IlnnSettings {
     /// along the path, [`crate::Ilnn::set_nominal_at`]).
     pub fn loop_input_with(&self, g_true: &[Vec<f64>], g0: &[f64], period: f64) -> Option<DMatrix<f64>> {
         let (n, m) = (self.n, self.m);
-        if !self.margin_applies() || g_true.len() != n || g_true.iter().any(|r| r.len() != m) || g0.len() != n * m {
+        if g_true.len() != n || g_true.iter().any(|r| r.len() != m) {
             return None;
         }
-        // Ĝ_k(x_d) = Ĝ_0 for every basis (Ŵ_l(init) is built so), then projected as in `Ilnn::new`.
-        let mut ghat = DMatrix::from_row_slice(n, m, g0);
-        let [lo, hi] = self.config.sv_band;
-        clamp_singular_values(&mut ghat, lo, hi, &self.zero_rows);
         let g = DMatrix::from_fn(n, m, |r, b| g_true[r][b]);
-        Some((g * pseudo_inverse(&ghat, self.config.pinv_threshold)) * period)
+        Some((g * self.nominal_pinv(g0)?) * period)
     }
 
     /// The loop gains of the margin: `Λ`, `K_p`, `K_d`, and `C_0`, `L` from `Γ`, `Γ_f`, the kernels and
