@@ -70,13 +70,13 @@ fn contractions(s: &serde_json::Value) -> (f64, f64) {
 
 #[test]
 fn dm_control_reacher_learns_at_its_20_ms_time_step() {
-    let s = peer("reacher", (3.2e-1, 27, 6.4e-6));
+    let s = peer("reacher", (2.5e-1, 25, 4.3e-6));
     assert_eq!(s["sample_period"], 0.02);
 }
 
 #[test]
 fn dm_control_manipulator_learns_with_the_gripper_left_alone() {
-    let s = peer("manipulator", (6.0e-2, 15, 5.4e-7));
+    let s = peer("manipulator", (4.2e-2, 10, 3.5e-7));
     assert_eq!(s["joints"].as_array().unwrap().len(), 4);
 }
 
@@ -90,7 +90,7 @@ fn kinova_jaco_learns_with_motors_added_to_a_model_without_actuators() {
 #[test]
 fn the_reacher_needs_consistent_velocities() {
     // docs/own-arm.md: with MuJoCo's Euler at 20 ms the analytic q̇_d cannot be followed; the floor is then
-    // near T q̈_d/(2Λ) (9.9e-4 rad after 100 trials) instead of ε/Λ (6.4e-6 rad).
+    // near T q̈_d/(2Λ) (6.2e-4 rad after 100 trials) instead of ε/Λ (4.3e-6 rad).
     let file = root().join("examples/peers/reacher.toml");
     let dir = tempfile::tempdir().unwrap();
     let last = |extra: &[&str]| {
@@ -103,8 +103,8 @@ fn the_reacher_needs_consistent_velocities() {
         s["final_max_abs_error"].as_f64().unwrap()
     };
     let (with, without) = (last(&[]), last(&["--set", "plant.consistent_velocity=false"]));
-    assert!((3.2e-6..1.28e-5).contains(&with), "with: {with:e}");
-    assert!((4.9e-4..2e-3).contains(&without), "without: {without:e}");
+    assert!((2.15e-6..8.6e-6).contains(&with), "with: {with:e}");
+    assert!((3.1e-4..1.24e-3).contains(&without), "without: {without:e}");
 }
 
 /// The first trial below 1e-4 rad of peer `name` with extra settings, over `trials` trials.
@@ -122,8 +122,8 @@ fn first_below(name: &str, trials: &str, extra: &[&str]) -> Option<u64> {
 
 #[test]
 fn the_nominal_along_the_path_and_the_gain_ratio_are_measured_choices() {
-    // docs/own-arm.md: with M(q_0)⁻¹ at the start only, the reacher needs 34 trials (27 along the path) and
-    // the manipulator 20 (15); with the old ratio Γ/ω = 7.5 (the ω it chose then, 57.27 1/s) the manipulator
+    // docs/own-arm.md: with M(q_0)⁻¹ at the start only, the reacher needs 34 trials (25 along the path) and
+    // the manipulator 20 (10); with the old ratio Γ/ω = 7.5 (the ω it chose then, 57.27 1/s) the manipulator
     // needs 36 trials.
     let start_only = ["--set", "controller.nominal.kind=model", "--set", "controller.nominal.along_path=false"];
     let r = first_below("reacher", "45", &start_only).expect("learns");

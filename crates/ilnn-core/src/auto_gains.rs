@@ -164,6 +164,11 @@ impl GainChoice {
 
 /// The family's gains at `ω` with the given ones kept, as per-coordinate vectors `(Λ, K_p, K_d, Γ, Γ_f)`.
 fn family(omega: f64, given: &GainOverrides, n: usize) -> Result<[Vec<f64>; 5], CoreError> {
+    family_with(omega, LEARNING_PER_OMEGA, given, n)
+}
+
+/// [`family`] with `Γ = Γ_f = ratio · ω` instead of [`LEARNING_PER_OMEGA`].
+pub(crate) fn family_with(omega: f64, ratio: f64, given: &GainOverrides, n: usize) -> Result<[Vec<f64>; 5], CoreError> {
     let pick = |key: &str, v: &Option<Vec<f64>>, auto: f64| -> Result<Vec<f64>, CoreError> {
         match v {
             Some(v) => Ok(per_coordinate(key, v, n, Sign::Any)?),
@@ -174,8 +179,8 @@ fn family(omega: f64, given: &GainOverrides, n: usize) -> Result<[Vec<f64>; 5], 
         pick("controller.formulation.lambda", &given.lambda, omega)?,
         pick("controller.formulation.kp", &given.kp, omega * omega)?,
         pick("controller.formulation.kd", &given.kd, 2.0 * omega)?,
-        pick("controller.gamma", &given.gamma, LEARNING_PER_OMEGA * omega)?,
-        pick("controller.gamma_f", &given.gamma_f, LEARNING_PER_OMEGA * omega)?,
+        pick("controller.gamma", &given.gamma, ratio * omega)?,
+        pick("controller.gamma_f", &given.gamma_f, ratio * omega)?,
     ])
 }
 

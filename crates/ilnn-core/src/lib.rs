@@ -61,6 +61,7 @@ pub mod log;
 pub mod margin;
 pub mod metrics;
 pub mod plant;
+pub mod plant_gains;
 pub mod reference;
 pub mod reference_spec;
 pub mod runner;

@@ -183,7 +183,7 @@ pub fn margin_on_grid(
     let one = Complex::new(1.0, 0.0);
     let ac = a.map(|v| Complex::new(v, 0.0));
     let mut inner = DMatrix::<Complex<f64>>::zeros(n, n);
-    let worst = worst_over_frequencies(n, grid, |z, q| {
+    let worst = worst_over(n, frequency_grid(grid), |z, q| {
         // Position per velocity of the sampled kinematics: h = T ((1 − c) + c z) / (z − 1).
         let h = (one * (1.0 - c) + z * c) / (z - one) * t;
         // inner = (z−1) I + A diag(K_v + h K_q)
@@ -288,10 +288,56 @@ pub fn loop_margin(plant: &SampledLoop, gains: &LoopGains, grid: usize) -> Resul
     let closed = &plant.phi - &plant.psi * &k;
     let pole_radius = spectral_radius(&closed).ok_or_else(non_finite)?;
     let input_gain = spectral_radius(&plant.psi.rows(n, n).into_owned()).ok_or_else(non_finite)?;
+    let fill = sampled_q(plant, &closed, gains);
+    let worst = worst_over(n, frequency_grid(grid), fill).ok_or_else(non_finite)?;
+    Ok(SampleRateMargin {
+        contraction: worst.0,
+        at_nyquist_fraction: worst.1,
+        pole_radius,
+        input_gain,
+        model: plant.model,
+    })
+}
+
+/// `grid` uniform frequencies in `(0, π]` and 63 logarithmic ones near 0.
+fn frequency_grid(grid: usize) -> impl Iterator<Item = f64> {
+    (1..=grid)
+        .map(move |j| std::f64::consts::PI * j as f64 / grid as f64)
+        .chain((1..64).map(move |j| std::f64::consts::PI / grid as f64 * 10f64.powf(-3.0 * j as f64 / 64.0)))
+}
+
+/// `(sup ρ(Q), θ/π of it)` over the frequencies `thetas`; `fill` writes `Q(z)` (`n × n`) at `z = e^{jθ}`, or
+/// returns false to skip a frequency (a singular system). `None` when an eigenvalue computation fails.
+fn worst_over(
+    n: usize,
+    thetas: impl Iterator<Item = f64>,
+    mut fill: impl FnMut(Complex<f64>, &mut DMatrix<Complex<f64>>) -> bool,
+) -> Option<(f64, f64)> {
+    let mut q = DMatrix::<Complex<f64>>::zeros(n, n);
+    let mut worst = (0.0, 0.0);
+    for theta in thetas {
+        if !fill(Complex::from_polar(1.0, theta), &mut q) {
+            continue;
+        }
+        let s = spectral_radius_complex(&q)?;
+        if s > worst.0 {
+            worst = (s, theta / std::f64::consts::PI);
+        }
+    }
+    Some(worst)
+}
+
+/// The writer of `Q(z) = I − [Λ I] (zI − closed)⁻¹ Ψ L z^lead` for [`worst_over`], `closed = Φ − Ψ K`.
+fn sampled_q<'a>(
+    plant: &'a SampledLoop,
+    closed: &DMatrix<f64>,
+    gains: &'a LoopGains,
+) -> impl FnMut(Complex<f64>, &mut DMatrix<Complex<f64>>) -> bool + 'a {
+    let n = plant.n();
     let one = Complex::new(1.0, 0.0);
     let closed_c = closed.map(|v| Complex::new(-v, 0.0));
     let psi_c = plant.psi.map(|v| Complex::new(v, 0.0));
-    let worst = worst_over_frequencies(n, grid, |z, q| {
+    move |z, q| {
         // X = (zI − Φ + ΨK)⁻¹ Ψ
         let mut m = closed_c.clone();
         for d in 0..2 * n {
@@ -307,40 +353,22 @@ pub fn loop_margin(plant: &SampledLoop, gains: &LoopGains, grid: usize) -> Resul
             }
         }
         true
-    })
-    .ok_or_else(non_finite)?;
-    Ok(SampleRateMargin {
-        contraction: worst.0,
-        at_nyquist_fraction: worst.1,
-        pole_radius,
-        input_gain,
-        model: plant.model,
-    })
+    }
 }
 
-/// `(sup ρ(Q), θ/π of it)` over `grid` uniform frequencies in `(0, π]` and 63 logarithmic ones near 0; `fill`
-/// writes `Q(z)` (`n × n`) at `z = e^{jθ}`, or returns false to skip a frequency (a singular system). `None`
-/// when an eigenvalue computation fails.
-fn worst_over_frequencies(
-    n: usize,
-    grid: usize,
-    mut fill: impl FnMut(Complex<f64>, &mut DMatrix<Complex<f64>>) -> bool,
-) -> Option<(f64, f64)> {
-    let thetas = (1..=grid)
-        .map(|j| std::f64::consts::PI * j as f64 / grid as f64)
-        .chain((1..64).map(|j| std::f64::consts::PI / grid as f64 * 10f64.powf(-3.0 * j as f64 / 64.0)));
-    let mut q = DMatrix::<Complex<f64>>::zeros(n, n);
-    let mut worst = (0.0, 0.0);
-    for theta in thetas {
-        if !fill(Complex::from_polar(1.0, theta), &mut q) {
-            continue;
-        }
-        let s = spectral_radius_complex(&q)?;
-        if s > worst.0 {
-            worst = (s, theta / std::f64::consts::PI);
-        }
-    }
-    Some(worst)
+/// The contraction of `plant`'s loop with `gains` over the band `0 < θ ≤ theta_max` alone (`points` uniform
+/// frequencies): the motion's own frequencies, which set how fast a run's error falls
+/// ([`crate::plant_gains`]); `None` when an eigenvalue computation fails.
+pub fn loop_band_contraction(plant: &SampledLoop, gains: &LoopGains, theta_max: f64, points: usize) -> Option<f64> {
+    let closed = &plant.phi - &plant.psi * feedback_matrix(gains, plant.n());
+    let thetas = (1..=points).map(|j| theta_max * j as f64 / points as f64);
+    worst_over(plant.n(), thetas, sampled_q(plant, &closed, gains)).map(|w| w.0)
+}
+
+/// The pole radius `ρ(Φ − s Ψ K)` of `plant` with the feedback of `gains` scaled by `s` (a gain margin);
+/// `None` for a non-finite result.
+pub fn loop_pole_radius(plant: &SampledLoop, gains: &LoopGains, s: f64) -> Option<f64> {
+    spectral_radius(&(&plant.phi - &plant.psi * (feedback_matrix(gains, plant.n()) * s)))
 }
 
 /// `K = [K_q K_v]` (`n × 2n`, diagonal blocks): `K_q = K_p + Λ C_0`, `K_v = K_d + C_0`.

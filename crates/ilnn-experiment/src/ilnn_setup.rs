@@ -3,6 +3,7 @@
 
 use ilnn_core::linearise::linearise_period;
 use ilnn_core::nalgebra::DMatrix;
+use ilnn_core::plant_gains::{band_contraction, choose_gains_on_plant};
 use ilnn_core::{Formulation, GainOverrides, Ilnn, IlnnSettings, NominalG, NominalModel, Plant, Safety, choose_gains};
 use ilnn_mujoco::{ModelSource, MujocoError, MujocoPlant};
 
@@ -123,8 +124,11 @@ pub fn ilnn_settings(le: &LoadedExperiment, setup: &mut Setup) -> Result<(IlnnSe
         setup.gains = choice;
     }
     setup.sv_band = (!le.sv_band_given).then_some(cfg.sv_band);
-    let settings = cfg.validate(n, m).map_err(|e| in_file(le, e))?;
+    let mut settings = cfg.validate(n, m).map_err(|e| in_file(le, e))?;
     let linearised = plant_linearisation(le, setup, &settings);
+    if let Some((f, b)) = &linearised {
+        settings = gains_on_the_plant(le, setup, &mut cfg, settings, f, b)?;
+    }
     settings.check_against(&setup.reference, setup.plant.state_dim()).map_err(|e| in_file(le, e))?;
     if let (Some(seg), Some(floor)) = (&le.exp.segmental, settings.error_floor())
         && seg.precision < floor
@@ -186,6 +190,57 @@ fn plant_linearisation(
     let mut x = setup.x0.clone();
     x[n..].copy_from_slice(r.qd_at(fastest));
     linearise_period(&mut setup.plant, &x, &vec![0.0; m]).ok()
+}
+
+/// How much slower (as a factor on the contraction) the plant's own loop model may find the hand model's
+/// gains before they are chosen again on the plant's model.
+pub const HAND_MODEL_AGREES: f64 = 1.25;
+
+/// Where gains were chosen on the hand model and the plant's own loop model `(f, b)` finds them more than
+/// [`HAND_MODEL_AGREES`] times slower, choose them again on the plant's model
+/// ([`ilnn_core::plant_gains::choose_gains_on_plant`]) and keep that choice where it contracts faster over
+/// the motion's band; the settings to run with. Where the two models agree the hand model's choice stands
+/// (its fast path).
+fn gains_on_the_plant(
+    le: &LoadedExperiment,
+    setup: &mut Setup,
+    cfg: &mut ilnn_core::IlnnConfig,
+    settings: IlnnSettings,
+    f: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+) -> Result<IlnnSettings> {
+    let Some(hand) = &setup.gains else { return Ok(settings) };
+    let err = |e| in_file(le, e);
+    let reference = &setup.reference;
+    let (Some(lp), Some(hand_gains)) =
+        (settings.sampled_loop(f.clone(), b), settings.loop_gains(reference).map_err(err)?)
+    else {
+        return Ok(settings);
+    };
+    let on_plant = ilnn_core::loop_margin(&lp, &hand_gains, ilnn_core::margin::GRID).map_err(err)?;
+    if on_plant.contraction <= HAND_MODEL_AGREES * hand.margin.contraction {
+        return Ok(settings);
+    }
+    let period = setup.plant.sample_period();
+    let Some(c) =
+        choose_gains_on_plant(&settings, &le.given, reference, std::slice::from_ref(&lp), period, Safety::default())
+            .map_err(err)?
+    else {
+        return Ok(settings);
+    };
+    let mut tried = cfg.clone();
+    set_gains(&mut tried, [&c.lambda, &c.kp, &c.kd, &c.gamma, &c.gamma_f]);
+    let tried_settings = tried.validate(settings.n, settings.m).map_err(err)?;
+    let band = |g: Option<ilnn_core::LoopGains>| g.and_then(|g| band_contraction(&lp, &g, reference));
+    let (now, then) = (band(Some(hand_gains)), band(tried_settings.loop_gains(reference).map_err(err)?));
+    match (now, then) {
+        (Some(now), Some(then)) if then < now => {
+            *cfg = tried;
+            setup.gains = Some(c);
+            Ok(tried_settings)
+        }
+        _ => Ok(settings),
+    }
 }
 
 /// Write the gains chosen for `setup` into the experiment, so that its saved `experiment.toml` gives them

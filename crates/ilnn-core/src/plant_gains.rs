@@ -1,0 +1,192 @@
+//! Gains chosen on the plant's own loop model, where it parts from the hand model.
+//!
+//! [`crate::auto_gains::choose_gains`] takes the largest `ω` of the family `Λ = ω, K_p = ω², K_d = 2ω,
+//! Γ = Γ_f = 2.5ω` that keeps the hand model's margin; on an arm whose loop the hand model does not describe
+//! (joint damping comparable to `M/T`: dm_control's reacher and manipulator) that `ω` leaves the loop barely
+//! contracting. [`choose_gains_on_plant`] chooses `ω` and the learning ratio `r = Γ/ω` on the plant's own
+//! loop model ([`SampledLoop::from_linearisation`]) instead:
+//!
+//! - the aim is the smallest contraction over the motion's own frequencies, `0 < θ ≤ 2π/N` (up to the
+//!   fundamental of an `N`-sample trial; [`loop_band_contraction`]). That band is what sets how fast a run's
+//!   error falls: over twelve runs of the reacher and the manipulator its contraction ranks the measured
+//!   ones, where the supremum over all frequencies (near Nyquist, where the error has little) does not;
+//! - within robustness margins: the feedback within a trial stays stable with every feedback gain
+//!   multiplied by [`Safety::gain_margin`], and the learning still contracts at every frequency (`< 1`), also
+//!   with the learning gains multiplied by [`LEARNING_MARGIN`] (the contraction rises steeply past an edge in
+//!   `r`: on the manipulator at `ω = 135`, `r = 4` learns from trial 8 and `r = 5` diverges);
+//! - over the grid [`RATIOS`] × [`PLANT_OMEGA_STEPS`] geometric values of `ωT` from [`OMEGA_T_MAX`] down to
+//!   [`PLANT_OMEGA_T_MIN`] on a coarse frequency grid, then [`REFINE`] local steps and the full grid for the
+//!   reported margin: a fixed number of margin evaluations, each bounded.
+
+use crate::auto_gains::{GainChoice, GainOverrides, OMEGA_T_MAX, Safety, family_with, loop_gains};
+use crate::error::CoreError;
+use crate::ilnn::IlnnSettings;
+use crate::margin::{
+    GRID, LoopGains, SampleRateMargin, SampledLoop, loop_band_contraction, loop_margin, loop_pole_radius,
+};
+use crate::reference::Reference;
+
+/// The learning ratios `r = Γ/ω` scanned.
+pub const RATIOS: [f64; 10] = [0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 2.5, 3.2, 4.0, 5.0];
+/// Points of the geometric `ωT` grid scanned per ratio.
+pub const PLANT_OMEGA_STEPS: usize = 24;
+/// Smallest `ωT` scanned.
+pub const PLANT_OMEGA_T_MIN: f64 = 1e-3;
+/// Factor on the learning gains at which the learning must still contract.
+pub const LEARNING_MARGIN: f64 = 1.25;
+/// Frequencies of the coarse grid of the scan.
+pub const PLANT_SEARCH_GRID: usize = 128;
+/// Steps of the local refinement around the best grid point (each tries four neighbours).
+pub const REFINE: usize = 6;
+/// Frequencies of the motion's band.
+pub const BAND_POINTS: usize = 32;
+
+/// The gains not given in `given` that minimise the contraction over the motion's band on `loops` (one per
+/// posture, [`IlnnSettings::sampled_loop`]) within the robustness margins (module documentation), for the
+/// sample period `period`. `Ok(None)` when the margin does not apply, every gain was given, or no candidate
+/// keeps the margins (the caller keeps the hand model's choice). [`GainChoice::margin`] is the supremum over
+/// every frequency, as the run reports it.
+pub fn choose_gains_on_plant(
+    settings: &IlnnSettings,
+    given: &GainOverrides,
+    reference: &Reference,
+    loops: &[SampledLoop],
+    period: f64,
+    safety: Safety,
+) -> Result<Option<GainChoice>, CoreError> {
+    if !settings.margin_applies() || given.all_given() || loops.is_empty() {
+        return Ok(None);
+    }
+    let n = settings.n;
+    let (kv, p2, lead) = (settings.kernel_values(), settings.basis_norm2(reference)?, settings.config.lead);
+    let gains_at = |omega: f64, ratio: f64| -> Result<([Vec<f64>; 5], LoopGains), CoreError> {
+        let g = family_with(omega, ratio, given, n)?;
+        let lg = loop_gains(&g, kv, p2, lead, 0.5);
+        Ok((g, lg))
+    };
+    let band = 2.0 * std::f64::consts::PI / reference.intervals().max(1) as f64;
+    // The worst contraction over the motion's band, or None outside the robustness margins.
+    let score = |omega: f64, ratio: f64| -> Result<Option<f64>, CoreError> {
+        let (_, lg) = gains_at(omega, ratio)?;
+        if loops.iter().any(|l| loop_pole_radius(l, &lg, safety.gain_margin).is_none_or(|r| r >= 1.0)) {
+            return Ok(None);
+        }
+        let mut hot = lg.clone();
+        hot.current.iter_mut().chain(hot.learning.iter_mut()).for_each(|v| *v *= LEARNING_MARGIN);
+        let mut worst: f64 = 0.0;
+        for l in loops {
+            let sup = |g: &LoopGains| loop_margin(l, g, PLANT_SEARCH_GRID).map(|m| m.contraction);
+            if sup(&hot)? >= 1.0 || sup(&lg)? >= 1.0 {
+                return Ok(None);
+            }
+            let in_band = loop_band_contraction(l, &lg, band, BAND_POINTS)
+                .ok_or_else(|| CoreError::Dimension("the margin of these gains is not finite".into()))?;
+            worst = worst.max(in_band);
+        }
+        Ok(Some(worst))
+    };
+    // The ratio does not matter when both learning gains are given.
+    let ratios: &[f64] = if given.gamma.is_some() && given.gamma_f.is_some() { &RATIOS[6..7] } else { &RATIOS };
+    let step = (OMEGA_T_MAX / PLANT_OMEGA_T_MIN).powf(1.0 / (PLANT_OMEGA_STEPS - 1) as f64);
+    let mut best: Option<(f64, f64, f64)> = None;
+    for &ratio in ratios {
+        for s in 0..PLANT_OMEGA_STEPS {
+            let omega = OMEGA_T_MAX / step.powi(s as i32) / period;
+            if let Some(c) = score(omega, ratio)?
+                && best.is_none_or(|b| c < b.0)
+            {
+                best = Some((c, omega, ratio));
+            }
+        }
+    }
+    let Some((mut c, mut omega, mut ratio)) = best else { return Ok(None) };
+    // Refine: each step tries ω and r a sub-step either way, the sub-steps halving (in log) every step.
+    let (mut dw, mut dr) = (step.sqrt(), 1.1f64);
+    for _ in 0..REFINE {
+        for (w, r) in [(omega * dw, ratio), (omega / dw, ratio), (omega, ratio * dr), (omega, ratio / dr)] {
+            if let Some(cc) = score(w, r)?
+                && cc < c
+            {
+                (c, omega, ratio) = (cc, w, r);
+            }
+        }
+        (dw, dr) = (dw.sqrt(), dr.sqrt());
+    }
+    let (g, lg) = gains_at(omega, ratio)?;
+    let mut margin: Option<SampleRateMargin> = None;
+    for l in loops {
+        let m = loop_margin(l, &lg, GRID)?;
+        if margin.is_none_or(|w| m.contraction > w.contraction) {
+            margin = Some(m);
+        }
+    }
+    let [lambda, kp, kd, gamma, gamma_f] = g;
+    Ok(Some(GainChoice {
+        omega,
+        lambda,
+        kp,
+        kd,
+        gamma,
+        gamma_f,
+        chosen: given.chosen_keys(),
+        margin: margin.expect("at least one loop"),
+        postures: loops.len(),
+        // Every candidate keeps the robustness margins; the contraction is the aim, not a bound (the
+        // manipulator's best is 0.95 over all frequencies).
+        within_safety: true,
+        safety,
+    }))
+}
+
+/// The contraction of the plant's loop `lp` over the motion's band (`0 < θ ≤ 2π/N`) with `gains`: what
+/// [`choose_gains_on_plant`] minimises, for comparing a choice with the hand model's.
+pub fn band_contraction(lp: &SampledLoop, gains: &LoopGains, reference: &Reference) -> Option<f64> {
+    loop_band_contraction(lp, gains, 2.0 * std::f64::consts::PI / reference.intervals().max(1) as f64, BAND_POINTS)
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use nalgebra::DMatrix;
+
+    use super::*;
+    use crate::auto_gains::LEARNING_PER_OMEGA;
+    use crate::{IlnnConfig, NominalG, ReferenceSpec};
+
+    #[test]
+    fn on_a_damped_joint_the_plant_choice_contracts_faster_over_the_motion_within_its_margins() {
+        // One joint, M = 1e-4 kg·m², damping b = 0.01 N·m·s/rad at T = 20 ms (bT/M = 2), implicit damping:
+        // v(k+1) = (M v + T u)/(M + T b). An exact nominal Ĝ = 1/M.
+        let (t, m, b) = (0.02, 1e-4, 0.01);
+        let mut cfg = IlnnConfig { nominal: NominalG::Matrix { rows: vec![vec![1.0 / m]] }, ..IlnnConfig::default() };
+        if let Some(band) = cfg.validate(1, 1).unwrap().band_around_nominal() {
+            cfg.sv_band = band;
+        }
+        let settings = cfg.validate(1, 1).unwrap();
+        let reference = ReferenceSpec::RestToRest { duration: 3.0, start: vec![0.0], goal: vec![1.0] }
+            .build(t, Path::new("."))
+            .unwrap();
+        let s = m / (m + t * b);
+        let f = DMatrix::from_row_slice(2, 2, &[1.0, t * s, 0.0, s]);
+        let bu = DMatrix::from_row_slice(2, 1, &[t * t / (m + t * b), t / (m + t * b)]);
+        let lp = settings.sampled_loop(f, &bu).unwrap();
+        let given = GainOverrides::default();
+        let c = choose_gains_on_plant(&settings, &given, &reference, std::slice::from_ref(&lp), t, Safety::default())
+            .unwrap()
+            .expect("a choice");
+        let (kv, p2, lead) =
+            (settings.kernel_values(), settings.basis_norm2(&reference).unwrap(), settings.config.lead);
+        let chosen = loop_gains(&[c.lambda, c.kp, c.kd, c.gamma, c.gamma_f], kv, p2, lead, 0.5);
+        // The margins hold, checked again here.
+        assert!(loop_pole_radius(&lp, &chosen, Safety::default().gain_margin).unwrap() < 1.0);
+        assert!(loop_margin(&lp, &chosen, GRID).unwrap().contraction < 1.0);
+        assert!((loop_margin(&lp, &chosen, GRID).unwrap().contraction - c.margin.contraction).abs() < 1e-12);
+        // Faster over the motion's band than the hand model's family at its undamped choice ωT = 0.135.
+        let hand = family_with(0.135 / t, LEARNING_PER_OMEGA, &given, 1).unwrap();
+        let hand = loop_gains(&hand, kv, p2, lead, 0.5);
+        let (now, then) =
+            (band_contraction(&lp, &hand, &reference).unwrap(), band_contraction(&lp, &chosen, &reference).unwrap());
+        assert!(then < now, "band contraction {then} chosen vs {now} hand");
+    }
+}
