@@ -66,6 +66,26 @@ fn demo_learns_and_is_byte_identical_twice() {
     assert_eq!(s["measured_contraction_pairs"].as_u64().unwrap() as usize, pairs.len());
     assert_eq!(pairs.len(), 1);
     assert_eq!(measured, pairs[0]);
+    // Each joint's own contraction, from trials.csv's `max_abs_error_by` (`;`-separated), computed the same way.
+    let by: Vec<Vec<f64>> = rows
+        .iter()
+        .map(|t| t["max_abs_error_by"].as_str().unwrap().split(';').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert!(by.iter().zip(&e).all(|(b, e)| b.len() == 2 && b.iter().copied().fold(0.0, f64::max) == *e));
+    for j in 0..2 {
+        let ej: Vec<f64> = by.iter().map(|b| b[j]).collect();
+        let settled = ej.iter().copied().fold(f64::INFINITY, f64::min);
+        let mut r: Vec<f64> =
+            ej.windows(2).filter(|w| w[0] > 10.0 * settled && w[1] > 10.0 * settled).map(|w| w[1] / w[0]).collect();
+        r.sort_by(f64::total_cmp);
+        let median = match r.len() {
+            0 => None,
+            n if n % 2 == 1 => Some(r[n / 2]),
+            n => Some(0.5 * (r[n / 2 - 1] + r[n / 2])),
+        };
+        assert_eq!(s["measured_contraction_by"][j].as_f64(), median, "joint {j}: {r:?}");
+    }
+    assert_eq!(s["coordinates"], serde_json::json!(["shoulder", "elbow"]));
     let t0 = &rows[0];
     for key in [
         "trial",
@@ -82,6 +102,7 @@ fn demo_learns_and_is_byte_identical_twice() {
         "k2_premise_failed",
         "sv_clamped",
         "learned_samples",
+        "max_abs_error_by",
     ] {
         assert!(t0.get(key).is_some(), "trials.csv lacks `{key}`");
     }

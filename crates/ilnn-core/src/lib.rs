@@ -86,7 +86,7 @@ pub use ilnn::{
 };
 pub use kernel::{Kernel, KernelSpec};
 pub use law::{DampedSolver, K2Mode, clamp_singular_values, pseudo_inverse};
-pub use log::{EndReason, Trace, TrialLog, TrialNotes, TrialSummary};
+pub use log::{EndReason, ErrorsBy, Trace, TrialLog, TrialNotes, TrialSummary};
 pub use margin::{
     LoopGains, LoopModel, SampleRateMargin, SampledLoop, loop_margin, margin_on_grid, sample_rate_margin,
 };

@@ -15,6 +15,9 @@ pub struct TrialNotes {
     pub learned_samples: usize,
 }
 
+/// One value per tracked coordinate, inline up to 8 coordinates.
+pub type ErrorsBy = smallvec::SmallVec<[f64; 8]>;
+
 /// Why a trial ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -40,6 +43,10 @@ pub struct TrialSummary {
     pub end: EndReason,
     /// `max_k max_j |q_d,j(t_k) − q_j(t_k)|` over the measured samples, rad.
     pub max_abs_error: f64,
+    /// `max_k |q_d,j(t_k) − q_j(t_k)|` of each tracked coordinate `j`, rad (inline up to 8 coordinates, so a
+    /// trial allocates nothing).
+    #[serde(default)]
+    pub max_abs_error_by: ErrorsBy,
     /// The sample of that maximum.
     pub max_error_sample: usize,
     /// Root mean square of `q_d − q` over measured samples and joints, rad.
@@ -106,6 +113,7 @@ impl TrialSummary {
             stopped_at: (!completed).then_some(horizon),
             end: if completed { EndReason::Completed } else { EndReason::BoundExceeded },
             max_abs_error: e,
+            max_abs_error_by: ErrorsBy::from_slice(&[e]),
             max_error_sample: 0,
             rms_error: e,
             max_abs_torque: 0.0,

@@ -42,6 +42,22 @@ pub fn measured_contraction(trials: &[TrialSummary], samples: usize) -> Option<(
     pairs.median()
 }
 
+/// [`measured_contraction`] of each tracked coordinate alone (from `max_abs_error_by`, each against its own
+/// settled level), in coordinate order: which coordinate learns slowest.
+pub fn measured_contraction_by(trials: &[TrialSummary], samples: usize) -> Vec<Option<(f64, usize)>> {
+    let whole = || trials.iter().filter(|t| t.completed && t.horizon == samples);
+    let n = whole().map(|t| t.max_abs_error_by.len()).max().unwrap_or(0);
+    (0..n)
+        .map(|j| {
+            let e = |t: &TrialSummary| t.max_abs_error_by.get(j).copied().unwrap_or(f64::NAN);
+            let settled = whole().map(e).fold(f64::INFINITY, f64::min);
+            let mut pairs = ContractionPairs::new(settled);
+            whole().for_each(|t| pairs.push(t.trial, e(t)));
+            pairs.median()
+        })
+        .collect()
+}
+
 /// The ratios [`measured_contraction`] takes the median of, gathered one completed whole-trajectory trial
 /// at a time (in trial order) once the settled error is known, e.g. while reading a run's trials back from
 /// disk: only the pairs above [`CONTRACTION_ABOVE_SETTLED`] times it are kept.
@@ -122,6 +138,17 @@ mod tests {
             [1.0, 0.5, 0.2, 1e-3].iter().enumerate().map(|(i, &e)| t(i, 10, true, e)).collect();
         assert_eq!(measured_contraction(&even, 10), Some((0.45, 2)));
         // Trials that are not whole (segmental) or not consecutive do not pair; settled at once: none.
+        // Per coordinate: the second falls by 0.9 a trial before it settles, the first as above; each against
+        // its own settled level.
+        let slow = [1.0, 0.9, 0.81, 0.729, 1e-3, 1e-3, 1e-3];
+        let mut by: Vec<TrialSummary> = es.iter().enumerate().map(|(i, &e)| t(i, 10, true, e)).collect();
+        for (i, t) in by.iter_mut().enumerate() {
+            t.max_abs_error_by = crate::ErrorsBy::from_slice(&[es[i], slow[i]]);
+        }
+        let per = measured_contraction_by(&by, 10);
+        assert_eq!(per[0], Some((0.5, 3)));
+        let (c, pairs) = per[1].unwrap();
+        assert!((c - 0.9).abs() < 1e-12 && pairs == 3, "{per:?}");
         let gap =
             [t(0, 10, true, 1.0), t(1, 5, true, 0.1), t(2, 10, true, 0.01), t(3, 10, true, 1e-3), t(4, 10, true, 1e-5)];
         assert_eq!(measured_contraction(&gap, 10), Some((0.1, 1)), "only trials 2 and 3 pair");

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::controller::{Controller, Learner};
 use crate::error::{ConfigError, CoreError};
-use crate::log::{EndReason, Trace, TrialLog, TrialSummary};
+use crate::log::{EndReason, ErrorsBy, Trace, TrialLog, TrialSummary};
 use crate::plant::Plant;
 use crate::reference::Reference;
 use crate::scenario::Scenario;
@@ -104,6 +104,7 @@ impl Runner {
             extra_dim: plant.state_dim() - 2 * dof,
         });
         let (mut max_e, mut max_k, mut sum_e2, mut max_u, mut saturated) = (0.0f64, 0, 0.0f64, 0.0f64, 0usize);
+        let mut max_by = ErrorsBy::from_elem(0.0, dof);
         let mut stopped_at = None;
         let mut k = 0;
         loop {
@@ -120,6 +121,7 @@ impl Runner {
             for j in 0..dof {
                 let e = (q_des[j] - self.x[j]).abs();
                 ek = ek.max(e);
+                max_by[j] = max_by[j].max(e);
                 sum_e2 += e * e;
             }
             if ek > max_e {
@@ -180,6 +182,7 @@ impl Runner {
             stopped_at,
             end: if stopped_at.is_some() { EndReason::BoundExceeded } else { EndReason::Completed },
             max_abs_error: max_e,
+            max_abs_error_by: max_by,
             max_error_sample: max_k,
             rms_error: (sum_e2 / (measured * dof) as f64).sqrt(),
             max_abs_torque: max_u,

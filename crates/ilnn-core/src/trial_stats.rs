@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::log::TrialSummary;
+use crate::log::{ErrorsBy, TrialSummary};
 
 /// The error thresholds of [`TrialStats::first_below`], rad (or m in task space): 1e-3, 1e-4, 1e-5.
 pub const BELOW_THRESHOLDS: [f64; 3] = [1e-3, 1e-4, 1e-5];
@@ -50,6 +50,10 @@ pub struct TrialStats {
     /// The lowest `max_abs_error` of a completed whole-trajectory trial (the settled level
     /// [`crate::metrics::ContractionPairs`] measures from), rad.
     pub lowest_error: Option<f64>,
+    /// The lowest `max_abs_error_by` of each tracked coordinate over the completed whole-trajectory trials
+    /// (empty before the first), rad.
+    #[serde(default)]
+    pub lowest_error_by: ErrorsBy,
     /// First completed whole-trajectory trial below each of [`BELOW_THRESHOLDS`].
     pub first_below: [Option<usize>; 3],
     /// The longest horizon a trial completed, samples.
@@ -69,6 +73,7 @@ impl TrialStats {
             peak_torque: 0.0,
             final_max_abs_error: None,
             lowest_error: None,
+            lowest_error_by: ErrorsBy::new(),
             first_below: [None; 3],
             horizon_reached: 0,
             full_trials: 0,
@@ -101,6 +106,12 @@ impl TrialStats {
             self.full_trials += 1;
             self.final_max_abs_error = Some(t.max_abs_error);
             self.lowest_error = Some(self.lowest_error.map_or(t.max_abs_error, |e| e.min(t.max_abs_error)));
+            if self.lowest_error_by.is_empty() {
+                self.lowest_error_by.extend_from_slice(&t.max_abs_error_by);
+            }
+            for (low, e) in self.lowest_error_by.iter_mut().zip(&t.max_abs_error_by) {
+                *low = low.min(*e);
+            }
             for (first, threshold) in self.first_below.iter_mut().zip(BELOW_THRESHOLDS) {
                 if first.is_none() && t.max_abs_error < threshold {
                     *first = Some(t.trial);

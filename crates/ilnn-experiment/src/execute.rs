@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use ilnn_core::metrics::{ContractionPairs, measured_contraction};
+use ilnn_core::metrics::{ContractionPairs, measured_contraction, measured_contraction_by};
 use ilnn_core::{
     Controller, ExperimentLog, ExperimentOptions, GainChoice, Progress, Schedule, Trace, TraceSelect, TrialLog,
     TrialStats, TrialSummary, run_experiment,
@@ -171,12 +171,16 @@ impl CheckpointFrame {
 }
 
 /// Where a run's trials ended up: a saving run's `trials.csv` (`None`: in memory), the mark of their
-/// `trials.csv`, and the measured contraction with its number of pairs.
+/// `trials.csv`, and the measured contraction with its number of pairs, of the worst coordinate and of each.
 struct TrialsKept {
     journal: Option<PathBuf>,
     mark: JournalMark,
-    measured: Option<(f64, usize)>,
+    measured: Measured,
 }
+
+/// The measured contraction with its number of pairs ([`ilnn_core::metrics::measured_contraction`]), and that
+/// of each tracked coordinate.
+type Measured = (Option<(f64, usize)>, Vec<Option<(f64, usize)>>);
 
 /// A saving run's files as trials end: every trial appended to `trials.csv`, every trace of
 /// `traces = "all"` written, and a checkpoint every `sink.every` trials.
@@ -333,7 +337,7 @@ pub fn execute(
         None => TrialsKept {
             journal: None,
             mark: JournalMark::of(&trials_csv(&log.trials)?),
-            measured: measured_contraction(&log.trials, samples),
+            measured: (measured_contraction(&log.trials, samples), measured_contraction_by(&log.trials, samples)),
         },
     };
     let checkpoint = frame.at(&end_progress, end_state, &stats, mark, &first_trace);
@@ -347,7 +351,7 @@ pub fn execute(
         baseline_settings: baseline_gains,
         interrupted: log.interrupted,
     };
-    let summary = Summary::new(ctx, &stats, measured, log.failure.as_ref());
+    let summary = Summary::new(ctx, &stats, measured.0, log.failure.as_ref()).with_measured_by(&measured.1);
     Ok(Executed {
         summary,
         state: checkpoint.state.clone(),
@@ -366,6 +370,10 @@ fn run_info(le: &LoadedExperiment, setup: &Setup, name: &str) -> RunInfo {
         model: le.exp.plant.model.clone(),
         experiment: le.path.display().to_string(),
         joints: setup.plant.joints().iter().map(|j| j.name.clone()).collect(),
+        coordinates: match &le.exp.task {
+            Some(task) => task.axes.clone(),
+            None => setup.plant.joints().iter().map(|j| j.name.clone()).collect(),
+        },
         tracked: le.tracked(),
         unit: le.tracked().unit(),
         samples: setup.reference.intervals(),
@@ -399,17 +407,21 @@ fn start_saving<'a>(
     Ok(saving)
 }
 
-/// The measured contraction of a saving run, reading its whole-trajectory trials back from `trials.csv`
-/// (only the pairs above the settled level are held).
-fn journal_contraction(path: &Path, stats: &TrialStats) -> Result<Option<(f64, usize)>> {
-    let Some(settled) = stats.lowest_error else { return Ok(None) };
+/// The measured contraction of a saving run, of the worst coordinate and of each, reading its whole-trajectory
+/// trials back from `trials.csv` (only the pairs above the settled levels are held).
+fn journal_contraction(path: &Path, stats: &TrialStats) -> Result<Measured> {
+    let Some(settled) = stats.lowest_error else { return Ok((None, vec![])) };
     let mut pairs = ContractionPairs::new(settled);
+    let mut by: Vec<ContractionPairs> = stats.lowest_error_by.iter().map(|s| ContractionPairs::new(*s)).collect();
     for_each_trial(path, |t| {
         if stats.is_whole(&t) {
             pairs.push(t.trial, t.max_abs_error);
+            for (p, e) in by.iter_mut().zip(&t.max_abs_error_by) {
+                p.push(t.trial, *e);
+            }
         }
     })?;
-    Ok(pairs.median())
+    Ok((pairs.median(), by.into_iter().map(ContractionPairs::median).collect()))
 }
 
 /// Every warning about the set-up: the scenario against the deadzone, the plant's, the margin's verdict,

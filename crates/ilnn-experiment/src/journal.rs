@@ -30,6 +30,8 @@ struct TrialRow {
     k2_premise_failed: bool,
     sv_clamped: usize,
     learned_samples: usize,
+    /// `max_abs_error_by`, one value per tracked coordinate joined by `;`.
+    max_abs_error_by: String,
 }
 
 impl From<&TrialSummary> for TrialRow {
@@ -49,19 +51,24 @@ impl From<&TrialSummary> for TrialRow {
             k2_premise_failed: t.notes.k2_premise_failed,
             sv_clamped: t.notes.sv_clamped,
             learned_samples: t.notes.learned_samples,
+            max_abs_error_by: t.max_abs_error_by.iter().map(f64::to_string).collect::<Vec<_>>().join(";"),
         }
     }
 }
 
-impl From<TrialRow> for TrialSummary {
-    fn from(r: TrialRow) -> Self {
-        Self {
+impl TryFrom<TrialRow> for TrialSummary {
+    type Error = std::num::ParseFloatError;
+
+    fn try_from(r: TrialRow) -> Result<Self, Self::Error> {
+        let by = r.max_abs_error_by.split(';').filter(|v| !v.is_empty()).map(str::parse).collect::<Result<_, _>>()?;
+        Ok(Self {
             trial: r.trial,
             horizon: r.horizon,
             completed: r.completed,
             stopped_at: r.stopped_at,
             end: r.end,
             max_abs_error: r.max_abs_error,
+            max_abs_error_by: by,
             max_error_sample: r.max_error_sample,
             rms_error: r.rms_error,
             max_abs_torque: r.max_abs_torque,
@@ -72,14 +79,14 @@ impl From<TrialRow> for TrialSummary {
                 sv_clamped: r.sv_clamped,
                 learned_samples: r.learned_samples,
             },
-        }
+        })
     }
 }
 
 /// The header line of `trials.csv`.
 fn header() -> &'static [u8] {
     b"trial,horizon,completed,stopped_at,max_abs_error,rms_error,max_abs_torque,saturated_fraction,end,\
-max_error_sample,k2_max,k2_premise_failed,sv_clamped,learned_samples\n"
+max_error_sample,k2_max,k2_premise_failed,sv_clamped,learned_samples,max_abs_error_by\n"
 }
 
 /// One trial's row of `trials.csv`, with its line end (floats written in their shortest exact form, so a
@@ -111,7 +118,7 @@ fn for_each_in(from: impl Read, path: &Path, mut f: impl FnMut(TrialSummary)) ->
     let mut rdr = csv::Reader::from_reader(BufReader::new(from));
     let mut n = 0;
     for rec in rdr.deserialize::<TrialRow>() {
-        f(rec.map_err(|e| bad(&e))?.into());
+        f(TrialSummary::try_from(rec.map_err(|e| bad(&e))?).map_err(|e| bad(&e))?);
         n += 1;
     }
     Ok(n)
@@ -242,6 +249,7 @@ mod tests {
             stopped_at: (i == 1).then_some(37),
             end: if i == 1 { EndReason::BoundExceeded } else { EndReason::Completed },
             max_abs_error: 0.1 / 3f64.powi(i as i32),
+            max_abs_error_by: ilnn_core::ErrorsBy::from_slice(&[0.1 / 3f64.powi(i as i32), 1.0 / 7.0, 1e-300]),
             max_error_sample: 7 * i,
             rms_error: 1.0 / 7.0 * 0.3f64.powi(i as i32),
             max_abs_torque: 12.345_678_901_234_567 + i as f64,

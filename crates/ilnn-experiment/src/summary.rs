@@ -52,6 +52,8 @@ pub struct RunInfo {
     pub experiment: String,
     /// Controlled joints.
     pub joints: Vec<String>,
+    /// The tracked coordinates: the joints, or the task's axes.
+    pub coordinates: Vec<String>,
     /// What the errors are of: `joints` or `task` (a site's position).
     pub tracked: crate::Tracked,
     /// The unit of every error in this summary and in `trials.csv`: `rad` (joints) or `m` (task space).
@@ -96,6 +98,9 @@ pub struct Summary {
     pub measured_contraction: Option<f64>,
     /// How many pairs of trials [`Summary::measured_contraction`] is the median of.
     pub measured_contraction_pairs: usize,
+    /// The measured contraction of each tracked coordinate alone (in the order of `coordinates`; null where
+    /// no pair of its trials is above ten times its settled error).
+    pub measured_contraction_by: Vec<Option<f64>>,
     /// The ILNN gains chosen from the model and the sample period (absent when every gain was given).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gains: Option<ilnn_core::GainChoice>,
@@ -152,8 +157,32 @@ impl Timing {
 pub const CONTRACTION_TOLERANCE: f64 = 2.0;
 
 impl Summary {
+    /// With each coordinate's measured contraction (and its number of pairs); the contraction warning, if
+    /// any, is made again naming the slowest.
+    pub fn with_measured_by(mut self, by: &[Option<(f64, usize)>]) -> Self {
+        let old = self.contraction_warning();
+        self.measured_contraction_by = by.iter().map(|m| m.map(|m| m.0)).collect();
+        if let Some(old) = old {
+            self.warnings.retain(|w| *w != old);
+            self.warnings.extend(self.contraction_warning());
+        }
+        self
+    }
+
+    /// The tracked coordinate whose measured contraction is the slowest, with it.
+    pub fn slowest_coordinate(&self) -> Option<(&str, f64)> {
+        let (j, c) = self
+            .measured_contraction_by
+            .iter()
+            .enumerate()
+            .filter_map(|(j, c)| c.map(|c| (j, c)))
+            .max_by(|a, b| a.1.total_cmp(&b.1))?;
+        Some((self.run.coordinates.get(j)?.as_str(), c))
+    }
+
     /// The warning when the measured per-trial contraction is more than [`CONTRACTION_TOLERANCE`] times
-    /// from the predicted one (`sample_rate_margin.contraction`), either way.
+    /// from the predicted one (`sample_rate_margin.contraction`), either way; it names the coordinate that
+    /// learns slowest when each coordinate's contraction is known.
     pub fn contraction_warning(&self) -> Option<String> {
         let predicted = self.sample_rate_margin.as_ref()?.contraction;
         let measured = self.measured_contraction?;
@@ -162,9 +191,11 @@ impl Summary {
             let how = if measured > predicted { "slower" } else { "faster" };
             format!(
                 "the error fell by a median factor of {measured:.3} per trial (over {} pairs of trials), {factor:.1}x \
-                 from the predicted contraction {predicted:.3}: this arm learns {how} than the loop model predicts \
-                 (joint damping, friction and actuator dynamics are outside it; docs/own-arm.md)",
-                self.measured_contraction_pairs
+                 from the predicted contraction {predicted:.3}: this arm learns {how} than the loop model predicts{} \
+                 (docs/own-arm.md)",
+                self.measured_contraction_pairs,
+                self.slowest_coordinate()
+                    .map_or(String::new(), |(name, c)| format!("; slowest: `{name}`, {c:.3} per trial"))
             )
         })
     }
@@ -200,10 +231,58 @@ impl Summary {
             sample_rate_margin: ctx.sample_rate_margin,
             measured_contraction: measured.map(|m| m.0),
             measured_contraction_pairs: measured.map_or(0, |m| m.1),
+            measured_contraction_by: vec![],
             gains: ctx.gains,
             baseline_settings: ctx.baseline_settings,
         };
         s.warnings.extend(s.contraction_warning());
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ilnn_core::LoopModel;
+
+    #[test]
+    fn a_run_that_learns_slower_than_predicted_names_its_slowest_coordinate() {
+        let run = RunInfo {
+            controller: "ilnn".into(),
+            model: "arm.xml".into(),
+            experiment: "arm.toml".into(),
+            joints: vec!["shoulder".into(), "wrist".into()],
+            coordinates: vec!["shoulder".into(), "wrist".into()],
+            tracked: crate::Tracked::Joints,
+            unit: "rad",
+            samples: 10,
+            sample_period: 0.01,
+            parameter_count: 0,
+        };
+        let margin = SampleRateMargin {
+            contraction: 0.3,
+            at_nyquist_fraction: 1.0,
+            pole_radius: 0.9,
+            input_gain: 0.01,
+            model: LoopModel::Plant,
+        };
+        let ctx = SummaryContext {
+            run,
+            segmental: None,
+            warnings: vec!["a set-up warning".into()],
+            sample_rate_margin: Some(margin),
+            gains: None,
+            baseline_settings: None,
+            interrupted: false,
+        };
+        let mut stats = TrialStats::new(10);
+        stats.trials = 6;
+        let s = Summary::new(ctx, &stats, Some((0.9, 5)), None).with_measured_by(&[Some((0.5, 4)), Some((0.9, 5))]);
+        assert_eq!(s.slowest_coordinate(), Some(("wrist", 0.9)));
+        assert_eq!(s.warnings.len(), 2, "{:?}", s.warnings);
+        assert_eq!(s.warnings[0], "a set-up warning");
+        assert!(s.warnings[1].contains("3.0x from the predicted contraction 0.300"), "{}", s.warnings[1]);
+        assert!(s.warnings[1].contains("learns slower") && s.warnings[1].contains("slowest: `wrist`, 0.900"));
+        assert_eq!(s.measured_contraction_by, vec![Some(0.5), Some(0.9)]);
     }
 }
