@@ -56,11 +56,16 @@ fn demo_learns_and_is_byte_identical_twice() {
     let last = s["final_max_abs_error"].as_f64().unwrap();
     assert!((floor / 2.0..2.0 * floor).contains(&last) && last < 2.0 * 3.6e-7, "final {last} vs ε/Λ = {floor}");
     assert!(e[10..].iter().all(|v| *v < 2.0 * floor), "holds its floor: {e:?}");
-    // Predicted and measured contraction side by side, within 2x (README: 0.29 and 0.17), and computed as
-    // documented: e[1]/e[0], the one pair above ten times the settled error.
+    // Predicted and measured contraction side by side (README: 0.167 and 0.17), and computed as documented:
+    // e[1]/e[0], the one pair above ten times the settled error. The prediction over the motion's band is, on
+    // this undamped arm, the hand model's low-frequency value 1/(1 + 2Γ/ω) = 1/6 (docs/algorithm.md); the
+    // stability margin's supremum over every frequency is 0.29.
     let (predicted, measured) =
-        (s["sample_rate_margin"]["contraction"].as_f64().unwrap(), s["measured_contraction"].as_f64().unwrap());
-    assert!(measured < 2.0 * predicted && measured > predicted / 2.0, "{measured} vs {predicted}");
+        (s["predicted_contraction"].as_f64().unwrap(), s["measured_contraction"].as_f64().unwrap());
+    assert!((predicted - 1.0 / 6.0).abs() < 0.005, "predicted {predicted}");
+    assert!((measured / predicted - 1.0).abs() < 0.1, "{measured} vs {predicted}");
+    let sup = s["sample_rate_margin"]["contraction"].as_f64().unwrap();
+    assert!((sup - 0.29).abs() < 0.01, "the margin's supremum {sup}");
     let settled = e.iter().copied().fold(f64::INFINITY, f64::min);
     let pairs: Vec<f64> = e.windows(2).filter(|w| w[1] > 10.0 * settled).map(|w| w[1] / w[0]).collect();
     assert_eq!(s["measured_contraction_pairs"].as_u64().unwrap() as usize, pairs.len());

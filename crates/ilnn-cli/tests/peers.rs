@@ -62,9 +62,9 @@ fn peer(name: &str, (t0, first_doc, last_doc): (f64, usize, f64)) -> serde_json:
     s
 }
 
-/// The predicted (`sample_rate_margin.contraction`) and the measured per-trial contraction of a summary.
+/// The predicted (`predicted_contraction`) and the measured per-trial contraction of a summary.
 fn contractions(s: &serde_json::Value) -> (f64, f64) {
-    let predicted = s["sample_rate_margin"]["contraction"].as_f64().expect("a predicted contraction");
+    let predicted = s["predicted_contraction"].as_f64().expect("a predicted contraction");
     (predicted, s["measured_contraction"].as_f64().expect("a measured contraction"))
 }
 

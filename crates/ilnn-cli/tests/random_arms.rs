@@ -119,3 +119,86 @@ fn random_arms_learn_with_default_settings() {
 fn read(p: &Path) -> Option<serde_json::Value> {
     serde_json::from_slice(&std::fs::read(p).ok()?).ok()
 }
+
+/// A harder arm: joint damping up to 3 times `I/T` (`I` the link's own inertia about its joint), links
+/// lighter along the chain (mass ratios to 1:20), friction loss on half of them, gravity on or off, 1 to
+/// 10 ms, MuJoCo's Euler, motors added.
+fn damped_arm(rng: &mut ChaCha8Rng) -> (String, usize, String) {
+    let dof: usize = rng.random_range(2..=6);
+    let timestep = [0.001, 0.002, 0.005, 0.01][rng.random_range(0..4)];
+    let ratio: f64 = rng.random_range(1.0..20.0);
+    let damp: f64 = rng.random_range(0.0..3.0);
+    let friction: f64 = if rng.random_bool(0.5) { rng.random_range(0.0..0.05) } else { 0.0 };
+    let gravity = rng.random_bool(0.5);
+    let m0: f64 = rng.random_range(0.5..5.0);
+    let (mut body, mut close, mut pos) = (String::new(), String::new(), 0.0);
+    for i in 0..dof {
+        let length: f64 = rng.random_range(0.1..0.8);
+        let mass = m0 / ratio.powf(i as f64 / (dof - 1) as f64);
+        let damping = damp * mass * length * length / 3.0 / timestep;
+        let axis = if i % 2 == 0 { "0 0 1" } else { "0 1 0" };
+        body.push_str(&format!(
+            "<body name=\"link{i}\" pos=\"{pos} 0 0\"><joint name=\"j{i}\" type=\"hinge\" axis=\"{axis}\" \
+             damping=\"{damping}\" frictionloss=\"{friction}\"/><geom type=\"capsule\" fromto=\"0 0 0 {length} 0 0\" \
+             size=\"0.02\" mass=\"{mass}\"/>"
+        ));
+        close.push_str("</body>");
+        pos = length;
+    }
+    let g = if gravity { "0 0 -9.81" } else { "0 0 0" };
+    let xml = format!(
+        "<mujoco model=\"damped\"><option timestep=\"{timestep}\" gravity=\"{g}\"><flag contact=\"disable\"/></option>\
+         <worldbody>{body}{close}</worldbody></mujoco>"
+    );
+    let what = format!(
+        "{dof} joints, T = {timestep} s, mass ratio 1:{ratio:.1}, damping {damp:.2} I/T, friction {friction:.3}, gravity {}",
+        if gravity { "on" } else { "off" }
+    );
+    (xml, dof, what)
+}
+
+/// On damped and light-linked arms the predicted per-trial contraction (the plant's own loop model over the
+/// motion's frequencies) is within 2x of the measured one on at least 90 % of them; none diverges.
+/// docs/own-arm.md quotes the table this prints.
+#[test]
+fn on_damped_random_arms_the_predicted_contraction_is_the_measured_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(24);
+    let (mut rows, mut within, mut fast) = (Vec::new(), 0, 0);
+    for a in 0..ARMS {
+        let (xml, dof, what) = damped_arm(&mut rng);
+        let model = dir.path().join(format!("damped{a}.xml"));
+        std::fs::write(&model, xml).unwrap();
+        let start: Vec<f64> = (0..dof).map(|_| rng.random_range(-0.5..0.5)).collect();
+        let goal: Vec<f64> = start.iter().map(|s| s + rng.random_range(-0.6..0.6)).collect();
+        let exp = dir.path().join(format!("damped{a}.toml"));
+        std::fs::write(
+            &exp,
+            format!(
+                "trials = {TRIALS}\n[plant]\nmodel = {model:?}\nactuators = \"motors\"\n\n[reference]\n\
+                 kind = \"rest_to_rest\"\nduration = 1.0\nstart = {start:?}\ngoal = {goal:?}\n"
+            ),
+        )
+        .unwrap();
+        let out = dir.path().join(format!("damped_out{a}"));
+        let o = Command::new(env!("CARGO_BIN_EXE_ilnn"))
+            .args(["run", exp.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"])
+            .output()
+            .expect("ilnn runs");
+        assert_eq!(o.status.code(), Some(0), "arm {a} ({what}): {}", String::from_utf8_lossy(&o.stderr));
+        let s = read(&out.join("summary.json")).unwrap();
+        let predicted = s["predicted_contraction"].as_f64().expect("a prediction");
+        let measured = s["measured_contraction"].as_f64();
+        let first = s["first_trial_below"]["1e-4"].as_u64();
+        let agrees = measured.is_none_or(|m| m < 2.0 * predicted && m > predicted / 2.0);
+        within += usize::from(agrees);
+        fast += usize::from(first.is_some_and(|f| f < 10));
+        rows.push(format!(
+            "arm {a}: {what}: predicted {predicted:.3}, measured {measured:.3?}, below 1e-4 from trial {first:?}{}",
+            if agrees { "" } else { "  <- not within 2x" }
+        ));
+    }
+    let table = rows.join("\n");
+    println!("{table}\nwithin 2x: {within} of {ARMS}; below 1e-4 within 10 trials: {fast} of {ARMS}");
+    assert!(within * 10 >= ARMS * 9, "{within} of {ARMS} arms within 2x:\n{table}");
+}

@@ -29,6 +29,7 @@ pub fn derive_baselines(le: &LoadedExperiment, setup: &mut Setup) -> Result<Base
             reference: setup.reference.clone(),
             x0: setup.x0.clone(),
             margin: None,
+            predicted_contraction: None,
             gains: None,
             sv_band: None,
             baselines: None,

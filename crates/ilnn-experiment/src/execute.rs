@@ -347,6 +347,7 @@ pub fn execute(
         segmental: checkpoint.progress.schedule.segmental.as_ref(),
         warnings,
         sample_rate_margin: setup.margin,
+        predicted_contraction: setup.predicted_contraction,
         gains: setup.gains.clone().filter(|_| kind == ControllerKind::Ilnn),
         baseline_settings: baseline_gains,
         interrupted: log.interrupted,

@@ -146,10 +146,17 @@ pub fn ilnn_settings(le: &LoadedExperiment, setup: &mut Setup) -> Result<(IlnnSe
     }
     setup.margin =
         settings.sample_rate_margin_with(&setup.reference, &g_true, period, vw).map_err(|e| in_file(le, e))?;
-    if let Some((f, b)) = linearised
-        && let Some(plant_margin) = settings.sampled_margin(&setup.reference, f, &b).map_err(|e| in_file(le, e))?
-    {
-        setup.margin = Some(plant_margin);
+    // The loop the figures are of: the plant's own where it could be linearised, else the hand model's.
+    let lp = match linearised {
+        Some((f, b)) => settings.sampled_loop(f, &b),
+        None => settings.loop_input(&g_true, period).map(|a| ilnn_core::SampledLoop::double_integrator(&a, period, vw)),
+    };
+    if let (Some(lp), Some(gains)) = (&lp, settings.loop_gains(&setup.reference).map_err(|e| in_file(le, e))?) {
+        if lp.model == ilnn_core::LoopModel::Plant {
+            setup.margin =
+                Some(ilnn_core::loop_margin(lp, &gains, ilnn_core::margin::GRID).map_err(|e| in_file(le, e))?);
+        }
+        setup.predicted_contraction = band_contraction(lp, &gains, &setup.reference);
     }
     if let Some(margin) = setup.margin
         && margin.verdict().is_some()

@@ -19,6 +19,9 @@ pub struct Setup {
     /// The ILNN's sample-rate margin against the plant's true input matrix at the initial posture (set when
     /// the ILNN is built; `None` for other controllers and where the linear model does not apply).
     pub margin: Option<SampleRateMargin>,
+    /// The ILNN's predicted per-trial contraction of a run's error: that of its loop over the motion's own
+    /// frequencies ([`ilnn_core::plant_gains::band_contraction`]; set with `margin`).
+    pub predicted_contraction: Option<f64>,
     /// The ILNN gains chosen from the model and the sample period (set when the ILNN is built and some gain
     /// was not given).
     pub gains: Option<ilnn_core::GainChoice>,
@@ -72,7 +75,16 @@ pub fn setup_with(le: &LoadedExperiment, mut plant: MujocoPlant, mut reference: 
             x0
         }
     };
-    Ok(Setup { plant, reference, x0, margin: None, gains: None, sv_band: None, baselines: None })
+    Ok(Setup {
+        plant,
+        reference,
+        x0,
+        margin: None,
+        predicted_contraction: None,
+        gains: None,
+        sv_band: None,
+        baselines: None,
+    })
 }
 
 /// The baselines' settings as derived by [`crate::derive_baselines`].

@@ -90,9 +90,12 @@ pub struct Summary {
     pub segmental: Option<SegmentalInfo>,
     /// Warnings about the set-up (e.g. initial-state errors outside the deadzone).
     pub warnings: Vec<String>,
-    /// The ILNN's linearised sample-rate margin (docs/robustness.md), or null. Its `contraction` is the
-    /// predicted per-trial contraction.
+    /// The ILNN's linearised sample-rate margin (docs/robustness.md), or null: its `contraction`, the
+    /// supremum over every frequency, is the stability figure (below 1 every mode contracts).
     pub sample_rate_margin: Option<SampleRateMargin>,
+    /// The predicted per-trial contraction of the error: the loop's contraction over the motion's own
+    /// frequencies, `0 < θ ≤ 2π/N` ([`ilnn_core::plant_gains::band_contraction`]), or null.
+    pub predicted_contraction: Option<f64>,
     /// The measured per-trial contraction beside it: the median ratio of successive whole trials' errors
     /// while above 10 times the run's lowest error (`ilnn_core::metrics::measured_contraction`), or null.
     pub measured_contraction: Option<f64>,
@@ -133,6 +136,8 @@ pub struct SummaryContext<'a> {
     pub warnings: Vec<String>,
     /// The predicted sample-rate margin, if any.
     pub sample_rate_margin: Option<SampleRateMargin>,
+    /// The predicted per-trial contraction of the error, if any.
+    pub predicted_contraction: Option<f64>,
     /// The ILNN gains chosen from the model, if any.
     pub gains: Option<ilnn_core::GainChoice>,
     /// A baseline's settings as run, when derived from the model.
@@ -181,17 +186,27 @@ impl Summary {
     }
 
     /// The warning when the measured per-trial contraction is more than [`CONTRACTION_TOLERANCE`] times
-    /// from the predicted one (`sample_rate_margin.contraction`), either way; it names the coordinate that
+    /// outside the predicted range, either way: from [`Summary::predicted_contraction`] (the motion's band) to
+    /// `sample_rate_margin.contraction` (every frequency); it names the coordinate that
     /// learns slowest when each coordinate's contraction is known.
     pub fn contraction_warning(&self) -> Option<String> {
-        let predicted = self.sample_rate_margin.as_ref()?.contraction;
+        let band = self.predicted_contraction?;
+        // The slowest the loop can contract: every frequency's mode (an error with broadband content, e.g.
+        // from initial-state errors, meets the supremum once the motion's band has converged).
+        let sup = self.sample_rate_margin.map_or(band, |m| m.contraction).max(band);
         let measured = self.measured_contraction?;
-        let factor = if measured > predicted { measured / predicted } else { predicted / measured };
-        (predicted > 0.0 && factor > CONTRACTION_TOLERANCE).then(|| {
-            let how = if measured > predicted { "slower" } else { "faster" };
+        let (factor, how, bound) = if measured > CONTRACTION_TOLERANCE * sup {
+            (measured / sup, "slower", sup)
+        } else if measured * CONTRACTION_TOLERANCE < band {
+            (band / measured, "faster", band)
+        } else {
+            return None;
+        };
+        (bound > 0.0).then(|| {
             format!(
                 "the error fell by a median factor of {measured:.3} per trial (over {} pairs of trials), {factor:.1}x \
-                 from the predicted contraction {predicted:.3}: this arm learns {how} than the loop model predicts{} \
+                 from the predicted contraction {bound:.3} (between {band:.3} over the motion's frequencies and \
+                 {sup:.3} over every frequency): this arm learns {how} than the loop model predicts{} \
                  (docs/own-arm.md)",
                 self.measured_contraction_pairs,
                 self.slowest_coordinate()
@@ -229,6 +244,7 @@ impl Summary {
             interrupted: ctx.interrupted,
             warnings: ctx.warnings,
             sample_rate_margin: ctx.sample_rate_margin,
+            predicted_contraction: ctx.predicted_contraction,
             measured_contraction: measured.map(|m| m.0),
             measured_contraction_pairs: measured.map_or(0, |m| m.1),
             measured_contraction_by: vec![],
@@ -271,6 +287,7 @@ mod tests {
             segmental: None,
             warnings: vec!["a set-up warning".into()],
             sample_rate_margin: Some(margin),
+            predicted_contraction: Some(0.3),
             gains: None,
             baseline_settings: None,
             interrupted: false,
