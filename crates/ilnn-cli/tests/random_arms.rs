@@ -60,26 +60,8 @@ fn random_arms_learn_with_default_settings() {
     let mut learned = 0;
     for a in 0..ARMS {
         let arm = arm(&mut rng);
-        let model = dir.path().join(format!("arm{a}.xml"));
-        std::fs::write(&model, &arm.xml).unwrap();
-        let start: Vec<f64> = (0..arm.dof).map(|_| rng.random_range(-0.5..0.5)).collect();
-        let goal: Vec<f64> = start.iter().map(|s| s + rng.random_range(-0.6..0.6)).collect();
-        let exp = dir.path().join(format!("arm{a}.toml"));
-        std::fs::write(
-            &exp,
-            format!(
-                "trials = {TRIALS}\n[plant]\nmodel = {model:?}\nactuators = \"motors\"\n\n[reference]\n\
-                 kind = \"rest_to_rest\"\nduration = 1.0\nstart = {start:?}\ngoal = {goal:?}\n"
-            ),
-        )
-        .unwrap();
-        let out = dir.path().join(format!("out{a}"));
-        let o = Command::new(env!("CARGO_BIN_EXE_ilnn"))
-            .args(["run", exp.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"])
-            .output()
-            .expect("ilnn runs");
+        let (o, summary) = run_arm(dir.path(), &format!("arm{a}"), &arm.xml, arm.dof, &mut rng);
         let err = String::from_utf8_lossy(&o.stderr).into_owned();
-        let summary = read(&out.join("summary.json"));
         let (first, margin, omega) = match &summary {
             Some(s) => (
                 s["first_trial_below"]["1e-4"].as_u64(),
@@ -114,6 +96,38 @@ fn random_arms_learn_with_default_settings() {
         learned * 10 >= ARMS * 9,
         "{learned} of {ARMS} arms learned below 1e-4 rad within {TRIALS} trials:\n{table}"
     );
+}
+
+/// Write the arm `xml` as `<name>.xml` in `dir`, with a rest-to-rest reference from a start drawn in
+/// `[-0.5, 0.5)` to a goal within 0.6 rad of it (from `rng`), `actuators = "motors"` and nothing else, and run
+/// it into `<name>_out`: the output and the summary.
+fn run_arm(
+    dir: &Path,
+    name: &str,
+    xml: &str,
+    dof: usize,
+    rng: &mut ChaCha8Rng,
+) -> (std::process::Output, Option<serde_json::Value>) {
+    let model = dir.join(format!("{name}.xml"));
+    std::fs::write(&model, xml).unwrap();
+    let start: Vec<f64> = (0..dof).map(|_| rng.random_range(-0.5..0.5)).collect();
+    let goal: Vec<f64> = start.iter().map(|s| s + rng.random_range(-0.6..0.6)).collect();
+    let exp = dir.join(format!("{name}.toml"));
+    std::fs::write(
+        &exp,
+        format!(
+            "trials = {TRIALS}\n[plant]\nmodel = {model:?}\nactuators = \"motors\"\n\n[reference]\n\
+             kind = \"rest_to_rest\"\nduration = 1.0\nstart = {start:?}\ngoal = {goal:?}\n"
+        ),
+    )
+    .unwrap();
+    let out = dir.join(format!("{name}_out"));
+    let o = Command::new(env!("CARGO_BIN_EXE_ilnn"))
+        .args(["run", exp.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"])
+        .output()
+        .expect("ilnn runs");
+    let summary = read(&out.join("summary.json"));
+    (o, summary)
 }
 
 fn read(p: &Path) -> Option<serde_json::Value> {
@@ -167,26 +181,9 @@ fn on_damped_random_arms_the_predicted_contraction_is_the_measured_one() {
     let (mut rows, mut within, mut fast) = (Vec::new(), 0, 0);
     for a in 0..ARMS {
         let (xml, dof, what) = damped_arm(&mut rng);
-        let model = dir.path().join(format!("damped{a}.xml"));
-        std::fs::write(&model, xml).unwrap();
-        let start: Vec<f64> = (0..dof).map(|_| rng.random_range(-0.5..0.5)).collect();
-        let goal: Vec<f64> = start.iter().map(|s| s + rng.random_range(-0.6..0.6)).collect();
-        let exp = dir.path().join(format!("damped{a}.toml"));
-        std::fs::write(
-            &exp,
-            format!(
-                "trials = {TRIALS}\n[plant]\nmodel = {model:?}\nactuators = \"motors\"\n\n[reference]\n\
-                 kind = \"rest_to_rest\"\nduration = 1.0\nstart = {start:?}\ngoal = {goal:?}\n"
-            ),
-        )
-        .unwrap();
-        let out = dir.path().join(format!("damped_out{a}"));
-        let o = Command::new(env!("CARGO_BIN_EXE_ilnn"))
-            .args(["run", exp.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"])
-            .output()
-            .expect("ilnn runs");
+        let (o, s) = run_arm(dir.path(), &format!("damped{a}"), &xml, dof, &mut rng);
         assert_eq!(o.status.code(), Some(0), "arm {a} ({what}): {}", String::from_utf8_lossy(&o.stderr));
-        let s = read(&out.join("summary.json")).unwrap();
+        let s = s.unwrap();
         let predicted = s["predicted_contraction"].as_f64().expect("a prediction");
         let measured = s["measured_contraction"].as_f64();
         let first = s["first_trial_below"]["1e-4"].as_u64();

@@ -137,6 +137,32 @@ pub struct GainChoice {
 }
 
 impl GainChoice {
+    /// The choice of the gain vectors `g = (Λ, K_p, K_d, Γ, Γ_f)` at `omega`, the keys not `given` chosen.
+    pub(crate) fn of(
+        omega: f64,
+        g: [Vec<f64>; 5],
+        given: &GainOverrides,
+        margin: SampleRateMargin,
+        postures: usize,
+        within_safety: bool,
+        safety: Safety,
+    ) -> Self {
+        let [lambda, kp, kd, gamma, gamma_f] = g;
+        Self {
+            omega,
+            lambda,
+            kp,
+            kd,
+            gamma,
+            gamma_f,
+            chosen: given.chosen_keys(),
+            margin,
+            postures,
+            within_safety,
+            safety,
+        }
+    }
+
     /// One line for the console: the sample period, what was chosen, the gains and the margin.
     pub fn report(&self, period: f64) -> String {
         let what = if self.chosen.len() == 5 { String::new() } else { format!(" ({} chosen)", self.chosen.join(", ")) };
@@ -363,20 +389,7 @@ pub fn choose_gains(
         Some(m) => (true, m),
         None => (false, worst(a_list, period, &lg, GRID, safety.gain_margin)?.0),
     };
-    let [lambda, kp, kd, gamma, gamma_f] = g;
-    Ok(Some(GainChoice {
-        omega,
-        lambda,
-        kp,
-        kd,
-        gamma,
-        gamma_f,
-        chosen: given.chosen_keys(),
-        margin,
-        postures,
-        within_safety: within,
-        safety,
-    }))
+    Ok(Some(GainChoice::of(omega, g, given, margin, postures, within, safety)))
 }
 
 /// The largest feedback bandwidth `ω ≤ omega_max` (1/s) at which the PD loop `K_p = ω²`, `K_d = 2ω` (in

@@ -120,22 +120,10 @@ pub fn choose_gains_on_plant(
             margin = Some(m);
         }
     }
-    let [lambda, kp, kd, gamma, gamma_f] = g;
-    Ok(Some(GainChoice {
-        omega,
-        lambda,
-        kp,
-        kd,
-        gamma,
-        gamma_f,
-        chosen: given.chosen_keys(),
-        margin: margin.expect("at least one loop"),
-        postures: loops.len(),
-        // Every candidate keeps the robustness margins; the contraction is the aim, not a bound (the
-        // manipulator's best is 0.95 over all frequencies).
-        within_safety: true,
-        safety,
-    }))
+    // Every candidate keeps the robustness margins; the contraction is the aim, not a bound (the
+    // manipulator's best is 0.95 over all frequencies), so the choice is within its safety.
+    let margin = margin.expect("at least one loop");
+    Ok(Some(GainChoice::of(omega, g, given, margin, loops.len(), true, safety)))
 }
 
 /// The contraction of the plant's loop `lp` over the motion's band (`0 < θ ≤ 2π/N`) with `gains`: what
