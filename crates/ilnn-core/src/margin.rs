@@ -155,20 +155,9 @@ pub fn margin_on_grid(
     if a.ncols() != n {
         return Err(CoreError::Dimension(format!("the margin needs a square A, got {n} × {}", a.ncols())));
     }
-    for v in [&gains.lambda, &gains.kp, &gains.kd, &gains.current, &gains.learning] {
-        if v.len() != n {
-            return Err(CoreError::Dimension(format!("the margin needs one gain per tracked coordinate ({n})")));
-        }
-    }
-    let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
-    let all_finite = period.is_finite()
-        && period > 0.0
-        && finite(a.as_slice())
-        && [&gains.lambda, &gains.kp, &gains.kd, &gains.current, &gains.learning].iter().all(|v| finite(v));
-    if !all_finite {
-        return Err(CoreError::Dimension(
-            "the margin's input matrix, period and gains must be finite (is the model's mass matrix singular?)".into(),
-        ));
+    check_gains(gains, n)?;
+    if !(period.is_finite() && period > 0.0 && all_finite(a.as_slice())) {
+        return Err(not_finite_input());
     }
     let non_finite = || CoreError::Dimension("the margin of these gains is not finite".into());
     let kv: Vec<f64> = (0..n).map(|r| gains.kd[r] + gains.current[r]).collect();
@@ -271,17 +260,9 @@ pub fn loop_margin(plant: &SampledLoop, gains: &LoopGains, grid: usize) -> Resul
             plant.psi.shape()
         )));
     }
-    for v in [&gains.lambda, &gains.kp, &gains.kd, &gains.current, &gains.learning] {
-        if v.len() != n {
-            return Err(CoreError::Dimension(format!("the margin needs one gain per tracked coordinate ({n})")));
-        }
-    }
-    let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
-    let gains_finite = [&gains.lambda, &gains.kp, &gains.kd, &gains.current, &gains.learning].iter().all(|v| finite(v));
-    if !(finite(plant.phi.as_slice()) && finite(plant.psi.as_slice()) && gains_finite) {
-        return Err(CoreError::Dimension(
-            "the margin's input matrix, period and gains must be finite (is the model's mass matrix singular?)".into(),
-        ));
+    check_gains(gains, n)?;
+    if !(all_finite(plant.phi.as_slice()) && all_finite(plant.psi.as_slice())) {
+        return Err(not_finite_input());
     }
     let non_finite = || CoreError::Dimension("the margin of these gains is not finite".into());
     let k = feedback_matrix(gains, n);
@@ -369,6 +350,28 @@ pub fn loop_band_contraction(plant: &SampledLoop, gains: &LoopGains, theta_max: 
 /// `None` for a non-finite result.
 pub fn loop_pole_radius(plant: &SampledLoop, gains: &LoopGains, s: f64) -> Option<f64> {
     spectral_radius(&(&plant.phi - &plant.psi * (feedback_matrix(gains, plant.n()) * s)))
+}
+
+fn all_finite(v: &[f64]) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+fn not_finite_input() -> CoreError {
+    CoreError::Dimension(
+        "the margin's input matrix, period and gains must be finite (is the model's mass matrix singular?)".into(),
+    )
+}
+
+/// One finite gain per tracked coordinate (`n`) in every vector of `gains`.
+fn check_gains(gains: &LoopGains, n: usize) -> Result<(), CoreError> {
+    let vectors = [&gains.lambda, &gains.kp, &gains.kd, &gains.current, &gains.learning];
+    if vectors.iter().any(|v| v.len() != n) {
+        return Err(CoreError::Dimension(format!("the margin needs one gain per tracked coordinate ({n})")));
+    }
+    if !vectors.iter().all(|v| all_finite(v)) {
+        return Err(not_finite_input());
+    }
+    Ok(())
 }
 
 /// `K = [K_q K_v]` (`n × 2n`, diagonal blocks): `K_q = K_p + Λ C_0`, `K_v = K_d + C_0`.

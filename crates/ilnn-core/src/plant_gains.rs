@@ -18,7 +18,7 @@
 //!   [`PLANT_OMEGA_T_MIN`] on a coarse frequency grid, then [`REFINE`] local steps and the full grid for the
 //!   reported margin: a fixed number of margin evaluations, each bounded.
 
-use crate::auto_gains::{GainChoice, GainOverrides, OMEGA_T_MAX, Safety, family_with, loop_gains};
+use crate::auto_gains::{GainChoice, GainOverrides, LEARNING_PER_OMEGA, OMEGA_T_MAX, Safety, family_with, loop_gains};
 use crate::error::CoreError;
 use crate::ilnn::IlnnSettings;
 use crate::margin::{
@@ -64,7 +64,6 @@ pub fn choose_gains_on_plant(
         let lg = loop_gains(&g, kv, p2, lead, 0.5);
         Ok((g, lg))
     };
-    let band = 2.0 * std::f64::consts::PI / reference.intervals().max(1) as f64;
     // The worst contraction over the motion's band, or None outside the robustness margins.
     let score = |omega: f64, ratio: f64| -> Result<Option<f64>, CoreError> {
         let (_, lg) = gains_at(omega, ratio)?;
@@ -79,14 +78,14 @@ pub fn choose_gains_on_plant(
             if sup(&hot)? >= 1.0 || sup(&lg)? >= 1.0 {
                 return Ok(None);
             }
-            let in_band = loop_band_contraction(l, &lg, band, BAND_POINTS)
+            let in_band = band_contraction(l, &lg, reference)
                 .ok_or_else(|| CoreError::Dimension("the margin of these gains is not finite".into()))?;
             worst = worst.max(in_band);
         }
         Ok(Some(worst))
     };
     // The ratio does not matter when both learning gains are given.
-    let ratios: &[f64] = if given.gamma.is_some() && given.gamma_f.is_some() { &RATIOS[6..7] } else { &RATIOS };
+    let ratios: &[f64] = if given.gamma.is_some() && given.gamma_f.is_some() { &[LEARNING_PER_OMEGA] } else { &RATIOS };
     let step = (OMEGA_T_MAX / PLANT_OMEGA_T_MIN).powf(1.0 / (PLANT_OMEGA_STEPS - 1) as f64);
     let mut best: Option<(f64, f64, f64)> = None;
     for &ratio in ratios {
@@ -139,7 +138,6 @@ mod tests {
     use nalgebra::DMatrix;
 
     use super::*;
-    use crate::auto_gains::LEARNING_PER_OMEGA;
     use crate::{IlnnConfig, NominalG, ReferenceSpec};
 
     #[test]

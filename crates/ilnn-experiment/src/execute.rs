@@ -19,7 +19,7 @@ use crate::loaded::LoadedExperiment;
 use crate::registry::ControllerKind;
 use crate::runnable::{Runnable, Timed};
 use crate::setup::Setup;
-use crate::summary::{RunInfo, Summary, SummaryContext, Timing};
+use crate::summary::{MeasuredContraction, RunInfo, Summary, SummaryContext, Timing};
 use crate::trace_csv::trace_csv;
 
 /// What an [`Observer`] hears when a controller's experiment starts.
@@ -175,12 +175,8 @@ impl CheckpointFrame {
 struct TrialsKept {
     journal: Option<PathBuf>,
     mark: JournalMark,
-    measured: Measured,
+    measured: MeasuredContraction,
 }
-
-/// The measured contraction with its number of pairs ([`ilnn_core::metrics::measured_contraction`]), and that
-/// of each tracked coordinate.
-type Measured = (Option<(f64, usize)>, Vec<Option<(f64, usize)>>);
 
 /// A saving run's files as trials end: every trial appended to `trials.csv`, every trace of
 /// `traces = "all"` written, and a checkpoint every `sink.every` trials.
@@ -337,7 +333,10 @@ pub fn execute(
         None => TrialsKept {
             journal: None,
             mark: JournalMark::of(&trials_csv(&log.trials)?),
-            measured: (measured_contraction(&log.trials, samples), measured_contraction_by(&log.trials, samples)),
+            measured: MeasuredContraction {
+                all: measured_contraction(&log.trials, samples),
+                by: measured_contraction_by(&log.trials, samples),
+            },
         },
     };
     let checkpoint = frame.at(&end_progress, end_state, &stats, mark, &first_trace);
@@ -352,7 +351,7 @@ pub fn execute(
         baseline_settings: baseline_gains,
         interrupted: log.interrupted,
     };
-    let summary = Summary::new(ctx, &stats, measured.0, log.failure.as_ref()).with_measured_by(&measured.1);
+    let summary = Summary::new(ctx, &stats, &measured, log.failure.as_ref());
     Ok(Executed {
         summary,
         state: checkpoint.state.clone(),
@@ -410,8 +409,8 @@ fn start_saving<'a>(
 
 /// The measured contraction of a saving run, of the worst coordinate and of each, reading its whole-trajectory
 /// trials back from `trials.csv` (only the pairs above the settled levels are held).
-fn journal_contraction(path: &Path, stats: &TrialStats) -> Result<Measured> {
-    let Some(settled) = stats.lowest_error else { return Ok((None, vec![])) };
+fn journal_contraction(path: &Path, stats: &TrialStats) -> Result<MeasuredContraction> {
+    let Some(settled) = stats.lowest_error else { return Ok(MeasuredContraction::default()) };
     let mut pairs = ContractionPairs::new(settled);
     let mut by: Vec<ContractionPairs> = stats.lowest_error_by.iter().map(|s| ContractionPairs::new(*s)).collect();
     for_each_trial(path, |t| {
@@ -422,7 +421,7 @@ fn journal_contraction(path: &Path, stats: &TrialStats) -> Result<Measured> {
             }
         }
     })?;
-    Ok((pairs.median(), by.into_iter().map(ContractionPairs::median).collect()))
+    Ok(MeasuredContraction { all: pairs.median(), by: by.into_iter().map(ContractionPairs::median).collect() })
 }
 
 /// Every warning about the set-up: the scenario against the deadzone, the plant's, the margin's verdict,

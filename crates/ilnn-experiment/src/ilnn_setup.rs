@@ -125,9 +125,12 @@ pub fn ilnn_settings(le: &LoadedExperiment, setup: &mut Setup) -> Result<(IlnnSe
     }
     setup.sv_band = (!le.sv_band_given).then_some(cfg.sv_band);
     let mut settings = cfg.validate(n, m).map_err(|e| in_file(le, e))?;
-    let linearised = plant_linearisation(le, setup, &settings);
-    if let Some((f, b)) = &linearised {
-        settings = gains_on_the_plant(le, setup, &mut cfg, settings, f, b)?;
+    // The plant's own loop (its `Ĝ_0⁺` does not depend on the gains, so it serves every gain choice), and its
+    // margin once the gains are final.
+    let plant_loop = plant_linearisation(le, setup, &settings).and_then(|(f, b)| settings.sampled_loop(f, &b));
+    let mut plant_margin = None;
+    if let Some(lp) = &plant_loop {
+        (settings, plant_margin) = gains_on_the_plant(le, setup, &mut cfg, settings, lp)?;
     }
     settings.check_against(&setup.reference, setup.plant.state_dim()).map_err(|e| in_file(le, e))?;
     if let (Some(seg), Some(floor)) = (&le.exp.segmental, settings.error_floor())
@@ -144,19 +147,24 @@ pub fn ilnn_settings(le: &LoadedExperiment, setup: &mut Setup) -> Result<(IlnnSe
             ),
         ));
     }
-    setup.margin =
-        settings.sample_rate_margin_with(&setup.reference, &g_true, period, vw).map_err(|e| in_file(le, e))?;
-    // The loop the figures are of: the plant's own where it could be linearised, else the hand model's.
-    let lp = match linearised {
-        Some((f, b)) => settings.sampled_loop(f, &b),
-        None => settings.loop_input(&g_true, period).map(|a| ilnn_core::SampledLoop::double_integrator(&a, period, vw)),
-    };
-    if let (Some(lp), Some(gains)) = (&lp, settings.loop_gains(&setup.reference).map_err(|e| in_file(le, e))?) {
-        if lp.model == ilnn_core::LoopModel::Plant {
-            setup.margin =
-                Some(ilnn_core::loop_margin(lp, &gains, ilnn_core::margin::GRID).map_err(|e| in_file(le, e))?);
+    // The figures are of the plant's own loop where it could be linearised, else of the hand model's.
+    let gains = settings.loop_gains(&setup.reference).map_err(|e| in_file(le, e))?;
+    let (lp, margin) = match (plant_loop, &gains) {
+        (Some(lp), Some(g)) => {
+            let margin = match plant_margin {
+                Some(m) => m,
+                None => ilnn_core::loop_margin(&lp, g, ilnn_core::margin::GRID).map_err(|e| in_file(le, e))?,
+            };
+            (Some(lp), Some(margin))
         }
-        setup.predicted_contraction = band_contraction(lp, &gains, &setup.reference);
+        _ => (
+            settings.loop_input(&g_true, period).map(|a| ilnn_core::SampledLoop::double_integrator(&a, period, vw)),
+            settings.sample_rate_margin_with(&setup.reference, &g_true, period, vw).map_err(|e| in_file(le, e))?,
+        ),
+    };
+    setup.margin = margin;
+    if let (Some(lp), Some(g)) = (&lp, &gains) {
+        setup.predicted_contraction = band_contraction(lp, g, &setup.reference);
     }
     if let Some(margin) = setup.margin
         && margin.verdict().is_some()
@@ -203,50 +211,46 @@ fn plant_linearisation(
 /// gains before they are chosen again on the plant's model.
 pub const HAND_MODEL_AGREES: f64 = 1.25;
 
-/// Where gains were chosen on the hand model and the plant's own loop model `(f, b)` finds them more than
+/// Where gains were chosen on the hand model and the plant's own loop `lp` finds them more than
 /// [`HAND_MODEL_AGREES`] times slower, choose them again on the plant's model
 /// ([`ilnn_core::plant_gains::choose_gains_on_plant`]) and keep that choice where it contracts faster over
-/// the motion's band; the settings to run with. Where the two models agree the hand model's choice stands
-/// (its fast path).
+/// the motion's band. Where the two models agree the hand model's choice stands (its fast path). The
+/// settings to run with, and their margin on `lp` when it was computed here (the gains kept).
 fn gains_on_the_plant(
     le: &LoadedExperiment,
     setup: &mut Setup,
     cfg: &mut ilnn_core::IlnnConfig,
     settings: IlnnSettings,
-    f: &DMatrix<f64>,
-    b: &DMatrix<f64>,
-) -> Result<IlnnSettings> {
-    let Some(hand) = &setup.gains else { return Ok(settings) };
+    lp: &ilnn_core::SampledLoop,
+) -> Result<(IlnnSettings, Option<ilnn_core::SampleRateMargin>)> {
+    let Some(hand) = &setup.gains else { return Ok((settings, None)) };
     let err = |e| in_file(le, e);
     let reference = &setup.reference;
-    let (Some(lp), Some(hand_gains)) =
-        (settings.sampled_loop(f.clone(), b), settings.loop_gains(reference).map_err(err)?)
-    else {
-        return Ok(settings);
-    };
-    let on_plant = ilnn_core::loop_margin(&lp, &hand_gains, ilnn_core::margin::GRID).map_err(err)?;
+    let Some(hand_gains) = settings.loop_gains(reference).map_err(err)? else { return Ok((settings, None)) };
+    let on_plant = ilnn_core::loop_margin(lp, &hand_gains, ilnn_core::margin::GRID).map_err(err)?;
+    let kept = |settings| Ok((settings, Some(on_plant)));
     if on_plant.contraction <= HAND_MODEL_AGREES * hand.margin.contraction {
-        return Ok(settings);
+        return kept(settings);
     }
     let period = setup.plant.sample_period();
     let Some(c) =
-        choose_gains_on_plant(&settings, &le.given, reference, std::slice::from_ref(&lp), period, Safety::default())
+        choose_gains_on_plant(&settings, &le.given, reference, std::slice::from_ref(lp), period, Safety::default())
             .map_err(err)?
     else {
-        return Ok(settings);
+        return kept(settings);
     };
     let mut tried = cfg.clone();
     set_gains(&mut tried, [&c.lambda, &c.kp, &c.kd, &c.gamma, &c.gamma_f]);
     let tried_settings = tried.validate(settings.n, settings.m).map_err(err)?;
-    let band = |g: Option<ilnn_core::LoopGains>| g.and_then(|g| band_contraction(&lp, &g, reference));
+    let band = |g: Option<ilnn_core::LoopGains>| g.and_then(|g| band_contraction(lp, &g, reference));
     let (now, then) = (band(Some(hand_gains)), band(tried_settings.loop_gains(reference).map_err(err)?));
     match (now, then) {
         (Some(now), Some(then)) if then < now => {
             *cfg = tried;
             setup.gains = Some(c);
-            Ok(tried_settings)
+            Ok((tried_settings, None))
         }
-        _ => Ok(settings),
+        _ => kept(settings),
     }
 }
 

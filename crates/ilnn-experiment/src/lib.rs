@@ -80,7 +80,9 @@ pub use plot::{learning_curves, path_plot, trace_plots};
 pub use registry::{BaselinesConfig, ControllerKind};
 pub use runnable::{Runnable, Timed};
 pub use setup::{BaselineDerivation, Setup, in_file, setup, setup_with};
-pub use summary::{CONTRACTION_TOLERANCE, FailureInfo, RunInfo, SegmentalInfo, Summary, SummaryContext, Timing};
+pub use summary::{
+    CONTRACTION_TOLERANCE, FailureInfo, MeasuredContraction, RunInfo, SegmentalInfo, Summary, SummaryContext, Timing,
+};
 pub use sweep::{Grid, PointRecord, PointStatus, Sweep, SweepSpec, shard_points, sorted, split_values};
 pub use table_edits::apply_override;
 pub use trace_csv::trace_csv;

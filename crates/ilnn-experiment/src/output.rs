@@ -3,7 +3,7 @@
 use ilnn_core::{Trace, TraceSelect};
 
 use crate::curve::{Curve, CurveBuilder};
-use crate::error::Result;
+use crate::error::{Result, input};
 use crate::execute::Executed;
 use crate::journal::{for_each_trial, trials_csv};
 use crate::loaded::LoadedExperiment;
@@ -15,11 +15,14 @@ pub fn write_outputs(out: &OutDir, prefix: &str, le: &LoadedExperiment, ex: &Exe
     let log = &ex.log;
     out.write_json(&format!("{prefix}summary.json"), &ex.summary)?;
     // A saving run's trials are already in its `trials.csv`, appended as they ran.
-    let trials_file = out.file(&format!("{prefix}trials.csv"));
+    let trials = format!("{prefix}trials.csv");
     match &ex.journal {
-        Some(journal) if *journal == trials_file => {}
-        Some(journal) => out.write(&format!("{prefix}trials.csv"), &std::fs::read(journal)?)?,
-        None => out.write(&format!("{prefix}trials.csv"), &trials_csv(&log.trials)?)?,
+        Some(journal) if *journal == out.file(&trials) => {}
+        Some(journal) => {
+            let bytes = std::fs::read(journal).map_err(|e| input!("cannot read `{}`: {e}", journal.display()))?;
+            out.write(&trials, &bytes)?
+        }
+        None => out.write(&trials, &trials_csv(&log.trials)?)?,
     }
     if !ex.mujoco_log.is_empty() {
         out.write(&format!("{prefix}mujoco.log"), (ex.mujoco_log.join("\n") + "\n").as_bytes())?;

@@ -161,19 +161,17 @@ impl Timing {
 /// warns.
 pub const CONTRACTION_TOLERANCE: f64 = 2.0;
 
-impl Summary {
-    /// With each coordinate's measured contraction (and its number of pairs); the contraction warning, if
-    /// any, is made again naming the slowest.
-    pub fn with_measured_by(mut self, by: &[Option<(f64, usize)>]) -> Self {
-        let old = self.contraction_warning();
-        self.measured_contraction_by = by.iter().map(|m| m.map(|m| m.0)).collect();
-        if let Some(old) = old {
-            self.warnings.retain(|w| *w != old);
-            self.warnings.extend(self.contraction_warning());
-        }
-        self
-    }
+/// The measured per-trial contraction of a run ([`ilnn_core::metrics::measured_contraction`]) with its number
+/// of pairs, and that of each tracked coordinate ([`ilnn_core::metrics::measured_contraction_by`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct MeasuredContraction {
+    /// Of the max error over every coordinate.
+    pub all: Option<(f64, usize)>,
+    /// Of each coordinate's own error, in coordinate order.
+    pub by: Vec<Option<(f64, usize)>>,
+}
 
+impl Summary {
     /// The tracked coordinate whose measured contraction is the slowest, with it.
     pub fn slowest_coordinate(&self) -> Option<(&str, f64)> {
         let (j, c) = self
@@ -215,15 +213,17 @@ impl Summary {
         })
     }
 
-    /// Build from the trials' running statistics, the measured contraction
-    /// ([`ilnn_core::metrics::measured_contraction`] with its number of pairs) and the failure; the
-    /// warnings are the set-up's and, when the measured contraction is far from the predicted one, that.
+    /// Build from the trials' running statistics, the measured contraction and the failure; the warnings are
+    /// the set-up's and, when the measured contraction is outside the predicted range, that one (naming the
+    /// slowest coordinate).
     pub fn new(
         ctx: SummaryContext<'_>,
         stats: &TrialStats,
-        measured: Option<(f64, usize)>,
+        measured: &MeasuredContraction,
         failure: Option<&CoreError>,
     ) -> Self {
+        let by = measured.by.iter().map(|m| m.map(|m| m.0)).collect();
+        let measured = measured.all;
         // Keyed "1e-3", "1e-4", "1e-5".
         let first = BELOW_THRESHOLDS.iter().map(|t| format!("{t:e}")).zip(stats.first_below).collect();
         let mut s = Self {
@@ -247,7 +247,7 @@ impl Summary {
             predicted_contraction: ctx.predicted_contraction,
             measured_contraction: measured.map(|m| m.0),
             measured_contraction_pairs: measured.map_or(0, |m| m.1),
-            measured_contraction_by: vec![],
+            measured_contraction_by: by,
             gains: ctx.gains,
             baseline_settings: ctx.baseline_settings,
         };
@@ -294,7 +294,8 @@ mod tests {
         };
         let mut stats = TrialStats::new(10);
         stats.trials = 6;
-        let s = Summary::new(ctx, &stats, Some((0.9, 5)), None).with_measured_by(&[Some((0.5, 4)), Some((0.9, 5))]);
+        let measured = MeasuredContraction { all: Some((0.9, 5)), by: vec![Some((0.5, 4)), Some((0.9, 5))] };
+        let s = Summary::new(ctx, &stats, &measured, None);
         assert_eq!(s.slowest_coordinate(), Some(("wrist", 0.9)));
         assert_eq!(s.warnings.len(), 2, "{:?}", s.warnings);
         assert_eq!(s.warnings[0], "a set-up warning");
