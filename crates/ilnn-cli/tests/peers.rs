@@ -38,11 +38,11 @@ fn peer(name: &str, (t0, first_doc, last_doc): (f64, usize, f64)) -> serde_json:
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{name}: {err}");
     let s: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
-    // Predicted (by the plant's own loop model) and measured contraction side by side, within 2x: the damped
-    // reacher and manipulator included (docs/own-arm.md).
-    let (predicted, measured) = contractions(&s);
+    // Predicted (by the plant's own loop model) and measured contraction side by side: the measured one within
+    // 2x of the predicted range, from the motion's band to every frequency (docs/own-arm.md).
+    let (band, sup, measured) = contractions(&s);
     assert_eq!(s["sample_rate_margin"]["model"], "plant", "{name}");
-    assert!(measured < 2.0 * predicted && measured > predicted / 2.0, "{name}: {measured} vs {predicted}");
+    assert!(measured < 2.0 * sup && measured > band / 2.0, "{name}: {measured} vs {band}..{sup}");
     assert!(!err.contains("warning"), "{name}: run warns: {err}");
     let errors = common::errors(&out);
     assert_eq!(errors.len(), 100);
@@ -62,21 +62,23 @@ fn peer(name: &str, (t0, first_doc, last_doc): (f64, usize, f64)) -> serde_json:
     s
 }
 
-/// The predicted (`predicted_contraction`) and the measured per-trial contraction of a summary.
-fn contractions(s: &serde_json::Value) -> (f64, f64) {
-    let predicted = s["predicted_contraction"].as_f64().expect("a predicted contraction");
-    (predicted, s["measured_contraction"].as_f64().expect("a measured contraction"))
+/// The predicted per-trial contraction of a summary over the motion's band (`predicted_contraction`) and over
+/// every frequency (`sample_rate_margin.contraction`), and the measured one.
+fn contractions(s: &serde_json::Value) -> (f64, f64, f64) {
+    let band = s["predicted_contraction"].as_f64().expect("a predicted contraction");
+    let sup = s["sample_rate_margin"]["contraction"].as_f64().expect("a margin");
+    (band, sup.max(band), s["measured_contraction"].as_f64().expect("a measured contraction"))
 }
 
 #[test]
 fn dm_control_reacher_learns_at_its_20_ms_time_step() {
-    let s = peer("reacher", (2.5e-1, 25, 4.3e-6));
+    let s = peer("reacher", (6.7e-2, 5, 6.1e-7));
     assert_eq!(s["sample_period"], 0.02);
 }
 
 #[test]
 fn dm_control_manipulator_learns_with_the_gripper_left_alone() {
-    let s = peer("manipulator", (4.2e-2, 10, 3.5e-7));
+    let s = peer("manipulator", (8.8e-3, 2, 2.2e-8));
     assert_eq!(s["joints"].as_array().unwrap().len(), 4);
 }
 
@@ -90,7 +92,7 @@ fn kinova_jaco_learns_with_motors_added_to_a_model_without_actuators() {
 #[test]
 fn the_reacher_needs_consistent_velocities() {
     // docs/own-arm.md: with MuJoCo's Euler at 20 ms the analytic q̇_d cannot be followed; the floor is then
-    // near T q̈_d/(2Λ) (6.2e-4 rad after 100 trials) instead of ε/Λ (4.3e-6 rad).
+    // near T q̈_d/(2Λ) (8.6e-5 rad after 100 trials) instead of ε/Λ (6.1e-7 rad).
     let file = root().join("examples/peers/reacher.toml");
     let dir = tempfile::tempdir().unwrap();
     let last = |extra: &[&str]| {
@@ -103,8 +105,8 @@ fn the_reacher_needs_consistent_velocities() {
         s["final_max_abs_error"].as_f64().unwrap()
     };
     let (with, without) = (last(&[]), last(&["--set", "plant.consistent_velocity=false"]));
-    assert!((2.15e-6..8.6e-6).contains(&with), "with: {with:e}");
-    assert!((3.1e-4..1.24e-3).contains(&without), "without: {without:e}");
+    assert!((3.0e-7..1.2e-6).contains(&with), "with: {with:e}");
+    assert!((4.2e-5..1.7e-4).contains(&without), "without: {without:e}");
 }
 
 /// The first trial below 1e-4 rad of peer `name` with extra settings, over `trials` trials.
@@ -122,8 +124,8 @@ fn first_below(name: &str, trials: &str, extra: &[&str]) -> Option<u64> {
 
 #[test]
 fn the_nominal_along_the_path_and_the_gain_ratio_are_measured_choices() {
-    // docs/own-arm.md: with M(q_0)⁻¹ at the start only, the reacher needs 34 trials (25 along the path) and
-    // the manipulator 20 (10); with the old ratio Γ/ω = 7.5 (the ω it chose then, 57.27 1/s) the manipulator
+    // docs/own-arm.md: with M(q_0)⁻¹ at the start only, the reacher needs 34 trials (5 along the path) and
+    // the manipulator 20 (2); with the old ratio Γ/ω = 7.5 (the ω it chose then, 57.27 1/s) the manipulator
     // needs 36 trials.
     let start_only = ["--set", "controller.nominal.kind=model", "--set", "controller.nominal.along_path=false"];
     let r = first_below("reacher", "45", &start_only).expect("learns");
@@ -171,7 +173,7 @@ fn ros_peer(name: &str, joints: usize, mesh: &str, (t0, first_doc, last_doc): (f
     assert!(!err.contains("warning"), "{name}: run warns: {err}");
     let s: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["joints"].as_array().unwrap().len(), joints);
-    let (predicted, measured) = contractions(&s);
+    let (predicted, _, measured) = contractions(&s);
     assert!(measured < 2.0 * predicted && measured > predicted / 2.0, "{name}: {measured} vs {predicted}");
     let errors = common::errors(&out);
     assert_eq!(errors.len(), 30);

@@ -136,8 +136,9 @@ fn read(p: &Path) -> Option<serde_json::Value> {
 
 /// A harder arm: joint damping up to 3 times `I/T` (`I` the link's own inertia about its joint), links
 /// lighter along the chain (mass ratios to 1:20), friction loss on half of them, gravity on or off, 1 to
-/// 10 ms, MuJoCo's Euler, motors added.
-fn damped_arm(rng: &mut ChaCha8Rng) -> (String, usize, String) {
+/// 10 ms, MuJoCo's Euler; the joints with no actuator, position servos or general (affine-bias) actuators,
+/// drawn from `kinds`, all turned into motors by `actuators = "motors"`.
+fn damped_arm(rng: &mut ChaCha8Rng, kinds: &mut ChaCha8Rng) -> (String, usize, String) {
     let dof: usize = rng.random_range(2..=6);
     let timestep = [0.001, 0.002, 0.005, 0.01][rng.random_range(0..4)];
     let ratio: f64 = rng.random_range(1.0..20.0);
@@ -160,42 +161,112 @@ fn damped_arm(rng: &mut ChaCha8Rng) -> (String, usize, String) {
         pos = length;
     }
     let g = if gravity { "0 0 -9.81" } else { "0 0 0" };
+    let (kind, actuators) = match kinds.random_range(0..3) {
+        0 => ("none", String::new()),
+        1 => ("position", (0..dof).map(|i| format!("<position joint=\"j{i}\" kp=\"50\"/>")).collect()),
+        _ => (
+            "general",
+            (0..dof)
+                .map(|i| format!("<general joint=\"j{i}\" gainprm=\"20\" biastype=\"affine\" biasprm=\"0 -20 -2\"/>"))
+                .collect(),
+        ),
+    };
     let xml = format!(
         "<mujoco model=\"damped\"><option timestep=\"{timestep}\" gravity=\"{g}\"><flag contact=\"disable\"/></option>\
-         <worldbody>{body}{close}</worldbody></mujoco>"
+         <worldbody>{body}{close}</worldbody><actuator>{actuators}</actuator></mujoco>"
     );
     let what = format!(
-        "{dof} joints, T = {timestep} s, mass ratio 1:{ratio:.1}, damping {damp:.2} I/T, friction {friction:.3}, gravity {}",
+        "{dof} joints, T = {timestep} s, mass ratio 1:{ratio:.1}, damping {damp:.2} I/T, friction {friction:.3}, gravity {}, \
+         actuators {kind}",
         if gravity { "on" } else { "off" }
     );
     (xml, dof, what)
 }
 
-/// On damped and light-linked arms the predicted per-trial contraction (the plant's own loop model over the
-/// motion's frequencies) is within 2x of the measured one on at least 90 % of them; none diverges.
-/// docs/own-arm.md quotes the table this prints.
+/// On damped and light-linked arms the measured per-trial contraction is within 2x of the range the plant's
+/// own loop model predicts (from the motion's band, `predicted_contraction`, to every frequency,
+/// `sample_rate_margin.contraction`) on at least 90 % of them, each learns below 1e-4 rad within 10 trials
+/// (trials 0 to 9), and none diverges. docs/own-arm.md quotes the table this prints.
 #[test]
 fn on_damped_random_arms_the_predicted_contraction_is_the_measured_one() {
     let dir = tempfile::tempdir().unwrap();
-    let mut rng = ChaCha8Rng::seed_from_u64(24);
+    let (mut rng, mut kinds) = (ChaCha8Rng::seed_from_u64(24), ChaCha8Rng::seed_from_u64(2024));
     let (mut rows, mut within, mut fast) = (Vec::new(), 0, 0);
     for a in 0..ARMS {
-        let (xml, dof, what) = damped_arm(&mut rng);
+        let (xml, dof, what) = damped_arm(&mut rng, &mut kinds);
         let (o, s) = run_arm(dir.path(), &format!("damped{a}"), &xml, dof, &mut rng);
         assert_eq!(o.status.code(), Some(0), "arm {a} ({what}): {}", String::from_utf8_lossy(&o.stderr));
         let s = s.unwrap();
-        let predicted = s["predicted_contraction"].as_f64().expect("a prediction");
+        let band = s["predicted_contraction"].as_f64().expect("a prediction");
+        let sup = s["sample_rate_margin"]["contraction"].as_f64().expect("a margin").max(band);
         let measured = s["measured_contraction"].as_f64();
         let first = s["first_trial_below"]["1e-4"].as_u64();
-        let agrees = measured.is_none_or(|m| m < 2.0 * predicted && m > predicted / 2.0);
+        let agrees = measured.is_none_or(|m| m < 2.0 * sup && m > band / 2.0);
         within += usize::from(agrees);
         fast += usize::from(first.is_some_and(|f| f < 10));
         rows.push(format!(
-            "arm {a}: {what}: predicted {predicted:.3}, measured {measured:.3?}, below 1e-4 from trial {first:?}{}",
+            "arm {a}: {what}: predicted {band:.3} to {sup:.3}, measured {measured:.3?}, below 1e-4 from trial \
+             {first:?}{}",
             if agrees { "" } else { "  <- not within 2x" }
         ));
     }
     let table = rows.join("\n");
     println!("{table}\nwithin 2x: {within} of {ARMS}; below 1e-4 within 10 trials: {fast} of {ARMS}");
     assert!(within * 10 >= ARMS * 9, "{within} of {ARMS} arms within 2x:\n{table}");
+    assert_eq!(fast, ARMS, "{fast} of {ARMS} arms below 1e-4 within 10 trials:\n{table}");
+}
+
+/// Issue 24's bound on the gain search: on a 7-joint arm under gravity with joint damping twice each link's
+/// `I/T` (so the gains are chosen on the plant's own loop model, the largest search), `validate` takes under
+/// 5 s, and the run learns below 1e-4 rad within 10 trials.
+#[test]
+fn a_damped_seven_joint_arm_validates_within_5_s_and_learns_within_10_trials() {
+    let dir = tempfile::tempdir().unwrap();
+    let (mut body, mut close, mut pos) = (String::new(), String::new(), 0.0);
+    for i in 0..7 {
+        let (length, mass) = (0.4, 3.0 / (1.0 + 2.0 * i as f64));
+        let damping = 2.0 * mass * length * length / 3.0 / 0.002;
+        let axis = if i % 2 == 0 { "0 0 1" } else { "0 1 0" };
+        body.push_str(&format!(
+            "<body name=\"l{i}\" pos=\"{pos} 0 0\"><joint name=\"j{i}\" type=\"hinge\" axis=\"{axis}\" \
+             damping=\"{damping}\"/><geom type=\"capsule\" fromto=\"0 0 0 {length} 0 0\" size=\"0.02\" mass=\"{mass}\"/>"
+        ));
+        close.push_str("</body>");
+        pos = length;
+    }
+    let model = dir.path().join("d7.xml");
+    std::fs::write(
+        &model,
+        format!(
+            "<mujoco><option timestep=\"0.002\" gravity=\"0 0 -9.81\"><flag contact=\"disable\"/></option>\
+             <worldbody>{body}{close}</worldbody></mujoco>"
+        ),
+    )
+    .unwrap();
+    let exp = dir.path().join("d7.toml");
+    std::fs::write(
+        &exp,
+        format!(
+            "trials = 10\n[plant]\nmodel = {model:?}\nactuators = \"motors\"\n[reference]\nkind = \"rest_to_rest\"\n\
+             duration = 2.0\nstart = [0, 0, 0, 0, 0, 0, 0]\ngoal = [0.5, -0.4, 0.3, 0.5, -0.3, 0.4, 0.2]\n"
+        ),
+    )
+    .unwrap();
+    let t = std::time::Instant::now();
+    let o = Command::new(env!("CARGO_BIN_EXE_ilnn")).args(["validate", exp.to_str().unwrap()]).output().unwrap();
+    let took = t.elapsed().as_secs_f64();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("Λ =") || String::from_utf8_lossy(&o.stdout).contains("Λ ="), "the gains are reported");
+    assert!(took < 5.0, "validate took {took:.1} s");
+    let out = dir.path().join("out");
+    let o = Command::new(env!("CARGO_BIN_EXE_ilnn"))
+        .args(["run", exp.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = read(&out.join("summary.json")).unwrap();
+    assert_eq!(s["sample_rate_margin"]["model"], "plant");
+    let first = s["first_trial_below"]["1e-4"].as_u64().expect("below 1e-4 rad within 10 trials");
+    assert!(first < 10, "below 1e-4 from trial {first}");
 }

@@ -190,11 +190,18 @@ impl GainChoice {
 
 /// The family's gains at `ω` with the given ones kept, as per-coordinate vectors `(Λ, K_p, K_d, Γ, Γ_f)`.
 fn family(omega: f64, given: &GainOverrides, n: usize) -> Result<[Vec<f64>; 5], CoreError> {
-    family_with(omega, LEARNING_PER_OMEGA, given, n)
+    family_with(omega, LEARNING_PER_OMEGA, 1.0, given, n)
 }
 
-/// [`family`] with `Γ = Γ_f = ratio · ω` instead of [`LEARNING_PER_OMEGA`].
-pub(crate) fn family_with(omega: f64, ratio: f64, given: &GainOverrides, n: usize) -> Result<[Vec<f64>; 5], CoreError> {
+/// [`family`] with `Γ = Γ_f = ratio · ω` instead of [`LEARNING_PER_OMEGA`] and `Λ = lambda_ratio · ω` instead
+/// of `ω` (the feedback `K_p = ω²`, `K_d = 2ω` unchanged).
+pub(crate) fn family_with(
+    omega: f64,
+    ratio: f64,
+    lambda_ratio: f64,
+    given: &GainOverrides,
+    n: usize,
+) -> Result<[Vec<f64>; 5], CoreError> {
     let pick = |key: &str, v: &Option<Vec<f64>>, auto: f64| -> Result<Vec<f64>, CoreError> {
         match v {
             Some(v) => Ok(per_coordinate(key, v, n, Sign::Any)?),
@@ -202,7 +209,7 @@ pub(crate) fn family_with(omega: f64, ratio: f64, given: &GainOverrides, n: usiz
         }
     };
     Ok([
-        pick("controller.formulation.lambda", &given.lambda, omega)?,
+        pick("controller.formulation.lambda", &given.lambda, lambda_ratio * omega)?,
         pick("controller.formulation.kp", &given.kp, omega * omega)?,
         pick("controller.formulation.kd", &given.kd, 2.0 * omega)?,
         pick("controller.gamma", &given.gamma, ratio * omega)?,

@@ -60,6 +60,7 @@ pub mod linearise;
 pub mod log;
 pub mod margin;
 pub mod metrics;
+pub mod motion_band;
 pub mod plant;
 pub mod plant_gains;
 pub mod reference;

@@ -3,18 +3,22 @@
 //! [`crate::auto_gains::choose_gains`] takes the largest `ω` of the family `Λ = ω, K_p = ω², K_d = 2ω,
 //! Γ = Γ_f = 2.5ω` that keeps the hand model's margin; on an arm whose loop the hand model does not describe
 //! (joint damping comparable to `M/T`: dm_control's reacher and manipulator) that `ω` leaves the loop barely
-//! contracting. [`choose_gains_on_plant`] chooses `ω` and the learning ratio `r = Γ/ω` on the plant's own
-//! loop model ([`SampledLoop::from_linearisation`]) instead:
+//! contracting. [`choose_gains_on_plant`] chooses `ω` (the feedback `K_p = ω²`, `K_d = 2ω`), the position weight
+//! `ρ = Λ/ω` and the learning ratio `r = Γ/ω` on the plant's own loop model
+//! ([`SampledLoop::from_linearisation`]) instead. `Λ` is freed from `ω` because on a joint whose own damping
+//! `b/M` outweighs the feedback bandwidth, the learning needs a large weight of the position error in
+//! `ẽ = e_v + Λ e_q` while a large `ω` breaks the feedback's margin (the reacher: trial 25 with `Λ = ω`,
+//! trial 5 with `ρ` free):
 //!
-//! - the aim is the smallest contraction over the motion's own frequencies, `0 < θ ≤ 2π/N` (up to the
-//!   fundamental of an `N`-sample trial; [`loop_band_contraction`]). That band is what sets how fast a run's
+//! - the aim is the smallest contraction over the motion's own frequencies, `0 < θ ≤ H · 2π/N`
+//!   ([`Reference::motion_band`]; [`loop_band_contraction`]). That band is what sets how fast a run's
 //!   error falls: over twelve runs of the reacher and the manipulator its contraction ranks the measured
 //!   ones, where the supremum over all frequencies (near Nyquist, where the error has little) does not;
 //! - within robustness margins: the feedback within a trial stays stable with every feedback gain
 //!   multiplied by [`Safety::gain_margin`], and the learning still contracts at every frequency (`< 1`), also
 //!   with the learning gains multiplied by [`LEARNING_MARGIN`] (the contraction rises steeply past an edge in
 //!   `r`: on the manipulator at `ω = 135`, `r = 4` learns from trial 8 and `r = 5` diverges);
-//! - over the grid [`RATIOS`] × [`PLANT_OMEGA_STEPS`] geometric values of `ωT` from [`OMEGA_T_MAX`] down to
+//! - over the grid [`LAMBDA_RATIOS`] × [`RATIOS`] × [`PLANT_OMEGA_STEPS`] geometric values of `ωT` from [`OMEGA_T_MAX`] down to
 //!   [`PLANT_OMEGA_T_MIN`] on a coarse frequency grid, then [`REFINE`] local steps and the full grid for the
 //!   reported margin: a fixed number of margin evaluations, each bounded.
 
@@ -27,9 +31,12 @@ use crate::margin::{
 use crate::reference::Reference;
 
 /// The learning ratios `r = Γ/ω` scanned.
-pub const RATIOS: [f64; 10] = [0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 2.5, 3.2, 4.0, 5.0];
-/// Points of the geometric `ωT` grid scanned per ratio.
-pub const PLANT_OMEGA_STEPS: usize = 24;
+pub const RATIOS: [f64; 7] = [0.5, 0.75, 1.0, 1.5, 2.5, 3.2, 5.0];
+/// The ratios `Λ/ω` scanned: the weight of the position error in the learning error `e_v + Λ e_q`, beside
+/// the feedback `K_p = ω²`, `K_d = 2ω` (never below 1).
+pub const LAMBDA_RATIOS: [f64; 7] = [1.0, 1.6, 2.5, 4.0, 6.3, 10.0, 16.0];
+/// Points of the geometric `ωT` grid scanned per pair of ratios.
+pub const PLANT_OMEGA_STEPS: usize = 16;
 /// Smallest `ωT` scanned.
 pub const PLANT_OMEGA_T_MIN: f64 = 1e-3;
 /// Factor on the learning gains at which the learning must still contract.
@@ -40,6 +47,14 @@ pub const PLANT_SEARCH_GRID: usize = 128;
 pub const REFINE: usize = 6;
 /// Frequencies of the motion's band.
 pub const BAND_POINTS: usize = 32;
+
+/// One point of the search: the feedback bandwidth `ω` (1/s), `Γ/ω` and `Λ/ω`.
+#[derive(Debug, Clone, Copy)]
+struct Candidate {
+    omega: f64,
+    ratio: f64,
+    lambda_ratio: f64,
+}
 
 /// The gains not given in `given` that minimise the contraction over the motion's band on `loops` (one per
 /// posture, [`IlnnSettings::sampled_loop`]) within the robustness margins (module documentation), for the
@@ -59,59 +74,75 @@ pub fn choose_gains_on_plant(
     }
     let n = settings.n;
     let (kv, p2, lead) = (settings.kernel_values(), settings.basis_norm2(reference)?, settings.config.lead);
-    let gains_at = |omega: f64, ratio: f64| -> Result<([Vec<f64>; 5], LoopGains), CoreError> {
-        let g = family_with(omega, ratio, given, n)?;
+    let band = reference.motion_band();
+    let gains_at = |c: Candidate| -> Result<([Vec<f64>; 5], LoopGains), CoreError> {
+        let g = family_with(c.omega, c.ratio, c.lambda_ratio, given, n)?;
         let lg = loop_gains(&g, kv, p2, lead, 0.5);
         Ok((g, lg))
     };
-    // The worst contraction over the motion's band, or None outside the robustness margins.
-    let score = |omega: f64, ratio: f64| -> Result<Option<f64>, CoreError> {
-        let (_, lg) = gains_at(omega, ratio)?;
+    // The worst contraction over the motion's band, or None outside the robustness margins or when it is not
+    // below `beat` (the cheap band is computed before the margins over every frequency, so a candidate that
+    // cannot win costs little).
+    let score = |c: Candidate, beat: f64| -> Result<Option<f64>, CoreError> {
+        let (_, lg) = gains_at(c)?;
         if loops.iter().any(|l| loop_pole_radius(l, &lg, safety.gain_margin).is_none_or(|r| r >= 1.0)) {
+            return Ok(None);
+        }
+        let mut worst: f64 = 0.0;
+        for l in loops {
+            let in_band = loop_band_contraction(l, &lg, band, BAND_POINTS)
+                .ok_or_else(|| CoreError::Dimension("the margin of these gains is not finite".into()))?;
+            worst = worst.max(in_band);
+        }
+        if worst >= beat {
             return Ok(None);
         }
         let mut hot = lg.clone();
         hot.current.iter_mut().chain(hot.learning.iter_mut()).for_each(|v| *v *= LEARNING_MARGIN);
-        let mut worst: f64 = 0.0;
         for l in loops {
             let sup = |g: &LoopGains| loop_margin(l, g, PLANT_SEARCH_GRID).map(|m| m.contraction);
             if sup(&hot)? >= 1.0 || sup(&lg)? >= 1.0 {
                 return Ok(None);
             }
-            let in_band = band_contraction(l, &lg, reference)
-                .ok_or_else(|| CoreError::Dimension("the margin of these gains is not finite".into()))?;
-            worst = worst.max(in_band);
         }
         Ok(Some(worst))
     };
-    // The ratio does not matter when both learning gains are given.
+    // A ratio does not matter when the gains it sets are given.
     let ratios: &[f64] = if given.gamma.is_some() && given.gamma_f.is_some() { &[LEARNING_PER_OMEGA] } else { &RATIOS };
+    let lambda_ratios: &[f64] = if given.lambda.is_some() { &[1.0] } else { &LAMBDA_RATIOS };
     let step = (OMEGA_T_MAX / PLANT_OMEGA_T_MIN).powf(1.0 / (PLANT_OMEGA_STEPS - 1) as f64);
-    let mut best: Option<(f64, f64, f64)> = None;
-    for &ratio in ratios {
-        for s in 0..PLANT_OMEGA_STEPS {
-            let omega = OMEGA_T_MAX / step.powi(s as i32) / period;
-            if let Some(c) = score(omega, ratio)?
-                && best.is_none_or(|b| c < b.0)
-            {
-                best = Some((c, omega, ratio));
+    let mut best: Option<(f64, Candidate)> = None;
+    for &lambda_ratio in lambda_ratios {
+        for &ratio in ratios {
+            for s in 0..PLANT_OMEGA_STEPS {
+                let c = Candidate { omega: OMEGA_T_MAX / step.powi(s as i32) / period, ratio, lambda_ratio };
+                if let Some(v) = score(c, best.map_or(f64::INFINITY, |b| b.0))? {
+                    best = Some((v, c));
+                }
             }
         }
     }
-    let Some((mut c, mut omega, mut ratio)) = best else { return Ok(None) };
-    // Refine: each step tries ω and r a sub-step either way, the sub-steps halving (in log) every step.
+    let Some((mut value, mut at)) = best else { return Ok(None) };
+    // Refine: each step tries each parameter a sub-step either way, the sub-steps halving (in log) every step.
     let (mut dw, mut dr) = (step.sqrt(), 1.1f64);
     for _ in 0..REFINE {
-        for (w, r) in [(omega * dw, ratio), (omega / dw, ratio), (omega, ratio * dr), (omega, ratio / dr)] {
-            if let Some(cc) = score(w, r)?
-                && cc < c
-            {
-                (c, omega, ratio) = (cc, w, r);
+        let Candidate { omega, ratio, lambda_ratio } = at;
+        for c in [
+            Candidate { omega: omega * dw, ..at },
+            Candidate { omega: omega / dw, ..at },
+            Candidate { ratio: ratio * dr, ..at },
+            Candidate { ratio: ratio / dr, ..at },
+            Candidate { lambda_ratio: lambda_ratio * dr, ..at },
+            Candidate { lambda_ratio: (lambda_ratio / dr).max(1.0), ..at },
+        ] {
+            if let Some(v) = score(c, value)? {
+                (value, at) = (v, c);
             }
         }
         (dw, dr) = (dw.sqrt(), dr.sqrt());
     }
-    let (g, lg) = gains_at(omega, ratio)?;
+    let omega = at.omega;
+    let (g, lg) = gains_at(at)?;
     let mut margin: Option<SampleRateMargin> = None;
     for l in loops {
         let m = loop_margin(l, &lg, GRID)?;
@@ -125,10 +156,10 @@ pub fn choose_gains_on_plant(
     Ok(Some(GainChoice::of(omega, g, given, margin, loops.len(), true, safety)))
 }
 
-/// The contraction of the plant's loop `lp` over the motion's band (`0 < θ ≤ 2π/N`) with `gains`: what
+/// The contraction of the plant's loop `lp` over the motion's band (`0 < θ ≤ H · 2π/N`, [`Reference::motion_band`]) with `gains`: what
 /// [`choose_gains_on_plant`] minimises, for comparing a choice with the hand model's.
 pub fn band_contraction(lp: &SampledLoop, gains: &LoopGains, reference: &Reference) -> Option<f64> {
-    loop_band_contraction(lp, gains, 2.0 * std::f64::consts::PI / reference.intervals().max(1) as f64, BAND_POINTS)
+    loop_band_contraction(lp, gains, reference.motion_band(), BAND_POINTS)
 }
 
 #[cfg(test)]
@@ -169,7 +200,7 @@ mod tests {
         assert!(loop_margin(&lp, &chosen, GRID).unwrap().contraction < 1.0);
         assert!((loop_margin(&lp, &chosen, GRID).unwrap().contraction - c.margin.contraction).abs() < 1e-12);
         // Faster over the motion's band than the hand model's family at its undamped choice ωT = 0.135.
-        let hand = family_with(0.135 / t, LEARNING_PER_OMEGA, &given, 1).unwrap();
+        let hand = family_with(0.135 / t, LEARNING_PER_OMEGA, 1.0, &given, 1).unwrap();
         let hand = loop_gains(&hand, kv, p2, lead, 0.5);
         let (now, then) =
             (band_contraction(&lp, &hand, &reference).unwrap(), band_contraction(&lp, &chosen, &reference).unwrap());
