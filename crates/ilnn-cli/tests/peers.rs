@@ -39,10 +39,13 @@ fn peer(name: &str, (t0, first_doc, last_doc): (f64, usize, f64)) -> serde_json:
     assert!(o.status.success(), "{name}: {err}");
     let s: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
     // Predicted (by the plant's own loop model) and measured contraction side by side: the measured one within
-    // 2x of the predicted range, from the motion's band to every frequency (docs/own-arm.md).
+    // the predicted range, from the motion's band to every frequency, and within 2x of the loop model's own
+    // trials from trial 0 (docs/own-arm.md).
     let (band, sup, measured) = contractions(&s);
     assert_eq!(s["sample_rate_margin"]["model"], "plant", "{name}");
     assert!(measured < 2.0 * sup && measured > band / 2.0, "{name}: {measured} vs {band}..{sup}");
+    let modelled = s["modelled_contraction"].as_f64().expect("a modelled contraction");
+    assert!(measured < 2.0 * modelled && measured > modelled / 2.0, "{name}: {measured} vs modelled {modelled}");
     assert!(!err.contains("warning"), "{name}: run warns: {err}");
     let errors = common::errors(&out);
     assert_eq!(errors.len(), 100);
@@ -175,6 +178,8 @@ fn ros_peer(name: &str, joints: usize, mesh: &str, (t0, first_doc, last_doc): (f
     assert_eq!(s["joints"].as_array().unwrap().len(), joints);
     let (predicted, _, measured) = contractions(&s);
     assert!(measured < 2.0 * predicted && measured > predicted / 2.0, "{name}: {measured} vs {predicted}");
+    let modelled = s["modelled_contraction"].as_f64().expect("a modelled contraction");
+    assert!(measured < 2.0 * modelled && measured > modelled / 2.0, "{name}: {measured} vs modelled {modelled}");
     let errors = common::errors(&out);
     assert_eq!(errors.len(), 30);
     let first = errors.iter().position(|e| *e < 1e-4).unwrap_or_else(|| panic!("{name} never learns: {errors:?}"));

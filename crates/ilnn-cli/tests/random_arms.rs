@@ -185,7 +185,8 @@ fn damped_arm(rng: &mut ChaCha8Rng, kinds: &mut ChaCha8Rng) -> (String, usize, S
 
 /// On damped and light-linked arms the measured per-trial contraction is within 2x of the range the plant's
 /// own loop model predicts (from the motion's band, `predicted_contraction`, to every frequency,
-/// `sample_rate_margin.contraction`) on at least 90 % of them, each learns below 1e-4 rad within 10 trials
+/// `sample_rate_margin.contraction`) on every one, within 2x of the loop model's own trials from trial 0
+/// (`modelled_contraction`) on at least 90 % of them, each learns below 1e-4 rad within 10 trials
 /// (trials 0 to 9), and none diverges. docs/own-arm.md quotes the table this prints.
 #[test]
 fn on_damped_random_arms_the_predicted_contraction_is_the_measured_one() {
@@ -200,13 +201,20 @@ fn on_damped_random_arms_the_predicted_contraction_is_the_measured_one() {
         let band = s["predicted_contraction"].as_f64().expect("a prediction");
         let sup = s["sample_rate_margin"]["contraction"].as_f64().expect("a margin").max(band);
         let measured = s["measured_contraction"].as_f64();
+        let modelled = s["modelled_contraction"].as_f64();
         let first = s["first_trial_below"]["1e-4"].as_u64();
-        let agrees = measured.is_none_or(|m| m < 2.0 * sup && m > band / 2.0);
+        let in_range = measured.is_none_or(|m| m < 2.0 * sup && m > band / 2.0);
+        assert!(in_range, "arm {a} ({what}): measured {measured:?} outside {band}..{sup}");
+        let agrees = match (measured, modelled) {
+            (None, _) => true,
+            (Some(m), Some(p)) => m < 2.0 * p && m > p / 2.0,
+            (Some(_), None) => false,
+        };
         within += usize::from(agrees);
         fast += usize::from(first.is_some_and(|f| f < 10));
         rows.push(format!(
-            "arm {a}: {what}: predicted {band:.3} to {sup:.3}, measured {measured:.3?}, below 1e-4 from trial \
-             {first:?}{}",
+            "arm {a}: {what}: predicted {band:.3} to {sup:.3}, modelled {modelled:.3?}, measured {measured:.3?}, \
+             below 1e-4 from trial {first:?}{}",
             if agrees { "" } else { "  <- not within 2x" }
         ));
     }

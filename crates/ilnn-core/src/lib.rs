@@ -56,6 +56,7 @@ pub mod error;
 pub mod ilnn;
 pub mod kernel;
 pub mod law;
+pub mod lifted;
 pub mod linearise;
 pub mod log;
 pub mod margin;

@@ -375,7 +375,7 @@ fn check_gains(gains: &LoopGains, n: usize) -> Result<(), CoreError> {
 }
 
 /// `K = [K_q K_v]` (`n × 2n`, diagonal blocks): `K_q = K_p + Λ C_0`, `K_v = K_d + C_0`.
-fn feedback_matrix(gains: &LoopGains, n: usize) -> DMatrix<f64> {
+pub(crate) fn feedback_matrix(gains: &LoopGains, n: usize) -> DMatrix<f64> {
     let mut k = DMatrix::<f64>::zeros(n, 2 * n);
     for r in 0..n {
         k[(r, r)] = gains.kp[r] + gains.lambda[r] * gains.current[r];

@@ -72,77 +72,19 @@ pub fn choose_gains_on_plant(
     if !settings.margin_applies() || given.all_given() || loops.is_empty() {
         return Ok(None);
     }
-    let n = settings.n;
-    let (kv, p2, lead) = (settings.kernel_values(), settings.basis_norm2(reference)?, settings.config.lead);
-    let band = reference.motion_band();
-    let gains_at = |c: Candidate| -> Result<([Vec<f64>; 5], LoopGains), CoreError> {
-        let g = family_with(c.omega, c.ratio, c.lambda_ratio, given, n)?;
-        let lg = loop_gains(&g, kv, p2, lead, 0.5);
-        Ok((g, lg))
+    let search = Search {
+        settings,
+        given,
+        loops,
+        safety,
+        kv: settings.kernel_values(),
+        p2: settings.basis_norm2(reference)?,
+        band: reference.motion_band(),
     };
-    // The worst contraction over the motion's band, or None outside the robustness margins or when it is not
-    // below `beat` (the cheap band is computed before the margins over every frequency, so a candidate that
-    // cannot win costs little).
-    let score = |c: Candidate, beat: f64| -> Result<Option<f64>, CoreError> {
-        let (_, lg) = gains_at(c)?;
-        if loops.iter().any(|l| loop_pole_radius(l, &lg, safety.gain_margin).is_none_or(|r| r >= 1.0)) {
-            return Ok(None);
-        }
-        let mut worst: f64 = 0.0;
-        for l in loops {
-            let in_band = loop_band_contraction(l, &lg, band, BAND_POINTS)
-                .ok_or_else(|| CoreError::Dimension("the margin of these gains is not finite".into()))?;
-            worst = worst.max(in_band);
-        }
-        if worst >= beat {
-            return Ok(None);
-        }
-        let mut hot = lg.clone();
-        hot.current.iter_mut().chain(hot.learning.iter_mut()).for_each(|v| *v *= LEARNING_MARGIN);
-        for l in loops {
-            let sup = |g: &LoopGains| loop_margin(l, g, PLANT_SEARCH_GRID).map(|m| m.contraction);
-            if sup(&hot)? >= 1.0 || sup(&lg)? >= 1.0 {
-                return Ok(None);
-            }
-        }
-        Ok(Some(worst))
-    };
-    // A ratio does not matter when the gains it sets are given.
-    let ratios: &[f64] = if given.gamma.is_some() && given.gamma_f.is_some() { &[LEARNING_PER_OMEGA] } else { &RATIOS };
-    let lambda_ratios: &[f64] = if given.lambda.is_some() { &[1.0] } else { &LAMBDA_RATIOS };
     let step = (OMEGA_T_MAX / PLANT_OMEGA_T_MIN).powf(1.0 / (PLANT_OMEGA_STEPS - 1) as f64);
-    let mut best: Option<(f64, Candidate)> = None;
-    for &lambda_ratio in lambda_ratios {
-        for &ratio in ratios {
-            for s in 0..PLANT_OMEGA_STEPS {
-                let c = Candidate { omega: OMEGA_T_MAX / step.powi(s as i32) / period, ratio, lambda_ratio };
-                if let Some(v) = score(c, best.map_or(f64::INFINITY, |b| b.0))? {
-                    best = Some((v, c));
-                }
-            }
-        }
-    }
-    let Some((mut value, mut at)) = best else { return Ok(None) };
-    // Refine: each step tries each parameter a sub-step either way, the sub-steps halving (in log) every step.
-    let (mut dw, mut dr) = (step.sqrt(), 1.1f64);
-    for _ in 0..REFINE {
-        let Candidate { omega, ratio, lambda_ratio } = at;
-        for c in [
-            Candidate { omega: omega * dw, ..at },
-            Candidate { omega: omega / dw, ..at },
-            Candidate { ratio: ratio * dr, ..at },
-            Candidate { ratio: ratio / dr, ..at },
-            Candidate { lambda_ratio: lambda_ratio * dr, ..at },
-            Candidate { lambda_ratio: (lambda_ratio / dr).max(1.0), ..at },
-        ] {
-            if let Some(v) = score(c, value)? {
-                (value, at) = (v, c);
-            }
-        }
-        (dw, dr) = (dw.sqrt(), dr.sqrt());
-    }
-    let omega = at.omega;
-    let (g, lg) = gains_at(at)?;
+    let Some(best) = search.scan(period, step)? else { return Ok(None) };
+    let at = search.refine(best, step)?;
+    let (g, lg) = search.gains_at(at)?;
     let mut margin: Option<SampleRateMargin> = None;
     for l in loops {
         let m = loop_margin(l, &lg, GRID)?;
@@ -151,9 +93,105 @@ pub fn choose_gains_on_plant(
         }
     }
     // Every candidate keeps the robustness margins; the contraction is the aim, not a bound (the
-    // manipulator's best is 0.95 over all frequencies), so the choice is within its safety.
+    // manipulator's best is 0.97 over all frequencies), so the choice is within its safety.
     let margin = margin.expect("at least one loop");
-    Ok(Some(GainChoice::of(omega, g, given, margin, loops.len(), true, safety)))
+    Ok(Some(GainChoice::of(at.omega, g, given, margin, loops.len(), true, safety)))
+}
+
+/// What the search scores candidates against.
+struct Search<'a> {
+    settings: &'a IlnnSettings,
+    given: &'a GainOverrides,
+    loops: &'a [SampledLoop],
+    safety: Safety,
+    /// The kernels' values `(F(0), F(1), F_f(0), F_f(1))`.
+    kv: [f64; 4],
+    /// `‖φ‖²`.
+    p2: f64,
+    /// The motion's band `θ_max`, rad per sample.
+    band: f64,
+}
+
+impl Search<'_> {
+    /// The gain vectors and loop gains of candidate `c`, the given ones kept.
+    fn gains_at(&self, c: Candidate) -> Result<([Vec<f64>; 5], LoopGains), CoreError> {
+        let g = family_with(c.omega, c.ratio, c.lambda_ratio, self.given, self.settings.n)?;
+        let lg = loop_gains(&g, self.kv, self.p2, self.settings.config.lead, 0.5);
+        Ok((g, lg))
+    }
+
+    /// The worst contraction over the motion's band, or None outside the robustness margins or when it is
+    /// not below `beat` (the cheap band is computed before the margins over every frequency, so a candidate
+    /// that cannot win costs little).
+    fn score(&self, c: Candidate, beat: f64) -> Result<Option<f64>, CoreError> {
+        let (_, lg) = self.gains_at(c)?;
+        let gm = self.safety.gain_margin;
+        if self.loops.iter().any(|l| loop_pole_radius(l, &lg, gm).is_none_or(|r| r >= 1.0)) {
+            return Ok(None);
+        }
+        let mut worst: f64 = 0.0;
+        for l in self.loops {
+            let in_band = loop_band_contraction(l, &lg, self.band, BAND_POINTS)
+                .ok_or_else(|| CoreError::Dimension("the margin of these gains is not finite".into()))?;
+            worst = worst.max(in_band);
+        }
+        if worst >= beat {
+            return Ok(None);
+        }
+        let mut hot = lg.clone();
+        hot.current.iter_mut().chain(hot.learning.iter_mut()).for_each(|v| *v *= LEARNING_MARGIN);
+        for l in self.loops {
+            let sup = |g: &LoopGains| loop_margin(l, g, PLANT_SEARCH_GRID).map(|m| m.contraction);
+            if sup(&hot)? >= 1.0 || sup(&lg)? >= 1.0 {
+                return Ok(None);
+            }
+        }
+        Ok(Some(worst))
+    }
+
+    /// The best point of the grid `Λ/ω × Γ/ω × ωT` (geometric in `ωT`, by factors `step`), with its score.
+    fn scan(&self, period: f64, step: f64) -> Result<Option<(f64, Candidate)>, CoreError> {
+        // A ratio does not matter when the gains it sets are given.
+        let given = self.given;
+        let ratios: &[f64] =
+            if given.gamma.is_some() && given.gamma_f.is_some() { &[LEARNING_PER_OMEGA] } else { &RATIOS };
+        let lambda_ratios: &[f64] = if given.lambda.is_some() { &[1.0] } else { &LAMBDA_RATIOS };
+        let mut best: Option<(f64, Candidate)> = None;
+        for &lambda_ratio in lambda_ratios {
+            for &ratio in ratios {
+                for s in 0..PLANT_OMEGA_STEPS {
+                    let c = Candidate { omega: OMEGA_T_MAX / step.powi(s as i32) / period, ratio, lambda_ratio };
+                    if let Some(v) = self.score(c, best.map_or(f64::INFINITY, |b| b.0))? {
+                        best = Some((v, c));
+                    }
+                }
+            }
+        }
+        Ok(best)
+    }
+
+    /// [`REFINE`] steps from `(value, at)`: each tries each parameter a sub-step either way, the sub-steps
+    /// halving (in log) every step.
+    fn refine(&self, (mut value, mut at): (f64, Candidate), step: f64) -> Result<Candidate, CoreError> {
+        let (mut dw, mut dr) = (step.sqrt(), 1.1f64);
+        for _ in 0..REFINE {
+            let Candidate { omega, ratio, lambda_ratio } = at;
+            for c in [
+                Candidate { omega: omega * dw, ..at },
+                Candidate { omega: omega / dw, ..at },
+                Candidate { ratio: ratio * dr, ..at },
+                Candidate { ratio: ratio / dr, ..at },
+                Candidate { lambda_ratio: lambda_ratio * dr, ..at },
+                Candidate { lambda_ratio: (lambda_ratio / dr).max(1.0), ..at },
+            ] {
+                if let Some(v) = self.score(c, value)? {
+                    (value, at) = (v, c);
+                }
+            }
+            (dw, dr) = (dw.sqrt(), dr.sqrt());
+        }
+        Ok(at)
+    }
 }
 
 /// The contraction of the plant's loop `lp` over the motion's band (`0 < θ ≤ H · 2π/N`, [`Reference::motion_band`]) with `gains`: what

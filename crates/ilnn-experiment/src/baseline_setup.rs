@@ -30,6 +30,7 @@ pub fn derive_baselines(le: &LoadedExperiment, setup: &mut Setup) -> Result<Base
             x0: setup.x0.clone(),
             margin: None,
             predicted_contraction: None,
+            loop_model: None,
             gains: None,
             sv_band: None,
             baselines: None,

@@ -347,6 +347,7 @@ pub fn execute(
         warnings,
         sample_rate_margin: setup.margin,
         predicted_contraction: setup.predicted_contraction,
+        modelled_contraction: modelled_contraction(setup, &log, samples, stats.trials),
         gains: setup.gains.clone().filter(|_| kind == ControllerKind::Ilnn),
         baseline_settings: baseline_gains,
         interrupted: log.interrupted,
@@ -361,6 +362,15 @@ pub fn execute(
         journal,
         checkpoint,
     })
+}
+
+/// The loop model's contraction over `trials` trials from the run's whole trial 0 (its first trace), when
+/// the set-up kept a loop model.
+fn modelled_contraction(setup: &Setup, log: &ExperimentLog, samples: usize, trials: usize) -> Option<(f64, usize)> {
+    let model = setup.loop_model.as_ref()?;
+    let (_, first) = log.traces.iter().find(|(i, _)| *i == 0)?;
+    (first.q.len() == (samples + 1) * first.dof && first.dof == model.deadzone.len())
+        .then(|| model.modelled_contraction(first, trials))?
 }
 
 /// What was run, as the summary names it (its parameter count is set once the run has ended).

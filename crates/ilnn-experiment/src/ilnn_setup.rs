@@ -165,6 +165,13 @@ pub fn ilnn_settings(le: &LoadedExperiment, setup: &mut Setup) -> Result<(IlnnSe
     setup.margin = margin;
     if let (Some(lp), Some(g)) = (&lp, &gains) {
         setup.predicted_contraction = band_contraction(lp, g, &setup.reference);
+        if le.exp.task.is_none() {
+            setup.loop_model = Some(crate::setup::RunLoopModel {
+                plant: lp.clone(),
+                gains: g.clone(),
+                deadzone: settings.deadzone().to_vec(),
+            });
+        }
     }
     if let Some(margin) = setup.margin
         && margin.verdict().is_some()

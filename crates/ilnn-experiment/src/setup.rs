@@ -22,6 +22,9 @@ pub struct Setup {
     /// The ILNN's predicted per-trial contraction of a run's error: that of its loop over the motion's own
     /// frequencies ([`ilnn_core::plant_gains::band_contraction`]; set with `margin`).
     pub predicted_contraction: Option<f64>,
+    /// The ILNN's linear loop model as run, kept to model the trials after trial 0 (joint space; set with
+    /// `margin`).
+    pub loop_model: Option<RunLoopModel>,
     /// The ILNN gains chosen from the model and the sample period (set when the ILNN is built and some gain
     /// was not given).
     pub gains: Option<ilnn_core::GainChoice>,
@@ -29,6 +32,28 @@ pub struct Setup {
     pub sv_band: Option<[f64; 2]>,
     /// The baselines' settings with their derived feedback gains (set when a baseline is built).
     pub baselines: Option<BaselineDerivation>,
+}
+
+/// The ILNN's loop as its figures are computed: the plant's sampled loop, the loop gains and the deadzone.
+#[derive(Debug, Clone)]
+pub struct RunLoopModel {
+    /// The plant's own loop (or the hand model's where it could not be linearised).
+    pub plant: ilnn_core::SampledLoop,
+    /// The loop gains of the settings as run.
+    pub gains: ilnn_core::LoopGains,
+    /// The deadzone widths `ε`, one per tracked coordinate.
+    pub deadzone: Vec<f64>,
+}
+
+impl RunLoopModel {
+    /// The modelled per-trial contraction of a run of `trials` trials from its trial 0 (`first`, a whole
+    /// trial of the tracked joints; [`ilnn_core::lifted`]), with its number of pairs.
+    pub fn modelled_contraction(&self, first: &ilnn_core::Trace, trials: usize) -> Option<(f64, usize)> {
+        let e =
+            ilnn_core::lifted::TrialError::from_states(first.dof, &first.q_des, &first.qd_des, &first.q, &first.qd)?;
+        let errors = ilnn_core::lifted::modelled_errors(&self.plant, &self.gains, &self.deadzone, &e, trials)?;
+        ilnn_core::lifted::modelled_contraction(&errors)
+    }
 }
 
 /// Load the plant, reference and initial state of an experiment (validating all of it).
@@ -81,6 +106,7 @@ pub fn setup_with(le: &LoadedExperiment, mut plant: MujocoPlant, mut reference: 
         x0,
         margin: None,
         predicted_contraction: None,
+        loop_model: None,
         gains: None,
         sv_band: None,
         baselines: None,

@@ -101,6 +101,10 @@ pub struct Summary {
     pub measured_contraction: Option<f64>,
     /// How many pairs of trials [`Summary::measured_contraction`] is the median of.
     pub measured_contraction_pairs: usize,
+    /// The modelled per-trial contraction beside it: the loop model's own trials run over the trial's `N`
+    /// samples from trial 0's measured error, with the deadzone, and their median ratio taken as the
+    /// measured one is ([`ilnn_core::lifted`]), or null (task space, no whole trial 0, or no loop model).
+    pub modelled_contraction: Option<f64>,
     /// The measured contraction of each tracked coordinate alone (in the order of `coordinates`; null where
     /// no pair of its trials is above ten times its settled error).
     pub measured_contraction_by: Vec<Option<f64>>,
@@ -138,6 +142,8 @@ pub struct SummaryContext<'a> {
     pub sample_rate_margin: Option<SampleRateMargin>,
     /// The predicted per-trial contraction of the error, if any.
     pub predicted_contraction: Option<f64>,
+    /// The modelled per-trial contraction from trial 0, with its number of pairs, if any.
+    pub modelled_contraction: Option<(f64, usize)>,
     /// The ILNN gains chosen from the model, if any.
     pub gains: Option<ilnn_core::GainChoice>,
     /// A baseline's settings as run, when derived from the model.
@@ -183,16 +189,35 @@ impl Summary {
         Some((self.run.coordinates.get(j)?.as_str(), c))
     }
 
-    /// The warning when the measured per-trial contraction is more than [`CONTRACTION_TOLERANCE`] times
-    /// outside the predicted range, either way: from [`Summary::predicted_contraction`] (the motion's band) to
-    /// `sample_rate_margin.contraction` (every frequency); it names the coordinate that
-    /// learns slowest when each coordinate's contraction is known.
+    /// The warning when the measured per-trial contraction is more than [`CONTRACTION_TOLERANCE`] times from
+    /// the modelled one ([`Summary::modelled_contraction`]) either way, or, without a modelled figure, outside
+    /// the predicted range: from [`Summary::predicted_contraction`] (the motion's band) to
+    /// `sample_rate_margin.contraction` (every frequency). It names the coordinate that learns slowest when
+    /// each coordinate's contraction is known.
     pub fn contraction_warning(&self) -> Option<String> {
         let band = self.predicted_contraction?;
+        let measured = self.measured_contraction?;
+        let slowest = || {
+            self.slowest_coordinate()
+                .map_or(String::new(), |(name, c)| format!("; slowest: `{name}`, {c:.3} per trial"))
+        };
+        if let Some(modelled) = self.modelled_contraction.filter(|m| *m > 0.0) {
+            let factor = (measured / modelled).max(modelled / measured);
+            let how = if measured > modelled { "slower" } else { "faster" };
+            return (factor > CONTRACTION_TOLERANCE).then(|| {
+                format!(
+                    "the error fell by a median factor of {measured:.3} per trial (over {} pairs of trials), {factor:.1}x \
+                     from the modelled contraction {modelled:.3} (the loop model's own trials from trial 0; {band:.3} \
+                     over the motion's frequencies): this arm learns {how} than its linear loop model{} \
+                     (docs/own-arm.md)",
+                    self.measured_contraction_pairs,
+                    slowest()
+                )
+            });
+        }
         // The slowest the loop can contract: every frequency's mode (an error with broadband content, e.g.
         // from initial-state errors, meets the supremum once the motion's band has converged).
         let sup = self.sample_rate_margin.map_or(band, |m| m.contraction).max(band);
-        let measured = self.measured_contraction?;
         let (factor, how, bound) = if measured > CONTRACTION_TOLERANCE * sup {
             (measured / sup, "slower", sup)
         } else if measured * CONTRACTION_TOLERANCE < band {
@@ -207,8 +232,7 @@ impl Summary {
                  {sup:.3} over every frequency): this arm learns {how} than the loop model predicts{} \
                  (docs/own-arm.md)",
                 self.measured_contraction_pairs,
-                self.slowest_coordinate()
-                    .map_or(String::new(), |(name, c)| format!("; slowest: `{name}`, {c:.3} per trial"))
+                slowest()
             )
         })
     }
@@ -245,6 +269,7 @@ impl Summary {
             warnings: ctx.warnings,
             sample_rate_margin: ctx.sample_rate_margin,
             predicted_contraction: ctx.predicted_contraction,
+            modelled_contraction: ctx.modelled_contraction.map(|m| m.0),
             measured_contraction: measured.map(|m| m.0),
             measured_contraction_pairs: measured.map_or(0, |m| m.1),
             measured_contraction_by: by,
@@ -288,6 +313,7 @@ mod tests {
             warnings: vec!["a set-up warning".into()],
             sample_rate_margin: Some(margin),
             predicted_contraction: Some(0.3),
+            modelled_contraction: None,
             gains: None,
             baseline_settings: None,
             interrupted: false,
@@ -302,5 +328,15 @@ mod tests {
         assert!(s.warnings[1].contains("3.0x from the predicted contraction 0.300"), "{}", s.warnings[1]);
         assert!(s.warnings[1].contains("learns slower") && s.warnings[1].contains("slowest: `wrist`, 0.900"));
         assert_eq!(s.measured_contraction_by, vec![Some(0.5), Some(0.9)]);
+        // With a modelled figure the measured one is held to it: 0.9 against 0.5 is within 2x, 0.9 against
+        // 0.3 is not.
+        let (mut s, measured) = (s, 0.9);
+        s.warnings.clear();
+        s.modelled_contraction = Some(0.5);
+        assert_eq!(s.contraction_warning(), None);
+        s.modelled_contraction = Some(0.3);
+        let w = s.contraction_warning().unwrap();
+        assert!(w.contains(&format!("{:.1}x from the modelled contraction 0.300", measured / 0.3)), "{w}");
+        assert!(w.contains("learns slower than its linear loop model") && w.contains("slowest: `wrist`"), "{w}");
     }
 }

@@ -184,6 +184,11 @@ impl IlnnSettings {
         Ok(())
     }
 
+    /// The deadzone's widths `ε`, one per tracked coordinate of the learning error.
+    pub fn deadzone(&self) -> &[f64] {
+        &self.eps
+    }
+
     /// The position error the deadzone lets the learning settle at, rad: `max_j ε_j/Λ_j` (composite; `None`
     /// if some `Λ_j = 0`, where the position error is not learned) or the largest position width `ε_j`
     /// (literal, whose first `dof` tracked coordinates are the positions).
