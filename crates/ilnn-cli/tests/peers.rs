@@ -1,7 +1,7 @@
 //! Public peer models (`examples/peers/`, dm_control's models from the pinned `dm-control` wheel, provisioned
 //! by `make peers`), each run exactly as a new user would: only the model, the joints and a reference, no
 //! `[controller]` section. Each validates within 5 s (the gain search is bounded), learns below 1e-4 rad
-//! within 30 trials, and neither diverges nor drifts back above 1e-4 over 100 trials. The ROS description
+//! within 10 trials, and neither diverges nor drifts back above 1e-4 over 100 trials. The ROS description
 //! packages of `example-robot-data` (URDFs with `package://` meshes) load in under 2 s and learn the same way.
 
 mod common;
@@ -50,7 +50,7 @@ fn peer(name: &str, (t0, first_doc, last_doc): (f64, usize, f64)) -> serde_json:
     let errors = common::errors(&out);
     assert_eq!(errors.len(), 100);
     let first = errors.iter().position(|e| *e < 1e-4).unwrap_or_else(|| panic!("{name} never learns: {errors:?}"));
-    assert!(first < 30, "{name}: below 1e-4 rad only from trial {first}: {errors:?}");
+    assert!(first < 10, "{name}: below 1e-4 rad only from trial {first}: {errors:?}");
     assert!(errors[first..].iter().all(|e| *e < 1e-4), "{name}: drifts back above 1e-4: {errors:?}");
     assert_eq!(s["diverged"], false);
     let near = |v: f64, doc: f64| (doc / 2.0..2.0 * doc).contains(&v);

@@ -1,8 +1,10 @@
 //! Random serial arms with default settings, so that no default is tuned to a few files: a seeded generator
 //! writes MJCF arms (2 to 7 hinge joints, link masses 0.2 to 5 kg, lengths 0.1 to 1 m, time steps 1 to
 //! 10 ms, gravity on or off, Euler or RK4) with no actuators, and each is run as a new user would: the model,
-//! `actuators = "motors"` and a rest-to-rest reference, nothing else. None may hang or diverge, and at least
-//! 90 % must learn below 1e-4 rad within 30 trials. A failure lists every arm with its margin.
+//! `actuators = "motors"` and a rest-to-rest reference, nothing else. None may hang or diverge, every one must
+//! learn below 1e-4 rad within 10 trials, and the measured contraction must be within 2x of the modelled one
+//! on at least 90 %. A second set draws damped, light-linked arms with friction and other actuators. A
+//! failure lists every arm with its figures.
 
 use std::path::Path;
 use std::process::Command;
@@ -57,7 +59,7 @@ fn random_arms_learn_with_default_settings() {
     let dir = tempfile::tempdir().unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(14);
     let mut rows = Vec::new();
-    let mut learned = 0;
+    let (mut learned, mut modelled_within) = (0, 0);
     for a in 0..ARMS {
         let arm = arm(&mut rng);
         let (o, summary) = run_arm(dir.path(), &format!("arm{a}"), &arm.xml, arm.dof, &mut rng);
@@ -70,8 +72,16 @@ fn random_arms_learn_with_default_settings() {
             ),
             None => (None, f64::NAN, f64::NAN),
         };
+        // The loop model's own trials from trial 0 against the measured contraction.
+        let pair = summary.as_ref().map(|s| (s["modelled_contraction"].as_f64(), s["measured_contraction"].as_f64()));
+        let agrees = match pair {
+            Some((_, None)) => true,
+            Some((Some(p), Some(m))) => m < 2.0 * p && m > p / 2.0,
+            _ => false,
+        };
+        modelled_within += usize::from(agrees);
         let diverged = o.status.code() != Some(0) || summary.as_ref().is_none_or(|s| s["diverged"] == true);
-        let ok = !diverged && first.is_some_and(|f| f < TRIALS as u64);
+        let ok = !diverged && first.is_some_and(|f| f < 10);
         // docs/own-arm.md: the nominal along the path makes ωT depend on the integrator only.
         let omega_t = omega * arm.timestep;
         let expected = if arm.rk4 { 0.143 } else { 0.135 };
@@ -79,12 +89,13 @@ fn random_arms_learn_with_default_settings() {
         learned += usize::from(ok);
         rows.push(format!(
             "arm {a}: {} joints, T = {} s, gravity {}, {}: exit {:?}, below 1e-4 from trial {first:?}, ω = {omega:.3}, \
-             contraction {margin:.3}{}",
+             contraction {margin:.3}, modelled and measured {pair:.3?}{}{}",
             arm.dof,
             arm.timestep,
             if arm.gravity { "on" } else { "off" },
             if arm.rk4 { "RK4" } else { "Euler" },
             o.status.code(),
+            if agrees { "" } else { "  <- not within 2x" },
             if ok { String::new() } else { format!("  <- FAILED: {}", err.trim()) }
         ));
         assert!(!diverged || o.status.code() != Some(3), "arm {a} diverged:\n{}", rows.join("\n"));
@@ -92,10 +103,8 @@ fn random_arms_learn_with_default_settings() {
     let table = rows.join("\n");
     println!("{table}");
     assert!(rows.iter().all(|r| !r.contains("exit Some(3)")), "an arm diverged:\n{table}");
-    assert!(
-        learned * 10 >= ARMS * 9,
-        "{learned} of {ARMS} arms learned below 1e-4 rad within {TRIALS} trials:\n{table}"
-    );
+    assert_eq!(learned, ARMS, "{learned} of {ARMS} arms learned below 1e-4 rad within 10 trials:\n{table}");
+    assert!(modelled_within * 10 >= ARMS * 9, "{modelled_within} of {ARMS} within 2x of the modelled:\n{table}");
 }
 
 /// Write the arm `xml` as `<name>.xml` in `dir`, with a rest-to-rest reference from a start drawn in
