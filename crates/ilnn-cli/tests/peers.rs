@@ -8,7 +8,6 @@ mod common;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::time::Instant;
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().unwrap()
@@ -25,9 +24,7 @@ fn peer(name: &str, (t0, first_doc, last_doc): (f64, usize, f64)) -> serde_json:
     let file = root().join(format!("examples/peers/{name}.toml"));
     let text = std::fs::read_to_string(&file).unwrap();
     assert!(!text.contains("[controller"), "{name}: a peer file gives no controller settings");
-    let t = Instant::now();
-    let o = ilnn(&["validate", file.to_str().unwrap()]);
-    let took = t.elapsed().as_secs_f64();
+    let (o, took) = common::ilnn_cpu_seconds(&["validate", file.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{name}: {err}");
     assert!(!err.contains("warning"), "{name}: validate warns: {err}");
@@ -160,9 +157,7 @@ fn ros_peer(name: &str, joints: usize, mesh: &str, (t0, first_doc, last_doc): (f
     let text = std::fs::read_to_string(&file).unwrap();
     assert!(!text.contains("[controller") && text.contains(".urdf\""), "{name}: a URDF peer without settings");
     let model = text.lines().find_map(|l| l.strip_prefix("model = \"")).unwrap().trim_end_matches('"');
-    let t = Instant::now();
-    let o = ilnn(&["inspect", file.parent().unwrap().join(model).to_str().unwrap()]);
-    let took = t.elapsed().as_secs_f64();
+    let (o, took) = common::ilnn_cpu_seconds(&["inspect", file.parent().unwrap().join(model).to_str().unwrap()]);
     assert!(o.status.success(), "{name}: {}", String::from_utf8_lossy(&o.stderr));
     assert!(took < 2.0, "{name}: loading took {took:.2} s");
     let inspected = String::from_utf8_lossy(&o.stdout);

@@ -6,6 +6,8 @@
 //! on at least 90 %. A second set draws damped, light-linked arms with friction and other actuators. A
 //! failure lists every arm with its figures.
 
+mod common;
+
 use std::path::Path;
 use std::process::Command;
 
@@ -269,13 +271,13 @@ fn a_damped_seven_joint_arm_validates_within_5_s_and_learns_within_10_trials() {
         ),
     )
     .unwrap();
-    let t = std::time::Instant::now();
-    let o = Command::new(env!("CARGO_BIN_EXE_ilnn")).args(["validate", exp.to_str().unwrap()]).output().unwrap();
-    let took = t.elapsed().as_secs_f64();
+    // The validation's own CPU time: the other tests of this file run arms on the same cores meanwhile.
+    let (o, took) = common::ilnn_cpu_seconds(&["validate", exp.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{err}");
     assert!(err.contains("Λ =") || String::from_utf8_lossy(&o.stdout).contains("Λ ="), "the gains are reported");
-    assert!(took < 5.0, "validate took {took:.1} s");
+    println!("validate: {took:.2} s of CPU time");
+    assert!(took > 0.0 && took < 5.0, "validate took {took:.1} s of CPU time");
     let out = dir.path().join("out");
     let o = Command::new(env!("CARGO_BIN_EXE_ilnn"))
         .args(["run", exp.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"])

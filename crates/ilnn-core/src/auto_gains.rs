@@ -32,7 +32,10 @@ use serde::{Deserialize, Serialize};
 use crate::coordinates::{Sign, per_coordinate};
 use crate::error::CoreError;
 use crate::ilnn::IlnnSettings;
-use crate::margin::{GRID, LoopGains, SampleRateMargin, margin_on_grid, pole_radius};
+use crate::margin::{
+    GRID, LoopGains, SampleRateMargin, hand_contraction_exceeds, hand_margin_down_to, hand_margin_up_to,
+    margin_on_grid, pole_radius,
+};
 use crate::reference::Reference;
 
 /// Ratio `Γ/ω` (and `Γ_f/ω`) of the family.
@@ -232,6 +235,61 @@ pub(crate) fn loop_gains(g: &[Vec<f64>; 5], kv: [f64; 4], p2: f64, lead: usize, 
     }
 }
 
+/// The worst contraction over the postures on `grid` frequencies when every posture's feedback is stable
+/// (pole radius below 1), `None` when one is not or when some posture's contraction exceeds `beat` (that
+/// posture's sweep stops there): the fallback's candidate test, the same decision as [`worst`]'s figures.
+fn least_bad_candidate(
+    a_list: &[DMatrix<f64>],
+    period: f64,
+    lg: &LoopGains,
+    grid: usize,
+    beat: f64,
+) -> Result<Option<f64>, CoreError> {
+    let mut contraction: f64 = 0.0;
+    for a in a_list {
+        let m = hand_margin_up_to(a, period, lg, grid, beat)?;
+        if m.pole_radius >= 1.0 || m.contraction > beat {
+            return Ok(None);
+        }
+        contraction = contraction.max(m.contraction);
+    }
+    Ok(Some(contraction))
+}
+
+/// [`worst`]'s margin on the full [`GRID`] when every posture keeps `safety` (its contraction at most
+/// `safety.contraction`, its feedback stable with the gain margin), else `None`: a posture's sweep stops at
+/// the first frequency above the bound (taken from Nyquist down), and the postures at the first that fails.
+fn confirmed_margin(
+    a_list: &[DMatrix<f64>],
+    period: f64,
+    lg: &LoopGains,
+    safety: Safety,
+) -> Result<Option<SampleRateMargin>, CoreError> {
+    let mut out: Option<SampleRateMargin> = None;
+    for a in a_list {
+        if pole_radius(&(a * safety.gain_margin), period, lg).is_none_or(|r| r >= 1.0) {
+            return Ok(None);
+        }
+        let m = hand_margin_down_to(a, period, lg, GRID, safety.contraction)?;
+        if m.contraction > safety.contraction {
+            return Ok(None);
+        }
+        out = Some(out.map_or(m, |w| worse_of(w, m)));
+    }
+    Ok(out)
+}
+
+/// The worse of two postures' margins: each figure's maximum, the frequency of the larger contraction.
+fn worse_of(w: SampleRateMargin, m: SampleRateMargin) -> SampleRateMargin {
+    SampleRateMargin {
+        contraction: w.contraction.max(m.contraction),
+        at_nyquist_fraction: if m.contraction > w.contraction { m.at_nyquist_fraction } else { w.at_nyquist_fraction },
+        pole_radius: w.pole_radius.max(m.pole_radius),
+        input_gain: w.input_gain.max(m.input_gain),
+        model: w.model,
+    }
+}
+
 /// Worst margin over the postures on `grid` frequencies, and the worst pole radius with `A` scaled by the
 /// gain margin (for the report, and the fallback when nothing is feasible).
 fn worst(
@@ -247,20 +305,7 @@ fn worst(
         let m = margin_on_grid(a, period, lg, grid)?;
         let r = pole_radius(&(a * gm), period, lg).unwrap_or(f64::INFINITY);
         scaled_radius = scaled_radius.max(r);
-        out = Some(match out {
-            None => m,
-            Some(w) => SampleRateMargin {
-                contraction: w.contraction.max(m.contraction),
-                at_nyquist_fraction: if m.contraction > w.contraction {
-                    m.at_nyquist_fraction
-                } else {
-                    w.at_nyquist_fraction
-                },
-                pole_radius: w.pole_radius.max(m.pole_radius),
-                input_gain: w.input_gain.max(m.input_gain),
-                model: w.model,
-            },
-        });
+        out = Some(out.map_or(m, |w| worse_of(w, m)));
     }
     out.map(|m| (m, scaled_radius)).ok_or_else(|| CoreError::Dimension("no posture to check the margin at".into()))
 }
@@ -337,7 +382,7 @@ pub fn choose_gains(
             }
         }
         for a in a_list {
-            if margin_on_grid(a, period, &lg, grid)?.contraction > safety.contraction {
+            if hand_contraction_exceeds(a, period, &lg, grid, safety.contraction)? {
                 return Ok(false);
             }
         }
@@ -368,8 +413,7 @@ pub fn choose_gains(
             let mut confirmed = None;
             for _ in 0..REFINE_STEPS {
                 let (_, lg) = gains_at(lo)?;
-                let (m, scaled) = worst(a_list, period, &lg, GRID, safety.gain_margin)?;
-                if m.contraction <= safety.contraction && scaled < 1.0 {
+                if let Some(m) = confirmed_margin(a_list, period, &lg, safety)? {
                     confirmed = Some(m);
                     break;
                 }
@@ -378,14 +422,17 @@ pub fn choose_gains(
             (lo, confirmed)
         }
         None => {
-            // Nothing keeps the safety factor: the least bad ω among those with a stable feedback.
+            // Nothing keeps the safety factor: the least bad ω among those with a stable feedback (a posture
+            // whose contraction is already above the least bad so far ends that ω's sweep).
             let mut least_bad: Option<(f64, f64)> = None;
             for s in 0..OMEGA_STEPS {
                 let omega = grid_omega(s);
                 let (_, lg) = gains_at(omega)?;
-                let (m, _) = worst(a_list, period, &lg, FALLBACK_GRID, safety.gain_margin)?;
-                if m.pole_radius < 1.0 && least_bad.is_none_or(|(c, _)| m.contraction < c) {
-                    least_bad = Some((m.contraction, omega));
+                let beat = least_bad.map_or(f64::INFINITY, |(c, _)| c);
+                if let Some(c) = least_bad_candidate(a_list, period, &lg, FALLBACK_GRID, beat)?
+                    && c < beat
+                {
+                    least_bad = Some((c, omega));
                 }
             }
             (least_bad.map_or(OMEGA_T_MIN / period, |(_, o)| o), None)

@@ -21,6 +21,9 @@ pub const SWEEPS_PER_ROW: usize = 60;
 /// `‖A^k‖ ≤ C ρ^k` contribute `C^{1e-12}`.
 pub const GELFAND_SQUARINGS: u32 = 40;
 
+/// Relative Gershgorin radius below which [`eigenvalues`] takes a matrix's diagonal as its eigenvalues.
+pub const NEARLY_DIAGONAL: f64 = 1e-12;
+
 /// The spectral radius `max |λ_i(A)|` of a square matrix (real or complex), with a bounded iteration.
 ///
 /// Returns `None` when `a` has a non-finite entry. Otherwise the Schur form's eigenvalues, or, when the
@@ -35,6 +38,38 @@ pub const GELFAND_SQUARINGS: u32 = 40;
 /// ```
 pub fn spectral_radius(a: &DMatrix<f64>) -> Option<f64> {
     radius_with(a, |s| s.complex_eigenvalues().iter().map(|c| c.norm()).fold(0.0, f64::max))
+}
+
+/// The eigenvalues of a real square matrix from a bounded Schur form (the diagonal of a triangular one);
+/// `None` when an entry is not finite or the iteration does not converge (callers fall back to a computation
+/// that does not need them).
+///
+/// ```
+/// use ilnn_core::bounded::eigenvalues;
+/// use nalgebra::DMatrix;
+/// let mut ev = eigenvalues(&DMatrix::from_row_slice(2, 2, &[2.0, 1.0, 1.0, 2.0])).unwrap();
+/// ev.sort_by(|a, b| a.re.total_cmp(&b.re));
+/// assert!((ev[0].re - 1.0).abs() < 1e-12 && (ev[1].re - 3.0).abs() < 1e-12);
+/// assert_eq!(eigenvalues(&DMatrix::from_diagonal_element(7, 7, 0.002)).unwrap().len(), 7);
+/// ```
+pub fn eigenvalues(a: &DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
+    let n = a.nrows();
+    if n != a.ncols() || a.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    // A triangular matrix has its eigenvalues on the diagonal, and so, to within its Gershgorin radii, has a
+    // nearly diagonal one (the loop matrix `T G Ĝ⁺ ≈ T·I` of an exact nominal, on which nalgebra's bounded
+    // Schur iteration does not converge): within [`NEARLY_DIAGONAL`] of the largest diagonal entry.
+    let lower = (0..n).all(|r| (r + 1..n).all(|c| a[(r, c)] == 0.0));
+    let upper = (0..n).all(|r| (0..r).all(|c| a[(r, c)] == 0.0));
+    let scale = (0..n).map(|i| a[(i, i)].abs()).fold(0.0, f64::max);
+    let radius = (0..n).map(|r| (0..n).filter(|c| *c != r).map(|c| a[(r, c)].abs()).sum::<f64>()).fold(0.0, f64::max);
+    if lower || upper || radius <= NEARLY_DIAGONAL * scale {
+        return Some((0..n).map(|i| Complex::new(a[(i, i)], 0.0)).collect());
+    }
+    let schur = Schur::try_new(a.clone(), f64::EPSILON, SWEEPS_PER_ROW * n + 100)?;
+    let ev: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
+    ev.iter().all(|c| c.re.is_finite() && c.im.is_finite()).then_some(ev)
 }
 
 /// [`spectral_radius`] of a complex matrix (its Schur form is triangular: the eigenvalues are its diagonal).

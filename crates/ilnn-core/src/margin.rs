@@ -151,6 +151,53 @@ pub fn margin_on_grid(
     gains: &LoopGains,
     grid: usize,
 ) -> Result<SampleRateMargin, CoreError> {
+    hand_margin_over(a, period, gains, frequency_grid(grid), f64::INFINITY)
+}
+
+/// Whether [`margin_on_grid`]'s contraction exceeds `bound`: the same decision, the frequencies taken from
+/// Nyquist down (where the supremum usually is) and stopping at the first above `bound`.
+pub(crate) fn hand_contraction_exceeds(
+    a: &DMatrix<f64>,
+    period: f64,
+    gains: &LoopGains,
+    grid: usize,
+    bound: f64,
+) -> Result<bool, CoreError> {
+    Ok(hand_margin_over(a, period, gains, frequency_grid_down(grid), bound)?.contraction > bound)
+}
+
+/// [`margin_on_grid`], the sweep (in the same order) stopping at the first contraction above `stop_above`:
+/// the full margin when it stays at or below it.
+pub(crate) fn hand_margin_up_to(
+    a: &DMatrix<f64>,
+    period: f64,
+    gains: &LoopGains,
+    grid: usize,
+    stop_above: f64,
+) -> Result<SampleRateMargin, CoreError> {
+    hand_margin_over(a, period, gains, frequency_grid(grid), stop_above)
+}
+
+/// [`margin_on_grid`] with the frequencies taken from Nyquist down, the sweep stopping at the first
+/// contraction above `stop_above`: the full margin (the same supremum) when it stays at or below it.
+pub(crate) fn hand_margin_down_to(
+    a: &DMatrix<f64>,
+    period: f64,
+    gains: &LoopGains,
+    grid: usize,
+    stop_above: f64,
+) -> Result<SampleRateMargin, CoreError> {
+    hand_margin_over(a, period, gains, frequency_grid_down(grid), stop_above)
+}
+
+/// The hand model's margin over `thetas`, the sweep stopping at the first contraction above `stop_above`.
+fn hand_margin_over(
+    a: &DMatrix<f64>,
+    period: f64,
+    gains: &LoopGains,
+    thetas: impl Iterator<Item = f64>,
+    stop_above: f64,
+) -> Result<SampleRateMargin, CoreError> {
     let n = a.nrows();
     if a.ncols() != n {
         return Err(CoreError::Dimension(format!("the margin needs a square A, got {n} × {}", a.ncols())));
@@ -170,9 +217,51 @@ pub fn margin_on_grid(
     }
     let pole_radius = closed_loop_radius(a, t, c, &kv, &kq).ok_or_else(non_finite)?;
     let one = Complex::new(1.0, 0.0);
+    let margin = |worst: (f64, f64)| SampleRateMargin {
+        contraction: worst.0,
+        at_nyquist_fraction: worst.1,
+        pole_radius,
+        input_gain,
+        model: LoopModel::Hand,
+    };
+    // The same gain on every coordinate: Q is a rational function of A alone, so its eigenvalues are that
+    // function at A's eigenvalues (the spectral mapping theorem), n numbers per frequency instead of an
+    // n × n eigenvalue problem.
+    let uniform = [&gains.lambda, &gains.learning, &kv, &kq].iter().all(|v| v.iter().all(|x| *x == v[0]));
+    if let Some(eigs) = uniform.then(|| crate::bounded::eigenvalues(a)).flatten() {
+        let (lambda, learning, kv, kq) = (gains.lambda[0], gains.learning[0], kv[0], kq[0]);
+        let mut worst = (0.0, 0.0);
+        for theta in thetas {
+            let z = Complex::from_polar(1.0, theta);
+            let h = (one * (1.0 - c) + z * c) / (z - one) * t;
+            let (k, zl) = (h * kq + kv, if gains.lead == 1 { z } else { one });
+            let mut s: f64 = 0.0;
+            for &a in &eigs {
+                let den = (z - one) + k * a;
+                if den == Complex::new(0.0, 0.0) {
+                    s = f64::NAN;
+                    break;
+                }
+                s = s.max((one - (one + h * lambda) * zl * learning * a / den).norm());
+            }
+            if s.is_nan() {
+                continue;
+            }
+            if !s.is_finite() {
+                return Err(non_finite());
+            }
+            if s > worst.0 {
+                worst = (s, theta / std::f64::consts::PI);
+                if s > stop_above {
+                    break;
+                }
+            }
+        }
+        return Ok(margin(worst));
+    }
     let ac = a.map(|v| Complex::new(v, 0.0));
     let mut inner = DMatrix::<Complex<f64>>::zeros(n, n);
-    let worst = worst_over(n, frequency_grid(grid), |z, q| {
+    let worst = worst_over(n, thetas, stop_above, |z, q| {
         // Position per velocity of the sampled kinematics: h = T ((1 − c) + c z) / (z − 1).
         let h = (one * (1.0 - c) + z * c) / (z - one) * t;
         // inner = (z−1) I + A diag(K_v + h K_q)
@@ -195,13 +284,7 @@ pub fn margin_on_grid(
         true
     })
     .ok_or_else(non_finite)?;
-    Ok(SampleRateMargin {
-        contraction: worst.0,
-        at_nyquist_fraction: worst.1,
-        pole_radius,
-        input_gain,
-        model: LoopModel::Hand,
-    })
+    Ok(margin(worst))
 }
 
 /// One control period of the loop's plant, linear in the error state `e = [e_q; e_v]` (`2n`) and driven by the
@@ -252,6 +335,27 @@ impl SampledLoop {
 /// pole radius `ρ(Φ − Ψ K)` (the double integrator gives the module documentation's `Q`). The input gain is
 /// that of `Ψ`'s velocity rows (`A` of the hand model). Bounded like [`sample_rate_margin`].
 pub fn loop_margin(plant: &SampledLoop, gains: &LoopGains, grid: usize) -> Result<SampleRateMargin, CoreError> {
+    loop_margin_over(plant, gains, frequency_grid(grid), f64::INFINITY)
+}
+
+/// Whether [`loop_margin`]'s contraction is at least `bound`: the same decision, the frequencies taken from
+/// Nyquist down and stopping at the first above `bound`.
+pub(crate) fn loop_contraction_reaches(
+    plant: &SampledLoop,
+    gains: &LoopGains,
+    grid: usize,
+    bound: f64,
+) -> Result<bool, CoreError> {
+    Ok(loop_margin_over(plant, gains, frequency_grid_down(grid), bound)?.contraction >= bound)
+}
+
+/// [`loop_margin`] over `thetas`, the sweep stopping at the first contraction above `stop_above`.
+fn loop_margin_over(
+    plant: &SampledLoop,
+    gains: &LoopGains,
+    thetas: impl Iterator<Item = f64>,
+    stop_above: f64,
+) -> Result<SampleRateMargin, CoreError> {
     let n = plant.n();
     if plant.psi.nrows() != 2 * n || plant.phi.shape() != (2 * n, 2 * n) {
         return Err(CoreError::Dimension(format!(
@@ -270,7 +374,7 @@ pub fn loop_margin(plant: &SampledLoop, gains: &LoopGains, grid: usize) -> Resul
     let pole_radius = spectral_radius(&closed).ok_or_else(non_finite)?;
     let input_gain = spectral_radius(&plant.psi.rows(n, n).into_owned()).ok_or_else(non_finite)?;
     let fill = sampled_q(plant, &closed, gains);
-    let worst = worst_over(n, frequency_grid(grid), fill).ok_or_else(non_finite)?;
+    let worst = worst_over(n, thetas, stop_above, fill).ok_or_else(non_finite)?;
     Ok(SampleRateMargin {
         contraction: worst.0,
         at_nyquist_fraction: worst.1,
@@ -287,11 +391,22 @@ fn frequency_grid(grid: usize) -> impl Iterator<Item = f64> {
         .chain((1..64).map(move |j| std::f64::consts::PI / grid as f64 * 10f64.powf(-3.0 * j as f64 / 64.0)))
 }
 
-/// `(sup ρ(Q), θ/π of it)` over the frequencies `thetas`; `fill` writes `Q(z)` (`n × n`) at `z = e^{jθ}`, or
-/// returns false to skip a frequency (a singular system). `None` when an eigenvalue computation fails.
+/// The frequencies of [`frequency_grid`] from Nyquist down (where the supremum usually is), for sweeps that
+/// stop at the first value above a bound.
+fn frequency_grid_down(grid: usize) -> impl Iterator<Item = f64> {
+    (1..=grid)
+        .rev()
+        .map(move |j| std::f64::consts::PI * j as f64 / grid as f64)
+        .chain((1..64).map(move |j| std::f64::consts::PI / grid as f64 * 10f64.powf(-3.0 * j as f64 / 64.0)))
+}
+
+/// `(sup ρ(Q), θ/π of it)` over the frequencies `thetas`, or the first `ρ(Q)` above `stop_above` with its
+/// frequency; `fill` writes `Q(z)` (`n × n`) at `z = e^{jθ}`, or returns false to skip a frequency (a
+/// singular system). `None` when an eigenvalue computation fails.
 fn worst_over(
     n: usize,
     thetas: impl Iterator<Item = f64>,
+    stop_above: f64,
     mut fill: impl FnMut(Complex<f64>, &mut DMatrix<Complex<f64>>) -> bool,
 ) -> Option<(f64, f64)> {
     let mut q = DMatrix::<Complex<f64>>::zeros(n, n);
@@ -303,6 +418,9 @@ fn worst_over(
         let s = spectral_radius_complex(&q)?;
         if s > worst.0 {
             worst = (s, theta / std::f64::consts::PI);
+            if s > stop_above {
+                break;
+            }
         }
     }
     Some(worst)
@@ -343,7 +461,7 @@ fn sampled_q<'a>(
 pub fn loop_band_contraction(plant: &SampledLoop, gains: &LoopGains, theta_max: f64, points: usize) -> Option<f64> {
     let closed = &plant.phi - &plant.psi * feedback_matrix(gains, plant.n());
     let thetas = (1..=points).map(|j| theta_max * j as f64 / points as f64);
-    worst_over(plant.n(), thetas, sampled_q(plant, &closed, gains)).map(|w| w.0)
+    worst_over(plant.n(), thetas, f64::INFINITY, sampled_q(plant, &closed, gains)).map(|w| w.0)
 }
 
 /// The pole radius `ρ(Φ − s Ψ K)` of `plant` with the feedback of `gains` scaled by `s` (a gain margin);
@@ -415,6 +533,35 @@ fn closed_loop_radius(a: &DMatrix<f64>, t: f64, c: f64, kv: &[f64], kq: &[f64]) 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_spectral_mapping_path_is_the_matrix_path() {
+        // A coupled, non-normal 3 × 3 loop matrix with uniform gains (eigenvalues of Q from those of A),
+        // against the same gains with one coordinate's Λ moved by 1e-13 relative (the n × n path).
+        let a = DMatrix::from_row_slice(3, 3, &[1.0e-3, 4.0e-4, 0.0, -2.0e-4, 8.0e-4, 3.0e-4, 1.0e-4, 0.0, 1.2e-3]);
+        let uniform = LoopGains {
+            lambda: vec![60.0; 3],
+            kp: vec![3600.0; 3],
+            kd: vec![120.0; 3],
+            current: vec![150.0; 3],
+            learning: vec![150.0; 3],
+            lead: 1,
+            velocity_weight: 1.0,
+        };
+        let mut nudged = uniform.clone();
+        nudged.lambda[2] *= 1.0 + 1e-13;
+        for grid in [64, 2048] {
+            let (fast, full) =
+                (margin_on_grid(&a, 1e-3, &uniform, grid).unwrap(), margin_on_grid(&a, 1e-3, &nudged, grid).unwrap());
+            assert!((fast.contraction - full.contraction).abs() < 1e-9, "{fast:?} vs {full:?}");
+            assert_eq!(fast.at_nyquist_fraction, full.at_nyquist_fraction);
+            assert!((fast.pole_radius - full.pole_radius).abs() < 1e-12);
+        }
+        // The early-stopping decision is the full sweep's.
+        let m = margin_on_grid(&a, 1e-3, &uniform, 256).unwrap().contraction;
+        assert!(hand_contraction_exceeds(&a, 1e-3, &uniform, 256, 0.99 * m).unwrap());
+        assert!(!hand_contraction_exceeds(&a, 1e-3, &uniform, 256, m).unwrap());
+    }
 
     fn scalar(lambda: f64, kp: f64, kd: f64, gamma: f64) -> LoopGains {
         LoopGains {

@@ -26,7 +26,8 @@ use crate::auto_gains::{GainChoice, GainOverrides, LEARNING_PER_OMEGA, OMEGA_T_M
 use crate::error::CoreError;
 use crate::ilnn::IlnnSettings;
 use crate::margin::{
-    GRID, LoopGains, SampleRateMargin, SampledLoop, loop_band_contraction, loop_margin, loop_pole_radius,
+    GRID, LoopGains, SampleRateMargin, SampledLoop, loop_band_contraction, loop_contraction_reaches, loop_margin,
+    loop_pole_radius,
 };
 use crate::reference::Reference;
 
@@ -141,8 +142,8 @@ impl Search<'_> {
         let mut hot = lg.clone();
         hot.current.iter_mut().chain(hot.learning.iter_mut()).for_each(|v| *v *= LEARNING_MARGIN);
         for l in self.loops {
-            let sup = |g: &LoopGains| loop_margin(l, g, PLANT_SEARCH_GRID).map(|m| m.contraction);
-            if sup(&hot)? >= 1.0 || sup(&lg)? >= 1.0 {
+            let contracts = |g: &LoopGains| loop_contraction_reaches(l, g, PLANT_SEARCH_GRID, 1.0).map(|r| !r);
+            if !(contracts(&hot)? && contracts(&lg)?) {
                 return Ok(None);
             }
         }

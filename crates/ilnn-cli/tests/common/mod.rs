@@ -10,6 +10,48 @@ pub fn ilnn(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_ilnn")).args(args).output().expect("ilnn runs")
 }
 
+/// Run `ilnn` with `args` and return its output with the CPU time (user + system, s) the process itself used:
+/// a figure that the other tests running at the same time on the machine's cores do not inflate, as they do
+/// the wall-clock time.
+// The child is reaped by `wait4` (which also gives its resource usage), not by `Child::wait`.
+#[allow(clippy::zombie_processes)]
+pub fn ilnn_cpu_seconds(args: &[&str]) -> (Output, f64) {
+    use std::io::Read;
+    use std::os::unix::process::ExitStatusExt;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_ilnn"))
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("ilnn runs");
+    // Read both pipes on threads, so a full pipe cannot stall the child while it is waited for.
+    let mut out = child.stdout.take().unwrap();
+    let mut err = child.stderr.take().unwrap();
+    let out = std::thread::spawn(move || {
+        let mut v = Vec::new();
+        out.read_to_end(&mut v).map(|_| v)
+    });
+    let err = std::thread::spawn(move || {
+        let mut v = Vec::new();
+        err.read_to_end(&mut v).map(|_| v)
+    });
+    let pid = child.id() as libc::pid_t;
+    let mut status: libc::c_int = 0;
+    // SAFETY: `rusage` is plain data that wait4 fills; `pid` is our own child, not yet reaped (std's `Child`
+    // is never waited on after this).
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    let reaped = unsafe { libc::wait4(pid, &mut status, 0, &mut usage) };
+    assert_eq!(reaped, pid, "wait4: {}", std::io::Error::last_os_error());
+    let secs = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
+    let cpu = secs(usage.ru_utime) + secs(usage.ru_stime);
+    let output = Output {
+        status: std::process::ExitStatus::from_raw(status),
+        stdout: out.join().unwrap().unwrap(),
+        stderr: err.join().unwrap().unwrap(),
+    };
+    (output, cpu)
+}
+
 pub fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().unwrap()
 }
