@@ -167,6 +167,11 @@ impl Timing {
 /// warns.
 pub const CONTRACTION_TOLERANCE: f64 = 2.0;
 
+/// Fewest pairs of trials a measured contraction needs before a run warns about it (one pair is one ratio:
+/// a run whose trials differ, as with a disturbance drawn anew every trial, can give a single pair far from
+/// any model).
+pub const CONTRACTION_MIN_PAIRS: usize = 3;
+
 /// The measured per-trial contraction of a run ([`ilnn_core::metrics::measured_contraction`]) with its number
 /// of pairs, and that of each tracked coordinate ([`ilnn_core::metrics::measured_contraction_by`]).
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -193,10 +198,13 @@ impl Summary {
     /// the modelled one ([`Summary::modelled_contraction`]) either way, or, without a modelled figure, outside
     /// the predicted range: from [`Summary::predicted_contraction`] (the motion's band) to
     /// `sample_rate_margin.contraction` (every frequency). It names the coordinate that learns slowest when
-    /// each coordinate's contraction is known.
+    /// each coordinate's contraction is known; none below [`CONTRACTION_MIN_PAIRS`] pairs of trials.
     pub fn contraction_warning(&self) -> Option<String> {
         let band = self.predicted_contraction?;
         let measured = self.measured_contraction?;
+        if self.measured_contraction_pairs < CONTRACTION_MIN_PAIRS {
+            return None;
+        }
         let slowest = || {
             self.slowest_coordinate()
                 .map_or(String::new(), |(name, c)| format!("; slowest: `{name}`, {c:.3} per trial"))
@@ -338,5 +346,8 @@ mod tests {
         let w = s.contraction_warning().unwrap();
         assert!(w.contains(&format!("{:.1}x from the modelled contraction 0.300", measured / 0.3)), "{w}");
         assert!(w.contains("learns slower than its linear loop model") && w.contains("slowest: `wrist`"), "{w}");
+        // One pair of trials is not enough to warn on.
+        s.measured_contraction_pairs = 1;
+        assert_eq!(s.contraction_warning(), None);
     }
 }
