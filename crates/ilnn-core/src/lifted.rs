@@ -150,6 +150,19 @@ pub fn modelled_contraction(errors: &[f64]) -> Option<(f64, usize)> {
 mod tests {
     use super::*;
 
+    /// One coordinate's loop gains, lead 1, velocity weight 1/2.
+    fn gains(lambda: f64, kp: f64, kd: f64, current: f64, learning: f64) -> LoopGains {
+        LoopGains {
+            lambda: vec![lambda],
+            kp: vec![kp],
+            kd: vec![kd],
+            current: vec![current],
+            learning: vec![learning],
+            lead: 1,
+            velocity_weight: 0.5,
+        }
+    }
+
     /// The lifted operator written out densely for a scalar plant: an independent computation of the same
     /// trials.
     #[test]
@@ -157,15 +170,7 @@ mod tests {
         // One joint, hand model, T = 10 ms, feedback K_p = 20, K_d = 5, C_0 = 2, L = 30, Λ = 4, lead 1.
         let t = 0.01;
         let lp = SampledLoop::double_integrator(&DMatrix::from_element(1, 1, t), t, 0.5);
-        let g = LoopGains {
-            lambda: vec![4.0],
-            kp: vec![20.0],
-            kd: vec![5.0],
-            current: vec![2.0],
-            learning: vec![30.0],
-            lead: 1,
-            velocity_weight: 0.5,
-        };
+        let g = gains(4.0, 20.0, 5.0, 2.0, 30.0);
         let samples = 40;
         let first = TrialError {
             n: 1,
@@ -203,15 +208,7 @@ mod tests {
     fn the_deadzone_holds_the_modelled_error_at_a_floor() {
         let t = 0.01;
         let lp = SampledLoop::double_integrator(&DMatrix::from_element(1, 1, t), t, 0.5);
-        let g = LoopGains {
-            lambda: vec![4.0],
-            kp: vec![16.0],
-            kd: vec![8.0],
-            current: vec![4.0],
-            learning: vec![50.0],
-            lead: 1,
-            velocity_weight: 0.5,
-        };
+        let g = gains(4.0, 16.0, 8.0, 4.0, 50.0);
         // A first trial the loop itself produces: the closed feedback driven through Ψ by a smooth
         // disturbance, from zero error (as a run's trial 0 is).
         let closed = &lp.phi - &lp.psi * feedback_matrix(&g, 1);
@@ -235,15 +232,7 @@ mod tests {
     #[test]
     fn shapes_that_disagree_give_no_figure() {
         let lp = SampledLoop::double_integrator(&DMatrix::from_element(1, 1, 0.01), 0.01, 0.5);
-        let g = LoopGains {
-            lambda: vec![1.0],
-            kp: vec![1.0],
-            kd: vec![1.0],
-            current: vec![0.0],
-            learning: vec![1.0],
-            lead: 1,
-            velocity_weight: 0.5,
-        };
+        let g = gains(1.0, 1.0, 1.0, 0.0, 1.0);
         let first = TrialError { n: 1, xi: vec![0.0; 20] };
         assert!(modelled_errors(&lp, &g, &[0.0, 0.0], &first, 3).is_none());
         assert!(TrialError::from_states(2, &[0.0; 4], &[0.0; 4], &[0.0; 3], &[0.0; 4]).is_none());

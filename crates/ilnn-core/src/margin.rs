@@ -539,15 +539,7 @@ mod tests {
         // A coupled, non-normal 3 × 3 loop matrix with uniform gains (eigenvalues of Q from those of A),
         // against the same gains with one coordinate's Λ moved by 1e-13 relative (the n × n path).
         let a = DMatrix::from_row_slice(3, 3, &[1.0e-3, 4.0e-4, 0.0, -2.0e-4, 8.0e-4, 3.0e-4, 1.0e-4, 0.0, 1.2e-3]);
-        let uniform = LoopGains {
-            lambda: vec![60.0; 3],
-            kp: vec![3600.0; 3],
-            kd: vec![120.0; 3],
-            current: vec![150.0; 3],
-            learning: vec![150.0; 3],
-            lead: 1,
-            velocity_weight: 1.0,
-        };
+        let uniform = LoopGains { velocity_weight: 1.0, ..uniform_gains(3, 60.0, 3600.0, 120.0, 150.0) };
         let mut nudged = uniform.clone();
         nudged.lambda[2] *= 1.0 + 1e-13;
         for grid in [64, 2048] {
@@ -563,16 +555,21 @@ mod tests {
         assert!(!hand_contraction_exceeds(&a, 1e-3, &uniform, 256, m).unwrap());
     }
 
-    fn scalar(lambda: f64, kp: f64, kd: f64, gamma: f64) -> LoopGains {
+    /// The same gains on `n` coordinates (accumulation kernel: `C_0 = L = γ`), lead 1, velocity weight 1/2.
+    fn uniform_gains(n: usize, lambda: f64, kp: f64, kd: f64, gamma: f64) -> LoopGains {
         LoopGains {
-            lambda: vec![lambda],
-            kp: vec![kp],
-            kd: vec![kd],
-            current: vec![gamma],
-            learning: vec![gamma],
+            lambda: vec![lambda; n],
+            kp: vec![kp; n],
+            kd: vec![kd; n],
+            current: vec![gamma; n],
+            learning: vec![gamma; n],
             lead: 1,
             velocity_weight: 0.5,
         }
+    }
+
+    fn scalar(lambda: f64, kp: f64, kd: f64, gamma: f64) -> LoopGains {
+        uniform_gains(1, lambda, kp, kd, gamma)
     }
 
     #[test]
@@ -630,15 +627,7 @@ mod tests {
     fn a_diagonal_plant_gives_the_worst_of_its_modes() {
         let t = 1e-3;
         let g = scalar(20.0, 400.0, 40.0, 150.0);
-        let two = LoopGains {
-            lambda: vec![20.0; 2],
-            kp: vec![400.0; 2],
-            kd: vec![40.0; 2],
-            current: vec![150.0; 2],
-            learning: vec![150.0; 2],
-            lead: 1,
-            velocity_weight: 0.5,
-        };
+        let two = uniform_gains(2, 20.0, 400.0, 40.0, 150.0);
         let m1 = sample_rate_margin(&DMatrix::from_element(1, 1, 1e-3), t, &g).unwrap();
         let m2 = sample_rate_margin(&DMatrix::from_element(1, 1, 6e-3), t, &g).unwrap();
         let both = sample_rate_margin(&DMatrix::from_diagonal(&nalgebra::dvector![1e-3, 6e-3]), t, &two).unwrap();
