@@ -81,7 +81,8 @@ pub use registry::{BaselinesConfig, ControllerKind};
 pub use runnable::{Runnable, Timed};
 pub use setup::{BaselineDerivation, Setup, in_file, setup, setup_with};
 pub use summary::{
-    CONTRACTION_TOLERANCE, FailureInfo, MeasuredContraction, RunInfo, SegmentalInfo, Summary, SummaryContext, Timing,
+    CONTRACTION_MIN_PAIRS, CONTRACTION_TOLERANCE, FailureInfo, MeasuredContraction, RunInfo, SegmentalInfo, Summary,
+    SummaryContext, Timing,
 };
 pub use sweep::{Grid, PointRecord, PointStatus, Sweep, SweepSpec, shard_points, sorted, split_values};
 pub use table_edits::apply_override;
