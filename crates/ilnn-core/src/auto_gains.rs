@@ -33,8 +33,7 @@ use crate::coordinates::{Sign, per_coordinate};
 use crate::error::CoreError;
 use crate::ilnn::IlnnSettings;
 use crate::margin::{
-    GRID, LoopGains, SampleRateMargin, hand_contraction_exceeds, hand_margin_down_to, hand_margin_up_to,
-    margin_on_grid, pole_radius,
+    GRID, LoopGains, SampleRateMargin, hand_contraction_exceeds, hand_margin_down_to, margin_on_grid, pole_radius,
 };
 use crate::reference::Reference;
 
@@ -247,7 +246,7 @@ fn least_bad_candidate(
 ) -> Result<Option<f64>, CoreError> {
     let mut contraction: f64 = 0.0;
     for a in a_list {
-        let m = hand_margin_up_to(a, period, lg, grid, beat)?;
+        let m = hand_margin_down_to(a, period, lg, grid, beat)?;
         if m.pole_radius >= 1.0 || m.contraction > beat {
             return Ok(None);
         }

@@ -163,19 +163,7 @@ pub(crate) fn hand_contraction_exceeds(
     grid: usize,
     bound: f64,
 ) -> Result<bool, CoreError> {
-    Ok(hand_margin_over(a, period, gains, frequency_grid_down(grid), bound)?.contraction > bound)
-}
-
-/// [`margin_on_grid`], the sweep (in the same order) stopping at the first contraction above `stop_above`:
-/// the full margin when it stays at or below it.
-pub(crate) fn hand_margin_up_to(
-    a: &DMatrix<f64>,
-    period: f64,
-    gains: &LoopGains,
-    grid: usize,
-    stop_above: f64,
-) -> Result<SampleRateMargin, CoreError> {
-    hand_margin_over(a, period, gains, frequency_grid(grid), stop_above)
+    Ok(hand_margin_down_to(a, period, gains, grid, bound)?.contraction > bound)
 }
 
 /// [`margin_on_grid`] with the frequencies taken from Nyquist down, the sweep stopping at the first
@@ -217,53 +205,57 @@ fn hand_margin_over(
     }
     let pole_radius = closed_loop_radius(a, t, c, &kv, &kq).ok_or_else(non_finite)?;
     let one = Complex::new(1.0, 0.0);
-    let margin = |worst: (f64, f64)| SampleRateMargin {
+    // Position per velocity of the sampled kinematics: h = T ((1 − c) + c z) / (z − 1).
+    let h_at = |z: Complex<f64>| (one * (1.0 - c) + z * c) / (z - one) * t;
+    // The same gain on every coordinate: Q is a rational function of A alone, so its eigenvalues are that
+    // function at A's eigenvalues (the spectral mapping theorem), n numbers per frequency instead of an
+    // n × n eigenvalue problem.
+    let uniform = [&gains.lambda, &gains.learning, &kv, &kq].iter().all(|v| v.iter().all(|x| *x == v[0]));
+    let worst = if let Some(eigs) = uniform.then(|| crate::bounded::eigenvalues(a)).flatten() {
+        let (lambda, learning, kv, kq) = (gains.lambda[0], gains.learning[0], kv[0], kq[0]);
+        let zl = |z: Complex<f64>| if gains.lead == 1 { z } else { one };
+        sweep(thetas, stop_above, |z| {
+            let (h, mut s) = (h_at(z), 0.0f64);
+            for &a in &eigs {
+                // ρ(Q) = max_i |1 − (1 + hΛ) z^lead L a_i / ((z − 1) + (K_v + h K_q) a_i)|; a singular
+                // system skips the frequency, as the matrix path does.
+                let den = (z - one) + (h * kq + kv) * a;
+                if den == Complex::new(0.0, 0.0) {
+                    return Some(None);
+                }
+                s = s.max((one - (one + h * lambda) * zl(z) * learning * a / den).norm());
+            }
+            s.is_finite().then_some(Some(s))
+        })
+    } else {
+        matrix_sweep(a, gains, (&kv, &kq), h_at, thetas, stop_above)
+    }
+    .ok_or_else(non_finite)?;
+    Ok(SampleRateMargin {
         contraction: worst.0,
         at_nyquist_fraction: worst.1,
         pole_radius,
         input_gain,
         model: LoopModel::Hand,
-    };
-    // The same gain on every coordinate: Q is a rational function of A alone, so its eigenvalues are that
-    // function at A's eigenvalues (the spectral mapping theorem), n numbers per frequency instead of an
-    // n × n eigenvalue problem.
-    let uniform = [&gains.lambda, &gains.learning, &kv, &kq].iter().all(|v| v.iter().all(|x| *x == v[0]));
-    if let Some(eigs) = uniform.then(|| crate::bounded::eigenvalues(a)).flatten() {
-        let (lambda, learning, kv, kq) = (gains.lambda[0], gains.learning[0], kv[0], kq[0]);
-        let mut worst = (0.0, 0.0);
-        for theta in thetas {
-            let z = Complex::from_polar(1.0, theta);
-            let h = (one * (1.0 - c) + z * c) / (z - one) * t;
-            let (k, zl) = (h * kq + kv, if gains.lead == 1 { z } else { one });
-            let mut s: f64 = 0.0;
-            for &a in &eigs {
-                let den = (z - one) + k * a;
-                if den == Complex::new(0.0, 0.0) {
-                    s = f64::NAN;
-                    break;
-                }
-                s = s.max((one - (one + h * lambda) * zl * learning * a / den).norm());
-            }
-            if s.is_nan() {
-                continue;
-            }
-            if !s.is_finite() {
-                return Err(non_finite());
-            }
-            if s > worst.0 {
-                worst = (s, theta / std::f64::consts::PI);
-                if s > stop_above {
-                    break;
-                }
-            }
-        }
-        return Ok(margin(worst));
-    }
+    })
+}
+
+/// The hand model's `sup ρ(Q)` over `thetas` from the `n × n` matrix `Q(z)` at each frequency (any gains),
+/// `h_at` the position per velocity of the sampled kinematics; [`sweep`]'s result.
+fn matrix_sweep(
+    a: &DMatrix<f64>,
+    gains: &LoopGains,
+    (kv, kq): (&[f64], &[f64]),
+    h_at: impl Fn(Complex<f64>) -> Complex<f64>,
+    thetas: impl Iterator<Item = f64>,
+    stop_above: f64,
+) -> Option<(f64, f64)> {
+    let n = a.nrows();
+    let one = Complex::new(1.0, 0.0);
     let ac = a.map(|v| Complex::new(v, 0.0));
     let mut inner = DMatrix::<Complex<f64>>::zeros(n, n);
-    let worst = worst_over(n, thetas, stop_above, |z, q| {
-        // Position per velocity of the sampled kinematics: h = T ((1 − c) + c z) / (z − 1).
-        let h = (one * (1.0 - c) + z * c) / (z - one) * t;
+    worst_over(n, thetas, stop_above, |z, q| {
+        let h = h_at(z);
         // inner = (z−1) I + A diag(K_v + h K_q)
         for c in 0..n {
             let kz = Complex::new(kv[c], 0.0) + h * kq[c];
@@ -283,8 +275,6 @@ fn hand_margin_over(
         }
         true
     })
-    .ok_or_else(non_finite)?;
-    Ok(margin(worst))
 }
 
 /// One control period of the loop's plant, linear in the error state `e = [e_q; e_v]` (`2n`) and driven by the
@@ -410,12 +400,20 @@ fn worst_over(
     mut fill: impl FnMut(Complex<f64>, &mut DMatrix<Complex<f64>>) -> bool,
 ) -> Option<(f64, f64)> {
     let mut q = DMatrix::<Complex<f64>>::zeros(n, n);
+    sweep(thetas, stop_above, |z| if fill(z, &mut q) { spectral_radius_complex(&q).map(Some) } else { Some(None) })
+}
+
+/// `(sup ρ, θ/π of it)` of `rho` over the frequencies `thetas`, or the first value above `stop_above` with its
+/// frequency; `rho(z)` gives `Some(None)` to skip a frequency, `None` when it cannot be computed (then the
+/// sweep's result is `None`).
+fn sweep(
+    thetas: impl Iterator<Item = f64>,
+    stop_above: f64,
+    mut rho: impl FnMut(Complex<f64>) -> Option<Option<f64>>,
+) -> Option<(f64, f64)> {
     let mut worst = (0.0, 0.0);
     for theta in thetas {
-        if !fill(Complex::from_polar(1.0, theta), &mut q) {
-            continue;
-        }
-        let s = spectral_radius_complex(&q)?;
+        let Some(s) = rho(Complex::from_polar(1.0, theta))? else { continue };
         if s > worst.0 {
             worst = (s, theta / std::f64::consts::PI);
             if s > stop_above {

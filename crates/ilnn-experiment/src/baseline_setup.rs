@@ -21,20 +21,11 @@ pub fn derive_baselines(le: &LoadedExperiment, setup: &mut Setup) -> Result<Base
     let mut config = le.exp.baselines.clone();
     // The ILNN's bandwidth, chosen from this experiment (if its settings allow one).
     if setup.gains.is_none() {
-        let mut scratch = Setup {
-            plant: match le.plant() {
-                Ok(p) => p,
-                Err(_) => return Ok(BaselineDerivation { omega: None, config, derived: vec![] }),
-            },
-            reference: setup.reference.clone(),
-            x0: setup.x0.clone(),
-            margin: None,
-            predicted_contraction: None,
-            loop_model: None,
-            gains: None,
-            sv_band: None,
-            baselines: None,
+        let plant = match le.plant() {
+            Ok(p) => p,
+            Err(_) => return Ok(BaselineDerivation { omega: None, config, derived: vec![] }),
         };
+        let mut scratch = Setup::new(plant, setup.reference.clone(), setup.x0.clone());
         if ilnn_settings(le, &mut scratch).is_ok() {
             setup.gains = scratch.gains;
         }

@@ -100,17 +100,24 @@ pub fn setup_with(le: &LoadedExperiment, mut plant: MujocoPlant, mut reference: 
             x0
         }
     };
-    Ok(Setup {
-        plant,
-        reference,
-        x0,
-        margin: None,
-        predicted_contraction: None,
-        loop_model: None,
-        gains: None,
-        sv_band: None,
-        baselines: None,
-    })
+    Ok(Setup::new(plant, reference, x0))
+}
+
+impl Setup {
+    /// The plant, reference and initial state, before any controller is built (nothing derived yet).
+    pub fn new(plant: MujocoPlant, reference: Reference, x0: Vec<f64>) -> Self {
+        Self {
+            plant,
+            reference,
+            x0,
+            margin: None,
+            predicted_contraction: None,
+            loop_model: None,
+            gains: None,
+            sv_band: None,
+            baselines: None,
+        }
+    }
 }
 
 /// The baselines' settings as derived by [`crate::derive_baselines`].
