@@ -49,9 +49,9 @@ fn an_experiment_built_in_code_is_the_same_as_its_file() {
 #[test]
 fn the_ilnn_ends_far_below_pd_feedback() {
     let exp = Experiment::from_file("examples/two_link.toml").unwrap().with_trials(5);
-    let cmp = exp.compare(&[ControllerKind::Ilnn, ControllerKind::Pd], &mut Silent).unwrap();
-    let ilnn = cmp.get(ControllerKind::Ilnn).unwrap().final_error().unwrap();
-    let pd = cmp.get(ControllerKind::Pd).unwrap();
+    let cmp = exp.compare(&[ControllerKind::ILNN, ControllerKind::PD], &mut Silent).unwrap();
+    let ilnn = cmp.get(ControllerKind::ILNN).unwrap().final_error().unwrap();
+    let pd = cmp.get(ControllerKind::PD).unwrap();
     let pd_errors = pd.errors().unwrap();
     assert!(pd_errors.windows(2).all(|w| w[0] == w[1]), "PD does not learn: {pd_errors:?}");
     assert!(ilnn < 0.1 * pd.final_error().unwrap(), "ilnn {ilnn:e}, pd {pd_errors:?}");

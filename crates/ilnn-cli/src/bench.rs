@@ -23,10 +23,10 @@ use std::time::Instant;
 
 use anyhow::{Context, bail};
 use ilnn_core::{
-    ComputedTorque, ComputedTorqueConfig, Controller, ExperimentOptions, Ilnn, IlnnConfig, IlnnState, Pd, PdConfig,
-    PdIlc, PdIlcConfig, Plant, Progress, Rbf, RbfConfig, Reference, ReferenceSpec, Schedule, TraceSelect,
-    run_experiment,
+    ArmDynamics, Controller, CoreError, ExperimentOptions, Ilnn, IlnnConfig, IlnnState, Pd, PdConfig, Plant, Progress,
+    Rbf, RbfConfig, Reference, ReferenceSpec, Schedule, TraceSelect, run_experiment,
 };
+use ilnn_experiment::Registry;
 use ilnn_mujoco::{ModelSource, MujocoPlant, MujocoPlantOptions};
 use serde::Serialize;
 
@@ -269,17 +269,17 @@ fn controller_costs(model: &Path, samples: usize, trials: usize) -> anyhow::Resu
     let r = reference(samples, dof)?;
     let states = recorded_states(model, &r)?;
     let mut out = BTreeMap::new();
-    let mut ilnn = ilnn_for(&r, dof)?;
-    out.insert("ilnn".to_string(), controller_seconds(&mut ilnn, &states, trials, dof)?);
-    let mut rbf = Rbf::new(&RbfConfig::default(), &r)?;
-    let neurons = rbf.nodes();
-    out.insert("rbf".to_string(), controller_seconds(&mut rbf, &states, trials, dof)?);
-    let mut pd = Pd::new(&PdConfig::default(), &r)?;
-    out.insert("pd".to_string(), controller_seconds(&mut pd, &states, trials, dof)?);
-    let mut ilc = PdIlc::new(&PdIlcConfig::default(), &r)?;
-    out.insert("pd-ilc".to_string(), controller_seconds(&mut ilc, &states, trials, dof)?);
-    let mut ct = ComputedTorque::new(&ComputedTorqueConfig::default(), &r, Box::new(plant(model)?))?;
-    out.insert("ct".to_string(), controller_seconds(&mut ct, &states, trials, dof)?);
+    // Every controller of the registry, from its default settings.
+    for entry in Registry::builtin().entries() {
+        let mut exact = || -> Result<Box<dyn ArmDynamics + Send>, CoreError> {
+            plant(model)
+                .map(|p| Box::new(p) as Box<dyn ArmDynamics + Send>)
+                .map_err(|e| CoreError::PlantSetup(ilnn_core::PlantError::Simulator(e.to_string())))
+        };
+        let mut ctrl = entry.build_default(&r, &mut exact)?;
+        out.insert(entry.kind().name().to_string(), controller_seconds(ctrl.as_mut(), &states, trials, dof)?);
+    }
+    let neurons = Rbf::new(&RbfConfig::default(), &r)?.nodes();
     Ok((out, neurons))
 }
 

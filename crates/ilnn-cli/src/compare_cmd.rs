@@ -1,8 +1,8 @@
-//! `ilnn compare <experiment.toml> --controllers ilnn,rbf,pd,pd-ilc,ct --out <dir>`: every listed controller
+//! `ilnn compare <experiment.toml> [--controllers ilnn,rbf,...] --out <dir>`: every listed controller
 //! on the same plant, reference, resets and trials.
 
+use ilnn_experiment::OutDir;
 use ilnn_experiment::core::TrialSummary;
-use ilnn_experiment::{ControllerKind, OutDir};
 
 use crate::Failure;
 use crate::console::{Console, install_interrupt_handler};
@@ -15,7 +15,8 @@ pub struct CompareArgs {
     #[command(flatten)]
     pub run: RunArgs,
     /// Comma-separated controllers.
-    #[arg(long, value_delimiter = ',', default_value = "ilnn,rbf,pd,pd-ilc,ct")]
+    // Its default, every controller of the registry, is set in `main`.
+    #[arg(long, value_delimiter = ',')]
     pub controllers: Vec<String>,
 }
 
@@ -29,11 +30,11 @@ pub fn compare(args: &CompareArgs) -> Result<(), Failure> {
     let exp = args.run.experiment()?;
     let names: Vec<&str> = args.controllers.iter().map(|s| s.trim()).filter(|s| !s.is_empty()).collect();
     if names.is_empty() {
-        return Err(anyhow::anyhow!("--controllers is empty; choose from {}", ControllerKind::names()).into());
+        return Err(anyhow::anyhow!("--controllers is empty; choose from {}", exp.registry().names()).into());
     }
     let kinds = names
         .iter()
-        .map(|n| n.parse::<ControllerKind>())
+        .map(|n| exp.registry().parse(n))
         .collect::<Result<Vec<_>, String>>()
         .map_err(|e| anyhow::anyhow!("{}: {e}", args.run.experiment.display()))?;
     // The output folder is checked before anything runs (and replaced only at the end).

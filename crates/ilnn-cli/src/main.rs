@@ -60,7 +60,7 @@ enum Command {
         #[arg(long, short)]
         quiet: bool,
     },
-    /// Run several controllers (ilnn, rbf, pd, pd-ilc, ct) through the same experiment and compare them.
+    /// Run several controllers (the registry's) through the same experiment and compare them.
     Compare(compare_cmd::CompareArgs),
     /// Measure the testbed against the bare physics (ratios), and peak memory; writes bench.json.
     Bench {
@@ -153,11 +153,24 @@ impl From<ilnn_experiment::ExperimentError> for Failure {
     }
 }
 
+/// The command line, with what lists controllers (`compare`'s summary and its `--controllers` default)
+/// taken from the registry.
+fn parse_cli() -> Cli {
+    let names = ilnn_experiment::Registry::builtin().names();
+    let default: &'static str = Box::leak(names.replace(' ', "").into_boxed_str());
+    let cmd = <Cli as clap::CommandFactory>::command().mut_subcommand("compare", |c| {
+        c.about(format!("Run several controllers ({names}) through the same experiment and compare them"))
+            .mut_arg("controllers", |a| a.default_value(default))
+    });
+    let matches = cmd.get_matches();
+    <Cli as clap::FromArgMatches>::from_arg_matches(&matches).unwrap_or_else(|e| e.exit())
+}
+
 fn main() -> ExitCode {
     // SAFETY: no other thread exists yet. MuJoCo's messages go into each run's `mujoco.log`, not the
     // working directory's MUJOCO_LOG.TXT.
     unsafe { ilnn_mujoco::capture_mujoco_log() };
-    let cli = Cli::parse();
+    let cli = parse_cli();
     let result = match cli.command {
         Command::Inspect { model } => inspect::inspect(&model).map_err(Failure::Input),
         Command::Sweep(args) => sweep::sweep(&args),

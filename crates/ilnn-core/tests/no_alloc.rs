@@ -1,6 +1,7 @@
 //! The per-sample control loop allocates nothing in steady state: a counting global allocator watches whole
 //! trials (plant step, error, deadzone, basis, control law, learning) after the first ones have filled the
-//! caches.
+//! caches. (Every controller of the registry, the baselines included, is held to the same in
+//! `crates/ilnn-experiment/tests/registry.rs`; this file covers the ILNN's bases and its learning of `Ĝ`.)
 
 use std::path::Path;
 
@@ -53,20 +54,6 @@ fn ilnn_steady_state_trials_allocate_nothing() {
         let n = allocations_in_steady_trial(&mut c, 2);
         assert_eq!(n, 0, "{basis:?}: {n} allocations in one 1000-sample trial");
     }
-}
-
-#[test]
-fn baselines_allocate_nothing_per_sample() {
-    let r = reference();
-    let mut rbf = Rbf::new(&RbfConfig::default(), &r).unwrap();
-    assert_eq!(allocations_in_steady_trial(&mut rbf, 1), 0, "rbf");
-    let mut ilc = PdIlc::new(&PdIlcConfig::default(), &r).unwrap();
-    assert_eq!(allocations_in_steady_trial(&mut ilc, 1), 0, "pd-ilc");
-    let mut pd = Pd::new(&PdConfig::default(), &r).unwrap();
-    assert_eq!(allocations_in_steady_trial(&mut pd, 1), 0, "pd");
-    let arm = TwoLinkArm::new(TwoLinkParams::default()).unwrap();
-    let mut ct = ComputedTorque::new(&ComputedTorqueConfig::default(), &r, Box::new(arm)).unwrap();
-    assert_eq!(allocations_in_steady_trial(&mut ct, 1), 0, "ct");
 }
 
 #[test]

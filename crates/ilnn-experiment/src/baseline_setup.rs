@@ -2,13 +2,13 @@
 //! the ILNN's bandwidth and the model; and their build by name.
 
 use ilnn_core::nalgebra::DMatrix;
-use ilnn_core::{ArmDynamics, FeedbackScale, Plant, Safety, feedback_bandwidth};
+use ilnn_core::{ArmDynamics, CoreError, ExactModel, FeedbackScale, Plant, Reference, Safety, feedback_bandwidth};
 use ilnn_mujoco::{ModelSource, MujocoError, MujocoPlant};
 
 use crate::error::Result;
 use crate::ilnn_setup::{GAIN_POSTURES, ilnn_settings};
 use crate::loaded::LoadedExperiment;
-use crate::registry::ControllerKind;
+use crate::registry::BaselinesConfig;
 use crate::runnable::Runnable;
 use crate::setup::{BaselineDerivation, Setup, in_file};
 
@@ -16,8 +16,8 @@ use crate::setup::{BaselineDerivation, Setup, in_file};
 /// the ILNN's chosen bandwidth `ω` (the same sample-rate limit), scaled into torque by the model's inertia
 /// `M̄ = diag M(q_0)`, and lowered until the PD loop on `A_p = T M(q_p)⁻¹ M̄` (computed torque: `A = T`) is
 /// stable with the gain margin of [`Safety`] at every posture checked. Each baseline's rule is its
-/// [`ilnn_core::Baseline::derive_feedback`].
-pub fn derive_baselines(le: &LoadedExperiment, setup: &mut Setup) -> Result<BaselineDerivation, MujocoError> {
+/// [`ilnn_core::Baseline::derive_feedback`], through the experiment's registry.
+pub fn derive_baselines(le: &LoadedExperiment, setup: &mut Setup) -> Result<BaselineDerivation> {
     let mut config = le.exp.baselines.clone();
     // The ILNN's bandwidth, chosen from this experiment (if its settings allow one).
     if setup.gains.is_none() {
@@ -47,29 +47,39 @@ pub fn derive_baselines(le: &LoadedExperiment, setup: &mut Setup) -> Result<Base
             let g = setup.plant.input_matrix(r.q_at(p * last / (GAIN_POSTURES - 1)), false)?;
             Ok(DMatrix::from_fn(m, m, |i, j| period * g[i][j] * inertia[j]))
         })
-        .collect::<Result<_, MujocoError>>()?;
+        .collect::<Result<_, MujocoError>>()
+        .map_err(|e| in_file(le, e))?;
     let safety = Safety::default();
     let omega = feedback_bandwidth(&a_list, period, vw, omega_ref, safety.gain_margin);
     let omega_exact =
         feedback_bandwidth(&[DMatrix::identity(m, m) * period], period, vw, omega_ref, safety.gain_margin);
     let scale = FeedbackScale { omega, omega_exact, inertia };
-    let derived = config.derive_feedback(&scale, &|k| le.baseline_keys.iter().any(|g| g == k));
+    let derived = le
+        .registry
+        .derive_feedback(&mut config, &scale, &|k| le.baseline_keys.iter().any(|g| g == k))
+        .map_err(|e| in_file(le, e))?;
     Ok(BaselineDerivation { omega: Some([omega, omega_exact]), config, derived })
 }
 
-/// Build baseline `kind` for the experiment, with its feedback derived ([`derive_baselines`]); records the
-/// derivation in `setup.baselines`.
-pub fn build_baseline(kind: ControllerKind, le: &LoadedExperiment, setup: &mut Setup) -> Result<Box<dyn Runnable>> {
-    let derived = derive_baselines(le, setup).map_err(|e| in_file(le, e))?;
+/// How a registry entry builds its baseline from the derived settings (`[baselines]` with the feedback
+/// derived), the reference and the exact model.
+pub(crate) type BuildFrom<'a> =
+    dyn FnOnce(&BaselinesConfig, &Reference, ExactModel<'_>) -> Result<Box<dyn Runnable>, CoreError> + 'a;
+
+/// Build a baseline for the experiment by `build`, with its feedback derived ([`derive_baselines`]);
+/// records the derivation in `setup.baselines`. Joint space only: a baseline tracks joints.
+pub(crate) fn build_baseline(
+    le: &LoadedExperiment,
+    setup: &mut Setup,
+    build: Box<BuildFrom<'_>>,
+) -> Result<Box<dyn Runnable>> {
+    let derived = derive_baselines(le, setup)?;
     setup.baselines = Some(derived.clone());
     // The exact model, for the model-based baselines: a second instance of the same MuJoCo model and options.
-    let mut model = || -> Result<Box<dyn ArmDynamics + Send>, ilnn_core::CoreError> {
+    let mut model = || -> Result<Box<dyn ArmDynamics + Send>, CoreError> {
         MujocoPlant::load(&ModelSource::Path(le.model_path()), &le.plant_options())
             .map(|p| Box::new(p) as Box<dyn ArmDynamics + Send>)
-            .map_err(|e| ilnn_core::CoreError::PlantSetup(ilnn_core::PlantError::Simulator(e.to_string())))
+            .map_err(|e| CoreError::PlantSetup(ilnn_core::PlantError::Simulator(e.to_string())))
     };
-    match derived.config.build(kind, &setup.reference, &mut model) {
-        Some(built) => built.map_err(|e| in_file(le, e)),
-        None => unreachable!("the ILNN is built by `build_ilnn`"),
-    }
+    build(&derived.config, &setup.reference, &mut model).map_err(|e| in_file(le, e))
 }

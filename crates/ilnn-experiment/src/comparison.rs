@@ -3,8 +3,6 @@
 
 use std::path::{Path, PathBuf};
 
-use ilnn_core::Formulation;
-
 use crate::curve::Curve;
 use crate::error::Result;
 use crate::loaded::LoadedExperiment;
@@ -110,15 +108,6 @@ impl Comparison {
 
 /// The feedback gains controller `name` ran with, as `key=[values]` pairs (units in docs/config.md).
 fn feedback(le: &LoadedExperiment, name: &str) -> String {
-    let v = |x: &[f64]| format!("[{}]", x.iter().map(|g| format!("{g:.4}")).collect::<Vec<_>>().join(" "));
-    match name.parse::<ControllerKind>() {
-        Ok(ControllerKind::Ilnn) => match &le.exp.controller.formulation {
-            Formulation::Composite { lambda, kp, kd } => {
-                format!("lambda={} kp={} kd={} (1/s, 1/s², 1/s)", v(lambda), v(kp), v(kd))
-            }
-            Formulation::Literal { k1 } => format!("k1={} (1/s)", v(k1)),
-        },
-        Ok(kind) => le.exp.baselines.describe_feedback(kind).unwrap_or_default(),
-        Err(_) => String::new(),
-    }
+    let entry = le.registry.parse(name).ok().and_then(|k| le.registry.get(k));
+    entry.map(|e| e.describe_feedback(le)).unwrap_or_default()
 }

@@ -1,23 +1,21 @@
-//! Any controller of the registry, built for an experiment.
+//! Any controller of the experiment's registry, built for the experiment.
 
-use crate::baseline_setup::build_baseline;
 use crate::error::{Result, input};
-use crate::ilnn_setup::build_ilnn;
 use crate::loaded::LoadedExperiment;
 use crate::registry::ControllerKind;
 use crate::runnable::Runnable;
 use crate::setup::Setup;
 
-/// Build controller `kind` for the experiment (the ILNN by [`build_ilnn`], a baseline by [`build_baseline`]).
+/// Build controller `kind` of the experiment's registry ([`LoadedExperiment::registry`]) for the experiment.
 pub fn build(kind: ControllerKind, le: &LoadedExperiment, setup: &mut Setup) -> Result<Box<dyn Runnable>> {
-    if kind != ControllerKind::Ilnn && le.exp.task.is_some() {
+    let entry = le.registry.get(kind).ok_or_else(|| {
+        input!("{}: unknown controller `{kind}`; choose from {}", le.path.display(), le.registry.names())
+    })?;
+    if !entry.task_space() && le.exp.task.is_some() {
         return Err(input!(
             "{}: controller `{kind}` tracks joints only; task space (`[task]`) runs with `ilnn`",
             le.path.display()
         ));
     }
-    match kind {
-        ControllerKind::Ilnn => Ok(Box::new(build_ilnn(le, setup)?)),
-        _ => build_baseline(kind, le, setup),
-    }
+    entry.build(le, setup)
 }

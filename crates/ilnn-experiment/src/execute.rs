@@ -258,8 +258,9 @@ pub fn execute(
     let StartPoint { mut progress, mut stats, mut first_trace, elapsed: earlier_elapsed, journal: mark } =
         StartPoint::new(le, samples, ctrl, resume)?;
     let warnings = setup_warnings(le, setup);
-    let kind: ControllerKind = name.parse().map_err(|e: String| input!("{e}"))?;
-    let baseline_gains = setup.baselines.as_ref().and_then(|b| b.section(kind));
+    let kind = le.registry.parse(&name).map_err(|e: String| input!("{e}"))?;
+    let entry = le.registry.get(kind).ok_or_else(|| input!("controller `{kind}` is not registered"))?;
+    let baseline_gains = setup.baselines.as_ref().and_then(|b| b.section(entry));
     observer.started(&Started {
         experiment: &le.path,
         controller: &name,
@@ -269,7 +270,7 @@ pub fn execute(
         period: run.sample_period,
         first_trial: progress.next_trial,
         trials: le.exp.trials,
-        gains: setup.gains.as_ref().filter(|_| kind == ControllerKind::Ilnn),
+        gains: setup.gains.as_ref().filter(|_| kind == ControllerKind::ILNN),
         baseline_settings: baseline_gains.as_ref(),
         warnings: &warnings,
     });
@@ -348,7 +349,7 @@ pub fn execute(
         sample_rate_margin: setup.margin,
         predicted_contraction: setup.predicted_contraction,
         modelled_contraction: modelled_contraction(setup, &log, samples, stats.trials),
-        gains: setup.gains.clone().filter(|_| kind == ControllerKind::Ilnn),
+        gains: setup.gains.clone().filter(|_| kind == ControllerKind::ILNN),
         baseline_settings: baseline_gains,
         interrupted: log.interrupted,
     };

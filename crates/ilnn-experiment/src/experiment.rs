@@ -15,7 +15,7 @@ use crate::loaded::LoadedExperiment;
 use crate::out_dir::OutDir;
 use crate::outcome::Outcome;
 use crate::output::write_outputs;
-use crate::registry::ControllerKind;
+use crate::registry::{ControllerEntry, ControllerKind, Registry};
 use crate::setup::setup;
 
 /// An experiment, loaded and ready to run.
@@ -69,6 +69,19 @@ impl Experiment {
         self
     }
 
+    /// The experiment with one more controller it can run and compare: a baseline of your own crate
+    /// ([`crate::BaselineEntry`]) or any [`ControllerEntry`]; refused when its name or section is taken. Its
+    /// `[baselines.<section>]` is read from the experiment.
+    pub fn with_controller(mut self, entry: impl ControllerEntry + 'static) -> Result<Self> {
+        self.le.registry = self.le.registry.with(entry)?;
+        Ok(self)
+    }
+
+    /// The controllers it can run.
+    pub fn registry(&self) -> &Registry {
+        &self.le.registry
+    }
+
     /// Run even when given gains break the sample-rate margin (they are refused otherwise, as bad input).
     pub fn allow_unstable(mut self, allow: bool) -> Self {
         self.le.allow_unstable = allow;
@@ -94,7 +107,7 @@ impl Experiment {
 
     /// Run the ILNN through every trial, in memory, silently.
     pub fn run(&self) -> Result<Outcome> {
-        self.run_controller(ControllerKind::Ilnn, &mut Silent)
+        self.run_controller(ControllerKind::ILNN, &mut Silent)
     }
 
     /// Run one controller through every trial, in memory, telling `observer` of its progress.
@@ -113,7 +126,7 @@ impl Experiment {
     pub fn run_saving(&self, out: &Path, force: bool, observer: &mut dyn Observer) -> Result<Outcome> {
         let mut le = self.le.clone();
         let mut s = setup(&le)?;
-        let mut ctrl = build(ControllerKind::Ilnn, &le, &mut s)?;
+        let mut ctrl = build(ControllerKind::ILNN, &le, &mut s)?;
         record_gains(&mut le, &s);
         let dir = OutDir::create(out, force)?;
         // The folder is resumable from its first checkpoint on: the experiment is in it before that.
@@ -132,7 +145,7 @@ impl Experiment {
     /// controller is built before any runs, so a bad setting fails before anything runs.
     pub fn compare(&self, kinds: &[ControllerKind], observer: &mut dyn Observer) -> Result<Comparison> {
         if kinds.is_empty() {
-            return Err(input!("no controllers to compare; choose from {}", ControllerKind::names()));
+            return Err(input!("no controllers to compare; choose from {}", self.le.registry.names()));
         }
         let mut le = self.le.clone();
         let mut runs = Vec::new();
@@ -168,10 +181,22 @@ pub fn resume(
     observer: &mut dyn Observer,
     stop: Option<&'static AtomicBool>,
 ) -> Result<Outcome> {
-    let (cp, le, elapsed) = read_checkpoint(dir, trials)?;
+    resume_with(&Registry::builtin(), dir, trials, observer, stop)
+}
+
+/// [`resume`] of a run of any controller of `registry` (a controller of your own crate included).
+pub fn resume_with(
+    registry: &Registry,
+    dir: &Path,
+    trials: Option<usize>,
+    observer: &mut dyn Observer,
+    stop: Option<&'static AtomicBool>,
+) -> Result<Outcome> {
+    let (cp, mut le, elapsed) = read_checkpoint(dir, trials)?;
+    le.registry = registry.clone();
     let mut s = setup(&le)?;
     check_against(&cp, &s, dir)?;
-    let kind: ControllerKind = cp.controller.parse().map_err(|e: String| input!("{}: {e}", dir.display()))?;
+    let kind = le.registry.parse(&cp.controller).map_err(|e: String| input!("{}: {e}", dir.display()))?;
     let mut ctrl = build(kind, &le, &mut s)?;
     if cp.gains.is_some() {
         s.gains.clone_from(&cp.gains);

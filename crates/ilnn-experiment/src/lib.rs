@@ -28,6 +28,7 @@
 #[doc = include_str!("../../../README.md")]
 pub struct ReadmeDoctests;
 
+mod baseline_entry;
 mod baseline_setup;
 mod checkpoint;
 mod comparison;
@@ -38,6 +39,7 @@ mod execute;
 mod experiment;
 mod file;
 mod folder_lock;
+mod ilnn_entry;
 mod ilnn_setup;
 mod journal;
 mod loaded;
@@ -57,7 +59,8 @@ mod trace_csv;
 mod tracked;
 mod validate;
 
-pub use baseline_setup::{build_baseline, derive_baselines};
+pub use baseline_entry::BaselineEntry;
+pub use baseline_setup::derive_baselines;
 pub use checkpoint::{
     Checkpoint, CheckpointSink, check_against, checkpoint_bytes, file_sha256, parse_checkpoint, read_checkpoint,
     relative_base, write_checkpoint,
@@ -67,7 +70,7 @@ pub use controllers::build;
 pub use curve::{CURVE_POINTS, Curve, CurveBuilder, read_curve};
 pub use error::{ExperimentError, Result};
 pub use execute::{Executed, Observer, Silent, Started, execute};
-pub use experiment::{Experiment, resume};
+pub use experiment::{Experiment, resume, resume_with};
 pub use file::{ExperimentConfig, InitialState, OutputConfig, PlantConfig, TaskConfig};
 pub use folder_lock::FolderLock;
 pub use ilnn_setup::{GAIN_POSTURES, build_ilnn, ilnn_settings, record_gains};
@@ -77,7 +80,7 @@ pub use out_dir::{OutDir, write_atomic};
 pub use outcome::Outcome;
 pub use output::write_outputs;
 pub use plot::{learning_curves, path_plot, trace_plots};
-pub use registry::{BaselinesConfig, ControllerKind};
+pub use registry::{BaselinesConfig, ControllerEntry, ControllerKind, Registry};
 pub use runnable::{Runnable, Timed};
 pub use setup::{BaselineDerivation, Setup, in_file, setup, setup_with};
 pub use summary::{

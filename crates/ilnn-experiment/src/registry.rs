@@ -1,108 +1,253 @@
-//! The one list of controllers an experiment can run: the ILNN and every [`Baseline`]. A new baseline is
-//! its file in `ilnn_core::baselines` plus one line in the `baselines!` list below, which generates the
-//! `[baselines.*]` config sections, the names and the dispatch.
+//! The controllers an experiment can run: a [`Registry`] of [`ControllerEntry`] values, the ILNN and every
+//! baseline one entry each. Everything that lists controllers (the CLI's defaults and help, `compare`,
+//! `validate`, `bench`, the conformance tests) iterates it, and a user's crate adds its own with
+//! [`Registry::with`] (or [`crate::Experiment::with_controller`]).
+//!
+//! A built-in baseline is its file in `ilnn_core::baselines` plus one line in the `baselines!` list below,
+//! which declares its typed `[baselines.<section>]` and its entry. A baseline of another crate is any
+//! [`ilnn_core::Baseline`] wrapped in [`BaselineEntry::new`]; its section is read from the file's
+//! `[baselines.<section>]` when it is registered.
 
+use std::collections::BTreeMap;
 use std::fmt;
 use std::str::FromStr;
+use std::sync::Arc;
 
-use ilnn_core::{Baseline, ConfigError, CoreError, ExactModel, FeedbackScale, Reference};
+use ilnn_core::{ConfigError, CoreError, ExactModel, FeedbackScale, Reference};
 use serde::{Deserialize, Serialize};
 
+use crate::baseline_entry::BaselineEntry;
+use crate::error::Result;
+use crate::ilnn_entry::IlnnEntry;
+use crate::loaded::LoadedExperiment;
 use crate::runnable::Runnable;
+use crate::setup::Setup;
+
+/// A controller an experiment can run, by its name on the command line and in outputs: a handle into a
+/// [`Registry`].
+///
+/// ```
+/// use ilnn_experiment::{ControllerKind, Registry};
+/// assert_eq!(Registry::builtin().parse("pd-ilc"), Ok(ControllerKind::PD_ILC));
+/// assert_eq!(ControllerKind::of::<ilnn_experiment::core::Pd>(), ControllerKind::PD);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct ControllerKind(&'static str);
+
+impl ControllerKind {
+    /// The iterative learning neural network controller.
+    pub const ILNN: ControllerKind = ControllerKind("ilnn");
+
+    /// The kind of baseline `B` (its [`ilnn_core::Baseline::NAME`]).
+    pub fn of<B: ilnn_core::Baseline>() -> Self {
+        ControllerKind(B::NAME)
+    }
+
+    /// Its name on the command line and in outputs.
+    pub fn name(self) -> &'static str {
+        self.0
+    }
+}
+
+impl fmt::Display for ControllerKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.0)
+    }
+}
+
+impl FromStr for ControllerKind {
+    type Err = String;
+    /// A built-in controller by its name ([`Registry::parse`] of [`Registry::builtin`]).
+    ///
+    /// ```
+    /// use ilnn_experiment::ControllerKind;
+    /// assert_eq!("pd-ilc".parse::<ControllerKind>(), Ok(ControllerKind::PD_ILC));
+    /// assert!("lqr".parse::<ControllerKind>().unwrap_err().contains("ilnn, rbf, pd, pd-ilc, ct"));
+    /// ```
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        Registry::builtin().parse(s)
+    }
+}
+
+/// One controller of a [`Registry`]: its name, its config section, the check of that section, the
+/// feedback gains derived for it, and its build for an experiment.
+pub trait ControllerEntry: Send + Sync {
+    /// Its kind (its name).
+    fn kind(&self) -> ControllerKind;
+    /// One line on what it is, for help texts.
+    fn summary(&self) -> &'static str;
+    /// Its section of `[baselines]` (`None` for the ILNN, whose section is `[controller]`).
+    fn section(&self) -> Option<&str>;
+    /// Whether it tracks task-space coordinates (`[task]`); a controller that does not tracks joints only.
+    fn task_space(&self) -> bool {
+        false
+    }
+    /// Check its section of `baselines` for `reference`; the error names the key. The ILNN's settings are
+    /// checked with the plant ([`crate::ilnn_settings`]), so its entry finds nothing here.
+    fn check(&self, baselines: &BaselinesConfig, reference: &Reference) -> std::result::Result<(), ConfigError>;
+    /// Set the feedback gains of its section that are not `given` (a key of the section, as `kp`) from
+    /// `scale`; returns the dotted keys set (as `pd.kp`).
+    fn derive_feedback(
+        &self,
+        baselines: &mut BaselinesConfig,
+        scale: &FeedbackScale,
+        given: &dyn Fn(&str) -> bool,
+    ) -> std::result::Result<Vec<String>, ConfigError>;
+    /// Its section as JSON (`None` for the ILNN).
+    fn section_json(&self, baselines: &BaselinesConfig) -> Option<serde_json::Value>;
+    /// Its feedback gains as `key=[values] (units)` as the experiment runs it, for comparison tables.
+    fn describe_feedback(&self, le: &LoadedExperiment) -> String;
+    /// Build it for the experiment set up in `setup` (which it may record what it derived in).
+    fn build(&self, le: &LoadedExperiment, setup: &mut Setup) -> Result<Box<dyn Runnable>>;
+    /// Build it from its default settings for `reference` (joint space, as many inputs as tracked joints),
+    /// with `model` the plant's exact model: for benchmarks and the conformance tests of every entry.
+    fn build_default(
+        &self,
+        reference: &Reference,
+        model: ExactModel<'_>,
+    ) -> std::result::Result<Box<dyn Runnable>, CoreError>;
+}
+
+/// The controllers an experiment can run, in the default order of a comparison: a cheap value to clone.
+#[derive(Clone)]
+pub struct Registry {
+    entries: Vec<Arc<dyn ControllerEntry>>,
+}
+
+impl fmt::Debug for Registry {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_list().entries(self.kinds().map(ControllerKind::name)).finish()
+    }
+}
+
+impl Default for Registry {
+    fn default() -> Self {
+        Self::builtin()
+    }
+}
+
+impl Registry {
+    /// This registry with `entry` added after the others; refused when its name or section is taken.
+    ///
+    /// ```
+    /// use ilnn_experiment::{BaselineEntry, Registry};
+    /// let err = Registry::builtin().with(BaselineEntry::<ilnn_experiment::core::Pd>::new()).unwrap_err();
+    /// assert!(err.to_string().contains("`pd` is registered already"));
+    /// ```
+    pub fn with(mut self, entry: impl ControllerEntry + 'static) -> Result<Self> {
+        let kind = entry.kind();
+        if let Some(taken) =
+            self.entries.iter().find(|e| e.kind() == kind || (e.section().is_some() && e.section() == entry.section()))
+        {
+            return Err(crate::error::input!(
+                "controller `{kind}` cannot be registered: `{}` is registered already (with section {})",
+                taken.kind(),
+                taken.section().map_or("[controller]".to_string(), |s| format!("[baselines.{s}]"))
+            ));
+        }
+        self.entries.push(Arc::new(entry));
+        Ok(self)
+    }
+
+    /// Every controller's kind, in order.
+    pub fn kinds(&self) -> impl Iterator<Item = ControllerKind> + '_ {
+        self.entries.iter().map(|e| e.kind())
+    }
+
+    /// Every entry, in order.
+    pub fn entries(&self) -> impl Iterator<Item = &dyn ControllerEntry> + '_ {
+        self.entries.iter().map(|e| e.as_ref())
+    }
+
+    /// The entry of `kind`.
+    pub fn get(&self, kind: ControllerKind) -> Option<&dyn ControllerEntry> {
+        self.entries().find(|e| e.kind() == kind)
+    }
+
+    /// The names of every controller, comma-separated (for messages and help).
+    pub fn names(&self) -> String {
+        self.kinds().map(ControllerKind::name).collect::<Vec<_>>().join(", ")
+    }
+
+    /// A controller by its name.
+    pub fn parse(&self, name: &str) -> std::result::Result<ControllerKind, String> {
+        self.kinds()
+            .find(|k| k.name() == name.trim())
+            .ok_or_else(|| format!("unknown controller `{name}`; choose from {}", self.names()))
+    }
+
+    /// Check every entry's section of `baselines` for `reference`: every problem, each naming its key. (A
+    /// section no entry owns is [`Registry::unknown_sections`].)
+    pub fn problems(&self, baselines: &BaselinesConfig, reference: &Reference) -> Vec<ConfigError> {
+        self.entries().filter_map(|e| e.check(baselines, reference).err()).collect()
+    }
+
+    /// The sections of `baselines` that no entry owns (a misspelt or unregistered baseline), refused by
+    /// [`LoadedExperiment::validate_top`] before anything runs.
+    pub fn unknown_sections(&self, baselines: &BaselinesConfig) -> Vec<ConfigError> {
+        let sections: Vec<&str> = self.entries().filter_map(|e| e.section()).collect();
+        baselines
+            .other
+            .keys()
+            .filter(|s| !sections.contains(&s.as_str()))
+            .map(|s| {
+                ConfigError::new(
+                    format!("baselines.{s}"),
+                    format!(
+                        "no registered controller has this section; the baselines' sections are {} (a controller \
+                         of your own is registered with `Experiment::with_controller`)",
+                        sections.join(", ")
+                    ),
+                )
+            })
+            .collect()
+    }
+
+    /// Set every feedback gain not `given` (a dotted key as `pd.kp`) from `scale`; the keys set.
+    pub fn derive_feedback(
+        &self,
+        baselines: &mut BaselinesConfig,
+        scale: &FeedbackScale,
+        given: &dyn Fn(&str) -> bool,
+    ) -> std::result::Result<Vec<String>, ConfigError> {
+        let mut set = Vec::new();
+        for e in self.entries() {
+            set.extend(e.derive_feedback(baselines, scale, given)?);
+        }
+        Ok(set)
+    }
+}
 
 macro_rules! baselines {
-    ($( $(#[$doc:meta])* $variant:ident, $section:ident: $ty:ty; )*) => {
-        /// Settings of the baselines (`[baselines.*]` of an experiment file), one section per baseline.
+    ($( $(#[$doc:meta])* $konst:ident, $section:ident: $ty:ty; )*) => {
+        /// Settings of the baselines (`[baselines.*]` of an experiment file), one section per baseline: the
+        /// built-in ones typed, those of registered controllers of other crates as TOML (`other`, read by
+        /// their entries).
         #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
-        #[serde(deny_unknown_fields, default)]
+        #[serde(default)]
         pub struct BaselinesConfig {
-            $( $(#[$doc])* pub $section: <$ty as Baseline>::Config, )*
-        }
-
-        /// A controller an experiment can run, by name (`ilnn`, then the baselines).
-        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-        pub enum ControllerKind {
-            /// The iterative learning neural network controller.
-            Ilnn,
-            $( $(#[$doc])* $variant, )*
+            $( $(#[$doc])* pub $section: <$ty as ilnn_core::Baseline>::Config, )*
+            /// The sections of baselines registered from other crates, by section name.
+            #[serde(flatten)]
+            pub other: BTreeMap<String, toml::Value>,
         }
 
         impl ControllerKind {
-            /// Every controller, in the default order of a comparison.
-            pub const ALL: &'static [ControllerKind] = &[ControllerKind::Ilnn, $(ControllerKind::$variant,)*];
-
-            /// Its name on the command line and in outputs.
-            pub fn name(self) -> &'static str {
-                match self {
-                    ControllerKind::Ilnn => "ilnn",
-                    $( ControllerKind::$variant => <$ty as Baseline>::NAME, )*
-                }
-            }
-
-            /// One line on what it is.
-            pub fn summary(self) -> &'static str {
-                match self {
-                    ControllerKind::Ilnn => "the iterative learning neural network controller",
-                    $( ControllerKind::$variant => <$ty as Baseline>::SUMMARY, )*
-                }
-            }
-
-            /// Its section of `[baselines]` (`None` for the ILNN, whose section is `[controller]`).
-            pub fn section(self) -> Option<&'static str> {
-                match self {
-                    ControllerKind::Ilnn => None,
-                    $( ControllerKind::$variant => Some(stringify!($section)), )*
-                }
-            }
+            $( $(#[$doc])* pub const $konst: ControllerKind = ControllerKind(<$ty as ilnn_core::Baseline>::NAME); )*
         }
 
-        impl BaselinesConfig {
-            /// Check every baseline's section for `reference`: every problem, each naming its key.
-            pub fn problems(&self, reference: &Reference) -> Vec<ConfigError> {
-                let mut out = Vec::new();
-                $( if let Err(e) = <$ty as Baseline>::check(&self.$section, reference) { out.push(e); } )*
-                out
-            }
-
-            /// Set every feedback gain not `given` (a dotted key as `pd.kp`) from `scale`; the keys set.
-            pub fn derive_feedback(&mut self, scale: &FeedbackScale, given: &dyn Fn(&str) -> bool) -> Vec<String> {
-                let mut set = Vec::new();
-                $(
-                    let section = stringify!($section);
-                    let keys = <$ty as Baseline>::derive_feedback(&mut self.$section, scale, &|k| {
-                        given(&format!("{section}.{k}"))
-                    });
-                    set.extend(keys.into_iter().map(|k| format!("{section}.{k}")));
-                )*
-                set
-            }
-
-            /// The section of `kind` as JSON (`None` for the ILNN).
-            pub fn section_json(&self, kind: ControllerKind) -> Option<serde_json::Value> {
-                match kind {
-                    ControllerKind::Ilnn => None,
-                    $( ControllerKind::$variant => serde_json::to_value(&self.$section).ok(), )*
-                }
-            }
-
-            /// The feedback gains of `kind` as `key=[values] (units)` (`None` for the ILNN).
-            pub fn describe_feedback(&self, kind: ControllerKind) -> Option<String> {
-                match kind {
-                    ControllerKind::Ilnn => None,
-                    $( ControllerKind::$variant => Some(<$ty as Baseline>::describe_feedback(&self.$section)), )*
-                }
-            }
-
-            /// Check and build baseline `kind` for `reference` (`None` for the ILNN, which is built apart).
-            pub(crate) fn build(
-                &self,
-                kind: ControllerKind,
-                reference: &Reference,
-                model: ExactModel<'_>,
-            ) -> Option<Result<Box<dyn Runnable>, CoreError>> {
-                match kind {
-                    ControllerKind::Ilnn => None,
-                    $( ControllerKind::$variant => Some(build::<$ty>(&self.$section, reference, model)), )*
+        impl Registry {
+            /// The ILNN and the built-in baselines.
+            pub fn builtin() -> Self {
+                Self {
+                    entries: vec![
+                        Arc::new(IlnnEntry),
+                        $( Arc::new(BaselineEntry::<$ty>::builtin(
+                            stringify!($section),
+                            |b| &b.$section,
+                            |b| &mut b.$section,
+                        )), )*
+                    ],
                 }
             }
         }
@@ -111,53 +256,13 @@ macro_rules! baselines {
 
 baselines! {
     /// Adaptive RBF neural-network control.
-    Rbf, rbf: ilnn_core::Rbf;
+    RBF, rbf: ilnn_core::Rbf;
     /// PD feedback.
-    Pd, pd: ilnn_core::Pd;
+    PD, pd: ilnn_core::Pd;
     /// PD-type iterative learning control.
-    PdIlc, pd_ilc: ilnn_core::PdIlc;
+    PD_ILC, pd_ilc: ilnn_core::PdIlc;
     /// Computed torque with the simulator's exact model.
-    ComputedTorque, ct: ilnn_core::ComputedTorque;
-}
-
-fn build<B: Baseline>(
-    config: &B::Config,
-    reference: &Reference,
-    model: ExactModel<'_>,
-) -> Result<Box<dyn Runnable>, CoreError> {
-    let settings = B::check(config, reference)?;
-    Ok(Box::new(B::build(settings, reference, model)?))
-}
-
-impl ControllerKind {
-    /// The names of every controller, comma-separated (for messages).
-    pub fn names() -> String {
-        ControllerKind::ALL.iter().map(|k| k.name()).collect::<Vec<_>>().join(", ")
-    }
-}
-
-impl fmt::Display for ControllerKind {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for ControllerKind {
-    type Err = String;
-    /// A controller by its name.
-    ///
-    /// ```
-    /// use ilnn_experiment::ControllerKind;
-    /// assert_eq!("pd-ilc".parse::<ControllerKind>(), Ok(ControllerKind::PdIlc));
-    /// assert!("lqr".parse::<ControllerKind>().unwrap_err().contains("ilnn, rbf, pd, pd-ilc, ct"));
-    /// ```
-    fn from_str(s: &str) -> Result<Self, String> {
-        ControllerKind::ALL
-            .iter()
-            .copied()
-            .find(|k| k.name() == s.trim())
-            .ok_or_else(|| format!("unknown controller `{s}`; choose from {}", ControllerKind::names()))
-    }
+    CT, ct: ilnn_core::ComputedTorque;
 }
 
 #[cfg(test)]
@@ -166,13 +271,27 @@ mod tests {
 
     #[test]
     fn names_round_trip_and_sections_match_the_config() {
-        for k in ControllerKind::ALL {
-            assert_eq!(k.name().parse::<ControllerKind>(), Ok(*k));
-            if let Some(section) = k.section() {
-                let v = serde_json::to_value(BaselinesConfig::default()).unwrap();
+        let r = Registry::builtin();
+        assert_eq!(r.names(), "ilnn, rbf, pd, pd-ilc, ct");
+        let v = serde_json::to_value(BaselinesConfig::default()).unwrap();
+        for e in r.entries() {
+            assert_eq!(r.parse(e.kind().name()), Ok(e.kind()));
+            if let Some(section) = e.section() {
                 assert!(v.get(section).is_some(), "{section} is a field of BaselinesConfig");
-                assert_eq!(section, k.name().replace('-', "_"));
+                assert_eq!(section, e.kind().name().replace('-', "_"));
+                assert_eq!(e.section_json(&BaselinesConfig::default()).as_ref(), v.get(section));
             }
         }
+    }
+
+    #[test]
+    fn a_section_nobody_owns_is_a_problem_naming_it() {
+        let cfg: BaselinesConfig = toml::from_str("[pid]\nkp = [1.0]\n[pd]\nkp = [2.0]").unwrap();
+        assert_eq!(cfg.pd.kp, vec![2.0]);
+        let r = Reference { period: 0.01, dof: 1, q: vec![0.0; 3], qd: vec![0.0; 3] };
+        assert!(Registry::builtin().problems(&cfg, &r).is_empty());
+        let problems = Registry::builtin().unknown_sections(&cfg);
+        assert_eq!(problems.len(), 1, "{problems:?}");
+        assert_eq!(problems[0].key, "baselines.pid");
     }
 }

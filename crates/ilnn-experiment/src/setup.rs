@@ -6,7 +6,7 @@ use serde::Serialize;
 
 use crate::error::{ExperimentError, Result, input};
 use crate::loaded::LoadedExperiment;
-use crate::registry::{BaselinesConfig, ControllerKind};
+use crate::registry::{BaselinesConfig, ControllerEntry};
 
 /// Everything one controller's experiment needs.
 pub struct Setup {
@@ -133,14 +133,14 @@ pub struct BaselineDerivation {
 }
 
 impl BaselineDerivation {
-    /// The section of baseline `kind` as JSON, for the summary and the console; `None` when none of its
+    /// The section of baseline `entry` as JSON, for the summary and the console; `None` when none of its
     /// keys was derived.
-    pub fn section(&self, kind: ControllerKind) -> Option<serde_json::Value> {
-        let prefix = format!("{}.", kind.section()?);
+    pub fn section(&self, entry: &dyn ControllerEntry) -> Option<serde_json::Value> {
+        let prefix = format!("{}.", entry.section()?);
         if !self.derived.iter().any(|k| k.starts_with(&prefix)) {
             return None;
         }
-        self.config.section_json(kind)
+        entry.section_json(&self.config)
     }
 }
 

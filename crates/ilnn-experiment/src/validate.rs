@@ -53,7 +53,7 @@ pub fn validate(le: &LoadedExperiment) -> Result<Setup, Vec<String>> {
         if let Err(e) = le.initial_state(r) {
             problems.push(e.to_string());
         }
-        for e in le.exp.baselines.problems(r) {
+        for e in le.registry.problems(&le.exp.baselines, r) {
             problems.push(file(&e));
         }
     }
