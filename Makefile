@@ -53,6 +53,7 @@ soak: mujoco
 
 lint: mujoco
 	$(CARGO) fmt --all -- --check
+	$(PY) scripts/check_cycles.py
 	$(CARGO) clippy --workspace --all-targets --all-features --release -- -D warnings
 
 bench: mujoco

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use ilnn_experiment::{LoadedExperiment, Setup, validate as check};
+use ilnn_experiment::{LoadedExperiment, Setup, SetupReport, validate as check};
 
 use crate::Failure;
 
@@ -12,8 +12,8 @@ pub fn validate(path: &Path, set: &[String], allow_unstable: bool) -> Result<(),
     let mut le = LoadedExperiment::read_with(path, set)?;
     le.allow_unstable = allow_unstable;
     match check(&le) {
-        Ok(s) => {
-            print_ok(path, &s, le.exp.trials);
+        Ok((s, report)) => {
+            print_ok(path, &s, &report, le.exp.trials);
             Ok(())
         }
         Err(problems) => {
@@ -26,7 +26,7 @@ pub fn validate(path: &Path, set: &[String], allow_unstable: bool) -> Result<(),
 }
 
 /// The `ok` line, and the sample-rate margin with its warning if any.
-fn print_ok(path: &Path, s: &Setup, trials: usize) {
+fn print_ok(path: &Path, s: &Setup, report: &SetupReport, trials: usize) {
     let joints: Vec<&str> = s.plant.joints().iter().map(|j| j.name.as_str()).collect();
     println!(
         "{}: ok: {} joints ({}), {} samples of {} s, {trials} trials",
@@ -36,13 +36,13 @@ fn print_ok(path: &Path, s: &Setup, trials: usize) {
         s.reference.intervals(),
         s.reference.period,
     );
-    if let Some(g) = &s.gains {
+    if let Some(g) = &report.gains {
         println!("{}", g.report(s.reference.period));
         if !g.within_safety {
             eprintln!("warning: no gains of the automatic family keep the safety factor at every posture checked");
         }
     }
-    if let Some(m) = s.margin {
+    if let Some(m) = report.margin {
         println!(
             "sample-rate margin: contraction {:.3}, pole radius {:.3}, T·|eig(G Ĝ⁺)| up to {:.3e}",
             m.contraction, m.pole_radius, m.input_gain

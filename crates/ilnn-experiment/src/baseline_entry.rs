@@ -6,11 +6,13 @@ use std::marker::PhantomData;
 use ilnn_core::{Baseline, ConfigError, CoreError, ExactModel, FeedbackScale, Reference};
 
 use crate::baseline_setup::build_baseline;
+use crate::baselines_config::BaselinesConfig;
 use crate::error::Result;
+use crate::kind::ControllerKind;
 use crate::loaded::LoadedExperiment;
-use crate::registry::{BaselinesConfig, ControllerEntry, ControllerKind};
+use crate::registry::{BuildContext, ControllerEntry};
 use crate::runnable::Runnable;
-use crate::setup::Setup;
+use crate::setup::{Built, Setup};
 
 /// Where an entry's settings live in [`BaselinesConfig`].
 enum Slot<C> {
@@ -127,9 +129,10 @@ impl<B: Baseline> ControllerEntry for BaselineEntry<B> {
         self.config(&le.exp.baselines).map(|c| B::describe_feedback(&c)).unwrap_or_default()
     }
 
-    fn build(&self, le: &LoadedExperiment, setup: &mut Setup) -> Result<Box<dyn Runnable>> {
+    fn build(&self, cx: &BuildContext<'_>, setup: &mut Setup) -> Result<Built> {
         build_baseline(
-            le,
+            self.kind(),
+            cx,
             setup,
             Box::new(|baselines, reference, model| {
                 let settings = B::check(&self.config(baselines)?, reference)?;

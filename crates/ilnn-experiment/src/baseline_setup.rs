@@ -2,35 +2,29 @@
 //! the ILNN's bandwidth and the model; and their build by name.
 
 use ilnn_core::nalgebra::DMatrix;
-use ilnn_core::{ArmDynamics, CoreError, ExactModel, FeedbackScale, Plant, Reference, Safety, feedback_bandwidth};
+use ilnn_core::{
+    ArmDynamics, CoreError, ExactModel, FeedbackScale, GainChoice, Plant, Reference, Safety, feedback_bandwidth,
+};
 use ilnn_mujoco::{ModelSource, MujocoError, MujocoPlant};
 
+use crate::baselines_config::BaselinesConfig;
 use crate::error::Result;
 use crate::ilnn_setup::{GAIN_POSTURES, ilnn_settings};
+use crate::kind::ControllerKind;
 use crate::loaded::LoadedExperiment;
-use crate::registry::BaselinesConfig;
+use crate::registry::BuildContext;
 use crate::runnable::Runnable;
-use crate::setup::{BaselineDerivation, Setup, in_file};
+use crate::setup::{BaselineDerivation, Built, Setup, SetupReport, in_file};
 
 /// The baselines' settings as they run: the file's, with every feedback gain it does not give derived from
 /// the ILNN's chosen bandwidth `ω` (the same sample-rate limit), scaled into torque by the model's inertia
 /// `M̄ = diag M(q_0)`, and lowered until the PD loop on `A_p = T M(q_p)⁻¹ M̄` (computed torque: `A = T`) is
 /// stable with the gain margin of [`Safety`] at every posture checked. Each baseline's rule is its
 /// [`ilnn_core::Baseline::derive_feedback`], through the experiment's registry.
-pub fn derive_baselines(le: &LoadedExperiment, setup: &mut Setup) -> Result<BaselineDerivation> {
+pub fn derive_baselines(cx: &BuildContext<'_>, setup: &mut Setup) -> Result<BaselineDerivation> {
+    let le = cx.le;
     let mut config = le.exp.baselines.clone();
-    // The ILNN's bandwidth, chosen from this experiment (if its settings allow one).
-    if setup.gains.is_none() {
-        let plant = match le.plant() {
-            Ok(p) => p,
-            Err(_) => return Ok(BaselineDerivation { omega: None, config, derived: vec![] }),
-        };
-        let mut scratch = Setup::new(plant, setup.reference.clone(), setup.x0.clone());
-        if ilnn_settings(le, &mut scratch).is_ok() {
-            setup.gains = scratch.gains;
-        }
-    }
-    let Some(omega_ref) = setup.gains.as_ref().map(|g| g.omega) else {
+    let Some(omega_ref) = cx.ilnn_gains.map(|g| g.omega) else {
         return Ok(BaselineDerivation { omega: None, config, derived: vec![] });
     };
     let m = setup.plant.input_dim();
@@ -54,7 +48,7 @@ pub fn derive_baselines(le: &LoadedExperiment, setup: &mut Setup) -> Result<Base
     let omega_exact =
         feedback_bandwidth(&[DMatrix::identity(m, m) * period], period, vw, omega_ref, safety.gain_margin);
     let scale = FeedbackScale { omega, omega_exact, inertia };
-    let derived = le
+    let derived = cx
         .registry
         .derive_feedback(&mut config, &scale, &|k| le.baseline_keys.iter().any(|g| g == k))
         .map_err(|e| in_file(le, e))?;
@@ -66,20 +60,33 @@ pub fn derive_baselines(le: &LoadedExperiment, setup: &mut Setup) -> Result<Base
 pub(crate) type BuildFrom<'a> =
     dyn FnOnce(&BaselinesConfig, &Reference, ExactModel<'_>) -> Result<Box<dyn Runnable>, CoreError> + 'a;
 
-/// Build a baseline for the experiment by `build`, with its feedback derived ([`derive_baselines`]);
-/// records the derivation in `setup.baselines`. Joint space only: a baseline tracks joints.
+/// The ILNN's gain choice for the experiment (what the baselines' feedback derives from), as its build would
+/// make it: on a plant of its own, so that `setup` is left as it is; `None` when the file gives every gain
+/// or the ILNN's settings cannot be derived.
+pub fn ilnn_gain_choice(le: &LoadedExperiment, setup: &Setup) -> Option<GainChoice> {
+    let plant = le.plant().ok()?;
+    let mut scratch = Setup::new(plant, setup.reference.clone(), setup.x0.clone());
+    ilnn_settings(le, &mut scratch).ok().and_then(|d| d.report.gains)
+}
+
+/// Build baseline `kind` for the experiment by `build`, with its feedback derived from the ILNN's gain choice
+/// `cx.ilnn_gains` ([`derive_baselines`]); the derivation and those gains are its report. Joint space only: a
+/// baseline tracks joints.
 pub(crate) fn build_baseline(
-    le: &LoadedExperiment,
+    kind: ControllerKind,
+    cx: &BuildContext<'_>,
     setup: &mut Setup,
     build: Box<BuildFrom<'_>>,
-) -> Result<Box<dyn Runnable>> {
-    let derived = derive_baselines(le, setup)?;
-    setup.baselines = Some(derived.clone());
+) -> Result<Built> {
+    let le = cx.le;
+    let derived = derive_baselines(cx, setup)?;
     // The exact model, for the model-based baselines: a second instance of the same MuJoCo model and options.
     let mut model = || -> Result<Box<dyn ArmDynamics + Send>, CoreError> {
         MujocoPlant::load(&ModelSource::Path(le.model_path()), &le.plant_options())
             .map(|p| Box::new(p) as Box<dyn ArmDynamics + Send>)
             .map_err(|e| CoreError::PlantSetup(ilnn_core::PlantError::Simulator(e.to_string())))
     };
-    build(&derived.config, &setup.reference, &mut model).map_err(|e| in_file(le, e))
+    let controller = build(&derived.config, &setup.reference, &mut model).map_err(|e| in_file(le, e))?;
+    let report = SetupReport { gains: cx.ilnn_gains.cloned(), baselines: Some(derived), ..SetupReport::default() };
+    Ok(Built { kind, controller, report })
 }

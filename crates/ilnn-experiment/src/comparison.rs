@@ -5,23 +5,25 @@ use std::path::{Path, PathBuf};
 
 use crate::curve::Curve;
 use crate::error::Result;
+use crate::kind::ControllerKind;
 use crate::loaded::LoadedExperiment;
 use crate::out_dir::OutDir;
 use crate::outcome::Outcome;
 use crate::output::write_outputs;
 use crate::plot::learning_curves;
-use crate::registry::ControllerKind;
+use crate::registry::Registry;
 
 /// The outcomes of [`crate::Experiment::compare`], in the order asked for.
 #[derive(Debug)]
 pub struct Comparison {
     outcomes: Vec<Outcome>,
     le: LoadedExperiment,
+    registry: Registry,
 }
 
 impl Comparison {
-    pub(crate) fn new(outcomes: Vec<Outcome>, le: LoadedExperiment) -> Self {
-        Self { outcomes, le }
+    pub(crate) fn new(outcomes: Vec<Outcome>, le: LoadedExperiment, registry: Registry) -> Self {
+        Self { outcomes, le, registry }
     }
 
     /// Every controller's outcome.
@@ -68,7 +70,7 @@ impl Comparison {
                 s.run.controller.clone(),
                 s.final_max_abs_error.map_or(String::new(), |v| v.to_string()),
                 s.peak_torque.to_string(),
-                feedback(&self.le, &s.run.controller),
+                feedback(&self.registry, &self.le, &s.run.controller),
             ])?;
         }
         Ok(w.into_inner()?)
@@ -107,7 +109,7 @@ impl Comparison {
 }
 
 /// The feedback gains controller `name` ran with, as `key=[values]` pairs (units in docs/config.md).
-fn feedback(le: &LoadedExperiment, name: &str) -> String {
-    let entry = le.registry.parse(name).ok().and_then(|k| le.registry.get(k));
+fn feedback(registry: &Registry, le: &LoadedExperiment, name: &str) -> String {
+    let entry = registry.parse(name).ok().and_then(|k| registry.get(k));
     entry.map(|e| e.describe_feedback(le)).unwrap_or_default()
 }

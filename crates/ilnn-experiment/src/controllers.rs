@@ -1,15 +1,20 @@
-//! Any controller of the experiment's registry, built for the experiment.
+//! Any controller of a registry, built for an experiment, with its warnings and its derived settings.
 
 use crate::error::{Result, input};
-use crate::loaded::LoadedExperiment;
-use crate::registry::ControllerKind;
-use crate::runnable::Runnable;
-use crate::setup::Setup;
+use crate::kind::ControllerKind;
+use crate::registry::{BuildContext, ControllerEntry};
+use crate::setup::{Built, Setup};
 
-/// Build controller `kind` of the experiment's registry ([`LoadedExperiment::registry`]) for the experiment.
-pub fn build(kind: ControllerKind, le: &LoadedExperiment, setup: &mut Setup) -> Result<Box<dyn Runnable>> {
-    let entry = le.registry.get(kind).ok_or_else(|| {
-        input!("{}: unknown controller `{kind}`; choose from {}", le.path.display(), le.registry.names())
+/// Build controller `kind` of `cx.registry` for the experiment, a baseline with its feedback derived from
+/// `cx.ilnn_gains` ([`crate::ilnn_gain_choice`]); its report with its warnings and, for a baseline whose
+/// feedback was derived, its section as run. A `[baselines.*]` section no entry owns is refused first.
+pub fn build(kind: ControllerKind, cx: &BuildContext<'_>, setup: &mut Setup) -> Result<Built> {
+    let le = cx.le;
+    if let Some(e) = cx.registry.unknown_sections(&le.exp.baselines).first() {
+        return Err(input!("{}: {e}", le.path.display()));
+    }
+    let entry = cx.registry.get(kind).ok_or_else(|| {
+        input!("{}: unknown controller `{kind}`; choose from {}", le.path.display(), cx.registry.names())
     })?;
     if !entry.task_space() && le.exp.task.is_some() {
         return Err(input!(
@@ -17,5 +22,18 @@ pub fn build(kind: ControllerKind, le: &LoadedExperiment, setup: &mut Setup) -> 
             le.path.display()
         ));
     }
-    entry.build(le, setup)
+    let mut built = entry.build(cx, setup)?;
+    built.report.warnings = entry.warnings(le, &built.report);
+    built.report.baseline_settings = derived_section(entry, &built);
+    Ok(built)
+}
+
+/// The entry's own section of the derived `[baselines]`, when any of its keys was derived.
+fn derived_section(entry: &dyn ControllerEntry, built: &Built) -> Option<serde_json::Value> {
+    let b = built.report.baselines.as_ref()?;
+    let prefix = format!("{}.", entry.section()?);
+    if !b.derived.iter().any(|k| k.starts_with(&prefix)) {
+        return None;
+    }
+    entry.section_json(&b.config)
 }

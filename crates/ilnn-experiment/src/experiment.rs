@@ -4,19 +4,23 @@
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
+use crate::baseline_setup::ilnn_gain_choice;
 use crate::checkpoint::{CheckpointSink, check_against, file_sha256, read_checkpoint, relative_base, write_checkpoint};
 use crate::comparison::Comparison;
 use crate::controllers::build;
 use crate::error::{Result, input};
-use crate::execute::{Executed, Observer, Silent, execute};
+use crate::execute::{Executed, Execution, execute};
 use crate::file::ExperimentConfig;
 use crate::ilnn_setup::record_gains;
+use crate::kind::ControllerKind;
 use crate::loaded::LoadedExperiment;
+use crate::observer::{Observer, Silent};
 use crate::out_dir::OutDir;
 use crate::outcome::Outcome;
 use crate::output::write_outputs;
-use crate::registry::{ControllerEntry, ControllerKind, Registry};
-use crate::setup::setup;
+use crate::registry::{BuildContext, ControllerEntry, Registry};
+use crate::setup::{Built, Setup, setup};
+use ilnn_core::GainChoice;
 
 /// An experiment, loaded and ready to run.
 ///
@@ -31,6 +35,7 @@ use crate::setup::setup;
 pub struct Experiment {
     le: LoadedExperiment,
     stop: Option<&'static AtomicBool>,
+    registry: Registry,
 }
 
 impl Experiment {
@@ -60,7 +65,7 @@ impl Experiment {
 
     /// An experiment from a [`LoadedExperiment`].
     pub fn from_loaded(le: LoadedExperiment) -> Self {
-        Self { le, stop: None }
+        Self { le, stop: None, registry: Registry::builtin() }
     }
 
     /// Run `trials` trials in all instead of the file's.
@@ -73,13 +78,13 @@ impl Experiment {
     /// ([`crate::BaselineEntry`]) or any [`ControllerEntry`]; refused when its name or section is taken. Its
     /// `[baselines.<section>]` is read from the experiment.
     pub fn with_controller(mut self, entry: impl ControllerEntry + 'static) -> Result<Self> {
-        self.le.registry = self.le.registry.with(entry)?;
+        self.registry = self.registry.with(entry)?;
         Ok(self)
     }
 
     /// The controllers it can run.
     pub fn registry(&self) -> &Registry {
-        &self.le.registry
+        &self.registry
     }
 
     /// Run even when given gains break the sample-rate margin (they are refused otherwise, as bad input).
@@ -114,9 +119,9 @@ impl Experiment {
     pub fn run_controller(&self, kind: ControllerKind, observer: &mut dyn Observer) -> Result<Outcome> {
         let mut le = self.le.clone();
         let mut s = setup(&le)?;
-        let mut ctrl = build(kind, &le, &mut s)?;
-        record_gains(&mut le, &s);
-        let ex = execute(&le, &mut s, ctrl.as_mut(), observer, self.stop, None, None)?;
+        let mut built = build_for(kind, &self.registry, &le, &mut s, &mut None)?;
+        record_gains(&mut le, &built.report);
+        let ex = execute(in_memory(&le, &mut s, &mut built, self.stop), observer)?;
         Ok(Outcome::new(ex, le, None))
     }
 
@@ -126,8 +131,8 @@ impl Experiment {
     pub fn run_saving(&self, out: &Path, force: bool, observer: &mut dyn Observer) -> Result<Outcome> {
         let mut le = self.le.clone();
         let mut s = setup(&le)?;
-        let mut ctrl = build(ControllerKind::ILNN, &le, &mut s)?;
-        record_gains(&mut le, &s);
+        let mut built = build_for(ControllerKind::ILNN, &self.registry, &le, &mut s, &mut None)?;
+        record_gains(&mut le, &built.report);
         let dir = OutDir::create(out, force)?;
         // The folder is resumable from its first checkpoint on: the experiment is in it before that.
         dir.write("experiment.toml", toml::to_string(&le.exp)?.as_bytes())?;
@@ -137,7 +142,8 @@ impl Experiment {
             base_dir: relative_base(&le.base, out),
             model_sha256: Some(file_sha256(&le.model_path())?),
         };
-        let ex = execute(&le, &mut s, ctrl.as_mut(), observer, self.stop, None, Some(&sink))?;
+        let run = Execution { sink: Some(&sink), ..in_memory(&le, &mut s, &mut built, self.stop) };
+        let ex = execute(run, observer)?;
         save(le, ex, dir)
     }
 
@@ -145,30 +151,26 @@ impl Experiment {
     /// controller is built before any runs, so a bad setting fails before anything runs.
     pub fn compare(&self, kinds: &[ControllerKind], observer: &mut dyn Observer) -> Result<Comparison> {
         if kinds.is_empty() {
-            return Err(input!("no controllers to compare; choose from {}", self.le.registry.names()));
+            return Err(input!("no controllers to compare; choose from {}", self.registry.names()));
         }
         let mut le = self.le.clone();
         let mut runs = Vec::new();
-        // The ILNN's gain choice, which the baselines' feedback derives from, is searched for once.
+        // The ILNN's gain choice, which the baselines' feedback derives from, is made once.
         let mut chosen = None;
         for kind in kinds {
             let mut s = setup(&le)?;
-            s.gains.clone_from(&chosen);
-            let c = build(*kind, &le, &mut s)?;
-            if chosen.is_none() {
-                chosen.clone_from(&s.gains);
-            }
-            runs.push((s, c));
+            let built = build_for(*kind, &self.registry, &le, &mut s, &mut chosen)?;
+            runs.push((s, built));
         }
-        for (s, _) in &runs {
-            record_gains(&mut le, s);
+        for (_, built) in &runs {
+            record_gains(&mut le, &built.report);
         }
         let mut outcomes = Vec::new();
-        for (s, c) in runs.iter_mut() {
-            let ex = execute(&le, s, c.as_mut(), observer, self.stop, None, None)?;
+        for (s, built) in runs.iter_mut() {
+            let ex = execute(in_memory(&le, s, built, self.stop), observer)?;
             outcomes.push(Outcome::new(ex, le.clone(), None));
         }
-        Ok(Comparison::new(outcomes, le))
+        Ok(Comparison::new(outcomes, le, self.registry.clone()))
     }
 }
 
@@ -192,14 +194,13 @@ pub fn resume_with(
     observer: &mut dyn Observer,
     stop: Option<&'static AtomicBool>,
 ) -> Result<Outcome> {
-    let (cp, mut le, elapsed) = read_checkpoint(dir, trials)?;
-    le.registry = registry.clone();
+    let (cp, le, elapsed) = read_checkpoint(dir, trials)?;
     let mut s = setup(&le)?;
     check_against(&cp, &s, dir)?;
-    let kind = le.registry.parse(&cp.controller).map_err(|e: String| input!("{}: {e}", dir.display()))?;
-    let mut ctrl = build(kind, &le, &mut s)?;
+    let kind = registry.parse(&cp.controller).map_err(|e: String| input!("{}: {e}", dir.display()))?;
+    let mut built = build_for(kind, registry, &le, &mut s, &mut None)?;
     if cp.gains.is_some() {
-        s.gains.clone_from(&cp.gains);
+        built.report.gains.clone_from(&cp.gains);
     }
     let out = OutDir::open_live(dir)?;
     let sink = CheckpointSink {
@@ -208,8 +209,37 @@ pub fn resume_with(
         base_dir: cp.base_dir.clone(),
         model_sha256: cp.model_sha256.clone(),
     };
-    let ex = execute(&le, &mut s, ctrl.as_mut(), observer, stop, Some((cp, elapsed)), Some(&sink))?;
+    let run = Execution { resume: Some((cp, elapsed)), sink: Some(&sink), ..in_memory(&le, &mut s, &mut built, stop) };
+    let ex = execute(run, observer)?;
     save(le, ex, out)
+}
+
+/// The execution of `built` in memory, from the first trial.
+fn in_memory<'a>(
+    le: &'a LoadedExperiment,
+    setup: &'a mut Setup,
+    built: &'a mut Built,
+    stop: Option<&'a AtomicBool>,
+) -> Execution<'a> {
+    Execution { le, setup, built, stop, resume: None, sink: None }
+}
+
+/// Build controller `kind`; a baseline with its feedback derived from the ILNN's gain choice `chosen`, made
+/// once, when first needed (by the ILNN's own build, or as it would make it), and kept for the next.
+fn build_for(
+    kind: ControllerKind,
+    registry: &Registry,
+    le: &LoadedExperiment,
+    setup: &mut Setup,
+    chosen: &mut Option<Option<GainChoice>>,
+) -> Result<Built> {
+    if kind == ControllerKind::ILNN {
+        let built = build(kind, &BuildContext { le, registry, ilnn_gains: None }, setup)?;
+        chosen.get_or_insert_with(|| built.report.gains.clone());
+        return Ok(built);
+    }
+    let gains = chosen.get_or_insert_with(|| ilnn_gain_choice(le, setup)).clone();
+    build(kind, &BuildContext { le, registry, ilnn_gains: gains.as_ref() }, setup)
 }
 
 /// Write every output and the final checkpoint of a run into `out`, and commit the folder.

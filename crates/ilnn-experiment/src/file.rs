@@ -4,7 +4,7 @@ use ilnn_core::{IlnnConfig, ReferenceSpec, SegmentalConfig, TraceSelect};
 use ilnn_mujoco::MujocoPlantOptions;
 use serde::{Deserialize, Serialize};
 
-use crate::registry::BaselinesConfig;
+use crate::baselines_config::BaselinesConfig;
 
 /// The plant section (`[plant]`): the model file, the plant's options, and whether the reference's velocities
 /// are made consistent with the integrator.

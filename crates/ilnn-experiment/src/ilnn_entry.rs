@@ -3,12 +3,14 @@
 
 use ilnn_core::{ConfigError, CoreError, ExactModel, FeedbackScale, Formulation, Ilnn, IlnnConfig, Reference};
 
+use crate::baselines_config::BaselinesConfig;
 use crate::error::Result;
 use crate::ilnn_setup::build_ilnn;
+use crate::kind::ControllerKind;
 use crate::loaded::LoadedExperiment;
-use crate::registry::{BaselinesConfig, ControllerEntry, ControllerKind};
+use crate::registry::{BuildContext, ControllerEntry};
 use crate::runnable::Runnable;
-use crate::setup::Setup;
+use crate::setup::{Built, Setup, SetupReport};
 
 /// The iterative learning neural network controller's entry.
 pub(crate) struct IlnnEntry;
@@ -57,8 +59,28 @@ impl ControllerEntry for IlnnEntry {
         }
     }
 
-    fn build(&self, le: &LoadedExperiment, setup: &mut Setup) -> Result<Box<dyn Runnable>> {
-        Ok(Box::new(build_ilnn(le, setup)?))
+    fn build(&self, cx: &BuildContext<'_>, setup: &mut Setup) -> Result<Built> {
+        let (ilnn, report) = build_ilnn(cx.le, setup)?;
+        Ok(Built { kind: ControllerKind::ILNN, controller: Box::new(ilnn), report })
+    }
+
+    /// The scenario against the deadzone, the plant's, the margin's verdict, and gains that miss the
+    /// safety factor.
+    fn warnings(&self, le: &LoadedExperiment, report: &SetupReport) -> Vec<String> {
+        let mut warnings = scenario_warnings(le);
+        warnings.extend(le.plant_warnings());
+        warnings.extend(report.margin.and_then(|m| m.verdict()));
+        if let Some(g) = report.gains.as_ref().filter(|g| !g.within_safety) {
+            warnings.push(format!(
+                "no gains of the automatic family keep the safety factor (contraction ≤ {}, gain margin {}) at \
+                 every posture checked; using the least bad: {}; give a closer nominal (`controller.nominal`) or a \
+                 shorter `plant.control_period`",
+                g.safety.contraction,
+                g.safety.gain_margin,
+                g.describe()
+            ));
+        }
+        warnings
     }
 
     fn build_default(
@@ -68,5 +90,27 @@ impl ControllerEntry for IlnnEntry {
     ) -> std::result::Result<Box<dyn Runnable>, CoreError> {
         let dof = reference.dof;
         Ok(Box::new(Ilnn::new(IlnnConfig::default().validate(dof, dof)?, reference)?))
+    }
+}
+
+/// Warnings about the scenario against the ILNN's deadzone (the theory needs every trial to start inside the
+/// deadzone).
+fn scenario_warnings(le: &LoadedExperiment) -> Vec<String> {
+    let Some(sc) = &le.exp.scenario else { return vec![] };
+    let c = &le.exp.controller;
+    let eps = c.deadzone.iter().copied().fold(f64::INFINITY, f64::min);
+    let bound = match &c.formulation {
+        Formulation::Composite { lambda, .. } => {
+            sc.initial_error_qd + lambda.iter().copied().fold(0.0, f64::max) * sc.initial_error_q
+        }
+        Formulation::Literal { .. } => sc.initial_error_q.max(sc.initial_error_qd),
+    };
+    if bound > eps {
+        vec![format!(
+            "initial-state errors up to {bound:.3e} (in the units of the learning error) exceed the deadzone ε = {eps:.3e}: \
+             trials do not start inside the deadzone, so the error cannot settle at the deadzone floor"
+        )]
+    } else {
+        vec![]
     }
 }

@@ -9,12 +9,12 @@ use ilnn_mujoco::{ModelSource, MujocoError, MujocoPlant};
 
 use crate::error::Result;
 use crate::loaded::LoadedExperiment;
-use crate::setup::{Setup, in_file};
+use crate::setup::{RunLoopModel, Setup, SetupReport, in_file};
 
 /// Build the ILNN for the experiment: its settings as [`ilnn_settings`] derives them, and, for a nominal
-/// along the path, each network's `Ĝ_0[k]` from the model.
-pub fn build_ilnn(le: &LoadedExperiment, setup: &mut Setup) -> Result<Ilnn> {
-    let (settings, along) = ilnn_settings(le, setup)?;
+/// along the path, each network's `Ĝ_0[k]` from the model; with what was derived.
+pub fn build_ilnn(le: &LoadedExperiment, setup: &mut Setup) -> Result<(Ilnn, SetupReport)> {
+    let IlnnDerived { settings, along, report } = ilnn_settings(le, setup)?;
     let mut ilnn = Ilnn::new(settings, &setup.reference).map_err(|e| in_file(le, e))?;
     if let Some((diagonal, scale)) = along
         && le.exp.task.is_none()
@@ -32,7 +32,7 @@ pub fn build_ilnn(le: &LoadedExperiment, setup: &mut Setup) -> Result<Ilnn> {
             MujocoPlant::load(&ModelSource::Path(le.model_path()), &le.plant_options()).map_err(|e| in_file(le, e))?;
         ilnn.set_nominal_model(Box::new(ModelNominal { plant: model, diagonal }), scale);
     }
-    Ok(ilnn)
+    Ok((ilnn, report))
 }
 
 /// `scale · M(q)⁻¹` (or its diagonal form) at posture `q`, row-major, as `n` tracked rows: the literal
@@ -63,27 +63,77 @@ fn with_position_rows(rows: Vec<Vec<f64>>, n: usize) -> Vec<Vec<f64>> {
 /// Postures along the reference at which the automatic gains are checked (evenly spaced samples).
 pub const GAIN_POSTURES: usize = 16;
 
-/// The ILNN's validated settings for the experiment's plant (a `model` nominal derived from it at the
-/// initial posture, the gains the file does not give chosen from the model and the sample period), with
-/// `(diagonal, scale)` when `nominal.along_path` asks for the model along the path. Sets `setup.margin`, the
-/// sample-rate margin against the plant's true input matrix at the initial posture, and `setup.gains`.
+/// The ILNN's settings for an experiment's plant, and what was derived for them.
+pub struct IlnnDerived {
+    /// The validated settings.
+    pub settings: IlnnSettings,
+    /// `(diagonal, scale)` when `nominal.along_path` asks for the model along the path.
+    pub along: Option<(bool, f64)>,
+    /// The margin, the predicted contraction, the loop model, the gains chosen and the projection band.
+    pub report: SetupReport,
+}
+
+/// The ILNN's validated settings for the experiment's plant: a `model` nominal derived from it at the
+/// initial posture, the gains the file does not give chosen from the model and the sample period, and the
+/// figures of the loop as run (the sample-rate margin against the plant's true input matrix at the initial
+/// posture, the predicted contraction, the loop model).
 ///
 /// Given gains that break that margin (contraction above 1.05 or an unstable feedback) are refused with
 /// the largest safe values, unless `le.allow_unstable`.
-pub fn ilnn_settings(le: &LoadedExperiment, setup: &mut Setup) -> Result<(IlnnSettings, Option<(bool, f64)>)> {
+pub fn ilnn_settings(le: &LoadedExperiment, setup: &mut Setup) -> Result<IlnnDerived> {
     let (n, m) = (setup.plant.tracked(), setup.plant.input_dim());
-    let mut cfg = le.exp.controller.clone();
-    let rows_n = tracked_rows(le, n);
+    let mut report = SetupReport::default();
     let q0: Vec<f64> = setup.x0[setup.x0.len() - 2 * m..setup.x0.len() - m].to_vec();
-    let along = match cfg.nominal {
+    let along = match le.exp.controller.nominal {
         NominalG::Model { along_path: true, diagonal, scale } => Some((diagonal, scale)),
         _ => None,
     };
+    let (mut cfg, template) = resolved_config(le, setup, &q0)?;
+    if template.margin_applies() && !le.given.all_given() {
+        report.gains = hand_model_gains(le, setup, &template, &q0, along)?;
+        if let Some(c) = &report.gains {
+            set_choice(&mut cfg, c);
+        }
+    }
+    report.sv_band = (!le.sv_band_given).then_some(cfg.sv_band);
+    let mut settings = cfg.validate(n, m).map_err(|e| in_file(le, e))?;
+    // The plant's own loop (its `Ĝ_0⁺` does not depend on the gains, so it serves every gain choice), and its
+    // margin once the gains are final.
+    let plant_loop = plant_linearisation(le, setup, &settings).and_then(|(f, b)| settings.sampled_loop(f, &b));
+    let mut plant_margin = None;
+    if let Some(lp) = &plant_loop {
+        (settings, plant_margin) = gains_on_the_plant(le, setup, &mut cfg, settings, lp, &mut report.gains)?;
+    }
+    settings.check_against(&setup.reference, setup.plant.state_dim()).map_err(|e| in_file(le, e))?;
+    check_segmental_precision(le, &settings)?;
+    let g_true = setup.plant.input_matrix(&q0, false).map_err(|e| in_file(le, e))?;
+    loop_figures(le, setup, &settings, plant_loop, plant_margin, &g_true, &mut report)?;
+    if let Some(margin) = report.margin
+        && margin.verdict().is_some()
+        && !le.allow_unstable
+        && given_any(&le.given)
+    {
+        let period = (setup.plant.sample_period(), setup.plant.velocity_weight());
+        return Err(in_file(le, refusal(&settings, &le.given, &setup.reference, &g_true, period, &margin)));
+    }
+    Ok(IlnnDerived { settings, along, report })
+}
+
+/// The file's `[controller]` with a `model` nominal taken from the plant at `q0` and, when the file gives
+/// none, the projection band set around it; and its settings validated with the gains as they stand (`Ĝ_0`
+/// does not depend on the gains, so they give `A_p` for the gain search).
+fn resolved_config(
+    le: &LoadedExperiment,
+    setup: &mut Setup,
+    q0: &[f64],
+) -> Result<(ilnn_core::IlnnConfig, IlnnSettings)> {
+    let (n, m) = (setup.plant.tracked(), setup.plant.input_dim());
+    let mut cfg = le.exp.controller.clone();
     if let NominalG::Model { diagonal, .. } = cfg.nominal {
-        let rows = setup.plant.input_matrix(&q0, diagonal).map_err(|e| in_file(le, e))?;
+        let rows = setup.plant.input_matrix(q0, diagonal).map_err(|e| in_file(le, e))?;
+        let rows_n = tracked_rows(le, n);
         cfg.resolve_nominal(|_| with_position_rows(rows, rows_n));
     }
-    // Ĝ_0 does not depend on the gains: validate once (with the gains as they stand) to get A_p.
     let mut template = cfg.validate(n, m).map_err(|e| in_file(le, e))?;
     if !le.sv_band_given
         && let Some(band) = template.band_around_nominal()
@@ -91,48 +141,48 @@ pub fn ilnn_settings(le: &LoadedExperiment, setup: &mut Setup) -> Result<(IlnnSe
         cfg.sv_band = band;
         template = cfg.validate(n, m).map_err(|e| in_file(le, e))?;
     }
+    Ok((cfg, template))
+}
+
+/// The gains the file does not give, chosen on the hand model of the loop ([`choose_gains`]) at the initial
+/// posture `q0` and, in joint space, at [`GAIN_POSTURES`] postures along the reference.
+fn hand_model_gains(
+    le: &LoadedExperiment,
+    setup: &mut Setup,
+    template: &IlnnSettings,
+    q0: &[f64],
+    along: Option<(bool, f64)>,
+) -> Result<Option<ilnn_core::GainChoice>> {
     let period = setup.plant.sample_period();
     let vw = setup.plant.velocity_weight();
-    let g_true = setup.plant.input_matrix(&q0, false).map_err(|e| in_file(le, e))?;
-    if template.margin_applies() && !le.given.all_given() {
-        let mut postures: Vec<Vec<f64>> = vec![q0.clone()];
-        if le.exp.task.is_none() {
-            let r = &setup.reference;
-            let last = r.intervals();
-            for p in 1..GAIN_POSTURES {
-                postures.push(r.q_at(p * last / (GAIN_POSTURES - 1)).to_vec());
+    let rows_n = tracked_rows(le, setup.plant.tracked());
+    let mut postures: Vec<Vec<f64>> = vec![q0.to_vec()];
+    if le.exp.task.is_none() {
+        let r = &setup.reference;
+        let last = r.intervals();
+        for p in 1..GAIN_POSTURES {
+            postures.push(r.q_at(p * last / (GAIN_POSTURES - 1)).to_vec());
+        }
+    }
+    let joint_along = along.filter(|_| le.exp.task.is_none());
+    let mut a_list = Vec::new();
+    for q in &postures {
+        let g = setup.plant.input_matrix(q, false).map_err(|e| in_file(le, e))?;
+        let a = match joint_along {
+            Some((diagonal, scale)) => {
+                let g0 = nominal_at(&mut setup.plant, q, diagonal, scale, rows_n).map_err(|e| in_file(le, e))?;
+                template.loop_input_with(&g, &g0, period)
             }
-        }
-        let joint_along = along.filter(|_| le.exp.task.is_none());
-        let mut a_list = Vec::new();
-        for q in &postures {
-            let g = setup.plant.input_matrix(q, false).map_err(|e| in_file(le, e))?;
-            let a = match joint_along {
-                Some((diagonal, scale)) => {
-                    let g0 = nominal_at(&mut setup.plant, q, diagonal, scale, rows_n).map_err(|e| in_file(le, e))?;
-                    template.loop_input_with(&g, &g0, period)
-                }
-                None => template.loop_input(&g, period),
-            };
-            a_list.extend(a);
-        }
-        let choice = choose_gains(&template, &le.given, &setup.reference, &a_list, period, vw, Safety::default())
-            .map_err(|e| in_file(le, e))?;
-        if let Some(c) = &choice {
-            set_gains(&mut cfg, [&c.lambda, &c.kp, &c.kd, &c.gamma, &c.gamma_f]);
-        }
-        setup.gains = choice;
+            None => template.loop_input(&g, period),
+        };
+        a_list.extend(a);
     }
-    setup.sv_band = (!le.sv_band_given).then_some(cfg.sv_band);
-    let mut settings = cfg.validate(n, m).map_err(|e| in_file(le, e))?;
-    // The plant's own loop (its `Ĝ_0⁺` does not depend on the gains, so it serves every gain choice), and its
-    // margin once the gains are final.
-    let plant_loop = plant_linearisation(le, setup, &settings).and_then(|(f, b)| settings.sampled_loop(f, &b));
-    let mut plant_margin = None;
-    if let Some(lp) = &plant_loop {
-        (settings, plant_margin) = gains_on_the_plant(le, setup, &mut cfg, settings, lp)?;
-    }
-    settings.check_against(&setup.reference, setup.plant.state_dim()).map_err(|e| in_file(le, e))?;
+    choose_gains(template, &le.given, &setup.reference, &a_list, period, vw, Safety::default())
+        .map_err(|e| in_file(le, e))
+}
+
+/// `segmental.precision` must lie above the floor the deadzone lets the error settle at.
+fn check_segmental_precision(le: &LoadedExperiment, settings: &IlnnSettings) -> Result<()> {
     if let (Some(seg), Some(floor)) = (&le.exp.segmental, settings.error_floor())
         && seg.precision < floor
     {
@@ -147,7 +197,23 @@ pub fn ilnn_settings(le: &LoadedExperiment, setup: &mut Setup) -> Result<(IlnnSe
             ),
         ));
     }
-    // The figures are of the plant's own loop where it could be linearised, else of the hand model's.
+    Ok(())
+}
+
+/// The figures of the loop as run, into `report`: of the plant's own loop `plant_loop` where it could be
+/// linearised (with its margin `plant_margin` when already computed), else of the hand model's at the true
+/// input matrix `g_true`.
+fn loop_figures(
+    le: &LoadedExperiment,
+    setup: &Setup,
+    settings: &IlnnSettings,
+    plant_loop: Option<ilnn_core::SampledLoop>,
+    plant_margin: Option<ilnn_core::SampleRateMargin>,
+    g_true: &[Vec<f64>],
+    report: &mut SetupReport,
+) -> Result<()> {
+    let period = setup.plant.sample_period();
+    let vw = setup.plant.velocity_weight();
     let gains = settings.loop_gains(&setup.reference).map_err(|e| in_file(le, e))?;
     let (lp, margin) = match (plant_loop, &gains) {
         (Some(lp), Some(g)) => {
@@ -158,29 +224,19 @@ pub fn ilnn_settings(le: &LoadedExperiment, setup: &mut Setup) -> Result<(IlnnSe
             (Some(lp), Some(margin))
         }
         _ => (
-            settings.loop_input(&g_true, period).map(|a| ilnn_core::SampledLoop::double_integrator(&a, period, vw)),
-            settings.sample_rate_margin_with(&setup.reference, &g_true, period, vw).map_err(|e| in_file(le, e))?,
+            settings.loop_input(g_true, period).map(|a| ilnn_core::SampledLoop::double_integrator(&a, period, vw)),
+            settings.sample_rate_margin_with(&setup.reference, g_true, period, vw).map_err(|e| in_file(le, e))?,
         ),
     };
-    setup.margin = margin;
+    report.margin = margin;
     if let (Some(lp), Some(g)) = (&lp, &gains) {
-        setup.predicted_contraction = band_contraction(lp, g, &setup.reference);
+        report.predicted_contraction = band_contraction(lp, g, &setup.reference);
         if le.exp.task.is_none() {
-            setup.loop_model = Some(crate::setup::RunLoopModel {
-                plant: lp.clone(),
-                gains: g.clone(),
-                deadzone: settings.deadzone().to_vec(),
-            });
+            report.loop_model =
+                Some(RunLoopModel { plant: lp.clone(), gains: g.clone(), deadzone: settings.deadzone().to_vec() });
         }
     }
-    if let Some(margin) = setup.margin
-        && margin.verdict().is_some()
-        && !le.allow_unstable
-        && given_any(&le.given)
-    {
-        return Err(in_file(le, refusal(&settings, &le.given, &setup.reference, &g_true, (period, vw), &margin)));
-    }
-    Ok((settings, along))
+    Ok(())
 }
 
 /// Most MuJoCo steps the plant's loop model may take (a central difference per state and input component).
@@ -221,16 +277,17 @@ pub const HAND_MODEL_AGREES: f64 = 1.25;
 /// Where gains were chosen on the hand model and the plant's own loop `lp` finds them more than
 /// [`HAND_MODEL_AGREES`] times slower, choose them again on the plant's model
 /// ([`ilnn_core::plant_gains::choose_gains_on_plant`]) and keep that choice where it contracts faster over
-/// the motion's band. Where the two models agree the hand model's choice stands (its fast path). The
-/// settings to run with, and their margin on `lp` when it was computed here (the gains kept).
+/// the motion's band (replacing `chosen`). Where the two models agree the hand model's choice stands (its
+/// fast path). The settings to run with, and their margin on `lp` when it was computed here (the gains kept).
 fn gains_on_the_plant(
     le: &LoadedExperiment,
-    setup: &mut Setup,
+    setup: &Setup,
     cfg: &mut ilnn_core::IlnnConfig,
     settings: IlnnSettings,
     lp: &ilnn_core::SampledLoop,
+    chosen: &mut Option<ilnn_core::GainChoice>,
 ) -> Result<(IlnnSettings, Option<ilnn_core::SampleRateMargin>)> {
-    let Some(hand) = &setup.gains else { return Ok((settings, None)) };
+    let Some(hand) = chosen.as_ref() else { return Ok((settings, None)) };
     let err = |e| in_file(le, e);
     let reference = &setup.reference;
     let Some(hand_gains) = settings.loop_gains(reference).map_err(err)? else { return Ok((settings, None)) };
@@ -247,32 +304,37 @@ fn gains_on_the_plant(
         return kept(settings);
     };
     let mut tried = cfg.clone();
-    set_gains(&mut tried, [&c.lambda, &c.kp, &c.kd, &c.gamma, &c.gamma_f]);
+    set_choice(&mut tried, &c);
     let tried_settings = tried.validate(settings.n, settings.m).map_err(err)?;
     let band = |g: Option<ilnn_core::LoopGains>| g.and_then(|g| band_contraction(lp, &g, reference));
     let (now, then) = (band(Some(hand_gains)), band(tried_settings.loop_gains(reference).map_err(err)?));
     match (now, then) {
         (Some(now), Some(then)) if then < now => {
             *cfg = tried;
-            setup.gains = Some(c);
+            *chosen = Some(c);
             Ok((tried_settings, None))
         }
         _ => kept(settings),
     }
 }
 
-/// Write the gains chosen for `setup` into the experiment, so that its saved `experiment.toml` gives them
+/// Write what a build derived (`report`) into the experiment, so that its saved `experiment.toml` gives it
 /// explicitly (a rerun or a resume uses the same numbers).
-pub fn record_gains(le: &mut LoadedExperiment, setup: &Setup) {
-    if let Some(b) = &setup.baselines {
+pub fn record_gains(le: &mut LoadedExperiment, report: &SetupReport) {
+    if let Some(b) = &report.baselines {
         le.exp.baselines = b.config.clone();
     }
-    if let Some(band) = setup.sv_band {
+    if let Some(band) = report.sv_band {
         le.exp.controller.sv_band = band;
     }
-    if let Some(c) = &setup.gains {
-        set_gains(&mut le.exp.controller, [&c.lambda, &c.kp, &c.kd, &c.gamma, &c.gamma_f]);
+    if let Some(c) = &report.gains {
+        set_choice(&mut le.exp.controller, c);
     }
+}
+
+/// Write a gain choice into a config.
+fn set_choice(cfg: &mut ilnn_core::IlnnConfig, c: &ilnn_core::GainChoice) {
+    set_gains(cfg, [&c.lambda, &c.kp, &c.kd, &c.gamma, &c.gamma_f]);
 }
 
 /// Write the five gain vectors `(Λ, K_p, K_d, Γ, Γ_f)` into a composite config.

@@ -30,6 +30,8 @@ pub struct ReadmeDoctests;
 
 mod baseline_entry;
 mod baseline_setup;
+mod baselines_config;
+mod builtin;
 mod checkpoint;
 mod comparison;
 mod controllers;
@@ -42,7 +44,9 @@ mod folder_lock;
 mod ilnn_entry;
 mod ilnn_setup;
 mod journal;
+mod kind;
 mod loaded;
+mod observer;
 mod out_dir;
 mod outcome;
 mod output;
@@ -50,6 +54,7 @@ mod paths;
 mod plot;
 mod registry;
 mod runnable;
+mod saving;
 mod setup;
 mod summary;
 mod sweep;
@@ -60,7 +65,8 @@ mod tracked;
 mod validate;
 
 pub use baseline_entry::BaselineEntry;
-pub use baseline_setup::derive_baselines;
+pub use baseline_setup::{derive_baselines, ilnn_gain_choice};
+pub use baselines_config::BaselinesConfig;
 pub use checkpoint::{
     Checkpoint, CheckpointSink, check_against, checkpoint_bytes, file_sha256, parse_checkpoint, read_checkpoint,
     relative_base, write_checkpoint,
@@ -69,20 +75,22 @@ pub use comparison::Comparison;
 pub use controllers::build;
 pub use curve::{CURVE_POINTS, Curve, CurveBuilder, read_curve};
 pub use error::{ExperimentError, Result};
-pub use execute::{Executed, Observer, Silent, Started, execute};
+pub use execute::{Executed, Execution, execute};
 pub use experiment::{Experiment, resume, resume_with};
 pub use file::{ExperimentConfig, InitialState, OutputConfig, PlantConfig, TaskConfig};
 pub use folder_lock::FolderLock;
-pub use ilnn_setup::{GAIN_POSTURES, build_ilnn, ilnn_settings, record_gains};
+pub use ilnn_setup::{GAIN_POSTURES, IlnnDerived, build_ilnn, ilnn_settings, record_gains};
 pub use journal::{JournalMark, TrialJournal, for_each_trial, read_trials, trials_csv};
+pub use kind::ControllerKind;
 pub use loaded::LoadedExperiment;
+pub use observer::{Observer, Silent, Started};
 pub use out_dir::{OutDir, write_atomic};
 pub use outcome::Outcome;
 pub use output::write_outputs;
 pub use plot::{learning_curves, path_plot, trace_plots};
-pub use registry::{BaselinesConfig, ControllerEntry, ControllerKind, Registry};
+pub use registry::{BuildContext, ControllerEntry, Registry};
 pub use runnable::{Runnable, Timed};
-pub use setup::{BaselineDerivation, Setup, in_file, setup, setup_with};
+pub use setup::{BaselineDerivation, Built, RunLoopModel, Setup, SetupReport, in_file, setup, setup_with};
 pub use summary::{
     CONTRACTION_MIN_PAIRS, CONTRACTION_TOLERANCE, FailureInfo, MeasuredContraction, RunInfo, SegmentalInfo, Summary,
     SummaryContext, Timing,
@@ -91,7 +99,7 @@ pub use sweep::{Grid, PointRecord, PointStatus, Sweep, SweepSpec, shard_points, 
 pub use table_edits::apply_override;
 pub use trace_csv::trace_csv;
 pub use tracked::Tracked;
-pub use validate::validate;
+pub use validate::{validate, validate_with};
 
 /// ilnn-core, re-exported: one dependency gives the whole API.
 pub use ilnn_core as core;

@@ -8,7 +8,6 @@ use ilnn_mujoco::{ModelSource, MujocoPlant, MujocoPlantOptions};
 
 use crate::error::{Result, input};
 use crate::file::ExperimentConfig;
-use crate::registry::Registry;
 use crate::table_edits::{apply_override, apply_preset, default_formulation_kind, default_nominal_kind, given_gains};
 use crate::toml_keys::toml_error;
 
@@ -31,8 +30,6 @@ pub struct LoadedExperiment {
     /// The `[baselines.*]` keys the file gives, as `pd.kp` (the feedback gains not given are derived from the
     /// model and the sample period, `baseline_setup`).
     pub baseline_keys: Vec<String>,
-    /// The controllers it can run ([`Registry::builtin`] unless more were registered).
-    pub registry: Registry,
 }
 
 impl LoadedExperiment {
@@ -114,16 +111,7 @@ impl LoadedExperiment {
             let along_path = exp.task.is_none();
             exp.controller.nominal = NominalG::Model { scale: 1.0, diagonal: false, along_path };
         }
-        Ok(Self {
-            path: path.to_path_buf(),
-            base,
-            exp,
-            given,
-            allow_unstable: false,
-            sv_band_given,
-            baseline_keys,
-            registry: Registry::builtin(),
-        })
+        Ok(Self { path: path.to_path_buf(), base, exp, given, allow_unstable: false, sv_band_given, baseline_keys })
     }
 
     /// What the experiment tracks: a site's position when it has a `[task]`, else the joints.
@@ -183,9 +171,6 @@ impl LoadedExperiment {
         opts.validate().map_err(|e| input!("{}: {e}", self.path.display()))?;
         if let Some(s) = &self.exp.segmental {
             s.validate().map_err(|e| input!("{}: {e}", self.path.display()))?;
-        }
-        if let Some(e) = self.registry.unknown_sections(&self.exp.baselines).first() {
-            return Err(input!("{}: {e}", self.path.display()));
         }
         Ok(())
     }

@@ -174,13 +174,20 @@ pub fn trace_plots(
     tracked: Tracked,
     out: impl Fn(&str) -> std::path::PathBuf,
 ) -> Result<()> {
+    let Some((_, first)) = traces.first() else { return Ok(()) };
+    let t_end = traces.iter().map(|(_, tr)| tr.samples()).max().unwrap_or(1) as f64 * first.period;
+    tracking_plot(traces, title, tracked, t_end, &out("tracking.svg"))?;
+    error_plot(traces, title, tracked, t_end, &out("error.svg"))?;
+    torque_plot(traces, title, t_end, &out("torque.svg"))
+}
+
+/// `tracking.svg`: one panel per tracked coordinate, `q_d` of the first trace and `q` of each, up to
+/// `t_end` s.
+fn tracking_plot(traces: &Traces<'_>, title: &str, tracked: Tracked, t_end: f64, path: &Path) -> Result<()> {
     let (sym, unit) = (tracked.symbol(), tracked.unit());
     let Some((_, first)) = traces.first() else { return Ok(()) };
-    let (dof, m, t) = (first.dof, first.m, first.period);
-    let t_end = traces.iter().map(|(_, tr)| tr.samples()).max().unwrap_or(1) as f64 * t;
-    // Tracking: one panel per joint.
-    let path = out("tracking.svg");
-    let root = SVGBackend::new(&path, (900, 60 + 260 * dof as u32)).into_drawing_area();
+    let (dof, t) = (first.dof, first.period);
+    let root = SVGBackend::new(path, (900, 60 + 260 * dof as u32)).into_drawing_area();
     root.fill(&WHITE)?;
     let root = root.titled(&format!("{title}: tracking"), ("sans-serif", 20))?;
     for (j, area) in root.split_evenly((dof, 1)).iter().enumerate() {
@@ -204,9 +211,15 @@ pub fn trace_plots(
         legend!(c);
     }
     root.present()?;
-    // Error over time (log).
-    let path = out("error.svg");
-    let root = SVGBackend::new(&path, (900, 420)).into_drawing_area();
+    Ok(())
+}
+
+/// `error.svg`: `max_j |q_d − q|` of each trace over time, on a log scale.
+fn error_plot(traces: &Traces<'_>, title: &str, tracked: Tracked, t_end: f64, path: &Path) -> Result<()> {
+    let (sym, unit) = (tracked.symbol(), tracked.unit());
+    let Some((_, first)) = traces.first() else { return Ok(()) };
+    let t = first.period;
+    let root = SVGBackend::new(path, (900, 420)).into_drawing_area();
     root.fill(&WHITE)?;
     let err = |tr: &ilnn_core::Trace, k: usize| {
         (0..tr.dof).map(|j| (tr.q_des[k * tr.dof + j] - tr.q[k * tr.dof + j]).abs()).fold(0.0, f64::max)
@@ -232,9 +245,14 @@ pub fn trace_plots(
     }
     legend!(c);
     root.present()?;
-    // Torque over time: one panel per input.
-    let path = out("torque.svg");
-    let root = SVGBackend::new(&path, (900, 60 + 240 * m as u32)).into_drawing_area();
+    Ok(())
+}
+
+/// `torque.svg`: one panel per input, `u` of each trace over time.
+fn torque_plot(traces: &Traces<'_>, title: &str, t_end: f64, path: &Path) -> Result<()> {
+    let Some((_, first)) = traces.first() else { return Ok(()) };
+    let (m, t) = (first.m, first.period);
+    let root = SVGBackend::new(path, (900, 60 + 240 * m as u32)).into_drawing_area();
     root.fill(&WHITE)?;
     let root = root.titled(&format!("{title}: torque"), ("sans-serif", 20))?;
     for (j, area) in root.split_evenly((m, 1)).iter().enumerate() {

@@ -3,70 +3,34 @@
 //! `validate`, `bench`, the conformance tests) iterates it, and a user's crate adds its own with
 //! [`Registry::with`] (or [`crate::Experiment::with_controller`]).
 //!
-//! A built-in baseline is its file in `ilnn_core::baselines` plus one line in the `baselines!` list below,
-//! which declares its typed `[baselines.<section>]` and its entry. A baseline of another crate is any
-//! [`ilnn_core::Baseline`] wrapped in [`BaselineEntry::new`]; its section is read from the file's
-//! `[baselines.<section>]` when it is registered.
+//! A built-in baseline is its file in `ilnn_core::baselines` plus one line in the list of
+//! `baselines_config.rs`, which declares its typed `[baselines.<section>]` and its entry. A baseline of
+//! another crate is any [`ilnn_core::Baseline`] wrapped in [`crate::BaselineEntry::new`]; its section is
+//! read from the file's `[baselines.<section>]` when it is registered.
 
-use std::collections::BTreeMap;
 use std::fmt;
-use std::str::FromStr;
 use std::sync::Arc;
 
-use ilnn_core::{ConfigError, CoreError, ExactModel, FeedbackScale, Reference};
-use serde::{Deserialize, Serialize};
+use ilnn_core::{ConfigError, CoreError, ExactModel, FeedbackScale, GainChoice, Reference};
 
-use crate::baseline_entry::BaselineEntry;
+use crate::baselines_config::BaselinesConfig;
 use crate::error::Result;
-use crate::ilnn_entry::IlnnEntry;
+use crate::kind::ControllerKind;
 use crate::loaded::LoadedExperiment;
 use crate::runnable::Runnable;
-use crate::setup::Setup;
+use crate::setup::{Built, Setup, SetupReport};
 
-/// A controller an experiment can run, by its name on the command line and in outputs: a handle into a
-/// [`Registry`].
-///
-/// ```
-/// use ilnn_experiment::{ControllerKind, Registry};
-/// assert_eq!(Registry::builtin().parse("pd-ilc"), Ok(ControllerKind::PD_ILC));
-/// assert_eq!(ControllerKind::of::<ilnn_experiment::core::Pd>(), ControllerKind::PD);
-/// ```
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub struct ControllerKind(&'static str);
-
-impl ControllerKind {
-    /// The iterative learning neural network controller.
-    pub const ILNN: ControllerKind = ControllerKind("ilnn");
-
-    /// The kind of baseline `B` (its [`ilnn_core::Baseline::NAME`]).
-    pub fn of<B: ilnn_core::Baseline>() -> Self {
-        ControllerKind(B::NAME)
-    }
-
-    /// Its name on the command line and in outputs.
-    pub fn name(self) -> &'static str {
-        self.0
-    }
-}
-
-impl fmt::Display for ControllerKind {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.0)
-    }
-}
-
-impl FromStr for ControllerKind {
-    type Err = String;
-    /// A built-in controller by its name ([`Registry::parse`] of [`Registry::builtin`]).
-    ///
-    /// ```
-    /// use ilnn_experiment::ControllerKind;
-    /// assert_eq!("pd-ilc".parse::<ControllerKind>(), Ok(ControllerKind::PD_ILC));
-    /// assert!("lqr".parse::<ControllerKind>().unwrap_err().contains("ilnn, rbf, pd, pd-ilc, ct"));
-    /// ```
-    fn from_str(s: &str) -> std::result::Result<Self, String> {
-        Registry::builtin().parse(s)
-    }
+/// What a controller's build is given: the experiment, the registry it is built from (a baseline's
+/// derived feedback covers the sections of all its baselines, as `experiment.toml` records them), and the
+/// ILNN's gain choice for the experiment ([`crate::ilnn_gain_choice`]), which a baseline's feedback
+/// follows (the ILNN makes its own).
+pub struct BuildContext<'a> {
+    /// The experiment.
+    pub le: &'a LoadedExperiment,
+    /// The controllers it can run.
+    pub registry: &'a Registry,
+    /// The ILNN's gain choice, when one was made.
+    pub ilnn_gains: Option<&'a GainChoice>,
 }
 
 /// One controller of a [`Registry`]: its name, its config section, the check of that section, the
@@ -97,8 +61,12 @@ pub trait ControllerEntry: Send + Sync {
     fn section_json(&self, baselines: &BaselinesConfig) -> Option<serde_json::Value>;
     /// Its feedback gains as `key=[values] (units)` as the experiment runs it, for comparison tables.
     fn describe_feedback(&self, le: &LoadedExperiment) -> String;
-    /// Build it for the experiment set up in `setup` (which it may record what it derived in).
-    fn build(&self, le: &LoadedExperiment, setup: &mut Setup) -> Result<Box<dyn Runnable>>;
+    /// Build it for the experiment set up in `setup`, with what it derived.
+    fn build(&self, cx: &BuildContext<'_>, setup: &mut Setup) -> Result<Built>;
+    /// Its warnings about the set-up, given the build's `report` (by default the plant's).
+    fn warnings(&self, le: &LoadedExperiment, _report: &SetupReport) -> Vec<String> {
+        le.plant_warnings()
+    }
     /// Build it from its default settings for `reference` (joint space, as many inputs as tracked joints),
     /// with `model` the plant's exact model: for benchmarks and the conformance tests of every entry.
     fn build_default(
@@ -120,13 +88,12 @@ impl fmt::Debug for Registry {
     }
 }
 
-impl Default for Registry {
-    fn default() -> Self {
-        Self::builtin()
-    }
-}
-
 impl Registry {
+    /// A registry of `entries`, in order.
+    pub(crate) fn from_entries(entries: Vec<Arc<dyn ControllerEntry>>) -> Self {
+        Self { entries }
+    }
+
     /// This registry with `entry` added after the others; refused when its name or section is taken.
     ///
     /// ```
@@ -183,7 +150,7 @@ impl Registry {
     }
 
     /// The sections of `baselines` that no entry owns (a misspelt or unregistered baseline), refused by
-    /// [`LoadedExperiment::validate_top`] before anything runs.
+    /// every build and by `validate`, before anything runs.
     pub fn unknown_sections(&self, baselines: &BaselinesConfig) -> Vec<ConfigError> {
         let sections: Vec<&str> = self.entries().filter_map(|e| e.section()).collect();
         baselines
@@ -216,53 +183,6 @@ impl Registry {
         }
         Ok(set)
     }
-}
-
-macro_rules! baselines {
-    ($( $(#[$doc:meta])* $konst:ident, $section:ident: $ty:ty; )*) => {
-        /// Settings of the baselines (`[baselines.*]` of an experiment file), one section per baseline: the
-        /// built-in ones typed, those of registered controllers of other crates as TOML (`other`, read by
-        /// their entries).
-        #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
-        #[serde(default)]
-        pub struct BaselinesConfig {
-            $( $(#[$doc])* pub $section: <$ty as ilnn_core::Baseline>::Config, )*
-            /// The sections of baselines registered from other crates, by section name.
-            #[serde(flatten)]
-            pub other: BTreeMap<String, toml::Value>,
-        }
-
-        impl ControllerKind {
-            $( $(#[$doc])* pub const $konst: ControllerKind = ControllerKind(<$ty as ilnn_core::Baseline>::NAME); )*
-        }
-
-        impl Registry {
-            /// The ILNN and the built-in baselines.
-            pub fn builtin() -> Self {
-                Self {
-                    entries: vec![
-                        Arc::new(IlnnEntry),
-                        $( Arc::new(BaselineEntry::<$ty>::builtin(
-                            stringify!($section),
-                            |b| &b.$section,
-                            |b| &mut b.$section,
-                        )), )*
-                    ],
-                }
-            }
-        }
-    };
-}
-
-baselines! {
-    /// Adaptive RBF neural-network control.
-    RBF, rbf: ilnn_core::Rbf;
-    /// PD feedback.
-    PD, pd: ilnn_core::Pd;
-    /// PD-type iterative learning control.
-    PD_ILC, pd_ilc: ilnn_core::PdIlc;
-    /// Computed torque with the simulator's exact model.
-    CT, ct: ilnn_core::ComputedTorque;
 }
 
 #[cfg(test)]

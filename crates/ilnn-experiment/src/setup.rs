@@ -4,11 +4,15 @@ use ilnn_core::{Plant, Reference, SampleRateMargin};
 use ilnn_mujoco::MujocoPlant;
 use serde::Serialize;
 
+use crate::baselines_config::BaselinesConfig;
 use crate::error::{ExperimentError, Result, input};
+use crate::kind::ControllerKind;
 use crate::loaded::LoadedExperiment;
-use crate::registry::{BaselinesConfig, ControllerEntry};
+use crate::runnable::Runnable;
 
-/// Everything one controller's experiment needs.
+/// Everything one controller's experiment starts from: the plant, the reference and the initial state. The
+/// builders query the plant (which is why they borrow it mutably) but write nothing into it: what they
+/// derive comes back in their [`SetupReport`].
 pub struct Setup {
     /// The plant.
     pub plant: MujocoPlant,
@@ -16,22 +20,42 @@ pub struct Setup {
     pub reference: Reference,
     /// The initial state.
     pub x0: Vec<f64>,
-    /// The ILNN's sample-rate margin against the plant's true input matrix at the initial posture (set when
-    /// the ILNN is built; `None` for other controllers and where the linear model does not apply).
+}
+
+/// What building a controller derived from the model and the sample period, for the outputs.
+#[derive(Debug, Clone, Default)]
+pub struct SetupReport {
+    /// The ILNN's sample-rate margin against the plant's true input matrix at the initial posture (`None`
+    /// for other controllers and where the linear model does not apply).
     pub margin: Option<SampleRateMargin>,
     /// The ILNN's predicted per-trial contraction of a run's error: that of its loop over the motion's own
-    /// frequencies ([`ilnn_core::plant_gains::band_contraction`]; set with `margin`).
+    /// frequencies ([`ilnn_core::plant_gains::band_contraction`]; with `margin`).
     pub predicted_contraction: Option<f64>,
-    /// The ILNN's linear loop model as run, kept to model the trials after trial 0 (joint space; set with
+    /// The ILNN's linear loop model as run, kept to model the trials after trial 0 (joint space; with
     /// `margin`).
     pub loop_model: Option<RunLoopModel>,
-    /// The ILNN gains chosen from the model and the sample period (set when the ILNN is built and some gain
-    /// was not given).
+    /// The ILNN gains chosen from the model and the sample period (when some gain was not given): the
+    /// ILNN's own, or for a baseline those its feedback was derived from.
     pub gains: Option<ilnn_core::GainChoice>,
     /// The projection band set around the nominal (when the file gives none).
     pub sv_band: Option<[f64; 2]>,
-    /// The baselines' settings with their derived feedback gains (set when a baseline is built).
+    /// The baselines' settings with their derived feedback gains (a baseline's build).
     pub baselines: Option<BaselineDerivation>,
+    /// A baseline's own section as JSON, when some of its feedback gains were derived (for the summary and
+    /// the console).
+    pub baseline_settings: Option<serde_json::Value>,
+    /// The controller's warnings about the set-up ([`crate::ControllerEntry::warnings`]).
+    pub warnings: Vec<String>,
+}
+
+/// A controller built for an experiment, and what its build derived.
+pub struct Built {
+    /// Which controller it is.
+    pub kind: ControllerKind,
+    /// The controller.
+    pub controller: Box<dyn Runnable>,
+    /// What was derived.
+    pub report: SetupReport,
 }
 
 /// The ILNN's loop as its figures are computed: the plant's sampled loop, the loop gains and the deadzone.
@@ -104,19 +128,9 @@ pub fn setup_with(le: &LoadedExperiment, mut plant: MujocoPlant, mut reference: 
 }
 
 impl Setup {
-    /// The plant, reference and initial state, before any controller is built (nothing derived yet).
+    /// The plant, reference and initial state, before any controller is built.
     pub fn new(plant: MujocoPlant, reference: Reference, x0: Vec<f64>) -> Self {
-        Self {
-            plant,
-            reference,
-            x0,
-            margin: None,
-            predicted_contraction: None,
-            loop_model: None,
-            gains: None,
-            sv_band: None,
-            baselines: None,
-        }
+        Self { plant, reference, x0 }
     }
 }
 
@@ -130,18 +144,6 @@ pub struct BaselineDerivation {
     pub config: BaselinesConfig,
     /// The keys derived (as `pd.kp`); the others are the file's or the defaults.
     pub derived: Vec<String>,
-}
-
-impl BaselineDerivation {
-    /// The section of baseline `entry` as JSON, for the summary and the console; `None` when none of its
-    /// keys was derived.
-    pub fn section(&self, entry: &dyn ControllerEntry) -> Option<serde_json::Value> {
-        let prefix = format!("{}.", entry.section()?);
-        if !self.derived.iter().any(|k| k.starts_with(&prefix)) {
-            return None;
-        }
-        entry.section_json(&self.config)
-    }
 }
 
 /// Prefix an error with the experiment file.

@@ -42,7 +42,7 @@ pub struct SegmentalInfo {
 }
 
 /// What was run: the first fields of `summary.json`.
-#[derive(Debug, Serialize)]
+#[derive(Debug, Clone, Serialize)]
 pub struct RunInfo {
     /// Controller name.
     pub controller: String,

@@ -13,8 +13,8 @@ use std::sync::atomic::AtomicBool;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ExperimentError, Result, input};
-use crate::execute::Silent;
 use crate::experiment::{Experiment, resume};
+use crate::observer::Silent;
 use crate::out_dir::write_atomic;
 use crate::outcome::Outcome;
 

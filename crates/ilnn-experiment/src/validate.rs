@@ -5,18 +5,25 @@ use ilnn_core::Plant;
 
 use crate::ilnn_setup::ilnn_settings;
 use crate::loaded::LoadedExperiment;
-use crate::setup::{Setup, setup_with};
+use crate::registry::Registry;
+use crate::setup::{Setup, SetupReport, setup_with};
 
 /// Check the experiment as `run` and `compare` would: its files, joints, ranges, kernels, control period and
-/// every controller's settings. `Ok`: the set-up `run` would use (with the ILNN's gains and margin);
-/// `Err`: every problem, each naming its file and key.
-pub fn validate(le: &LoadedExperiment) -> Result<Setup, Vec<String>> {
+/// every controller's settings. `Ok`: the set-up `run` would use, with what the ILNN's build derives (its
+/// gains and margin); `Err`: every problem, each naming its file and key.
+pub fn validate(le: &LoadedExperiment) -> Result<(Setup, SetupReport), Vec<String>> {
+    validate_with(le, &Registry::builtin())
+}
+
+/// [`validate`] for the controllers of `registry` (a controller of your own crate included).
+pub fn validate_with(le: &LoadedExperiment, registry: &Registry) -> Result<(Setup, SetupReport), Vec<String>> {
     let mut problems: Vec<String> = Vec::new();
     let path = &le.path;
     let file = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
     if let Err(e) = le.validate_top() {
         problems.push(e.to_string());
     }
+    problems.extend(registry.unknown_sections(&le.exp.baselines).iter().map(|e| file(e)));
     // The plant; when it cannot be loaded, go on with the joints and period the file names.
     let plant = le.plant();
     let (mut dof, period) = match &plant {
@@ -53,7 +60,7 @@ pub fn validate(le: &LoadedExperiment) -> Result<Setup, Vec<String>> {
         if let Err(e) = le.initial_state(r) {
             problems.push(e.to_string());
         }
-        for e in le.registry.problems(&le.exp.baselines, r) {
+        for e in registry.problems(&le.exp.baselines, r) {
             problems.push(file(&e));
         }
     }
@@ -61,7 +68,7 @@ pub fn validate(le: &LoadedExperiment) -> Result<Setup, Vec<String>> {
         // The plant and reference loaded above, set up as `run` does; the ILNN's settings as `run` derives them,
         // for its sample-rate margin (a warning, not a problem).
         let (Ok(plant), Ok(reference)) = (plant, reference) else { unreachable!("no problems") };
-        match setup_with(le, plant, reference).and_then(|mut s| ilnn_settings(le, &mut s).map(|_| s)) {
+        match setup_with(le, plant, reference).and_then(|mut s| ilnn_settings(le, &mut s).map(|d| (s, d.report))) {
             Ok(s) => return Ok(s),
             Err(e) => problems.push(e.to_string()),
         }

@@ -82,117 +82,18 @@ impl MujocoPlant {
 
     /// Configure the plant on a loaded model.
     pub fn from_model(mut model: MjModel, opts: &MujocoPlantOptions) -> Result<Self, MujocoError> {
-        if let Some(g) = opts.gravity {
-            if g.iter().any(|v| !v.is_finite()) {
-                return Err(MujocoError::Invalid { key: "plant.gravity".into(), reason: "must be finite".into() });
-            }
-            model.opt_mut().gravity = g;
-        }
-        if let Some(dt) = opts.timestep {
-            if !(dt.is_finite() && dt > 0.0) {
-                return Err(MujocoError::Invalid { key: "plant.timestep".into(), reason: "must be positive".into() });
-            }
-            model.opt_mut().timestep = dt;
-        }
-        if let Some(i) = opts.integrator {
-            model.opt_mut().integrator = i.mj() as i32;
-        }
-        if opts.disable_contacts {
-            model.opt_mut().disableflags |= MjtDisableBit::mjDSBL_CONTACT as i32;
-        }
+        apply_simulation_options(&mut model, opts)?;
         let joints = controlled_joints(&model, opts.joints.as_deref())?;
         if let Some(lim) = &opts.torque_limits {
-            let lim = match lim.len() {
-                1 => vec![lim[0]; joints.len()],
-                n if n == joints.len() => lim.clone(),
-                n => {
-                    return Err(MujocoError::Invalid {
-                        key: "plant.torque_limits".into(),
-                        reason: format!("has {n} values, expected 1 or {} (one per controlled joint)", joints.len()),
-                    });
-                }
-            };
-            if lim.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
-                return Err(MujocoError::Invalid {
-                    key: "plant.torque_limits".into(),
-                    reason: "must be positive N·m".into(),
-                });
-            }
-            for (cj, l) in joints.iter().zip(&lim) {
-                model.actuator_ctrlrange_mut()[cj.actuator] = [-l / cj.gear.abs(), l / cj.gear.abs()];
-                model.actuator_ctrllimited_mut()[cj.actuator] = true;
-            }
+            apply_torque_limits(&mut model, &joints, lim)?;
         }
         let joints = controlled_joints(&model, opts.joints.as_deref())?;
-        let payload = match &opts.payload {
-            None => None,
-            Some(p) => {
-                let id = model
-                    .name_to_id(MjtObjBase::mjOBJ_BODY, &p.body)
-                    .ok_or_else(|| MujocoError::UnknownBody { body: p.body.clone() })?;
-                if !p.mass.is_finite() || model.body_mass()[id] + p.mass <= 0.0 {
-                    return Err(MujocoError::Invalid {
-                        key: "plant.payload.mass".into(),
-                        reason: format!("must be finite and leave body `{}` a positive mass", p.body),
-                    });
-                }
-                Some((id, p.mass, p.from_trial))
-            }
-        };
-        for (i, d) in opts.disturbance.iter().enumerate() {
-            let ok = d.amplitude.len() == joints.len()
-                && d.amplitude.iter().chain([&d.frequency, &d.phase]).all(|v| v.is_finite());
-            if !ok {
-                return Err(MujocoError::Invalid {
-                    key: format!("plant.disturbance[{i}]"),
-                    reason: format!(
-                        "needs one finite amplitude per controlled joint ({}) and a finite frequency",
-                        joints.len()
-                    ),
-                });
-            }
-        }
-        let timestep = model.opt().timestep;
-        let period = opts.control_period.unwrap_or(timestep);
-        if !(period.is_finite() && period > 0.0) {
-            return Err(MujocoError::Invalid {
-                key: "plant.control_period".into(),
-                reason: format!("{period} is not a positive number of seconds"),
-            });
-        }
-        let ratio = period / timestep;
-        let substeps = ratio.round();
-        if substeps < 1.0 || (ratio - substeps).abs() > 1e-9 * ratio.max(1.0) {
-            return Err(MujocoError::ControlPeriod { period, timestep });
-        }
+        let payload = payload_of(&model, opts)?;
+        check_disturbances(opts, joints.len())?;
+        let (period, substeps) = control_period(&model, opts)?;
         let task = match &opts.task {
             None => None,
-            Some(t) => {
-                let site = model.name_to_id(MjtObjBase::mjOBJ_SITE, &t.site).ok_or_else(|| MujocoError::Invalid {
-                    key: "task.site".into(),
-                    reason: format!("site `{}` is not in the model", t.site),
-                })?;
-                let axes = t
-                    .axes
-                    .iter()
-                    .map(|a| match a.as_str() {
-                        "x" => Ok(0),
-                        "y" => Ok(1),
-                        "z" => Ok(2),
-                        other => Err(MujocoError::Invalid {
-                            key: "task.axes".into(),
-                            reason: format!("`{other}` is not x, y or z"),
-                        }),
-                    })
-                    .collect::<Result<Vec<usize>, _>>()?;
-                if axes.is_empty() || axes.len() > joints.len() {
-                    return Err(MujocoError::Invalid {
-                        key: "task.axes".into(),
-                        reason: format!("needs 1 to {} axes (no more than the controlled joints)", joints.len().min(3)),
-                    });
-                }
-                Some((site, axes))
-            }
+            Some(t) => Some(task_site(&model, t, joints.len())?),
         };
         let nv = model.ffi().nv as usize;
         let model = Arc::new(model);
@@ -203,7 +104,7 @@ impl MujocoPlant {
             data,
             probe,
             joints,
-            substeps: substeps as usize,
+            substeps,
             period,
             full_m: vec![0.0; nv * nv],
             phases: opts.disturbance.iter().map(|d| d.phase).collect(),
@@ -497,4 +398,129 @@ impl ArmDynamics for MujocoPlant {
             out[j] = bias[cj.dof_adr];
         }
     }
+}
+
+/// `plant.gravity`, `timestep`, `integrator` and `disable_contacts` into the model's options.
+fn apply_simulation_options(model: &mut MjModel, opts: &MujocoPlantOptions) -> Result<(), MujocoError> {
+    if let Some(g) = opts.gravity {
+        if g.iter().any(|v| !v.is_finite()) {
+            return Err(MujocoError::Invalid { key: "plant.gravity".into(), reason: "must be finite".into() });
+        }
+        model.opt_mut().gravity = g;
+    }
+    if let Some(dt) = opts.timestep {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(MujocoError::Invalid { key: "plant.timestep".into(), reason: "must be positive".into() });
+        }
+        model.opt_mut().timestep = dt;
+    }
+    if let Some(i) = opts.integrator {
+        model.opt_mut().integrator = i.mj() as i32;
+    }
+    if opts.disable_contacts {
+        model.opt_mut().disableflags |= MjtDisableBit::mjDSBL_CONTACT as i32;
+    }
+    Ok(())
+}
+
+/// `plant.torque_limits` (one value, or one per controlled joint, N·m) as the actuators' control ranges.
+fn apply_torque_limits(model: &mut MjModel, joints: &[ControlledJoint], lim: &[f64]) -> Result<(), MujocoError> {
+    let lim = match lim.len() {
+        1 => vec![lim[0]; joints.len()],
+        n if n == joints.len() => lim.to_vec(),
+        n => {
+            return Err(MujocoError::Invalid {
+                key: "plant.torque_limits".into(),
+                reason: format!("has {n} values, expected 1 or {} (one per controlled joint)", joints.len()),
+            });
+        }
+    };
+    if lim.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
+        return Err(MujocoError::Invalid { key: "plant.torque_limits".into(), reason: "must be positive N·m".into() });
+    }
+    for (cj, l) in joints.iter().zip(&lim) {
+        model.actuator_ctrlrange_mut()[cj.actuator] = [-l / cj.gear.abs(), l / cj.gear.abs()];
+        model.actuator_ctrllimited_mut()[cj.actuator] = true;
+    }
+    Ok(())
+}
+
+/// `plant.payload` as (body id, added mass, from trial).
+fn payload_of(model: &MjModel, opts: &MujocoPlantOptions) -> Result<Option<(usize, f64, usize)>, MujocoError> {
+    let Some(p) = &opts.payload else { return Ok(None) };
+    let id = model
+        .name_to_id(MjtObjBase::mjOBJ_BODY, &p.body)
+        .ok_or_else(|| MujocoError::UnknownBody { body: p.body.clone() })?;
+    if !p.mass.is_finite() || model.body_mass()[id] + p.mass <= 0.0 {
+        return Err(MujocoError::Invalid {
+            key: "plant.payload.mass".into(),
+            reason: format!("must be finite and leave body `{}` a positive mass", p.body),
+        });
+    }
+    Ok(Some((id, p.mass, p.from_trial)))
+}
+
+/// Every `plant.disturbance` has one finite amplitude per controlled joint and a finite frequency and phase.
+fn check_disturbances(opts: &MujocoPlantOptions, joints: usize) -> Result<(), MujocoError> {
+    for (i, d) in opts.disturbance.iter().enumerate() {
+        let ok =
+            d.amplitude.len() == joints && d.amplitude.iter().chain([&d.frequency, &d.phase]).all(|v| v.is_finite());
+        if !ok {
+            return Err(MujocoError::Invalid {
+                key: format!("plant.disturbance[{i}]"),
+                reason: format!("needs one finite amplitude per controlled joint ({joints}) and a finite frequency"),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The control period `T` (`plant.control_period`, default the model's timestep), s, and the MuJoCo steps
+/// per period (`T` must be a whole number of timesteps).
+fn control_period(model: &MjModel, opts: &MujocoPlantOptions) -> Result<(f64, usize), MujocoError> {
+    let timestep = model.opt().timestep;
+    let period = opts.control_period.unwrap_or(timestep);
+    if !(period.is_finite() && period > 0.0) {
+        return Err(MujocoError::Invalid {
+            key: "plant.control_period".into(),
+            reason: format!("{period} is not a positive number of seconds"),
+        });
+    }
+    let ratio = period / timestep;
+    let substeps = ratio.round();
+    if substeps < 1.0 || (ratio - substeps).abs() > 1e-9 * ratio.max(1.0) {
+        return Err(MujocoError::ControlPeriod { period, timestep });
+    }
+    Ok((period, substeps as usize))
+}
+
+/// `[task]`: the site's id and the indices of its tracked axes (1 to 3, no more than the controlled joints).
+fn task_site(
+    model: &MjModel,
+    t: &crate::options::TaskSpace,
+    joints: usize,
+) -> Result<(usize, Vec<usize>), MujocoError> {
+    let site = model.name_to_id(MjtObjBase::mjOBJ_SITE, &t.site).ok_or_else(|| MujocoError::Invalid {
+        key: "task.site".into(),
+        reason: format!("site `{}` is not in the model", t.site),
+    })?;
+    let axes = t
+        .axes
+        .iter()
+        .map(|a| match a.as_str() {
+            "x" => Ok(0),
+            "y" => Ok(1),
+            "z" => Ok(2),
+            other => {
+                Err(MujocoError::Invalid { key: "task.axes".into(), reason: format!("`{other}` is not x, y or z") })
+            }
+        })
+        .collect::<Result<Vec<usize>, _>>()?;
+    if axes.is_empty() || axes.len() > joints {
+        return Err(MujocoError::Invalid {
+            key: "task.axes".into(),
+            reason: format!("needs 1 to {} axes (no more than the controlled joints)", joints.min(3)),
+        });
+    }
+    Ok((site, axes))
 }

@@ -163,7 +163,7 @@ impl Ilnn {
             return Err(PyValueError::new_err("from_experiment drives joint-space experiments; this one has [task]"));
         }
         let mut setup = ilnn_experiment::setup(&le).map_err(value_error)?;
-        let inner = ilnn_experiment::build_ilnn(&le, &mut setup).map_err(value_error)?;
+        let (inner, _) = ilnn_experiment::build_ilnn(&le, &mut setup).map_err(value_error)?;
         let m = ilnn_core::Plant::input_dim(&setup.plant);
         Ok(Self::wrap(inner, setup.reference, m, setup.x0))
     }

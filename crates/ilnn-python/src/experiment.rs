@@ -51,8 +51,8 @@ impl Experiment {
     fn compare<'py>(&self, py: Python<'py>, controllers: Vec<String>) -> PyResult<Bound<'py, PyDict>> {
         let kinds = controllers
             .iter()
-            .map(|c| c.parse::<ControllerKind>())
-            .collect::<Result<Vec<_>, String>>()
+            .map(|c| self.inner.registry().parse(c))
+            .collect::<Result<Vec<ControllerKind>, String>>()
             .map_err(PyValueError::new_err)?;
         let exp = self.inner.clone();
         let cmp = py.detach(move || exp.compare(&kinds, &mut Silent)).map_err(error)?;
