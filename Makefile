@@ -22,6 +22,7 @@ demo: mujoco
 
 test: mujoco peers
 	$(CARGO) test --workspace --release
+	bash scripts/no_mujoco_check.sh
 	bash scripts/render_check.sh
 	bash scripts/dist.sh --check
 	bash scripts/python_check.sh

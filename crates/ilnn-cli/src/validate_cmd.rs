@@ -27,7 +27,7 @@ pub fn validate(path: &Path, set: &[String], allow_unstable: bool) -> Result<(),
 
 /// The `ok` line, and the sample-rate margin with its warning if any.
 fn print_ok(path: &Path, s: &Setup, report: &SetupReport, trials: usize) {
-    let joints: Vec<&str> = s.plant.joints().iter().map(|j| j.name.as_str()).collect();
+    let joints = s.plant.joint_names();
     println!(
         "{}: ok: {} joints ({}), {} samples of {} s, {trials} trials",
         path.display(),

@@ -1,11 +1,9 @@
 //! The baselines' settings for an experiment's plant: the feedback gains a file does not give derived from
 //! the ILNN's bandwidth and the model; and their build by name.
 
+use crate::experiment_plant::PlantQueryError;
 use ilnn_core::nalgebra::DMatrix;
-use ilnn_core::{
-    ArmDynamics, CoreError, ExactModel, FeedbackScale, GainChoice, Plant, Reference, Safety, feedback_bandwidth,
-};
-use ilnn_mujoco::{ModelSource, MujocoError, MujocoPlant};
+use ilnn_core::{ArmDynamics, CoreError, ExactModel, FeedbackScale, GainChoice, Reference, Safety, feedback_bandwidth};
 
 use crate::baselines_config::BaselinesConfig;
 use crate::error::Result;
@@ -32,7 +30,7 @@ pub fn derive_baselines(cx: &BuildContext<'_>, setup: &mut Setup) -> Result<Base
     let vw = setup.plant.velocity_weight();
     let q0 = setup.x0[setup.x0.len() - 2 * m..setup.x0.len() - m].to_vec();
     let mut mass = vec![0.0; m * m];
-    ArmDynamics::mass_matrix(&mut setup.plant, &q0, &mut mass);
+    setup.plant.mass_matrix(&q0, &mut mass);
     let inertia: Vec<f64> = (0..m).map(|j| mass[j * m + j]).collect();
     let r = &setup.reference;
     let last = r.intervals();
@@ -41,7 +39,7 @@ pub fn derive_baselines(cx: &BuildContext<'_>, setup: &mut Setup) -> Result<Base
             let g = setup.plant.input_matrix(r.q_at(p * last / (GAIN_POSTURES - 1)), false)?;
             Ok(DMatrix::from_fn(m, m, |i, j| period * g[i][j] * inertia[j]))
         })
-        .collect::<Result<_, MujocoError>>()
+        .collect::<Result<_, PlantQueryError>>()
         .map_err(|e| in_file(le, e))?;
     let safety = Safety::default();
     let omega = feedback_bandwidth(&a_list, period, vw, omega_ref, safety.gain_margin);
@@ -80,10 +78,10 @@ pub(crate) fn build_baseline(
 ) -> Result<Built> {
     let le = cx.le;
     let derived = derive_baselines(cx, setup)?;
-    // The exact model, for the model-based baselines: a second instance of the same MuJoCo model and options.
+    // The exact model, for the model-based baselines: a second instance of the same plant.
     let mut model = || -> Result<Box<dyn ArmDynamics + Send>, CoreError> {
-        MujocoPlant::load(&ModelSource::Path(le.model_path()), &le.plant_options())
-            .map(|p| Box::new(p) as Box<dyn ArmDynamics + Send>)
+        le.plant()
+            .map(|p| p as Box<dyn ArmDynamics + Send>)
             .map_err(|e| CoreError::PlantSetup(ilnn_core::PlantError::Simulator(e.to_string())))
     };
     let controller = build(&derived.config, &setup.reference, &mut model).map_err(|e| in_file(le, e))?;

@@ -122,6 +122,15 @@ pub fn file_sha256(path: &Path) -> Result<String> {
     Ok(Sha256::digest(&bytes).iter().map(|b| format!("{b:02x}")).collect())
 }
 
+/// The sha256 of the experiment's model file, which a resume checks (`None`: its plant has no model file:
+/// the analytic backend, or a plant of the user's own).
+pub fn model_sha256(le: &LoadedExperiment) -> Result<Option<String>> {
+    if le.plant_source.is_some() || le.exp.plant.backend != crate::file::PlantBackend::Mujoco {
+        return Ok(None);
+    }
+    Ok(Some(file_sha256(&le.model_path())?))
+}
+
 /// `base` as seen from the run folder `target` (which need not exist yet): relative when both are on the
 /// same file system tree, else absolute. Both are resolved as the file system resolves them (symbolic links
 /// followed), so `..` from the run folder leads where it should; an empty `base` (a bare file name's

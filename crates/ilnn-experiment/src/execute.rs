@@ -160,21 +160,28 @@ pub fn execute(run: Execution<'_>, observer: &mut dyn Observer) -> Result<Execut
     observer.started(&begun.started(le, report));
     let mut timed = Timed::new(controller.as_mut());
     // Messages from the set-up belong to no run.
-    ilnn_mujoco::take_mujoco_log();
+    setup.plant.take_log();
     let mut trials = TrialSink::new(&begun, &mut timed, sink, le, observer, stop)?;
     let opts = begun.options(le, sink.is_none());
     let mut progress = begun.start.progress.clone();
-    let log =
-        run_experiment(&mut setup.plant, &mut timed, &setup.reference, &setup.x0, &opts, &mut progress, |t, p, c| {
-            trials.after(t, p, c)
-        });
+    let log = run_experiment(
+        setup.plant.as_mut(),
+        &mut timed,
+        &setup.reference,
+        &setup.x0,
+        &opts,
+        &mut progress,
+        |t, p, c| trials.after(t, p, c),
+    );
     trials.observer.finished();
     let TrialSink { saving, sink_error, last_good, stats, first_trace, .. } = trials;
     if let Some(e) = sink_error {
         return Err(e);
     }
     let ended = Ended { log, progress, last_good, stats, first_trace, saving };
-    summarise(&begun, ended, &timed, report)
+    let mut executed = summarise(&begun, ended, &timed, report)?;
+    executed.mujoco_log = setup.plant.take_log();
+    Ok(executed)
 }
 
 /// What an experiment starts from, before its first trial.
@@ -375,7 +382,7 @@ fn summarise(begun: &Begun, ended: Ended<'_>, timed: &Timed<'_>, report: &SetupR
         summary,
         state: checkpoint.state.clone(),
         timing: Timing::new(elapsed, stats.simulated_samples, timed.seconds_per_sample()),
-        mujoco_log: ilnn_mujoco::take_mujoco_log(),
+        mujoco_log: Vec::new(),
         log,
         journal,
         checkpoint,
@@ -400,12 +407,16 @@ fn modelled_contraction(
 fn run_info(le: &LoadedExperiment, setup: &Setup, name: &str) -> RunInfo {
     RunInfo {
         controller: name.to_string(),
-        model: le.exp.plant.model.clone(),
+        model: match (&le.plant_source, le.exp.plant.backend) {
+            (Some(source), _) => source.name.clone(),
+            (None, crate::file::PlantBackend::Analytic) => "analytic two-link arm".to_string(),
+            (None, _) => le.exp.plant.model.clone(),
+        },
         experiment: le.path.display().to_string(),
-        joints: setup.plant.joints().iter().map(|j| j.name.clone()).collect(),
+        joints: setup.plant.joint_names(),
         coordinates: match &le.exp.task {
             Some(task) => task.axes.clone(),
-            None => setup.plant.joints().iter().map(|j| j.name.clone()).collect(),
+            None => setup.plant.joint_names(),
         },
         tracked: le.tracked(),
         unit: le.tracked().unit(),

@@ -5,11 +5,14 @@ use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
 use crate::baseline_setup::ilnn_gain_choice;
-use crate::checkpoint::{CheckpointSink, check_against, file_sha256, read_checkpoint, relative_base, write_checkpoint};
+use crate::checkpoint::{
+    CheckpointSink, check_against, model_sha256, read_checkpoint, relative_base, write_checkpoint,
+};
 use crate::comparison::Comparison;
 use crate::controllers::build;
 use crate::error::{Result, input};
 use crate::execute::{Executed, Execution, execute};
+use crate::experiment_plant::{ExperimentPlant, PlantQueryError, PlantSource};
 use crate::file::ExperimentConfig;
 use crate::ilnn_setup::record_gains;
 use crate::kind::ControllerKind;
@@ -26,8 +29,8 @@ use ilnn_core::GainChoice;
 ///
 /// ```
 /// use ilnn_experiment::Experiment;
-/// // (doc tests run in crates/ilnn-experiment)
-/// let outcome = Experiment::from_file("../../examples/two_link.toml")?.with_trials(3).run()?;
+/// // (doc tests run in crates/ilnn-experiment; the analytic arm, so that they run without MuJoCo too)
+/// let outcome = Experiment::from_file("../../examples/analytic_two_link.toml")?.with_trials(3).run()?;
 /// assert!(!outcome.diverged() && outcome.final_error().unwrap() < 1e-4, "{:?}", outcome.errors());
 /// # Ok::<(), ilnn_experiment::ExperimentError>(())
 /// ```
@@ -80,6 +83,44 @@ impl Experiment {
     pub fn with_controller(mut self, entry: impl ControllerEntry + 'static) -> Result<Self> {
         self.registry = self.registry.with(entry)?;
         Ok(self)
+    }
+
+    /// The experiment on a plant of your own instead of its file's `[plant]`: another simulator, a
+    /// hardware-in-the-loop rig, an analytic model. `make` gives a new instance each time one is needed (the
+    /// plant that runs, and as models: the gain choice a baseline's feedback follows, computed torque's exact
+    /// model, the ILNN's nominal along a task-space path); `name` names it in messages. The reference, the
+    /// controllers and every other section come from the experiment as before.
+    ///
+    /// ```
+    /// use ilnn_experiment::core::{TwoLinkArm, TwoLinkParams};
+    /// use ilnn_experiment::{Experiment, ExperimentPlant};
+    ///
+    /// let text = r#"
+    ///     trials = 3
+    ///     [plant]
+    ///     backend = "analytic"
+    ///     [reference]
+    ///     kind = "rest_to_rest"
+    ///     duration = 1.0
+    ///     start = [0.0, 0.0]
+    ///     goal = [0.5, -0.4]
+    /// "#;
+    /// // A heavier forearm than the file's analytic arm (p2, p3, p5 larger).
+    /// let heavy = TwoLinkParams { p: [2.9, 1.0, 1.0, 3.04, 1.0], ..TwoLinkParams::default() };
+    /// let exp = Experiment::from_toml(text, ".")?.with_plant("heavy arm", move || {
+    ///     Ok(Box::new(TwoLinkArm::new(heavy.clone())?) as Box<dyn ExperimentPlant>)
+    /// });
+    /// let outcome = exp.run()?;
+    /// assert!(!outcome.diverged());
+    /// # Ok::<(), ilnn_experiment::ExperimentError>(())
+    /// ```
+    pub fn with_plant(
+        mut self,
+        name: impl Into<String>,
+        make: impl Fn() -> Result<Box<dyn ExperimentPlant>, PlantQueryError> + Send + Sync + 'static,
+    ) -> Self {
+        self.le.plant_source = Some(PlantSource { name: name.into(), make: std::sync::Arc::new(make) });
+        self
     }
 
     /// The controllers it can run.
@@ -140,7 +181,7 @@ impl Experiment {
             out: &dir,
             every: le.exp.output.checkpoint_every,
             base_dir: relative_base(&le.base, out),
-            model_sha256: Some(file_sha256(&le.model_path())?),
+            model_sha256: model_sha256(&le)?,
         };
         let run = Execution { sink: Some(&sink), ..in_memory(&le, &mut s, &mut built, self.stop) };
         let ex = execute(run, observer)?;

@@ -6,13 +6,38 @@ use serde::{Deserialize, Serialize};
 
 use crate::baselines_config::BaselinesConfig;
 
-/// The plant section (`[plant]`): the model file, the plant's options, and whether the reference's velocities
-/// are made consistent with the integrator.
+/// Which simulator runs the plant (`[plant] backend`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PlantBackend {
+    /// MuJoCo, on the MJCF or URDF file `model` (the default).
+    #[default]
+    Mujoco,
+    /// The analytic two-link arm of `ilnn_core::analytic` (joints `shoulder`, `elbow`), with the parameters
+    /// of `[plant.analytic]`; no model file, no MuJoCo.
+    Analytic,
+    /// A plant given in code ([`crate::Experiment::with_plant`]): no model file.
+    External,
+}
+
+impl PlantBackend {
+    fn is_mujoco(&self) -> bool {
+        *self == PlantBackend::Mujoco
+    }
+}
+
+/// The plant section (`[plant]`): the backend, the model file, the plant's options, and whether the
+/// reference's velocities are made consistent with the integrator.
 ///
 /// In a file the options are keys of `[plant]` itself (`[plant] model = "arm.xml"`, `control_period = 0.002`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PlantConfig {
-    /// MJCF (`.xml`) or URDF (`.urdf`) file, relative to the experiment file. Required.
+    /// The simulator (`"mujoco"` or `"analytic"`). Default `"mujoco"`.
+    #[serde(skip_serializing_if = "PlantBackend::is_mujoco")]
+    pub backend: PlantBackend,
+    /// MJCF (`.xml`) or URDF (`.urdf`) file, relative to the experiment file. Required with the MuJoCo
+    /// backend; none with the analytic one.
+    #[serde(skip_serializing_if = "String::is_empty")]
     pub model: String,
     /// Give the reference velocity samples that the integrator's sampled kinematics can follow
     /// (`Reference::make_velocity_consistent`; no change with RK4). Joint space only. Default true.
@@ -21,6 +46,10 @@ pub struct PlantConfig {
     /// actuators, integrator (units and defaults in [`MujocoPlantOptions`]).
     #[serde(flatten)]
     pub options: MujocoPlantOptions,
+    /// `[plant.analytic]`: the analytic arm's parameters (backend `"analytic"`; defaults as
+    /// [`ilnn_core::TwoLinkParams`]). `control_period`, when given, is its sample period.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub analytic: Option<ilnn_core::TwoLinkParams>,
 }
 
 impl<'de> Deserialize<'de> for PlantConfig {
@@ -29,9 +58,23 @@ impl<'de> Deserialize<'de> for PlantConfig {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         use serde::de::Error;
         let mut t = toml::Table::deserialize(d)?;
+        let backend = match t.remove("backend") {
+            None => PlantBackend::Mujoco,
+            Some(v) => {
+                PlantBackend::deserialize(v).map_err(|e| D::Error::custom(format!("`backend`: {}", e.message())))?
+            }
+        };
+        let analytic = match t.remove("analytic") {
+            None => None,
+            Some(v) => Some(
+                ilnn_core::TwoLinkParams::deserialize(v)
+                    .map_err(|e| D::Error::custom(format!("`analytic`: {}", e.message())))?,
+            ),
+        };
         let model = match t.remove("model") {
             Some(toml::Value::String(s)) => s,
             Some(v) => return Err(D::Error::custom(format!("invalid type: {}, expected a string", v.type_str()))),
+            None if backend != PlantBackend::Mujoco => String::new(),
             None => return Err(D::Error::missing_field("model")),
         };
         let consistent_velocity = match t.remove("consistent_velocity") {
@@ -39,13 +82,15 @@ impl<'de> Deserialize<'de> for PlantConfig {
             Some(toml::Value::Boolean(b)) => b,
             Some(v) => return Err(D::Error::custom(format!("invalid type: {}, expected a boolean", v.type_str()))),
         };
-        let options = MujocoPlantOptions::deserialize(toml::Value::Table(t)).map_err(|e| {
-            // The keys of `[plant]` are the options' and these two.
-            D::Error::custom(
-                e.message().replace("expected one of ", "expected one of `model`, `consistent_velocity`, "),
-            )
-        })?;
-        Ok(Self { model, consistent_velocity, options })
+        let options =
+            MujocoPlantOptions::deserialize(toml::Value::Table(t)).map_err(|e| {
+                // The keys of `[plant]` are the options' and these two.
+                D::Error::custom(e.message().replace(
+                    "expected one of ",
+                    "expected one of `backend`, `model`, `consistent_velocity`, `analytic`, ",
+                ))
+            })?;
+        Ok(Self { backend, model, consistent_velocity, options, analytic })
     }
 }
 
@@ -147,7 +192,21 @@ impl PlantConfig {
     /// The plant of `model` (MJCF `.xml` or URDF `.urdf`, relative to the experiment's folder) with every
     /// other key at its default.
     pub fn new(model: impl Into<String>) -> Self {
-        Self { model: model.into(), consistent_velocity: true, options: MujocoPlantOptions::default() }
+        Self {
+            backend: PlantBackend::Mujoco,
+            model: model.into(),
+            consistent_velocity: true,
+            options: MujocoPlantOptions::default(),
+            analytic: None,
+        }
+    }
+}
+
+impl PlantConfig {
+    /// The analytic two-link arm with `params` (`[plant] backend = "analytic"`), every other key at its
+    /// default.
+    pub fn analytic(params: ilnn_core::TwoLinkParams) -> Self {
+        Self { backend: PlantBackend::Analytic, model: String::new(), analytic: Some(params), ..Self::new("") }
     }
 }
 

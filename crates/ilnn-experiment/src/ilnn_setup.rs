@@ -1,11 +1,11 @@
 //! The ILNN's settings for an experiment's plant: the nominal from the model, the gains not given chosen
 //! from the model and the sample period, the projection band, the checks against the margin; and its build.
 
+use crate::experiment_plant::{ExperimentPlant, PlantQueryError};
 use ilnn_core::linearise::linearise_period;
 use ilnn_core::nalgebra::DMatrix;
 use ilnn_core::plant_gains::{band_contraction, choose_gains_on_plant};
-use ilnn_core::{Formulation, GainOverrides, Ilnn, IlnnSettings, NominalG, NominalModel, Plant, Safety, choose_gains};
-use ilnn_mujoco::{ModelSource, MujocoError, MujocoPlant};
+use ilnn_core::{Formulation, GainOverrides, Ilnn, IlnnSettings, NominalG, NominalModel, Safety, choose_gains};
 
 use crate::error::Result;
 use crate::loaded::LoadedExperiment;
@@ -22,15 +22,13 @@ pub fn build_ilnn(le: &LoadedExperiment, setup: &mut Setup) -> Result<(Ilnn, Set
         // Joint space: each network's Ĝ_0[k] from the model at the reference posture q_des(t_k).
         for k in 0..setup.reference.intervals() {
             let n = tracked_rows(le, setup.plant.tracked());
-            let g = nominal_at(&mut setup.plant, setup.reference.q_at(k), diagonal, scale, n)
+            let g = nominal_at(setup.plant.as_mut(), setup.reference.q_at(k), diagonal, scale, n)
                 .map_err(|e| in_file(le, format!("sample {k} of the reference: {e}")))?;
             ilnn.set_nominal_at(k, &g);
         }
     } else if let Some((diagonal, scale)) = along {
         // Task space: the posture is known only once measured, at the first visit of each network.
-        let model =
-            MujocoPlant::load(&ModelSource::Path(le.model_path()), &le.plant_options()).map_err(|e| in_file(le, e))?;
-        ilnn.set_nominal_model(Box::new(ModelNominal { plant: model, diagonal }), scale);
+        ilnn.set_nominal_model(Box::new(ModelNominal { plant: le.plant()?, diagonal }), scale);
     }
     Ok((ilnn, report))
 }
@@ -38,12 +36,12 @@ pub fn build_ilnn(le: &LoadedExperiment, setup: &mut Setup) -> Result<(Ilnn, Set
 /// `scale · M(q)⁻¹` (or its diagonal form) at posture `q`, row-major, as `n` tracked rows: the literal
 /// formulation tracks `[q; q̇]`, whose position rows of `G` are structural zeros above `M⁻¹`.
 pub(crate) fn nominal_at(
-    plant: &mut MujocoPlant,
+    plant: &mut dyn ExperimentPlant,
     q: &[f64],
     diagonal: bool,
     scale: f64,
     n: usize,
-) -> Result<Vec<f64>, MujocoError> {
+) -> Result<Vec<f64>, PlantQueryError> {
     let rows = with_position_rows(plant.input_matrix(q, diagonal)?, n);
     Ok(rows.into_iter().flatten().map(|v| v * scale).collect())
 }
@@ -170,7 +168,7 @@ fn hand_model_gains(
         let g = setup.plant.input_matrix(q, false).map_err(|e| in_file(le, e))?;
         let a = match joint_along {
             Some((diagonal, scale)) => {
-                let g0 = nominal_at(&mut setup.plant, q, diagonal, scale, rows_n).map_err(|e| in_file(le, e))?;
+                let g0 = nominal_at(setup.plant.as_mut(), q, diagonal, scale, rows_n).map_err(|e| in_file(le, e))?;
                 template.loop_input_with(&g, &g0, period)
             }
             None => template.loop_input(&g, period),
@@ -267,7 +265,7 @@ fn plant_linearisation(
     let fastest = (0..=r.intervals()).max_by(|a, b| speed(*a).total_cmp(&speed(*b))).unwrap_or(0);
     let mut x = setup.x0.clone();
     x[n..].copy_from_slice(r.qd_at(fastest));
-    linearise_period(&mut setup.plant, &x, &vec![0.0; m]).ok()
+    linearise_period(setup.plant.as_mut(), &x, &vec![0.0; m]).ok()
 }
 
 /// How much slower (as a factor on the contraction) the plant's own loop model may find the hand model's
@@ -408,7 +406,7 @@ fn refusal(
 
 /// `nominal.along_path`: the model's input matrix at the measured posture (a separate model instance).
 struct ModelNominal {
-    plant: MujocoPlant,
+    plant: Box<dyn ExperimentPlant>,
     diagonal: bool,
 }
 

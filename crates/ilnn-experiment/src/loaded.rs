@@ -4,10 +4,11 @@
 use std::path::{Path, PathBuf};
 
 use ilnn_core::{GainOverrides, NominalG, Reference};
-use ilnn_mujoco::{ModelSource, MujocoPlant, MujocoPlantOptions};
+use ilnn_mujoco::MujocoPlantOptions;
 
 use crate::error::{Result, input};
-use crate::file::ExperimentConfig;
+use crate::experiment_plant::{ExperimentPlant, PlantSource};
+use crate::file::{ExperimentConfig, PlantBackend};
 use crate::table_edits::{apply_override, apply_preset, default_formulation_kind, default_nominal_kind, given_gains};
 use crate::toml_keys::toml_error;
 
@@ -30,6 +31,8 @@ pub struct LoadedExperiment {
     /// The `[baselines.*]` keys the file gives, as `pd.kp` (the feedback gains not given are derived from the
     /// model and the sample period, `baseline_setup`).
     pub baseline_keys: Vec<String>,
+    /// A plant of the user's own that replaces the file's `[plant]` ([`crate::Experiment::with_plant`]).
+    pub plant_source: Option<PlantSource>,
 }
 
 impl LoadedExperiment {
@@ -111,7 +114,16 @@ impl LoadedExperiment {
             let along_path = exp.task.is_none();
             exp.controller.nominal = NominalG::Model { scale: 1.0, diagonal: false, along_path };
         }
-        Ok(Self { path: path.to_path_buf(), base, exp, given, allow_unstable: false, sv_band_given, baseline_keys })
+        Ok(Self {
+            path: path.to_path_buf(),
+            base,
+            exp,
+            given,
+            allow_unstable: false,
+            sv_band_given,
+            baseline_keys,
+            plant_source: None,
+        })
     }
 
     /// What the experiment tracks: a site's position when it has a `[task]`, else the joints.
@@ -151,11 +163,78 @@ impl LoadedExperiment {
         }
     }
 
-    /// Load the plant.
-    pub fn plant(&self) -> Result<MujocoPlant> {
-        MujocoPlant::load(&ModelSource::Path(self.model_path()), &self.plant_options()).map_err(|e| match e.key() {
-            Some(key) => input!("{}: invalid `{key}`: {e}", self.path.display()),
-            None => input!("{}: {e}", self.path.display()),
+    /// A new instance of the plant: the user's own ([`crate::Experiment::with_plant`]), else the file's
+    /// `[plant]` on its backend.
+    pub fn plant(&self) -> Result<Box<dyn ExperimentPlant>> {
+        if let Some(source) = &self.plant_source {
+            return (source.make)().map_err(|e| input!("{}: the plant `{}`: {e}", self.path.display(), source.name));
+        }
+        match self.exp.plant.backend {
+            PlantBackend::Analytic => Ok(Box::new(self.analytic_plant()?)),
+            PlantBackend::Mujoco => self.mujoco_plant(),
+            PlantBackend::External => Err(input!(
+                "{}: `[plant] backend = \"external\"` runs the plant given in code: give it with \
+                 `Experiment::with_plant`",
+                self.path.display()
+            )),
+        }
+    }
+
+    /// The MuJoCo plant of `[plant]`.
+    #[cfg(feature = "mujoco")]
+    fn mujoco_plant(&self) -> Result<Box<dyn ExperimentPlant>> {
+        let source = ilnn_mujoco::ModelSource::Path(self.model_path());
+        match ilnn_mujoco::MujocoPlant::load(&source, &self.plant_options()) {
+            Ok(p) => Ok(Box::new(p)),
+            Err(e) => Err(match e.key() {
+                Some(key) => input!("{}: invalid `{key}`: {e}", self.path.display()),
+                None => input!("{}: {e}", self.path.display()),
+            }),
+        }
+    }
+
+    /// Without the `mujoco` feature, the MuJoCo backend is not built.
+    #[cfg(not(feature = "mujoco"))]
+    fn mujoco_plant(&self) -> Result<Box<dyn ExperimentPlant>> {
+        Err(input!(
+            "{}: `[plant] backend = \"mujoco\"` (the default) needs ilnn-experiment's `mujoco` feature; build with it, \
+             or use `backend = \"analytic\"`",
+            self.path.display()
+        ))
+    }
+
+    /// The analytic two-link arm of `[plant.analytic]`, its sample period `plant.control_period` when given.
+    /// The MuJoCo plant's other keys do not apply to it and are refused, each by name.
+    fn analytic_plant(&self) -> Result<ilnn_core::TwoLinkArm> {
+        let file = self.path.display();
+        let mut params = self.exp.plant.analytic.clone().unwrap_or_default();
+        let opts = &self.exp.plant.options;
+        if let Some(t) = opts.control_period {
+            params.sample_period = t;
+        }
+        if let Some(joints) = &opts.joints
+            && joints.iter().map(String::as_str).ne(["shoulder", "elbow"])
+        {
+            return Err(input!(
+                "{file}: invalid `plant.joints`: the analytic arm's joints are [\"shoulder\", \"elbow\"]; leave it out"
+            ));
+        }
+        if self.exp.task.is_some() {
+            return Err(input!("{file}: task space (`[task]`) needs `[plant] backend = \"mujoco\"` (a site to track)"));
+        }
+        let given = toml::Table::try_from(opts).unwrap_or_default();
+        let default = toml::Table::try_from(MujocoPlantOptions::default()).unwrap_or_default();
+        let other = given
+            .iter()
+            .find(|(k, v)| !matches!(k.as_str(), "joints" | "control_period") && default.get(*k) != Some(*v));
+        if let Some((key, _)) = other {
+            return Err(input!(
+                "{file}: invalid `plant.{key}`: it applies to MuJoCo plants; the analytic arm takes its parameters \
+                 from `[plant.analytic]` (p, gravity, viscous, coulomb, substeps)"
+            ));
+        }
+        ilnn_core::TwoLinkArm::new(params).map_err(|e| {
+            input!("{file}: invalid `plant.analytic{}`: {}", e.key.strip_prefix("plant").unwrap_or(""), e.reason)
         })
     }
 

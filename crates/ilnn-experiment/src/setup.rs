@@ -1,11 +1,11 @@
 //! The plant, reference and initial state of one controller's experiment, loaded and checked.
 
-use ilnn_core::{Plant, Reference, SampleRateMargin};
-use ilnn_mujoco::MujocoPlant;
+use ilnn_core::{Reference, SampleRateMargin};
 use serde::Serialize;
 
 use crate::baselines_config::BaselinesConfig;
 use crate::error::{ExperimentError, Result, input};
+use crate::experiment_plant::ExperimentPlant;
 use crate::kind::ControllerKind;
 use crate::loaded::LoadedExperiment;
 use crate::runnable::Runnable;
@@ -15,7 +15,7 @@ use crate::runnable::Runnable;
 /// derive comes back in their [`SetupReport`].
 pub struct Setup {
     /// The plant.
-    pub plant: MujocoPlant,
+    pub plant: Box<dyn ExperimentPlant>,
     /// The reference.
     pub reference: Reference,
     /// The initial state.
@@ -90,7 +90,11 @@ pub fn setup(le: &LoadedExperiment) -> Result<Setup> {
 
 /// [`setup`] from a plant and a reference already loaded (at the plant's period, with its joint count): the
 /// initial state, and the reference moved to the site for a relative task.
-pub fn setup_with(le: &LoadedExperiment, mut plant: MujocoPlant, mut reference: Reference) -> Result<Setup> {
+pub fn setup_with(
+    le: &LoadedExperiment,
+    mut plant: Box<dyn ExperimentPlant>,
+    mut reference: Reference,
+) -> Result<Setup> {
     if le.exp.task.is_none() && le.exp.plant.consistent_velocity {
         reference.make_velocity_consistent(plant.velocity_weight());
     }
@@ -129,7 +133,7 @@ pub fn setup_with(le: &LoadedExperiment, mut plant: MujocoPlant, mut reference: 
 
 impl Setup {
     /// The plant, reference and initial state, before any controller is built.
-    pub fn new(plant: MujocoPlant, reference: Reference, x0: Vec<f64>) -> Self {
+    pub fn new(plant: Box<dyn ExperimentPlant>, reference: Reference, x0: Vec<f64>) -> Self {
         Self { plant, reference, x0 }
     }
 }

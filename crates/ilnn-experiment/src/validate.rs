@@ -1,8 +1,6 @@
 //! Everything `run` and `compare` would check, without simulating, and every problem found, not only the
 //! first.
 
-use ilnn_core::Plant;
-
 use crate::ilnn_setup::ilnn_settings;
 use crate::loaded::LoadedExperiment;
 use crate::registry::Registry;

@@ -7,7 +7,8 @@ use ilnn_experiment::{Experiment, checkpoint_bytes, parse_checkpoint};
 
 fn checkpoint_of_a_short_run() -> Vec<u8> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let text = "trials = 2\n[plant]\nmodel = \"models/two_link_arm.xml\"\n[reference]\nkind = \"rest_to_rest\"\n\
+    // The analytic arm: the checkpoint's format is the same for every backend, and this file runs without MuJoCo.
+    let text = "trials = 2\n[plant]\nbackend = \"analytic\"\n[reference]\nkind = \"rest_to_rest\"\n\
                 duration = 0.03\nstart = [0.0, 0.0]\ngoal = [0.1, -0.1]\n";
     let outcome = Experiment::from_toml(text, &root).unwrap().run().unwrap();
     let dir = tempfile::tempdir().unwrap();

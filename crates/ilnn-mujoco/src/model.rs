@@ -7,7 +7,7 @@ use mujoco_rs::wrappers::mj_editing::{MjsActuator, MjtBuiltin, MjtLimited};
 use mujoco_rs::wrappers::mj_model::{MjtGeomBase, MjtLightType, MjtTexture};
 
 use crate::error::MujocoError;
-use crate::options::{MujocoPlantOptions, UrdfOptions};
+use crate::options::{MujocoPlantOptions, UrdfOptions, is_urdf};
 use crate::urdf_import::{UrdfImport, import_urdf};
 
 /// Where a model comes from.
@@ -287,11 +287,6 @@ fn movable_joints(robot: &urdf_rs::Robot) -> Vec<UrdfJoint> {
                 .then_some((j.limit.lower, j.limit.upper)),
         })
         .collect()
-}
-
-/// Whether `path` names a URDF (by its extension, in any case).
-pub fn is_urdf(path: &Path) -> bool {
-    path.extension().is_some_and(|e| e.eq_ignore_ascii_case("urdf"))
 }
 
 /// A controlled joint: its model addresses and its motor.

@@ -2,7 +2,7 @@
 //! disturbances, payloads, actuators, integrator.
 
 use std::collections::BTreeMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
@@ -152,4 +152,9 @@ pub struct UrdfOptions {
     pub packages: BTreeMap<String, PathBuf>,
     /// Which geometry is kept.
     pub meshes: MeshSelect,
+}
+
+/// Whether `path` names a URDF (by its extension, in any case).
+pub fn is_urdf(path: &Path) -> bool {
+    path.extension().is_some_and(|e| e.eq_ignore_ascii_case("urdf"))
 }

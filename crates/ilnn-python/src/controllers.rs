@@ -164,7 +164,7 @@ impl Ilnn {
         }
         let mut setup = ilnn_experiment::setup(&le).map_err(value_error)?;
         let (inner, _) = ilnn_experiment::build_ilnn(&le, &mut setup).map_err(value_error)?;
-        let m = ilnn_core::Plant::input_dim(&setup.plant);
+        let m = setup.plant.input_dim();
         Ok(Self::wrap(inner, setup.reference, m, setup.x0))
     }
 
