@@ -32,12 +32,12 @@ pub struct RenderArgs {
 }
 
 fn trace_file(dir: &Path, trial: usize, trials: usize) -> anyhow::Result<PathBuf> {
-    let mut names = vec![format!("trace_{trial}.csv")];
+    let mut names = vec![ilnn_experiment::run_folder::trace(trial)];
     if trial == 0 {
-        names.push("trace_first.csv".into());
+        names.push(ilnn_experiment::run_folder::TRACE_FIRST.into());
     }
     if trial + 1 == trials {
-        names.push("trace_last.csv".into());
+        names.push(ilnn_experiment::run_folder::TRACE_LAST.into());
     }
     names.iter().map(|n| dir.join(n)).find(|p| p.is_file()).ok_or_else(|| {
         anyhow!(

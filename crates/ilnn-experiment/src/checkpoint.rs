@@ -15,6 +15,7 @@ use crate::error::{Result, input};
 use crate::journal::JournalMark;
 use crate::loaded::LoadedExperiment;
 use crate::out_dir::OutDir;
+use crate::run_folder;
 use crate::setup::Setup;
 use crate::summary::Timing;
 
@@ -112,8 +113,8 @@ pub fn parse_checkpoint(bytes: &[u8], path: &Path) -> Result<Checkpoint> {
 /// Write `checkpoint.json` (with its checksum) and the wall-clock figures so far (`timing.json`) into
 /// `out`, each atomically.
 pub fn write_checkpoint(out: &OutDir, cp: &Checkpoint, timing: &Timing) -> Result<()> {
-    out.write("timing.json", &serde_json::to_vec_pretty(timing)?)?;
-    out.write("checkpoint.json", &checkpoint_bytes(cp)?)
+    out.write(run_folder::TIMING, &serde_json::to_vec_pretty(timing)?)?;
+    out.write(run_folder::CHECKPOINT, &checkpoint_bytes(cp)?)
 }
 
 /// sha256 of a file, hex.
@@ -148,13 +149,13 @@ pub fn relative_base(base: &Path, target: &Path) -> PathBuf {
 /// experiment's relative paths resolve against the checkpoint's `base_dir` (relative to `dir`), the model
 /// must be the one the run started with, and `trials` (if given) replaces the number of trials.
 pub fn read_checkpoint(dir: &Path, trials: Option<usize>) -> Result<(Checkpoint, LoadedExperiment, f64)> {
-    let cp_path = dir.join("checkpoint.json");
+    let cp_path = dir.join(run_folder::CHECKPOINT);
     let text = std::fs::read(&cp_path).map_err(|e| {
         input!("cannot read `{}`: {e}; only folders written by `ilnn run` can be resumed", cp_path.display())
     })?;
     let cp = parse_checkpoint(&text, &cp_path)?;
     let base = dir.join(&cp.base_dir);
-    let mut le = LoadedExperiment::read_in(&dir.join("experiment.toml"), &base)?;
+    let mut le = LoadedExperiment::read_in(&dir.join(run_folder::EXPERIMENT), &base)?;
     if let Some(shown) = &cp.experiment {
         le.path = PathBuf::from(shown);
     }
@@ -180,7 +181,7 @@ pub fn read_checkpoint(dir: &Path, trials: Option<usize>) -> Result<(Checkpoint,
             cp.progress.next_trial
         ));
     }
-    let elapsed = std::fs::read(dir.join("timing.json"))
+    let elapsed = std::fs::read(dir.join(run_folder::TIMING))
         .ok()
         .and_then(|t| serde_json::from_slice::<Timing>(&t).ok())
         .map_or(0.0, |t| t.elapsed_seconds);
@@ -200,7 +201,7 @@ pub fn check_against(cp: &Checkpoint, setup: &Setup, dir: &Path) -> Result<()> {
         return Err(input!(
             "`{}` does not match `experiment.toml`: its schedule has {samples} samples and horizon {horizon}, and {} \
              trials for next trial {}; the reference has {} samples; rerun with `ilnn run` instead",
-            dir.join("checkpoint.json").display(),
+            dir.join(run_folder::CHECKPOINT).display(),
             cp.stats.trials,
             cp.progress.next_trial,
             setup.reference.intervals()

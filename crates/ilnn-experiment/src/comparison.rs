@@ -12,6 +12,7 @@ use crate::outcome::Outcome;
 use crate::output::write_outputs;
 use crate::plot::learning_curves;
 use crate::registry::Registry;
+use crate::run_folder;
 
 /// The outcomes of [`crate::Experiment::compare`], in the order asked for.
 #[derive(Debug)]
@@ -88,8 +89,8 @@ impl Comparison {
         for o in &self.outcomes {
             write_outputs(&out, &format!("{}/", o.summary().run.controller), &self.le, o.executed())?;
         }
-        out.write("comparison.csv", &self.comparison_csv()?)?;
-        out.write("controllers.csv", &self.controllers_csv()?)?;
+        out.write(run_folder::COMPARISON_CSV, &self.comparison_csv()?)?;
+        out.write(run_folder::CONTROLLERS_CSV, &self.controllers_csv()?)?;
         let curves: Vec<Curve> = self
             .outcomes
             .iter()
@@ -102,8 +103,8 @@ impl Comparison {
             .collect();
         let title = format!("{}: max error per trial", self.le.path.display());
         let segmental = self.le.exp.segmental.as_ref().is_some_and(|s| s.enabled);
-        learning_curves(&curves, segmental, &title, &out.file("comparison.svg"))?;
-        out.write("experiment.toml", toml::to_string(&self.le.exp)?.as_bytes())?;
+        learning_curves(&curves, segmental, &title, &out.file(run_folder::COMPARISON_SVG))?;
+        out.write(run_folder::EXPERIMENT, toml::to_string(&self.le.exp)?.as_bytes())?;
         out.commit()
     }
 }

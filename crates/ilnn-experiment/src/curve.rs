@@ -84,7 +84,7 @@ impl CurveBuilder {
 /// Read `trials.csv` of a run folder into a curve labelled with the folder's name (what it tracks from its
 /// `summary.json`, joints where that does not say).
 pub fn read_curve(dir: &Path) -> Result<Curve> {
-    let path = dir.join("trials.csv");
+    let path = dir.join(crate::run_folder::TRIALS);
     let bad = |e: &dyn std::fmt::Display| input!("cannot read `{}`: {e}", path.display());
     let mut rdr = csv::Reader::from_path(&path).map_err(|e| bad(&e))?;
     let header = rdr.headers().map_err(|e| bad(&e))?.clone();
@@ -95,7 +95,7 @@ pub fn read_curve(dir: &Path) -> Result<Curve> {
         label: dir.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
         error: vec![],
         horizon: vec![],
-        tracked: std::fs::read(dir.join("summary.json"))
+        tracked: std::fs::read(dir.join(crate::run_folder::SUMMARY))
             .ok()
             .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
             .and_then(|v| serde_json::from_value(v["tracked"].clone()).ok())

@@ -5,9 +5,7 @@ use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
 use crate::baseline_setup::ilnn_gain_choice;
-use crate::checkpoint::{
-    CheckpointSink, check_against, model_sha256, read_checkpoint, relative_base, write_checkpoint,
-};
+use crate::checkpoint::{CheckpointSink, check_against, model_sha256, read_checkpoint, relative_base};
 use crate::comparison::Comparison;
 use crate::controllers::build;
 use crate::error::{Result, input};
@@ -20,8 +18,9 @@ use crate::loaded::LoadedExperiment;
 use crate::observer::{Observer, Silent};
 use crate::out_dir::OutDir;
 use crate::outcome::Outcome;
-use crate::output::write_outputs;
+use crate::output::write_run;
 use crate::registry::{BuildContext, ControllerEntry, Registry};
+use crate::run_folder;
 use crate::setup::{Built, Setup, setup};
 use ilnn_core::GainChoice;
 
@@ -176,7 +175,7 @@ impl Experiment {
         record_gains(&mut le, &built.report);
         let dir = OutDir::create(out, force)?;
         // The folder is resumable from its first checkpoint on: the experiment is in it before that.
-        dir.write("experiment.toml", toml::to_string(&le.exp)?.as_bytes())?;
+        dir.write(run_folder::EXPERIMENT, toml::to_string(&le.exp)?.as_bytes())?;
         let sink = CheckpointSink {
             out: &dir,
             every: le.exp.output.checkpoint_every,
@@ -285,9 +284,7 @@ fn build_for(
 
 /// Write every output and the final checkpoint of a run into `out`, and commit the folder.
 fn save(le: LoadedExperiment, ex: Executed, out: OutDir) -> Result<Outcome> {
-    write_outputs(&out, "", &le, &ex)?;
-    out.write("experiment.toml", toml::to_string(&le.exp)?.as_bytes())?;
-    write_checkpoint(&out, &ex.checkpoint, &ex.timing)?;
+    write_run(&out, &le, &ex, &ex.checkpoint)?;
     let dir = out.commit()?;
     Ok(Outcome::new(ex, le, Some(dir)))
 }

@@ -7,14 +7,14 @@ use ilnn_core::TrialSummary;
 
 use serde::de::DeserializeOwned;
 
-use crate::checkpoint::{Checkpoint, relative_base, write_checkpoint};
+use crate::checkpoint::{Checkpoint, relative_base};
 use crate::error::{Result, input};
 use crate::execute::Executed;
 use crate::file::ExperimentConfig;
 use crate::journal::read_trials;
 use crate::loaded::LoadedExperiment;
 use crate::out_dir::OutDir;
-use crate::output::write_outputs;
+use crate::output::write_run;
 
 /// What an experiment gave: its summary, every trial, the kept traces and the learned state.
 #[derive(Debug)]
@@ -120,11 +120,9 @@ impl Outcome {
     /// `dir` (an existing non-empty folder needs `force`), atomically.
     pub fn write(&self, dir: &Path, force: bool) -> Result<PathBuf> {
         let out = OutDir::create(dir, force)?;
-        write_outputs(&out, "", &self.le, &self.ex)?;
         // Only relative paths in a run folder: the experiment's folder as seen from it.
         let cp = Checkpoint { base_dir: relative_base(&self.le.base, dir), ..self.ex.checkpoint.clone() };
-        write_checkpoint(&out, &cp, &self.ex.timing)?;
-        out.write("experiment.toml", toml::to_string(&self.le.exp)?.as_bytes())?;
+        write_run(&out, &self.le, &self.ex, &cp)?;
         out.commit()
     }
 

@@ -1,4 +1,5 @@
-//! The files of a run folder: `summary.json`, `trials.csv`, traces, the learned state, plots.
+//! The files of a run folder ([`crate::run_folder`]): `summary.json`, `trials.csv`, traces, the learned
+//! state, plots; and the whole set at the end of a run, in its order.
 
 use ilnn_core::{Trace, TraceSelect};
 
@@ -8,14 +9,15 @@ use crate::execute::Executed;
 use crate::journal::{for_each_trial, trials_csv};
 use crate::loaded::LoadedExperiment;
 use crate::out_dir::OutDir;
+use crate::run_folder as names;
 use crate::trace_csv::trace_csv;
 
 /// Write one controller's files under `prefix` (`""` or `"<controller>/"`) of `out`.
 pub fn write_outputs(out: &OutDir, prefix: &str, le: &LoadedExperiment, ex: &Executed) -> Result<()> {
     let log = &ex.log;
-    out.write_json(&format!("{prefix}summary.json"), &ex.summary)?;
+    out.write_json(&format!("{prefix}{}", names::SUMMARY), &ex.summary)?;
     // A saving run's trials are already in its `trials.csv`, appended as they ran.
-    let trials = format!("{prefix}trials.csv");
+    let trials = format!("{prefix}{}", names::TRIALS);
     match &ex.journal {
         Some(journal) if *journal == out.file(&trials) => {}
         Some(journal) => {
@@ -25,26 +27,31 @@ pub fn write_outputs(out: &OutDir, prefix: &str, le: &LoadedExperiment, ex: &Exe
         None => out.write(&trials, &trials_csv(&log.trials)?)?,
     }
     if !ex.mujoco_log.is_empty() {
-        out.write(&format!("{prefix}mujoco.log"), (ex.mujoco_log.join("\n") + "\n").as_bytes())?;
+        out.write(&format!("{prefix}{}", names::MUJOCO_LOG), (ex.mujoco_log.join("\n") + "\n").as_bytes())?;
     }
     let n = log.traces.len();
     for (i, (trial, trace)) in log.traces.iter().enumerate() {
         let name = match le.exp.output.traces {
-            TraceSelect::FirstLast if i == 0 && *trial == 0 => "trace_first.csv".to_string(),
-            TraceSelect::FirstLast if i + 1 == n => "trace_last.csv".to_string(),
-            _ => format!("trace_{trial}.csv"),
+            TraceSelect::FirstLast if i == 0 && *trial == 0 => names::TRACE_FIRST.to_string(),
+            TraceSelect::FirstLast if i + 1 == n => names::TRACE_LAST.to_string(),
+            _ => names::trace(*trial),
         };
         out.write(&format!("{prefix}{name}"), &trace_csv(trace, le.tracked())?)?;
     }
     if le.exp.output.save_state
         && let Some(state) = &ex.state
     {
-        out.write_json(&format!("{prefix}state.json"), state)?;
+        out.write_json(&format!("{prefix}{}", names::STATE), state)?;
     }
     let curve = learning_curve(ex, le)?;
     let title = format!("{} [{}]: max error per trial", le.path.display(), ex.summary.run.controller);
     let with_horizon = ex.summary.segmental.is_some();
-    crate::plot::learning_curves(&[curve], with_horizon, &title, &out.file(&format!("{prefix}learning_curve.svg")))?;
+    crate::plot::learning_curves(
+        &[curve],
+        with_horizon,
+        &title,
+        &out.file(&format!("{prefix}{}", names::LEARNING_CURVE)),
+    )?;
     // Tracking, error and torque over time for the first and the last kept trial.
     let mut shown: Vec<(String, &Trace)> = Vec::new();
     if let Some((i, t)) = log.traces.first() {
@@ -60,9 +67,17 @@ pub fn write_outputs(out: &OutDir, prefix: &str, le: &LoadedExperiment, ex: &Exe
         && task.axes.len() == 2
     {
         let axes = [task.axes[0].as_str(), task.axes[1].as_str()];
-        crate::plot::path_plot(&shown, &title, axes, &out.file(&format!("{prefix}path.svg")))?;
+        crate::plot::path_plot(&shown, &title, axes, &out.file(&format!("{prefix}{}", names::PATH_PLOT)))?;
     }
     Ok(())
+}
+
+/// Write the whole run folder at the end of a run, in its one order: the outputs, the experiment as run,
+/// then `checkpoint` (with its timing).
+pub fn write_run(out: &OutDir, le: &LoadedExperiment, ex: &Executed, checkpoint: &crate::Checkpoint) -> Result<()> {
+    write_outputs(out, "", le, ex)?;
+    out.write(names::EXPERIMENT, toml::to_string(&le.exp)?.as_bytes())?;
+    crate::checkpoint::write_checkpoint(out, checkpoint, &ex.timing)
 }
 
 /// The learning curve of a run: from its trials in memory, or read back from its `trials.csv` in bounded

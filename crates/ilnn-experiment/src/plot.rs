@@ -6,6 +6,7 @@ use plotters::prelude::*;
 
 use crate::curve::Curve;
 use crate::error::{ExperimentError, Result};
+use crate::run_folder;
 use crate::tracked::Tracked;
 
 impl<E: std::error::Error + Send + Sync> From<DrawingAreaErrorKind<E>> for ExperimentError {
@@ -176,9 +177,9 @@ pub fn trace_plots(
 ) -> Result<()> {
     let Some((_, first)) = traces.first() else { return Ok(()) };
     let t_end = traces.iter().map(|(_, tr)| tr.samples()).max().unwrap_or(1) as f64 * first.period;
-    tracking_plot(traces, title, tracked, t_end, &out("tracking.svg"))?;
-    error_plot(traces, title, tracked, t_end, &out("error.svg"))?;
-    torque_plot(traces, title, t_end, &out("torque.svg"))
+    tracking_plot(traces, title, tracked, t_end, &out(run_folder::TRACKING_PLOT))?;
+    error_plot(traces, title, tracked, t_end, &out(run_folder::ERROR_PLOT))?;
+    torque_plot(traces, title, t_end, &out(run_folder::TORQUE_PLOT))
 }
 
 /// `tracking.svg`: one panel per tracked coordinate, `q_d` of the first trace and `q` of each, up to

@@ -10,6 +10,7 @@ use crate::checkpoint::{Checkpoint, CheckpointSink, write_checkpoint};
 use crate::error::Result;
 use crate::journal::{JournalMark, TrialJournal, for_each_trial};
 use crate::loaded::LoadedExperiment;
+use crate::run_folder;
 use crate::summary::{MeasuredContraction, Timing};
 use crate::trace_csv::trace_csv;
 
@@ -34,7 +35,7 @@ impl Saving<'_> {
     fn trial(&mut self, t: &TrialLog) -> Result<()> {
         self.journal.append(&t.summary)?;
         if let (Some(trace), true) = (&t.trace, self.all_traces) {
-            self.sink.out.write(&format!("trace_{}.csv", t.summary.trial), &trace_csv(trace, self.tracked)?)?;
+            self.sink.out.write(&run_folder::trace(t.summary.trial), &trace_csv(trace, self.tracked)?)?;
         }
         Ok(())
     }
@@ -80,7 +81,7 @@ pub(crate) fn start_saving<'a>(
     checkpoint: impl FnOnce(JournalMark) -> Checkpoint,
     timing: &Timing,
 ) -> Result<Saving<'a>> {
-    let path = sink.out.file("trials.csv");
+    let path = sink.out.file(run_folder::TRIALS);
     let journal = match journal {
         Some(mark) => TrialJournal::resume(&path, mark, stats)?,
         None => TrialJournal::create(&path)?,
@@ -90,7 +91,7 @@ pub(crate) fn start_saving<'a>(
     saving.checkpoint(checkpoint, timing)?;
     sink.out.commit()?;
     // The open file moved with its folder.
-    saving.journal.moved_to(sink.out.file("trials.csv"));
+    saving.journal.moved_to(sink.out.file(run_folder::TRIALS));
     Ok(saving)
 }
 

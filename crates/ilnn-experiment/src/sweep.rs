@@ -17,6 +17,7 @@ use crate::experiment::{Experiment, resume};
 use crate::observer::Silent;
 use crate::out_dir::write_atomic;
 use crate::outcome::Outcome;
+use crate::run_folder;
 
 /// Split `v1,v2,...` at the commas that are not inside brackets, braces or quotes.
 ///
@@ -157,7 +158,7 @@ impl Sweep {
     /// continued (finished points are kept); a folder of another sweep, or any other non-empty folder, needs
     /// `force`, which empties it.
     pub fn prepare(spec: SweepSpec, out: &Path, force: bool) -> Result<Self> {
-        let spec_path = out.join("sweep.json");
+        let spec_path = out.join(run_folder::SWEEP_SPEC);
         let other = |what: &str| {
             input!("output folder `{}` {what}; pass --force to replace it or choose another --out", out.display())
         };
@@ -191,7 +192,7 @@ impl Sweep {
 
     /// Open the sweep in `out` as `sweep.json` describes it (for `--collect`).
     pub fn open(out: &Path) -> Result<Self> {
-        let path = out.join("sweep.json");
+        let path = out.join(run_folder::SWEEP_SPEC);
         let bytes =
             std::fs::read(&path).map_err(|e| input!("cannot read `{}`: {e}; is it a sweep folder?", path.display()))?;
         let spec = serde_json::from_slice(&bytes).map_err(|e| input!("`{}` is not a sweep: {e}", path.display()))?;
@@ -214,7 +215,7 @@ impl Sweep {
     pub fn run_point(&self, point: usize) -> Result<PointRecord> {
         let name = Grid::name(point);
         let dir = self.out.join(&name);
-        let record_path = dir.join("point.json");
+        let record_path = dir.join(run_folder::POINT);
         if let Some(r) = std::fs::read(&record_path).ok().and_then(|b| serde_json::from_slice::<PointRecord>(&b).ok()) {
             return Ok(r);
         }
@@ -232,7 +233,7 @@ impl Sweep {
                 message: None,
             });
         }
-        let ran = if dir.join("checkpoint.json").is_file() {
+        let ran = if dir.join(run_folder::CHECKPOINT).is_file() {
             resume(&dir, self.spec.trials, &mut Silent, self.stop)
         } else {
             self.experiment(point).and_then(|e| e.run_saving(&dir, true, &mut Silent))
@@ -275,7 +276,7 @@ impl Sweep {
         let mut out = Vec::new();
         let mut missing = Vec::new();
         for point in 0..self.spec.grid.points.len() {
-            let p = self.out.join(Grid::name(point)).join("point.json");
+            let p = self.out.join(Grid::name(point)).join(run_folder::POINT);
             match std::fs::read(&p).ok().and_then(|b| serde_json::from_slice::<PointRecord>(&b).ok()) {
                 Some(r) => out.push(r),
                 None => missing.push(Grid::name(point)),
@@ -324,8 +325,8 @@ impl Sweep {
     /// Write `sweep.csv` from every point's record (all must have ended).
     pub fn write_csv(&self) -> Result<PathBuf> {
         let records = self.records()?;
-        write_atomic(&self.out.join("sweep.csv"), &self.csv(&records)?)?;
-        Ok(self.out.join("sweep.csv"))
+        write_atomic(&self.out.join(run_folder::SWEEP_CSV), &self.csv(&records)?)?;
+        Ok(self.out.join(run_folder::SWEEP_CSV))
     }
 }
 
