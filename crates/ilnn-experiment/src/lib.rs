@@ -47,6 +47,8 @@ mod ilnn_setup;
 mod journal;
 mod kind;
 mod loaded;
+#[cfg(feature = "mujoco")]
+mod model_cache;
 mod observer;
 mod out_dir;
 mod outcome;
@@ -86,6 +88,8 @@ pub use ilnn_setup::{GAIN_POSTURES, IlnnDerived, build_ilnn, ilnn_settings, reco
 pub use journal::{JournalMark, TrialJournal, for_each_trial, read_trials, trials_csv};
 pub use kind::ControllerKind;
 pub use loaded::LoadedExperiment;
+#[cfg(feature = "mujoco")]
+pub use model_cache::ModelCache;
 pub use observer::{Observer, Silent, Started};
 pub use out_dir::{OutDir, write_atomic};
 pub use outcome::Outcome;

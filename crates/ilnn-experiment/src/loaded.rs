@@ -33,6 +33,9 @@ pub struct LoadedExperiment {
     pub baseline_keys: Vec<String>,
     /// A plant of the user's own that replaces the file's `[plant]` ([`crate::Experiment::with_plant`]).
     pub plant_source: Option<PlantSource>,
+    /// The MuJoCo model, compiled once for every plant instance of the experiment (shared by its clones).
+    #[cfg(feature = "mujoco")]
+    pub model_cache: crate::model_cache::ModelCache,
 }
 
 impl LoadedExperiment {
@@ -123,6 +126,8 @@ impl LoadedExperiment {
             sv_band_given,
             baseline_keys,
             plant_source: None,
+            #[cfg(feature = "mujoco")]
+            model_cache: crate::model_cache::ModelCache::default(),
         })
     }
 
@@ -183,8 +188,12 @@ impl LoadedExperiment {
     /// The MuJoCo plant of `[plant]`.
     #[cfg(feature = "mujoco")]
     fn mujoco_plant(&self) -> Result<Box<dyn ExperimentPlant>> {
-        let source = ilnn_mujoco::ModelSource::Path(self.model_path());
-        match ilnn_mujoco::MujocoPlant::load(&source, &self.plant_options()) {
+        let opts = self.plant_options();
+        let plant = self
+            .model_cache
+            .model(&self.model_path(), &opts)
+            .and_then(|model| ilnn_mujoco::MujocoPlant::from_model(model, &opts));
+        match plant {
             Ok(p) => Ok(Box::new(p)),
             Err(e) => Err(match e.key() {
                 Some(key) => input!("{}: invalid `{key}`: {e}", self.path.display()),
