@@ -11,7 +11,7 @@ use ilnn_core::{Progress, Trace, TrialStats};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
-use crate::error::{Result, input};
+use crate::error::{InputKind, Result, bad_input, input};
 use crate::journal::JournalMark;
 use crate::loaded::LoadedExperiment;
 use crate::out_dir::OutDir;
@@ -88,10 +88,11 @@ pub fn checkpoint_bytes(cp: &Checkpoint) -> Result<Vec<u8>> {
 /// content must hash to the checksum it ends with.
 pub fn parse_checkpoint(bytes: &[u8], path: &Path) -> Result<Checkpoint> {
     let bad = |why: &str| {
-        input!(
+        let message = format!(
             "`{}` is damaged ({why}); it cannot be resumed: rerun with `ilnn run`, or restore the folder from a copy",
             path.display()
-        )
+        );
+        bad_input(InputKind::Checkpoint, path, None, message)
     };
     let tail = CHECKSUM_OPEN.len() + HEX_LEN + 2;
     if bytes.len() < tail + 2 || !bytes.ends_with(b"\"}") {

@@ -10,8 +10,8 @@ use crate::setup::{Built, Setup};
 /// feedback was derived, its section as run. A `[baselines.*]` section no entry owns is refused first.
 pub fn build(kind: ControllerKind, cx: &BuildContext<'_>, setup: &mut Setup) -> Result<Built> {
     let le = cx.le;
-    if let Some(e) = cx.registry.unknown_sections(&le.exp.baselines).first() {
-        return Err(input!("{}: {e}", le.path.display()));
+    if let Some(e) = cx.registry.unknown_sections(&le.exp.baselines).into_iter().next() {
+        return Err(crate::setup::in_file(le, e));
     }
     let entry = cx.registry.get(kind).ok_or_else(|| {
         input!("{}: unknown controller `{kind}`; choose from {}", le.path.display(), cx.registry.names())

@@ -78,7 +78,7 @@ pub use checkpoint::{
 pub use comparison::Comparison;
 pub use controllers::build;
 pub use curve::{CURVE_POINTS, Curve, CurveBuilder, read_curve};
-pub use error::{ExperimentError, Result};
+pub use error::{ExperimentError, InputError, InputKind, Result};
 pub use execute::{Executed, Execution, execute};
 pub use experiment::{Experiment, resume, resume_with};
 pub use experiment_plant::{ExperimentPlant, PlantFactory, PlantQueryError, PlantSource, inverse_mass};

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use ilnn_core::{GainOverrides, NominalG, Reference};
 use ilnn_mujoco::MujocoPlantOptions;
 
-use crate::error::{Result, input};
+use crate::error::{ExperimentError, InputKind, Result, bad_input, input};
 use crate::experiment_plant::{ExperimentPlant, PlantSource};
 use crate::file::{ExperimentConfig, PlantBackend};
 use crate::table_edits::{apply_override, apply_preset, default_formulation_kind, default_nominal_kind, given_gains};
@@ -58,7 +58,7 @@ impl LoadedExperiment {
     /// An experiment from the TOML `text` of a file shown as `path` in messages, whose relative paths
     /// resolve against `base`, with `key=value` overrides.
     pub fn from_text(path: &Path, base: &Path, text: &str, overrides: &[String]) -> Result<Self> {
-        let table: toml::Table = toml::from_str(text).map_err(|e| input!("{}", toml_error(path, text, &e)))?;
+        let table: toml::Table = toml::from_str(text).map_err(|e| ExperimentError::from(toml_error(path, text, &e)))?;
         Self::from_table(path, base, Some(text), table, overrides)
     }
 
@@ -91,7 +91,7 @@ impl LoadedExperiment {
         let defaulted = formulation || nominal || preset;
         let exp: ExperimentConfig = match text {
             Some(text) if overrides.is_empty() && !defaulted => {
-                toml::from_str(text).map_err(|e| input!("{}", toml_error(path, text, &e)))?
+                toml::from_str(text).map_err(|e| ExperimentError::from(toml_error(path, text, &e)))?
             }
             _ => toml::Value::Table(table.clone()).try_into().map_err(|e: toml::de::Error| {
                 let with = if overrides.is_empty() { "" } else { " (with --set)" };
@@ -195,10 +195,16 @@ impl LoadedExperiment {
             .and_then(|model| ilnn_mujoco::MujocoPlant::from_model(model, &opts));
         match plant {
             Ok(p) => Ok(Box::new(p)),
-            Err(e) => Err(match e.key() {
-                Some(key) => input!("{}: invalid `{key}`: {e}", self.path.display()),
-                None => input!("{}: {e}", self.path.display()),
-            }),
+            Err(e) => {
+                let message = match e.key() {
+                    Some(key) => format!("{}: invalid `{key}`: {e}", self.path.display()),
+                    None => format!("{}: {e}", self.path.display()),
+                };
+                let kind = if e.key().is_some() { InputKind::Config } else { InputKind::Model };
+                let mut err = crate::error::InputError::new(kind, message).in_file(&self.path);
+                err.key = e.key().map(str::to_string);
+                Err(err.into())
+            }
         }
     }
 
@@ -224,9 +230,10 @@ impl LoadedExperiment {
         if let Some(joints) = &opts.joints
             && joints.iter().map(String::as_str).ne(["shoulder", "elbow"])
         {
-            return Err(input!(
+            let message = format!(
                 "{file}: invalid `plant.joints`: the analytic arm's joints are [\"shoulder\", \"elbow\"]; leave it out"
-            ));
+            );
+            return Err(bad_input(InputKind::Config, &self.path, Some("plant.joints"), message));
         }
         if self.exp.task.is_some() {
             return Err(input!("{file}: task space (`[task]`) needs `[plant] backend = \"mujoco\"` (a site to track)"));
@@ -237,13 +244,16 @@ impl LoadedExperiment {
             .iter()
             .find(|(k, v)| !matches!(k.as_str(), "joints" | "control_period") && default.get(*k) != Some(*v));
         if let Some((key, _)) = other {
-            return Err(input!(
+            let message = format!(
                 "{file}: invalid `plant.{key}`: it applies to MuJoCo plants; the analytic arm takes its parameters \
                  from `[plant.analytic]` (p, gravity, viscous, coulomb, substeps)"
-            ));
+            );
+            return Err(bad_input(InputKind::Config, &self.path, Some(&format!("plant.{key}")), message));
         }
         ilnn_core::TwoLinkArm::new(params).map_err(|e| {
-            input!("{file}: invalid `plant.analytic{}`: {}", e.key.strip_prefix("plant").unwrap_or(""), e.reason)
+            let key = format!("plant.analytic{}", e.key.strip_prefix("plant").unwrap_or(""));
+            let message = format!("{file}: invalid `{key}`: {}", e.reason);
+            bad_input(InputKind::Config, &self.path, Some(&key), message)
         })
     }
 

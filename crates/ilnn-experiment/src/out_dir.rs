@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use serde::Serialize;
 
-use crate::error::{ExperimentError, Result, input, write_error};
+use crate::error::{ExperimentError, InputKind, Result, bad_input, input, write_error};
 use crate::folder_lock::FolderLock;
 
 /// An output folder being written: everything goes to a temporary sibling folder first, which
@@ -31,18 +31,18 @@ impl OutDir {
         let lock = FolderLock::acquire(target)?;
         if target.exists() {
             if !target.is_dir() {
-                return Err(input!(
-                    "output path `{}` exists and is not a folder; choose another --out",
-                    target.display()
-                ));
+                let message =
+                    format!("output path `{}` exists and is not a folder; choose another --out", target.display());
+                return Err(bad_input(InputKind::Folder, target, None, message));
             }
             let non_empty =
                 fs::read_dir(target).map_err(|e| input!("cannot read `{}`: {e}", target.display()))?.next().is_some();
             if non_empty && !force {
-                return Err(input!(
+                let message = format!(
                     "output folder `{}` exists and is not empty; pass --force to replace it or choose another --out",
                     target.display()
-                ));
+                );
+                return Err(bad_input(InputKind::Folder, target, None, message));
             }
         }
         let parent = crate::paths::parent_dir(target);

@@ -4,7 +4,7 @@ use ilnn_core::{Reference, SampleRateMargin};
 use serde::Serialize;
 
 use crate::baselines_config::BaselinesConfig;
-use crate::error::{ExperimentError, Result, input};
+use crate::error::{ExperimentError, InputError, InputKind, Result};
 use crate::experiment_plant::ExperimentPlant;
 use crate::kind::ControllerKind;
 use crate::loaded::LoadedExperiment;
@@ -151,6 +151,54 @@ pub struct BaselineDerivation {
 }
 
 /// Prefix an error with the experiment file.
-pub fn in_file(le: &LoadedExperiment, e: impl std::fmt::Display) -> ExperimentError {
-    input!("{}: {e}", le.path.display())
+pub fn in_file(le: &LoadedExperiment, e: impl InputDetail) -> ExperimentError {
+    let mut err = InputError::new(e.kind(), format!("{}: {e}", le.path.display())).in_file(&le.path);
+    err.key = e.key();
+    ExperimentError::Input(err)
+}
+
+/// What an error tells of the bad input: its key and its kind (by default neither is known).
+pub trait InputDetail: std::fmt::Display {
+    /// The dotted key, when the error names one.
+    fn key(&self) -> Option<String> {
+        None
+    }
+    /// What kind of bad input it is.
+    fn kind(&self) -> InputKind {
+        InputKind::Other
+    }
+}
+
+impl InputDetail for ilnn_core::ConfigError {
+    fn key(&self) -> Option<String> {
+        Some(self.key.clone())
+    }
+    fn kind(&self) -> InputKind {
+        InputKind::Config
+    }
+}
+
+impl InputDetail for ilnn_core::CoreError {
+    fn key(&self) -> Option<String> {
+        match self {
+            ilnn_core::CoreError::Config(c) => Some(c.key.clone()),
+            ilnn_core::CoreError::Kernel { key, .. } => Some(key.clone()),
+            _ => None,
+        }
+    }
+    fn kind(&self) -> InputKind {
+        match self {
+            ilnn_core::CoreError::Config(_) | ilnn_core::CoreError::Kernel { .. } => InputKind::Config,
+            _ => InputKind::Other,
+        }
+    }
+}
+
+impl InputDetail for String {}
+impl InputDetail for &str {}
+
+impl InputDetail for crate::experiment_plant::PlantQueryError {
+    fn kind(&self) -> InputKind {
+        InputKind::Model
+    }
 }

@@ -248,7 +248,7 @@ impl Sweep {
                 peak_error: None,
                 first_trial_below_1e4: None,
                 contraction: None,
-                message: Some(msg),
+                message: Some(msg.to_string()),
             },
             Err(e) => return Err(e),
         };

@@ -2,6 +2,7 @@
 
 use std::path::Path;
 
+use crate::error::{InputError, InputKind};
 use crate::file::ExperimentConfig;
 
 /// The dotted key defined on line `line` (1-based) of a TOML text: the `key = ...` there, inside the last
@@ -68,8 +69,26 @@ fn key_in_path(text: &str, table: &str) -> Option<String> {
         .map(|k| format!("{table}.{k}"))
 }
 
+/// A TOML error as bad input: one line with its line number and the key defined there, which it also
+/// carries.
+pub(crate) fn toml_error(path: &Path, text: &str, e: &toml::de::Error) -> InputError {
+    let message = toml_error_text(path, text, e);
+    let mut err = InputError::new(InputKind::Config, message.clone()).in_file(path);
+    // `path:line: invalid `key`: ...`, as written below.
+    let rest = message.strip_prefix(&format!("{}:", path.display())).unwrap_or("");
+    if let Some((line, after)) = rest.split_once(':')
+        && let Ok(line) = line.parse()
+    {
+        err = err.on_line(line);
+        if let Some(key) = after.strip_prefix(" invalid `").and_then(|k| k.split('`').next()) {
+            err = err.at_key(key);
+        }
+    }
+    err
+}
+
 /// One-line description of a TOML error with its line number and the key defined there.
-pub(crate) fn toml_error(path: &Path, text: &str, e: &toml::de::Error) -> String {
+fn toml_error_text(path: &Path, text: &str, e: &toml::de::Error) -> String {
     let msg = e.message().split_whitespace().collect::<Vec<_>>().join(" ");
     match e.span() {
         Some(span) => {
