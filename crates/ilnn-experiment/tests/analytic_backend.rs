@@ -188,3 +188,17 @@ fn a_users_own_plant_is_driven_by_the_experiment_and_learns() -> ilnn_experiment
     assert!(e.contains("with_plant"), "{e}");
     Ok(())
 }
+
+#[test]
+fn a_saved_analytic_run_resumes_bit_identically() -> ilnn_experiment::Result<()> {
+    let dir = tempfile::tempdir().unwrap();
+    let (part, whole) = (dir.path().join("part"), dir.path().join("whole"));
+    Experiment::from_file(EXAMPLE)?.with_trials(3).run_saving(&part, false, &mut Silent)?;
+    let resumed = ilnn_experiment::resume(&part, Some(6), &mut Silent, None)?;
+    let straight = Experiment::from_file(EXAMPLE)?.with_trials(6).run_saving(&whole, false, &mut Silent)?;
+    assert_eq!(bits(&resumed), bits(&straight));
+    for f in ["trials.csv", "checkpoint.json"] {
+        assert_eq!(std::fs::read(part.join(f)).unwrap(), std::fs::read(whole.join(f)).unwrap(), "{f}");
+    }
+    Ok(())
+}
