@@ -9,5 +9,6 @@ if $CARGO tree -p ilnn-experiment --no-default-features -e normal | grep -q "muj
     exit 1
 fi
 $CARGO test -p ilnn-experiment --no-default-features --release
-$CARGO clippy -p ilnn-experiment --no-default-features --all-targets --release -- -D warnings
+# In the dev profile, as .ci/run's clippy, so that the dependencies are checked once.
+$CARGO clippy -p ilnn-experiment --no-default-features --all-targets -- -D warnings
 echo "ilnn-experiment builds and passes its tests without MuJoCo"
