@@ -156,14 +156,15 @@ pub fn execute(run: Execution<'_>, observer: &mut dyn Observer) -> Result<Execut
         return Err(input!("a resumed experiment continues its run folder: give the folder's checkpoint sink"));
     }
     let Built { kind, controller, report } = built;
-    let begun = Begun::new(le, setup, *kind, report, controller.as_mut(), resume, sink)?;
+    let start = StartPoint::new(le, setup.reference.intervals(), controller.as_mut(), resume)?;
+    let begun = Begun::new(le, setup, *kind, &start, report, sink);
     observer.started(&begun.started(le, report));
     let mut timed = Timed::new(controller.as_mut());
     // Messages from the set-up belong to no run.
     setup.plant.take_log();
-    let mut trials = TrialSink::new(&begun, &mut timed, sink, le, observer, stop)?;
     let opts = begun.options(le, sink.is_none());
-    let mut progress = begun.start.progress.clone();
+    let mut progress = start.progress.clone();
+    let mut trials = TrialSink::new(&begun, start, &mut timed, sink, le, observer, stop)?;
     let log = run_experiment(
         setup.plant.as_mut(),
         &mut timed,
@@ -179,19 +180,19 @@ pub fn execute(run: Execution<'_>, observer: &mut dyn Observer) -> Result<Execut
         return Err(e);
     }
     let ended = Ended { log, progress, last_good, stats, first_trace, saving };
-    let mut executed = summarise(&begun, ended, &timed, report)?;
-    executed.mujoco_log = setup.plant.take_log();
-    Ok(executed)
+    summarise(&begun, ended, &timed, report, setup.plant.take_log())
 }
 
-/// What an experiment starts from, before its first trial.
+/// What stays the same through an experiment's trials: what ran, where it started, the checkpoints' frame
+/// and the clock.
 struct Begun {
     kind: ControllerKind,
     samples: usize,
     run: RunInfo,
-    start: StartPoint,
-    warnings: Vec<String>,
-    baseline_settings: Option<serde_json::Value>,
+    /// The first trial run here (after a resume, the next one).
+    first_trial: usize,
+    /// Wall-clock seconds before a resume.
+    earlier_elapsed: f64,
     frame: CheckpointFrame,
     started_at: Instant,
 }
@@ -201,22 +202,19 @@ impl Begun {
         le: &LoadedExperiment,
         setup: &Setup,
         kind: ControllerKind,
+        start: &StartPoint,
         report: &SetupReport,
-        ctrl: &mut dyn Runnable,
-        resume: Option<(Checkpoint, f64)>,
         sink: Option<&CheckpointSink<'_>>,
-    ) -> Result<Self> {
-        let samples = setup.reference.intervals();
-        Ok(Self {
+    ) -> Self {
+        Self {
             kind,
-            samples,
+            samples: setup.reference.intervals(),
             run: run_info(le, setup, kind.name()),
-            start: StartPoint::new(le, samples, ctrl, resume)?,
-            warnings: report.warnings.clone(),
-            baseline_settings: report.baseline_settings.clone(),
+            first_trial: start.progress.next_trial,
+            earlier_elapsed: start.elapsed,
             frame: CheckpointFrame::new(kind.name(), le, report, sink),
             started_at: Instant::now(),
-        })
+        }
     }
 
     /// The ILNN's gain choice, which only the ILNN's outputs report.
@@ -232,11 +230,11 @@ impl Begun {
             tracked: self.run.tracked,
             samples: self.samples,
             period: self.run.sample_period,
-            first_trial: self.start.progress.next_trial,
+            first_trial: self.first_trial,
             trials: le.exp.trials,
             gains: self.own_gains(report),
-            baseline_settings: self.baseline_settings.as_ref(),
-            warnings: &self.warnings,
+            baseline_settings: report.baseline_settings.as_ref(),
+            warnings: &report.warnings,
         }
     }
 
@@ -252,7 +250,7 @@ impl Begun {
 
     /// Wall-clock seconds so far, the time before a resume included.
     fn elapsed(&self) -> f64 {
-        self.start.elapsed + self.started_at.elapsed().as_secs_f64()
+        self.earlier_elapsed + self.started_at.elapsed().as_secs_f64()
     }
 }
 
@@ -271,16 +269,18 @@ struct TrialSink<'a> {
 }
 
 impl<'a> TrialSink<'a> {
+    /// From where the experiment starts (`start`, taken over: its statistics and first trace), with a saving
+    /// run's folder made resumable from its first checkpoint.
     fn new(
         begun: &'a Begun,
+        start: StartPoint,
         ctrl: &mut Timed<'_>,
         sink: Option<&'a CheckpointSink<'a>>,
         le: &LoadedExperiment,
         observer: &'a mut dyn Observer,
         stop: Option<&'a AtomicBool>,
     ) -> Result<Self> {
-        let start = &begun.start;
-        let last_good = (start.progress.clone(), ctrl.save_state());
+        let last_good = (start.progress, ctrl.save_state());
         let saving = match sink {
             Some(sink) => {
                 let cp =
@@ -294,8 +294,8 @@ impl<'a> TrialSink<'a> {
             observer,
             begun,
             stop,
-            stats: start.stats.clone(),
-            first_trace: start.first_trace.clone(),
+            stats: start.stats,
+            first_trace: start.first_trace,
             last_good,
             saving,
             sink_error: None,
@@ -338,8 +338,15 @@ struct Ended<'a> {
     saving: Option<Saving<'a>>,
 }
 
-/// The summary, the final checkpoint and the timing of an experiment that ended.
-fn summarise(begun: &Begun, ended: Ended<'_>, timed: &Timed<'_>, report: &SetupReport) -> Result<Executed> {
+/// The summary, the final checkpoint and the timing of an experiment that ended, with the simulator's
+/// messages during its trials.
+fn summarise(
+    begun: &Begun,
+    ended: Ended<'_>,
+    timed: &Timed<'_>,
+    report: &SetupReport,
+    mujoco_log: Vec<String>,
+) -> Result<Executed> {
     let Ended { mut log, progress, last_good, stats, first_trace, saving } = ended;
     let elapsed = begun.elapsed();
     let samples = begun.samples;
@@ -369,12 +376,12 @@ fn summarise(begun: &Begun, ended: Ended<'_>, timed: &Timed<'_>, report: &SetupR
     let ctx = SummaryContext {
         run,
         segmental: checkpoint.progress.schedule.segmental.as_ref(),
-        warnings: begun.warnings.clone(),
+        warnings: report.warnings.clone(),
         sample_rate_margin: report.margin,
         predicted_contraction: report.predicted_contraction,
         modelled_contraction: modelled_contraction(report, &log, samples, stats.trials),
         gains: begun.own_gains(report).cloned(),
-        baseline_settings: begun.baseline_settings.clone(),
+        baseline_settings: report.baseline_settings.clone(),
         interrupted: log.interrupted,
     };
     let summary = Summary::new(ctx, &stats, &measured, log.failure.as_ref());
@@ -382,7 +389,7 @@ fn summarise(begun: &Begun, ended: Ended<'_>, timed: &Timed<'_>, report: &SetupR
         summary,
         state: checkpoint.state.clone(),
         timing: Timing::new(elapsed, stats.simulated_samples, timed.seconds_per_sample()),
-        mujoco_log: Vec::new(),
+        mujoco_log,
         log,
         journal,
         checkpoint,
