@@ -31,6 +31,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::coordinates::{Sign, per_coordinate};
 use crate::error::CoreError;
+pub use crate::gains::GainOverrides;
+use crate::gains::Gains;
 use crate::ilnn::IlnnSettings;
 use crate::margin::{
     GRID, LoopGains, SampleRateMargin, hand_contraction_exceeds, hand_margin_down_to, margin_on_grid, pole_radius,
@@ -69,63 +71,14 @@ impl Default for Safety {
     }
 }
 
-/// Gains the user set (`Some`, as written: one value or one per tracked coordinate) and those to choose
-/// (`None`).
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct GainOverrides {
-    /// `controller.formulation.lambda`.
-    pub lambda: Option<Vec<f64>>,
-    /// `controller.formulation.kp`.
-    pub kp: Option<Vec<f64>>,
-    /// `controller.formulation.kd`.
-    pub kd: Option<Vec<f64>>,
-    /// `controller.gamma`.
-    pub gamma: Option<Vec<f64>>,
-    /// `controller.gamma_f`.
-    pub gamma_f: Option<Vec<f64>>,
-}
-
-impl GainOverrides {
-    /// The keys of the gains to choose (those not given).
-    pub fn chosen_keys(&self) -> Vec<String> {
-        [
-            ("controller.formulation.lambda", self.lambda.is_none()),
-            ("controller.formulation.kp", self.kp.is_none()),
-            ("controller.formulation.kd", self.kd.is_none()),
-            ("controller.gamma", self.gamma.is_none()),
-            ("controller.gamma_f", self.gamma_f.is_none()),
-        ]
-        .iter()
-        .filter(|(_, c)| *c)
-        .map(|(k, _)| k.to_string())
-        .collect()
-    }
-
-    /// Whether every gain was given (nothing to choose).
-    pub fn all_given(&self) -> bool {
-        self.lambda.is_some()
-            && self.kp.is_some()
-            && self.kd.is_some()
-            && self.gamma.is_some()
-            && self.gamma_f.is_some()
-    }
-}
-
 /// The gains chosen, with the margin they keep (the worst over the postures checked).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GainChoice {
     /// The bandwidth `ω` of the family, 1/s.
     pub omega: f64,
-    /// `Λ` per tracked coordinate, 1/s.
-    pub lambda: Vec<f64>,
-    /// `K_p`, 1/s².
-    pub kp: Vec<f64>,
-    /// `K_d`, 1/s.
-    pub kd: Vec<f64>,
-    /// `Γ`, 1/s per trial.
-    pub gamma: Vec<f64>,
-    /// `Γ_f`.
-    pub gamma_f: Vec<f64>,
+    /// The gains, one value per tracked coordinate (written flat: `lambda`, `kp`, … beside `omega`).
+    #[serde(flatten)]
+    pub gains: Gains,
     /// The keys that were chosen (the others were given).
     pub chosen: Vec<String>,
     /// The worst contraction and pole radius over the postures, on the full frequency grid.
@@ -142,27 +95,14 @@ impl GainChoice {
     /// The choice of the gain vectors `g = (Λ, K_p, K_d, Γ, Γ_f)` at `omega`, the keys not `given` chosen.
     pub(crate) fn of(
         omega: f64,
-        g: [Vec<f64>; 5],
+        gains: Gains,
         given: &GainOverrides,
         margin: SampleRateMargin,
         postures: usize,
         within_safety: bool,
         safety: Safety,
     ) -> Self {
-        let [lambda, kp, kd, gamma, gamma_f] = g;
-        Self {
-            omega,
-            lambda,
-            kp,
-            kd,
-            gamma,
-            gamma_f,
-            chosen: given.chosen_keys(),
-            margin,
-            postures,
-            within_safety,
-            safety,
-        }
+        Self { omega, gains, chosen: given.chosen_keys(), margin, postures, within_safety, safety }
     }
 
     /// One line for the console: the sample period, what was chosen, the gains and the margin.
@@ -178,11 +118,11 @@ impl GainChoice {
             "ω = {:.3} 1/s: Λ = {}, K_p = {}, K_d = {}, Γ = {}, Γ_f = {}; worst over {} postures: contraction {:.3}, \
              pole radius {:.4}",
             self.omega,
-            first(&self.lambda),
-            first(&self.kp),
-            first(&self.kd),
-            first(&self.gamma),
-            first(&self.gamma_f),
+            first(&self.gains.lambda),
+            first(&self.gains.kp),
+            first(&self.gains.kd),
+            first(&self.gains.gamma),
+            first(&self.gains.gamma_f),
             self.postures,
             self.margin.contraction,
             self.margin.pole_radius
@@ -191,7 +131,7 @@ impl GainChoice {
 }
 
 /// The family's gains at `ω` with the given ones kept, as per-coordinate vectors `(Λ, K_p, K_d, Γ, Γ_f)`.
-fn family(omega: f64, given: &GainOverrides, n: usize) -> Result<[Vec<f64>; 5], CoreError> {
+fn family(omega: f64, given: &GainOverrides, n: usize) -> Result<Gains, CoreError> {
     family_with(omega, LEARNING_PER_OMEGA, 1.0, given, n)
 }
 
@@ -203,32 +143,31 @@ pub(crate) fn family_with(
     lambda_ratio: f64,
     given: &GainOverrides,
     n: usize,
-) -> Result<[Vec<f64>; 5], CoreError> {
-    let pick = |key: &str, v: &Option<Vec<f64>>, auto: f64| -> Result<Vec<f64>, CoreError> {
-        match v {
-            Some(v) => Ok(per_coordinate(key, v, n, Sign::Any)?),
-            None => Ok(vec![auto; n]),
-        }
+) -> Result<Gains, CoreError> {
+    let auto = Gains {
+        lambda: lambda_ratio * omega,
+        kp: omega * omega,
+        kd: 2.0 * omega,
+        gamma: ratio * omega,
+        gamma_f: ratio * omega,
     };
-    Ok([
-        pick("controller.formulation.lambda", &given.lambda, lambda_ratio * omega)?,
-        pick("controller.formulation.kp", &given.kp, omega * omega)?,
-        pick("controller.formulation.kd", &given.kd, 2.0 * omega)?,
-        pick("controller.gamma", &given.gamma, ratio * omega)?,
-        pick("controller.gamma_f", &given.gamma_f, ratio * omega)?,
-    ])
+    let g = given.clone().zip(auto).map(|key, (v, auto)| match v {
+        Some(v) => per_coordinate(key, &v, n, Sign::Any),
+        None => Ok(vec![auto; n]),
+    });
+    Ok(Gains { lambda: g.lambda?, kp: g.kp?, kd: g.kd?, gamma: g.gamma?, gamma_f: g.gamma_f? })
 }
 
 /// Loop gains of the margin for gain vectors `g = (Λ, K_p, K_d, Γ, Γ_f)`, kernels `kv = (F(0), F(1), F_f(0),
 /// F_f(1))`, `p2 = ‖φ‖²`: `C_0 = Γ F(0) + Γ_f F_f(0) p2`, `L = Γ F(1) + Γ_f F_f(1) p2` (the one place of that formula).
-pub(crate) fn loop_gains(g: &[Vec<f64>; 5], kv: [f64; 4], p2: f64, lead: usize, velocity_weight: f64) -> LoopGains {
-    let n = g[0].len();
+pub(crate) fn loop_gains(g: &Gains, kv: [f64; 4], p2: f64, lead: usize, velocity_weight: f64) -> LoopGains {
+    let n = g.lambda.len();
     LoopGains {
-        lambda: g[0].clone(),
-        kp: g[1].clone(),
-        kd: g[2].clone(),
-        current: (0..n).map(|r| g[3][r] * kv[0] + g[4][r] * kv[2] * p2).collect(),
-        learning: (0..n).map(|r| g[3][r] * kv[1] + g[4][r] * kv[3] * p2).collect(),
+        lambda: g.lambda.clone(),
+        kp: g.kp.clone(),
+        kd: g.kd.clone(),
+        current: (0..n).map(|r| g.gamma[r] * kv[0] + g.gamma_f[r] * kv[2] * p2).collect(),
+        learning: (0..n).map(|r| g.gamma[r] * kv[1] + g.gamma_f[r] * kv[3] * p2).collect(),
         lead,
         velocity_weight,
     }
@@ -366,7 +305,7 @@ pub fn choose_gains(
     let kv = settings.kernel_values();
     let p2 = settings.basis_norm2(reference)?;
     let lead = settings.config.lead;
-    let gains_at = |omega: f64| -> Result<([Vec<f64>; 5], LoopGains), CoreError> {
+    let gains_at = |omega: f64| -> Result<(Gains, LoopGains), CoreError> {
         let g = family(omega, given, n)?;
         let lg = loop_gains(&g, kv, p2, lead, velocity_weight);
         Ok((g, lg))
@@ -531,8 +470,8 @@ mod tests {
         };
         assert!(check(c.omega));
         assert!(!check(c.omega * 1.05));
-        assert_eq!(c.gamma[0], LEARNING_PER_OMEGA * c.omega);
-        assert_eq!(c.kp[1], c.omega * c.omega);
+        assert_eq!(c.gains.gamma[0], LEARNING_PER_OMEGA * c.omega);
+        assert_eq!(c.gains.kp[1], c.omega * c.omega);
         assert_eq!(c.chosen.len(), 5);
     }
 
@@ -556,7 +495,7 @@ mod tests {
         assert!(five.omega < one.omega / 3.0, "{} vs {}", five.omega, one.omega);
         let given = GainOverrides { kp: Some(vec![100.0]), ..Default::default() };
         let c = at(1.0, &given);
-        assert_eq!(c.kp, vec![100.0]);
+        assert_eq!(c.gains.kp, vec![100.0]);
         assert!(!c.chosen.contains(&"controller.formulation.kp".to_string()));
         let all = GainOverrides {
             lambda: Some(vec![1.0]),

@@ -53,6 +53,7 @@ pub mod controller;
 pub mod coordinates;
 pub mod deadzone;
 pub mod error;
+pub mod gains;
 pub mod ilnn;
 pub mod kernel;
 pub mod law;
@@ -73,7 +74,7 @@ pub mod testing;
 pub mod trial_stats;
 
 pub use analytic::{TwoLinkArm, TwoLinkParams};
-pub use auto_gains::{GainChoice, GainOverrides, Safety, choose_gains, feedback_bandwidth};
+pub use auto_gains::{GainChoice, Safety, choose_gains, feedback_bandwidth};
 pub use baselines::{
     Baseline, ComputedTorque, ComputedTorqueConfig, ComputedTorqueSettings, ExactModel, FeedbackScale, Pd, PdConfig,
     PdIlc, PdIlcConfig, PdIlcSettings, PdIlcState, PdSettings, Rbf, RbfCentres, RbfConfig, RbfInput, RbfModification,
@@ -83,6 +84,7 @@ pub use basis::{Basis, BasisSpec, ConstantBasis, GaussianBasis, TaylorBasis};
 pub use controller::{Controller, Learner};
 pub use deadzone::{deadzone, deadzone_scalar};
 pub use error::{ConfigError, CoreError, KernelError, PlantError};
+pub use gains::{GAIN_KEYS, GainOverrides, Gains};
 pub use ilnn::{
     Formulation, Ilnn, IlnnConfig, IlnnSettings, IlnnState, NominalG, NominalModel, NullSpaceConfig, SV_BAND_FACTOR,
 };

@@ -24,6 +24,7 @@
 
 use crate::auto_gains::{GainChoice, GainOverrides, LEARNING_PER_OMEGA, OMEGA_T_MAX, Safety, family_with, loop_gains};
 use crate::error::CoreError;
+use crate::gains::Gains;
 use crate::ilnn::IlnnSettings;
 use crate::margin::{
     GRID, LoopGains, SampleRateMargin, SampledLoop, loop_band_contraction, loop_contraction_reaches, loop_margin,
@@ -115,7 +116,7 @@ struct Search<'a> {
 
 impl Search<'_> {
     /// The gain vectors and loop gains of candidate `c`, the given ones kept.
-    fn gains_at(&self, c: Candidate) -> Result<([Vec<f64>; 5], LoopGains), CoreError> {
+    fn gains_at(&self, c: Candidate) -> Result<(Gains, LoopGains), CoreError> {
         let g = family_with(c.omega, c.ratio, c.lambda_ratio, self.given, self.settings.n)?;
         let lg = loop_gains(&g, self.kv, self.p2, self.settings.config.lead, 0.5);
         Ok((g, lg))
@@ -233,7 +234,7 @@ mod tests {
             .expect("a choice");
         let (kv, p2, lead) =
             (settings.kernel_values(), settings.basis_norm2(&reference).unwrap(), settings.config.lead);
-        let chosen = loop_gains(&[c.lambda, c.kp, c.kd, c.gamma, c.gamma_f], kv, p2, lead, 0.5);
+        let chosen = loop_gains(&c.gains, kv, p2, lead, 0.5);
         // The margins hold, checked again here.
         assert!(loop_pole_radius(&lp, &chosen, Safety::default().gain_margin).unwrap() < 1.0);
         assert!(loop_margin(&lp, &chosen, GRID).unwrap().contraction < 1.0);

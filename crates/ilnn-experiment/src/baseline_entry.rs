@@ -116,7 +116,7 @@ impl<B: Baseline> ControllerEntry for BaselineEntry<B> {
     ) -> std::result::Result<Vec<String>, ConfigError> {
         let section = &self.section;
         let mut config = self.config(baselines)?;
-        let keys = B::derive_feedback(&mut config, scale, &|k| given(&format!("{section}.{k}")));
+        let keys = B::derive_feedback(&mut config, scale, given);
         self.set(baselines, config)?;
         Ok(keys.into_iter().map(|k| format!("{section}.{k}")).collect())
     }

@@ -46,10 +46,7 @@ pub fn derive_baselines(cx: &BuildContext<'_>, setup: &mut Setup) -> Result<Base
     let omega_exact =
         feedback_bandwidth(&[DMatrix::identity(m, m) * period], period, vw, omega_ref, safety.gain_margin);
     let scale = FeedbackScale { omega, omega_exact, inertia };
-    let derived = cx
-        .registry
-        .derive_feedback(&mut config, &scale, &|k| le.baseline_keys.iter().any(|g| g == k))
-        .map_err(|e| in_file(le, e))?;
+    let derived = cx.registry.derive_feedback(&mut config, &scale, &le.given).map_err(|e| in_file(le, e))?;
     Ok(BaselineDerivation { omega: Some([omega, omega_exact]), config, derived })
 }
 

@@ -22,7 +22,7 @@ use crate::output::write_run;
 use crate::registry::{BuildContext, ControllerEntry, Registry};
 use crate::run_folder;
 use crate::setup::{Built, Setup, setup};
-use ilnn_core::GainChoice;
+use ilnn_core::{GainChoice, GainOverrides};
 
 /// An experiment, loaded and ready to run.
 ///
@@ -63,6 +63,28 @@ impl Experiment {
     /// baselines' feedback gains at their defaults are derived from the model and the sample period.
     pub fn from_config(config: &ExperimentConfig, base_dir: impl AsRef<Path>) -> Result<Self> {
         Ok(Self::from_loaded(LoadedExperiment::from_config(config, base_dir.as_ref())?))
+    }
+
+    /// The experiment with the ILNN gains `gains` gives (`Some`) set and pinned: kept as given, even at their
+    /// default values, never chosen from the model (in a file, a key written is given whatever its value;
+    /// in code, this says so). Refused for `Λ`, `K_p`, `K_d` when the formulation is not composite.
+    ///
+    /// ```
+    /// use ilnn_experiment::{Experiment, ExperimentConfig, GainOverrides};
+    /// let config: ExperimentConfig = toml::from_str(
+    ///     "[plant]\nbackend = \"analytic\"\n[reference]\nkind = \"rest_to_rest\"\nduration = 0.5\n\
+    ///      start = [0.0, 0.0]\ngoal = [0.1, 0.1]",
+    /// ).unwrap();
+    /// // K_p at its default value, 400: left alone it counts as not given...
+    /// assert!(Experiment::from_config(&config, ".").unwrap().loaded().given.gains.kp.is_none());
+    /// // ...and pinned it is kept.
+    /// let pinned = GainOverrides { kp: Some(vec![400.0]), ..Default::default() };
+    /// let exp = Experiment::from_config(&config, ".").unwrap().with_given_gains(&pinned).unwrap();
+    /// assert_eq!(exp.loaded().given.gains.kp, Some(vec![400.0]));
+    /// ```
+    pub fn with_given_gains(mut self, gains: &GainOverrides) -> Result<Self> {
+        self.le.pin_gains(gains)?;
+        Ok(self)
     }
 
     /// An experiment from a [`LoadedExperiment`].

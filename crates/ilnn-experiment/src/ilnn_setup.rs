@@ -5,7 +5,7 @@ use crate::experiment_plant::{ExperimentPlant, PlantQueryError};
 use ilnn_core::linearise::linearise_period;
 use ilnn_core::nalgebra::DMatrix;
 use ilnn_core::plant_gains::{band_contraction, choose_gains_on_plant};
-use ilnn_core::{Formulation, GainOverrides, Ilnn, IlnnSettings, NominalG, NominalModel, Safety, choose_gains};
+use ilnn_core::{Formulation, GainOverrides, Gains, Ilnn, IlnnSettings, NominalG, NominalModel, Safety, choose_gains};
 
 use crate::error::Result;
 use crate::loaded::LoadedExperiment;
@@ -87,13 +87,13 @@ pub fn ilnn_settings(le: &LoadedExperiment, setup: &mut Setup) -> Result<IlnnDer
         _ => None,
     };
     let (mut cfg, template) = resolved_config(le, setup, &q0)?;
-    if template.margin_applies() && !le.given.all_given() {
+    if template.margin_applies() && !le.given.gains.all_given() {
         report.gains = hand_model_gains(le, setup, &template, &q0, along)?;
         if let Some(c) = &report.gains {
-            set_choice(&mut cfg, c);
+            c.gains.write_into(&mut cfg);
         }
     }
-    report.sv_band = (!le.sv_band_given).then_some(cfg.sv_band);
+    report.sv_band = (!le.given.sv_band).then_some(cfg.sv_band);
     let mut settings = cfg.validate(n, m).map_err(|e| in_file(le, e))?;
     // The plant's own loop (its `Ĝ_0⁺` does not depend on the gains, so it serves every gain choice), and its
     // margin once the gains are final.
@@ -109,10 +109,10 @@ pub fn ilnn_settings(le: &LoadedExperiment, setup: &mut Setup) -> Result<IlnnDer
     if let Some(margin) = report.margin
         && margin.verdict().is_some()
         && !le.allow_unstable
-        && given_any(&le.given)
+        && le.given.gains.any_given()
     {
         let period = (setup.plant.sample_period(), setup.plant.velocity_weight());
-        return Err(in_file(le, refusal(&settings, &le.given, &setup.reference, &g_true, period, &margin)));
+        return Err(in_file(le, refusal(&settings, &le.given.gains, &setup.reference, &g_true, period, &margin)));
     }
     Ok(IlnnDerived { settings, along, report })
 }
@@ -133,7 +133,7 @@ fn resolved_config(
         cfg.resolve_nominal(|_| with_position_rows(rows, rows_n));
     }
     let mut template = cfg.validate(n, m).map_err(|e| in_file(le, e))?;
-    if !le.sv_band_given
+    if !le.given.sv_band
         && let Some(band) = template.band_around_nominal()
     {
         cfg.sv_band = band;
@@ -175,7 +175,7 @@ fn hand_model_gains(
         };
         a_list.extend(a);
     }
-    choose_gains(template, &le.given, &setup.reference, &a_list, period, vw, Safety::default())
+    choose_gains(template, &le.given.gains, &setup.reference, &a_list, period, vw, Safety::default())
         .map_err(|e| in_file(le, e))
 }
 
@@ -295,14 +295,20 @@ fn gains_on_the_plant(
         return kept(settings);
     }
     let period = setup.plant.sample_period();
-    let Some(c) =
-        choose_gains_on_plant(&settings, &le.given, reference, std::slice::from_ref(lp), period, Safety::default())
-            .map_err(err)?
+    let Some(c) = choose_gains_on_plant(
+        &settings,
+        &le.given.gains,
+        reference,
+        std::slice::from_ref(lp),
+        period,
+        Safety::default(),
+    )
+    .map_err(err)?
     else {
         return kept(settings);
     };
     let mut tried = cfg.clone();
-    set_choice(&mut tried, &c);
+    c.gains.write_into(&mut tried);
     let tried_settings = tried.validate(settings.n, settings.m).map_err(err)?;
     let band = |g: Option<ilnn_core::LoopGains>| g.and_then(|g| band_contraction(lp, &g, reference));
     let (now, then) = (band(Some(hand_gains)), band(tried_settings.loop_gains(reference).map_err(err)?));
@@ -326,28 +332,8 @@ pub fn record_gains(le: &mut LoadedExperiment, report: &SetupReport) {
         le.exp.controller.sv_band = band;
     }
     if let Some(c) = &report.gains {
-        set_choice(&mut le.exp.controller, c);
+        c.gains.write_into(&mut le.exp.controller);
     }
-}
-
-/// Write a gain choice into a config.
-fn set_choice(cfg: &mut ilnn_core::IlnnConfig, c: &ilnn_core::GainChoice) {
-    set_gains(cfg, [&c.lambda, &c.kp, &c.kd, &c.gamma, &c.gamma_f]);
-}
-
-/// Write the five gain vectors `(Λ, K_p, K_d, Γ, Γ_f)` into a composite config.
-fn set_gains(cfg: &mut ilnn_core::IlnnConfig, g: [&Vec<f64>; 5]) {
-    if let Formulation::Composite { lambda, kp, kd } = &mut cfg.formulation {
-        *lambda = g[0].clone();
-        *kp = g[1].clone();
-        *kd = g[2].clone();
-    }
-    cfg.gamma = g[3].clone();
-    cfg.gamma_f = g[4].clone();
-}
-
-fn given_any(g: &GainOverrides) -> bool {
-    g.lambda.is_some() || g.kp.is_some() || g.kd.is_some() || g.gamma.is_some() || g.gamma_f.is_some()
 }
 
 /// The error for given gains that break the margin: each given key with the largest common factor on the
@@ -361,19 +347,14 @@ fn refusal(
     margin: &ilnn_core::SampleRateMargin,
 ) -> String {
     let cfg = &settings.config;
-    let Formulation::Composite { lambda, kp, kd } = &cfg.formulation else { unreachable!("the margin is composite") };
-    let current = [lambda.clone(), kp.clone(), kd.clone(), cfg.gamma.clone(), cfg.gamma_f.clone()];
-    let is_given = [&given.lambda, &given.kp, &given.kd, &given.gamma, &given.gamma_f].map(|g| g.is_some());
-    let scaled =
-        |s: f64| -> [Vec<f64>; 5] {
-            std::array::from_fn(|i| {
-                if is_given[i] { current[i].iter().map(|v| v * s).collect() } else { current[i].clone() }
-            })
-        };
+    let current = Gains::of_config(cfg).expect("the margin is composite");
+    let is_given = given.given();
+    let scaled = |s: f64| -> Gains {
+        current.clone().zip(is_given.clone()).map(|_, (v, g)| if g { v.iter().map(|v| v * s).collect() } else { v })
+    };
     let ok = |s: f64| -> bool {
         let mut c = cfg.clone();
-        let g = scaled(s);
-        set_gains(&mut c, [&g[0], &g[1], &g[2], &g[3], &g[4]]);
+        scaled(s).write_into(&mut c);
         c.validate(settings.n, settings.m)
             .ok()
             .and_then(|st| st.sample_rate_margin_with(reference, g_true, period, vw).ok().flatten())
@@ -384,17 +365,12 @@ fn refusal(
         let mid = 0.5 * (lo + hi);
         if ok(mid) { lo = mid } else { hi = mid }
     }
-    let names = [
-        "controller.formulation.lambda",
-        "controller.formulation.kp",
-        "controller.formulation.kd",
-        "controller.gamma",
-        "controller.gamma_f",
-    ];
-    let safe = scaled(lo);
-    let keys: Vec<String> = (0..5)
-        .filter(|&i| is_given[i])
-        .map(|i| format!("`{}` ≤ {:.4}", names[i], safe[i].iter().copied().fold(0.0, f64::max)))
+    let keys: Vec<String> = scaled(lo)
+        .zip(is_given)
+        .entries()
+        .into_iter()
+        .filter(|(_, (_, g))| *g)
+        .map(|(key, (safe, _))| format!("`{key}` ≤ {:.4}", safe.iter().copied().fold(0.0, f64::max)))
         .collect();
     format!(
         "the given gains break the sample-rate margin ({}); the largest safe values with the others unchanged: {}; \

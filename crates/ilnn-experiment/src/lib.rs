@@ -42,6 +42,7 @@ mod experiment;
 mod experiment_plant;
 mod file;
 mod folder_lock;
+mod given;
 mod ilnn_entry;
 mod ilnn_setup;
 mod journal;
@@ -84,6 +85,7 @@ pub use experiment::{Experiment, resume, resume_with};
 pub use experiment_plant::{ExperimentPlant, PlantFactory, PlantQueryError, PlantSource, inverse_mass};
 pub use file::{ExperimentConfig, InitialState, OutputConfig, PlantBackend, PlantConfig, TaskConfig};
 pub use folder_lock::FolderLock;
+pub use given::Given;
 pub use ilnn_setup::{GAIN_POSTURES, IlnnDerived, build_ilnn, ilnn_settings, record_gains};
 pub use journal::{JournalMark, TrialJournal, for_each_trial, read_trials, trials_csv};
 pub use kind::ControllerKind;
@@ -110,6 +112,6 @@ pub use validate::{validate, validate_with};
 
 /// ilnn-core, re-exported: one dependency gives the whole API.
 pub use ilnn_core as core;
-pub use ilnn_core::{IlnnConfig, IlnnState, PdIlcState, RbfState, ReferenceSpec};
+pub use ilnn_core::{GainOverrides, Gains, IlnnConfig, IlnnState, PdIlcState, RbfState, ReferenceSpec};
 /// ilnn-mujoco, re-exported.
 pub use ilnn_mujoco as mujoco;

@@ -3,13 +3,14 @@
 
 use std::path::{Path, PathBuf};
 
-use ilnn_core::{GainOverrides, NominalG, Reference};
+use ilnn_core::{Formulation, GainOverrides, Gains, NominalG, Reference};
 use ilnn_mujoco::MujocoPlantOptions;
 
 use crate::error::{ExperimentError, InputKind, Result, bad_input, input};
 use crate::experiment_plant::{ExperimentPlant, PlantSource};
 use crate::file::{ExperimentConfig, PlantBackend};
-use crate::table_edits::{apply_override, apply_preset, default_formulation_kind, default_nominal_kind, given_gains};
+use crate::given::Given;
+use crate::table_edits::{apply_override, apply_preset, default_formulation_kind, default_nominal_kind};
 use crate::toml_keys::toml_error;
 
 /// A loaded experiment with the folder its relative paths are resolved against.
@@ -21,16 +22,10 @@ pub struct LoadedExperiment {
     pub base: PathBuf,
     /// The content.
     pub exp: ExperimentConfig,
-    /// The ILNN gains the file (or `--set`) gives; the others are chosen from the model and the sample
-    /// period (`ilnn_core::auto_gains`).
-    pub given: GainOverrides,
+    /// What the file (or `--set`) gives; the rest is derived from the model and the sample period.
+    pub given: Given,
     /// Run even when given gains break the sample-rate margin (`--allow-unstable`).
     pub allow_unstable: bool,
-    /// Whether the file gives `controller.sv_band` (otherwise it is set around the nominal's singular values).
-    pub sv_band_given: bool,
-    /// The `[baselines.*]` keys the file gives, as `pd.kp` (the feedback gains not given are derived from the
-    /// model and the sample period, `baseline_setup`).
-    pub baseline_keys: Vec<String>,
     /// A plant of the user's own that replaces the file's `[plant]` ([`crate::Experiment::with_plant`]).
     pub plant_source: Option<PlantSource>,
     /// The MuJoCo model, compiled once for every plant instance of the experiment (shared by its clones).
@@ -99,19 +94,9 @@ impl LoadedExperiment {
             })?,
         };
         let base = base.to_path_buf();
-        let (given, nominal_given, sv_band_given) = given_gains(&table);
-        let baseline_keys = table
-            .get("baselines")
-            .and_then(|b| b.as_table())
-            .map(|b| {
-                b.iter()
-                    .filter_map(|(name, t)| t.as_table().map(|t| (name, t)))
-                    .flat_map(|(name, t)| t.keys().map(move |k| format!("{name}.{k}")))
-                    .collect()
-            })
-            .unwrap_or_default();
+        let given = Given::of_table(&table)?;
         let mut exp = exp;
-        if !nominal_given {
+        if !given.nominal {
             // MuJoCo plants know their model: the default nominal is the full M⁻¹ at each reference posture
             // q_d(t_k) in joint space; J M⁻¹ at the start posture in task space (whose path is not in joints).
             let along_path = exp.task.is_none();
@@ -123,12 +108,33 @@ impl LoadedExperiment {
             exp,
             given,
             allow_unstable: false,
-            sv_band_given,
-            baseline_keys,
             plant_source: None,
             #[cfg(feature = "mujoco")]
             model_cache: crate::model_cache::ModelCache::default(),
         })
+    }
+
+    /// Set the ILNN gains `gains` gives (`Some`) into the config and count them as given
+    /// ([`crate::Experiment::with_given_gains`]).
+    pub fn pin_gains(&mut self, gains: &GainOverrides) -> Result<()> {
+        let cfg = &mut self.exp.controller;
+        let composite = matches!(cfg.formulation, Formulation::Composite { .. });
+        for (key, v) in gains.clone().entries() {
+            if v.is_some() && !composite && !key.starts_with("controller.gamma") {
+                return Err(input!(
+                    "`{key}` is a gain of the composite formulation; set `controller.formulation.kind = \"composite\"` \
+                     to give it"
+                ));
+            }
+        }
+        if let Some(current) = Gains::of_config(cfg) {
+            current.zip(gains.clone()).map(|_, (now, new)| new.unwrap_or(now)).write_into(cfg);
+        } else {
+            cfg.gamma = gains.gamma.clone().unwrap_or_else(|| cfg.gamma.clone());
+            cfg.gamma_f = gains.gamma_f.clone().unwrap_or_else(|| cfg.gamma_f.clone());
+        }
+        self.given.gains = self.given.gains.clone().zip(gains.clone()).map(|_, (was, new)| new.or(was));
+        Ok(())
     }
 
     /// What the experiment tracks: a site's position when it has a `[task]`, else the joints.

@@ -170,16 +170,18 @@ impl Registry {
             .collect()
     }
 
-    /// Set every feedback gain not `given` (a dotted key as `pd.kp`) from `scale`; the keys set.
+    /// Set every feedback gain the experiment does not give (`given.baselines`) from `scale`; the dotted keys
+    /// set (as `pd.kp`).
     pub fn derive_feedback(
         &self,
         baselines: &mut BaselinesConfig,
         scale: &FeedbackScale,
-        given: &dyn Fn(&str) -> bool,
+        given: &crate::given::Given,
     ) -> std::result::Result<Vec<String>, ConfigError> {
         let mut set = Vec::new();
         for e in self.entries() {
-            set.extend(e.derive_feedback(baselines, scale, given)?);
+            let section = e.section().unwrap_or_default().to_string();
+            set.extend(e.derive_feedback(baselines, scale, &|k| given.baseline(&section, k))?);
         }
         Ok(set)
     }

@@ -1,31 +1,7 @@
-//! What an experiment's TOML table gives, and the edits made to it before it is parsed: `--set` overrides,
+//! The edits made to an experiment's TOML table before it is parsed: `--set` overrides,
 //! `controller.preset`, the default formulation kind.
 
-use ilnn_core::GainOverrides;
-
 use crate::error::input;
-
-/// The gains present in the `[controller]` table, and whether it names a nominal.
-pub(crate) fn given_gains(table: &toml::Table) -> (GainOverrides, bool, bool) {
-    let c = table.get("controller").and_then(|v| v.as_table());
-    let f = c.and_then(|c| c.get("formulation")).and_then(|v| v.as_table());
-    let num = |v: Option<&toml::Value>| -> Option<Vec<f64>> {
-        let v = v?;
-        let one = |x: &toml::Value| x.as_float().or_else(|| x.as_integer().map(|i| i as f64));
-        match v.as_array() {
-            Some(a) => a.iter().map(one).collect(),
-            None => one(v).map(|x| vec![x]),
-        }
-    };
-    let g = GainOverrides {
-        lambda: num(f.and_then(|f| f.get("lambda"))),
-        kp: num(f.and_then(|f| f.get("kp"))),
-        kd: num(f.and_then(|f| f.get("kd"))),
-        gamma: num(c.and_then(|c| c.get("gamma"))),
-        gamma_f: num(c.and_then(|c| c.get("gamma_f"))),
-    };
-    (g, c.is_some_and(|c| c.contains_key("nominal")), c.is_some_and(|c| c.contains_key("sv_band")))
-}
 
 /// `controller.preset`: a named set of `[controller]` keys, filled in where the file does not give them.
 /// `"paper"` runs the laws (5), (7), (9) as the paper writes them: the literal formulation (the full state

@@ -122,13 +122,13 @@ impl IlnnSettings {
         }
         let n = self.n;
         let p2 = self.basis_norm2(reference)?;
-        let gains = [
-            self.lambda.clone(),
-            self.fb[..n].to_vec(),
-            self.fb[n..].to_vec(),
-            self.gamma.clone(),
-            self.gamma_f.clone(),
-        ];
+        let gains = crate::gains::Gains {
+            lambda: self.lambda.clone(),
+            kp: self.fb[..n].to_vec(),
+            kd: self.fb[n..].to_vec(),
+            gamma: self.gamma.clone(),
+            gamma_f: self.gamma_f.clone(),
+        };
         Ok(Some(crate::auto_gains::loop_gains(&gains, self.kernel_values(), p2, self.config.lead, 0.5)))
     }
 
