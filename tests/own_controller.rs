@@ -58,7 +58,7 @@ impl Controller for Pid {
         Ok(())
     }
     fn control(&mut self, k: usize, x: &[f64], u: &mut [f64]) -> Result<(), CoreError> {
-        let dof = self.reference.dof;
+        let dof = self.reference.tracked;
         for (j, uj) in u.iter_mut().enumerate() {
             let e = self.reference.q_at(k)[j] - x[j];
             let ed = self.reference.qd_at(k)[j] - x[dof + j];
@@ -92,13 +92,13 @@ impl Baseline for Pid {
     type Settings = PidSettings;
     fn check(c: &PidConfig, r: &Reference) -> Result<PidSettings, ConfigError> {
         Ok(PidSettings {
-            kp: per_joint("kp", &c.kp, r.dof)?,
-            kd: per_joint("kd", &c.kd, r.dof)?,
-            ki: per_joint("ki", &c.ki, r.dof)?,
+            kp: per_joint("kp", &c.kp, r.tracked)?,
+            kd: per_joint("kd", &c.kd, r.tracked)?,
+            ki: per_joint("ki", &c.ki, r.tracked)?,
         })
     }
     fn build(s: PidSettings, r: &Reference, _: ExactModel<'_>) -> Result<Self, CoreError> {
-        Ok(Self { integral: vec![0.0; r.dof], s, reference: r.clone() })
+        Ok(Self { integral: vec![0.0; r.tracked], s, reference: r.clone() })
     }
     fn derive_feedback(c: &mut PidConfig, s: &FeedbackScale, given: &dyn Fn(&str) -> bool) -> Vec<&'static str> {
         let mut set = Vec::new();
@@ -166,8 +166,8 @@ fn a_controller_of_the_users_crate_runs_beside_the_builtin_ones() -> ilnn_experi
 /// `|q_d − q|` at the last sample of the last trial, the largest over the joints, rad.
 fn end_error(o: &ilnn_experiment::Outcome) -> f64 {
     let (_, t) = o.log().traces.last().expect("the last trace is kept");
-    let at = t.q.len() - t.dof;
-    (0..t.dof).map(|j| (t.q_des[at + j] - t.q[at + j]).abs()).fold(0.0, f64::max)
+    let at = t.q.len() - t.tracked;
+    (0..t.tracked).map(|j| (t.q_des[at + j] - t.q[at + j]).abs()).fold(0.0, f64::max)
 }
 
 #[test]

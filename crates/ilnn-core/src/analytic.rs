@@ -22,6 +22,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{ConfigError, PlantError};
 use crate::plant::{ArmDynamics, Plant, StepInfo, check_finite_input, check_finite_state, check_len};
+use crate::state_layout::StateLayout;
 
 /// Parameters of [`TwoLinkArm`]. Units: SI (kg·m², kg·m, m/s², N·m·s/rad, N·m, s).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -142,6 +143,10 @@ impl Plant for TwoLinkArm {
     fn state_dim(&self) -> usize {
         4
     }
+    fn layout(&self) -> Option<StateLayout> {
+        Some(StateLayout::joint_space(2))
+    }
+
     fn input_dim(&self) -> usize {
         2
     }

@@ -481,7 +481,7 @@ mod tests {
         let s = IlnnConfig::default().validate(1, 1).unwrap();
         let r = reference(t);
         let r1 = Reference {
-            dof: 1,
+            tracked: 1,
             q: r.q.iter().step_by(2).copied().collect(),
             qd: r.qd.iter().step_by(2).copied().collect(),
             ..r

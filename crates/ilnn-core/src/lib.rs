@@ -70,6 +70,7 @@ pub mod reference_spec;
 pub mod runner;
 pub mod scenario;
 pub mod schedule;
+pub mod state_layout;
 pub mod testing;
 pub mod trial_stats;
 
@@ -100,6 +101,7 @@ pub use reference_spec::{ReferenceSpec, Sinusoid};
 pub use runner::{ExperimentLog, ExperimentOptions, Progress, Runner, TraceSelect, TrialOptions, run_experiment};
 pub use scenario::Scenario;
 pub use schedule::{Extension, Growth, Schedule, SegmentalConfig};
+pub use state_layout::StateLayout;
 pub use trial_stats::{BELOW_THRESHOLDS, TrialStats};
 
 /// nalgebra, re-exported so that users never mix versions.

@@ -62,8 +62,9 @@ pub struct TrialSummary {
 /// A full trace of one trial, kept only where asked for. Row-major per sample.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 pub struct Trace {
-    /// Joints.
-    pub dof: usize,
+    /// Tracked coordinates `n` (`q`, `qd` hold them; the joints, or the task axes). Written `dof` in files.
+    #[serde(rename = "dof")]
+    pub tracked: usize,
     /// Inputs.
     pub m: usize,
     /// Sample period `T`, s.
@@ -89,7 +90,7 @@ pub struct Trace {
 impl Trace {
     /// Measured samples.
     pub fn samples(&self) -> usize {
-        self.q.len() / self.dof.max(1)
+        self.q.len() / self.tracked.max(1)
     }
 }
 

@@ -34,11 +34,11 @@ impl Reference {
     /// let w = 3.0 * 2.0 * std::f64::consts::PI / (n as f64 * t);
     /// let q: Vec<f64> = (0..=n).map(|k| (w * k as f64 * t).sin()).collect();
     /// let qd: Vec<f64> = (0..=n).map(|k| w * (w * k as f64 * t).cos()).collect();
-    /// let r = Reference { period: t, dof: 1, q, qd };
+    /// let r = Reference { period: t, tracked: 1, q, qd };
     /// assert_eq!(r.motion_harmonics(), 3);
     /// ```
     pub fn motion_harmonics(&self) -> usize {
-        let (n, dof) = (self.intervals(), self.dof);
+        let (n, dof) = (self.intervals(), self.tracked);
         let cap = MAX_HARMONICS.min(n / 2).max(1);
         // The acceleration samples of each coordinate, mean removed.
         let acc: Vec<Vec<f64>> = (0..dof)
@@ -107,7 +107,7 @@ mod tests {
 
     #[test]
     fn a_reference_at_rest_has_the_fundamental_alone() {
-        let r = crate::Reference { period: 0.01, dof: 2, q: vec![0.5; 202], qd: vec![0.0; 202] };
+        let r = crate::Reference { period: 0.01, tracked: 2, q: vec![0.5; 202], qd: vec![0.0; 202] };
         assert_eq!(r.motion_harmonics(), 1);
     }
 }

@@ -4,6 +4,7 @@
 //! `u = τ` (`m = dof`); a general plant may have any `n_x` and `m`.
 
 use crate::error::PlantError;
+use crate::state_layout::StateLayout;
 
 /// What one call to [`Plant::step`] reports besides the new state.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -41,6 +42,11 @@ pub trait Plant {
     fn velocity_weight(&self) -> f64 {
         0.5
     }
+    /// Where the state keeps the tracked coordinates and the joints ([`StateLayout`]); `None` (the default)
+    /// reads it as `x = [y; ẏ; rest]` with `y` as many as the reference tracks.
+    fn layout(&self) -> Option<StateLayout> {
+        None
+    }
     /// Actuator limits per input component, `(low, high)`, if any.
     fn input_limits(&self) -> Option<Vec<(f64, f64)>> {
         None
@@ -49,9 +55,10 @@ pub trait Plant {
 
 /// Rigid-body dynamics of an arm, `M(q) q̈ + b(q, q̇) = τ`, for model-based baselines and nominal models.
 pub trait ArmDynamics {
-    /// Number of joints.
+    /// Number of joints `m` (its degrees of freedom; `dof` means joints throughout, the tracked coordinates
+    /// are `tracked`).
     fn dof(&self) -> usize;
-    /// Joint-space mass matrix `M(q)`, row-major `dof × dof`, into `out`.
+    /// Joint-space mass matrix `M(q)`, row-major `m × m` (`m` = [`ArmDynamics::dof`] joints), into `out`.
     fn mass_matrix(&mut self, q: &[f64], out: &mut [f64]);
     /// Bias forces `b(q, q̇) = C(q, q̇) q̇ + g(q)` (Coriolis, centrifugal, gravity) into `out`.
     fn bias_forces(&mut self, q: &[f64], qd: &[f64], out: &mut [f64]);

@@ -13,31 +13,33 @@ use crate::error::CoreError;
 pub struct Reference {
     /// Sample period `T`, s.
     pub period: f64,
-    /// Number of tracked joints (`dof`).
-    pub dof: usize,
-    /// `q_d(t_k)`, row-major `(N + 1) × dof`, rad (or m for slide joints).
+    /// Number of tracked coordinates `n` (the joints in joint space, the task axes in task space). Written
+    /// `dof` in files (checkpoints keep that name).
+    #[serde(rename = "dof")]
+    pub tracked: usize,
+    /// `q_d(t_k)`, row-major `(N + 1) × tracked`, rad (or m for slide joints).
     pub q: Vec<f64>,
-    /// `q̇_d(t_k)`, row-major `(N + 1) × dof`, rad/s.
+    /// `q̇_d(t_k)`, row-major `(N + 1) × tracked`, rad/s.
     pub qd: Vec<f64>,
 }
 
 impl Reference {
     /// Number of control intervals `N` (one local network per interval).
     pub fn intervals(&self) -> usize {
-        self.q.len() / self.dof - 1
+        self.q.len() / self.tracked - 1
     }
     /// `q_d(t_k)`.
     pub fn q_at(&self, k: usize) -> &[f64] {
-        &self.q[k * self.dof..(k + 1) * self.dof]
+        &self.q[k * self.tracked..(k + 1) * self.tracked]
     }
     /// `q̇_d(t_k)`.
     pub fn qd_at(&self, k: usize) -> &[f64] {
-        &self.qd[k * self.dof..(k + 1) * self.dof]
+        &self.qd[k * self.tracked..(k + 1) * self.tracked]
     }
-    /// The desired state `x_d(t_k) = [q_d; q̇_d]` written into `out` (length `2·dof`).
+    /// The desired state `x_d(t_k) = [q_d; q̇_d]` written into `out` (length `2·tracked`).
     pub fn state_at(&self, k: usize, out: &mut [f64]) {
-        out[..self.dof].copy_from_slice(self.q_at(k));
-        out[self.dof..].copy_from_slice(self.qd_at(k));
+        out[..self.tracked].copy_from_slice(self.q_at(k));
+        out[self.tracked..].copy_from_slice(self.qd_at(k));
     }
     /// Make the velocity samples consistent with a plant whose sampled kinematics are
     /// `q(k+1) − q(k) = T [(1 − c) q̇(k) + c q̇(k+1)]` (see [`crate::Plant::velocity_weight`]): keeping
@@ -52,7 +54,7 @@ impl Reference {
     /// let t = 0.1;
     /// let q: Vec<f64> = (0..5).map(|k| (k as f64 * t).powi(2)).collect();
     /// let qd: Vec<f64> = (0..5).map(|k| 2.0 * k as f64 * t).collect();
-    /// let mut r = Reference { period: t, dof: 1, q: q.clone(), qd };
+    /// let mut r = Reference { period: t, tracked: 1, q: q.clone(), qd };
     /// r.make_velocity_consistent(1.0);
     /// for k in 1..5 {
     ///     assert!((r.qd[k] - (q[k] - q[k - 1]) / t).abs() < 1e-12);
@@ -62,7 +64,7 @@ impl Reference {
         if !(c > 0.5 && c <= 1.0) {
             return;
         }
-        let (n, t) = (self.dof, self.period);
+        let (n, t) = (self.tracked, self.period);
         for k in 0..self.intervals() {
             for j in 0..n {
                 let dq = (self.q[(k + 1) * n + j] - self.q[k * n + j]) / t;
@@ -74,7 +76,7 @@ impl Reference {
     /// `q̈_d(t_k)` by central differences of `q̇_d` (one-sided at the ends) into `out`. Only model-based and
     /// time-domain baselines use it; the ILNN never does.
     pub fn qdd_at(&self, k: usize, out: &mut [f64]) {
-        central_difference(&self.qd, self.dof, self.period, k, out);
+        central_difference(&self.qd, self.tracked, self.period, k, out);
     }
 
     /// Build from position samples only: velocities by central differences (one-sided at the ends).
@@ -90,7 +92,7 @@ impl Reference {
         for (k, out) in qd.chunks_exact_mut(dof).enumerate() {
             central_difference(&q, dof, period, k, out);
         }
-        let r = Self { period, dof, q, qd };
+        let r = Self { period, tracked: dof, q, qd };
         r.validate()?;
         Ok(r)
     }
@@ -100,10 +102,10 @@ impl Reference {
         if !(self.period.is_finite() && self.period > 0.0) {
             return Err(CoreError::Reference("the sample period must be positive".into()));
         }
-        if self.dof == 0
+        if self.tracked == 0
             || self.q.len() != self.qd.len()
-            || !self.q.len().is_multiple_of(self.dof)
-            || self.q.len() < 2 * self.dof
+            || !self.q.len().is_multiple_of(self.tracked)
+            || self.q.len() < 2 * self.tracked
         {
             return Err(CoreError::Reference("q and q̇ must hold the same number (≥ 2) of full samples".into()));
         }

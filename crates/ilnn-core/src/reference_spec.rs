@@ -269,7 +269,7 @@ fn sample(period: f64, dof: usize, n: usize, mut f: impl FnMut(f64, &mut [f64], 
         let t = k as f64 * period;
         f(t, &mut q[k * dof..(k + 1) * dof], &mut qd[k * dof..(k + 1) * dof]);
     }
-    Reference { period, dof, q, qd }
+    Reference { period, tracked: dof, q, qd }
 }
 
 /// Load a reference from CSV: header `q0..q{dof-1}` and optionally `qd0..qd{dof-1}`.
@@ -303,7 +303,7 @@ pub fn load_csv(path: &Path, period: f64) -> Result<Reference, CoreError> {
         }
     }
     if vcols.is_some() {
-        let r = Reference { period, dof, q, qd };
+        let r = Reference { period, tracked: dof, q, qd };
         r.validate().map_err(|e| err(e.to_string()))?;
         Ok(r)
     } else {
@@ -317,7 +317,7 @@ mod tests {
 
     fn numeric_velocity_matches(r: &Reference) {
         for k in 1..r.intervals() {
-            for j in 0..r.dof {
+            for j in 0..r.tracked {
                 let fd = (r.q_at(k + 1)[j] - r.q_at(k - 1)[j]) / (2.0 * r.period);
                 assert!((fd - r.qd_at(k)[j]).abs() < 1e-4, "k={k} j={j}: {fd} vs {}", r.qd_at(k)[j]);
             }
@@ -371,7 +371,7 @@ mod tests {
         let good = dir.join("good.csv");
         std::fs::write(&good, "q0,q1\n0,0\n0.001,0.002\n0.004,0.008\n").unwrap();
         let r = load_csv(&good, 0.001).unwrap();
-        assert_eq!(r.dof, 2);
+        assert_eq!(r.tracked, 2);
         assert_eq!(r.intervals(), 2);
         assert!((r.qd_at(1)[0] - 2.0).abs() < 1e-12); // (0.004 − 0) / 0.002
         let bad = dir.join("bad.csv");

@@ -11,6 +11,7 @@ use crate::plant::Plant;
 use crate::reference::Reference;
 use crate::scenario::Scenario;
 use crate::schedule::Schedule;
+use crate::state_layout::StateLayout;
 use crate::trial_stats::TrialStats;
 
 /// What the controller sees: the state `x`, plus the scenario's measurement noise (written into `xm`) if
@@ -20,16 +21,34 @@ fn measured<'a>(
     x: &'a [f64],
     xm: &'a mut [f64],
     rng: Option<&mut rand_chacha::ChaCha8Rng>,
-    dof: usize,
+    layout: &StateLayout,
 ) -> &'a [f64] {
     match (scenario, rng) {
         (Some(s), Some(r)) => {
             xm.copy_from_slice(x);
-            s.add_noise(r, dof, xm);
+            s.add_noise(r, layout, xm);
             xm
         }
         _ => x,
     }
+}
+
+/// The plant's declared state layout, or `[y; ẏ; rest]` with the reference's `tracked` coordinates; a
+/// declared layout must track as many coordinates as the reference and match the plant's state.
+fn plant_layout<P: Plant + ?Sized>(plant: &P, tracked: usize) -> Result<StateLayout, CoreError> {
+    let layout = match plant.layout() {
+        Some(l) => l,
+        None => StateLayout::tracking(tracked, plant.state_dim())?,
+    };
+    if layout.tracked() != tracked || layout.state_dim() != plant.state_dim() {
+        return Err(CoreError::Dimension(format!(
+            "the plant's state layout tracks {} coordinates in {} states, the reference {tracked} in {}",
+            layout.tracked(),
+            layout.state_dim(),
+            plant.state_dim()
+        )));
+    }
+    Ok(layout)
 }
 
 /// Options of one trial.
@@ -79,7 +98,8 @@ impl Runner {
         x0: &[f64],
         opts: TrialOptions,
     ) -> Result<TrialLog, CoreError> {
-        let dof = reference.dof;
+        let dof = reference.tracked;
+        let layout = plant_layout(plant, dof)?;
         let m = plant.input_dim();
         let horizon = opts.horizon.min(reference.intervals());
         let trial = opts.trial;
@@ -87,12 +107,12 @@ impl Runner {
         self.x0.copy_from_slice(x0);
         let mut rng = self.scenario.as_ref().map(|s| s.rng(trial));
         if let (Some(s), Some(r)) = (&self.scenario, rng.as_mut()) {
-            s.perturb_initial(r, dof, &mut self.x0);
+            s.perturb_initial(r, &layout, &mut self.x0);
         }
         plant.reset(&self.x0).map_err(CoreError::PlantSetup)?;
         ctrl.begin_trial(trial)?;
         let mut trace = opts.trace.then(|| Trace {
-            dof,
+            tracked: dof,
             m,
             period: reference.period,
             q: Vec::with_capacity((horizon + 1) * dof),
@@ -100,8 +120,8 @@ impl Runner {
             q_des: Vec::with_capacity((horizon + 1) * dof),
             qd_des: Vec::with_capacity((horizon + 1) * dof),
             u: Vec::with_capacity(horizon * m),
-            extra: Vec::with_capacity((horizon + 1) * (plant.state_dim() - 2 * dof)),
-            extra_dim: plant.state_dim() - 2 * dof,
+            extra: Vec::with_capacity((horizon + 1) * layout.rest(&self.x).len()),
+            extra_dim: layout.rest(&self.x).len(),
         });
         let (mut max_e, mut max_k, mut sum_e2, mut max_u, mut saturated) = (0.0f64, 0, 0.0f64, 0.0f64, 0usize);
         let mut max_by = ErrorsBy::from_elem(0.0, dof);
@@ -118,8 +138,8 @@ impl Runner {
             }
             let q_des = reference.q_at(k);
             let mut ek = 0.0f64;
-            for j in 0..dof {
-                let e = (q_des[j] - self.x[j]).abs();
+            for (j, y) in layout.tracked_positions(&self.x).iter().enumerate() {
+                let e = (q_des[j] - y).abs();
                 ek = ek.max(e);
                 max_by[j] = max_by[j].max(e);
                 sum_e2 += e * e;
@@ -129,11 +149,11 @@ impl Runner {
                 max_k = k;
             }
             if let Some(t) = trace.as_mut() {
-                t.q.extend_from_slice(&self.x[..dof]);
-                t.qd.extend_from_slice(&self.x[dof..2 * dof]);
+                t.q.extend_from_slice(layout.tracked_positions(&self.x));
+                t.qd.extend_from_slice(layout.tracked_rates(&self.x));
                 t.q_des.extend_from_slice(q_des);
                 t.qd_des.extend_from_slice(reference.qd_at(k));
-                t.extra.extend_from_slice(&self.x[2 * dof..]);
+                t.extra.extend_from_slice(layout.rest(&self.x));
             }
             if ek > opts.divergence_limit {
                 return Err(CoreError::Diverged {
@@ -155,7 +175,7 @@ impl Runner {
             if k == horizon {
                 break;
             }
-            ctrl.control(k, measured(&self.scenario, &self.x, &mut self.xm, rng.as_mut(), dof), &mut self.u)?;
+            ctrl.control(k, measured(&self.scenario, &self.x, &mut self.xm, rng.as_mut(), &layout), &mut self.u)?;
             if let Some(b) = self.u.iter().position(|v| !v.is_finite()) {
                 return Err(CoreError::Diverged {
                     trial,
@@ -173,7 +193,7 @@ impl Runner {
             saturated += info.saturated;
             k += 1;
         }
-        let notes = ctrl.end_trial(k, measured(&self.scenario, &self.x, &mut self.xm, rng.as_mut(), dof))?;
+        let notes = ctrl.end_trial(k, measured(&self.scenario, &self.x, &mut self.xm, rng.as_mut(), &layout))?;
         let measured = k + 1;
         let summary = TrialSummary {
             trial,

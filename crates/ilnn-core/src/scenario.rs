@@ -14,6 +14,7 @@ use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
 use crate::error::ConfigError;
+use crate::state_layout::StateLayout;
 
 /// Scenario settings (`[scenario]` in an experiment file). Joint-space experiments.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
@@ -67,21 +68,23 @@ impl Scenario {
         trial_rng(self.seed, trial)
     }
 
-    /// Perturb the initial state (`dof` positions then `dof` velocities) in place.
-    pub fn perturb_initial(&self, rng: &mut ChaCha8Rng, dof: usize, x0: &mut [f64]) {
-        for (i, v) in x0.iter_mut().take(2 * dof).enumerate() {
-            let b = if i < dof { self.initial_error_q } else { self.initial_error_qd };
+    /// Perturb the initial state's tracked coordinates `y` and rates `ẏ` in place (`layout`).
+    pub fn perturb_initial(&self, rng: &mut ChaCha8Rng, layout: &StateLayout, x0: &mut [f64]) {
+        let n = layout.tracked();
+        for (i, v) in layout.tracked_pair_mut(x0).iter_mut().enumerate() {
+            let b = if i < n { self.initial_error_q } else { self.initial_error_qd };
             if b > 0.0 {
                 *v += rng.random_range(-b..=b);
             }
         }
     }
 
-    /// Add measurement noise to the first `2·dof` components of `x` in place.
+    /// Add measurement noise to the tracked coordinates `y` and rates `ẏ` of `x` in place (`layout`).
     #[inline]
-    pub fn add_noise(&self, rng: &mut ChaCha8Rng, dof: usize, x: &mut [f64]) {
-        for (i, v) in x.iter_mut().take(2 * dof).enumerate() {
-            let s = if i < dof { self.noise_q } else { self.noise_qd };
+    pub fn add_noise(&self, rng: &mut ChaCha8Rng, layout: &StateLayout, x: &mut [f64]) {
+        let n = layout.tracked();
+        for (i, v) in layout.tracked_pair_mut(x).iter_mut().enumerate() {
+            let s = if i < n { self.noise_q } else { self.noise_qd };
             if s > 0.0 {
                 let n: f64 = StandardNormal.sample(rng);
                 *v += s * n;

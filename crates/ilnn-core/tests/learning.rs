@@ -17,7 +17,7 @@ fn arm() -> TwoLinkArm {
 }
 
 fn x0(r: &Reference) -> Vec<f64> {
-    let mut x = vec![0.0; 2 * r.dof];
+    let mut x = vec![0.0; 2 * r.tracked];
     r.state_at(0, &mut x);
     x
 }

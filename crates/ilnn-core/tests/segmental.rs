@@ -21,7 +21,7 @@ fn run(reference: &Reference, seg: SegmentalConfig, trials: usize) -> Experiment
 fn check_bounded(log: &ExperimentLog, b: f64, period: f64) -> Result<(), TestCaseError> {
     prop_assert!(log.failure.is_none(), "{:?}", log.failure);
     for (summary, (_, trace)) in log.trials.iter().zip(&log.traces) {
-        let dof = trace.dof;
+        let dof = trace.tracked;
         let err =
             |k: usize| (0..dof).map(|j| (trace.q_des[k * dof + j] - trace.q[k * dof + j]).abs()).fold(0.0, f64::max);
         let last = trace.samples() - 1;

@@ -28,7 +28,7 @@ pub fn derive_baselines(cx: &BuildContext<'_>, setup: &mut Setup) -> Result<Base
     let m = setup.plant.input_dim();
     let period = setup.plant.sample_period();
     let vw = setup.plant.velocity_weight();
-    let q0 = setup.x0[setup.x0.len() - 2 * m..setup.x0.len() - m].to_vec();
+    let q0 = setup.q0();
     let mut mass = vec![0.0; m * m];
     setup.plant.mass_matrix(&q0, &mut mass);
     let inertia: Vec<f64> = (0..m).map(|j| mass[j * m + j]).collect();
@@ -60,7 +60,7 @@ pub(crate) type BuildFrom<'a> =
 /// or the ILNN's settings cannot be derived.
 pub fn ilnn_gain_choice(le: &LoadedExperiment, setup: &Setup) -> Option<GainChoice> {
     let plant = le.plant().ok()?;
-    let mut scratch = Setup::new(plant, setup.reference.clone(), setup.x0.clone());
+    let mut scratch = Setup::new(plant, setup.reference.clone(), setup.x0.clone()).ok()?;
     ilnn_settings(le, &mut scratch).ok().and_then(|d| d.report.gains)
 }
 

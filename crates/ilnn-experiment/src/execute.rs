@@ -406,7 +406,7 @@ fn modelled_contraction(
 ) -> Option<(f64, usize)> {
     let model = report.loop_model.as_ref()?;
     let (_, first) = log.traces.iter().find(|(i, _)| *i == 0)?;
-    (first.q.len() == (samples + 1) * first.dof && first.dof == model.deadzone.len())
+    (first.q.len() == (samples + 1) * first.tracked && first.tracked == model.deadzone.len())
         .then(|| model.modelled_contraction(first, trials))?
 }
 

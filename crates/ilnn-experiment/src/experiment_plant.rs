@@ -10,7 +10,7 @@
 
 use std::sync::Arc;
 
-use ilnn_core::{ArmDynamics, Plant, TwoLinkArm};
+use ilnn_core::{ArmDynamics, Plant, StateLayout, TwoLinkArm};
 
 /// Why a plant could not answer (its message is shown as it is).
 pub type PlantQueryError = Box<dyn std::error::Error + Send + Sync>;
@@ -26,6 +26,15 @@ pub trait ExperimentPlant: Plant + ArmDynamics + Send {
     fn input_matrix(&mut self, q: &[f64], diagonal: bool) -> Result<Vec<Vec<f64>>, PlantQueryError>;
     /// The state at rest at joint posture `q`.
     fn state_at_posture(&mut self, q: &[f64]) -> Vec<f64>;
+    /// Where its state keeps the tracked coordinates and the joints: the layout it declares
+    /// ([`Plant::layout`]), else the arm layout its dimensions imply ([`StateLayout::arm`]: `[q; q̇]`, or
+    /// `[p; ṗ; q; q̇]` in task space).
+    fn state_layout(&self) -> Result<StateLayout, PlantQueryError> {
+        match self.layout() {
+            Some(l) => Ok(l),
+            None => Ok(StateLayout::arm(self.tracked(), self.input_dim(), self.state_dim())?),
+        }
+    }
     /// Integrator steps per control period (what bounds the cost of linearising the plant). Default 1.
     fn substeps(&self) -> usize {
         1

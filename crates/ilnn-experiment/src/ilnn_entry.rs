@@ -88,7 +88,7 @@ impl ControllerEntry for IlnnEntry {
         reference: &Reference,
         _: ExactModel<'_>,
     ) -> std::result::Result<Box<dyn Runnable>, CoreError> {
-        let dof = reference.dof;
+        let dof = reference.tracked;
         Ok(Box::new(Ilnn::new(IlnnConfig::default().validate(dof, dof)?, reference)?))
     }
 }

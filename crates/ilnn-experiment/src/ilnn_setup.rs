@@ -28,7 +28,7 @@ pub fn build_ilnn(le: &LoadedExperiment, setup: &mut Setup) -> Result<(Ilnn, Set
         }
     } else if let Some((diagonal, scale)) = along {
         // Task space: the posture is known only once measured, at the first visit of each network.
-        ilnn.set_nominal_model(Box::new(ModelNominal { plant: le.plant()?, diagonal }), scale);
+        ilnn.set_nominal_model(Box::new(ModelNominal { plant: le.plant()?, layout: setup.layout, diagonal }), scale);
     }
     Ok((ilnn, report))
 }
@@ -81,7 +81,7 @@ pub struct IlnnDerived {
 pub fn ilnn_settings(le: &LoadedExperiment, setup: &mut Setup) -> Result<IlnnDerived> {
     let (n, m) = (setup.plant.tracked(), setup.plant.input_dim());
     let mut report = SetupReport::default();
-    let q0: Vec<f64> = setup.x0[setup.x0.len() - 2 * m..setup.x0.len() - m].to_vec();
+    let q0 = setup.q0();
     let along = match le.exp.controller.nominal {
         NominalG::Model { along_path: true, diagonal, scale } => Some((diagonal, scale)),
         _ => None,
@@ -97,7 +97,7 @@ pub fn ilnn_settings(le: &LoadedExperiment, setup: &mut Setup) -> Result<IlnnDer
     let mut settings = cfg.validate(n, m).map_err(|e| in_file(le, e))?;
     // The plant's own loop (its `Ĝ_0⁺` does not depend on the gains, so it serves every gain choice), and its
     // margin once the gains are final.
-    let plant_loop = plant_linearisation(le, setup, &settings).and_then(|(f, b)| settings.sampled_loop(f, &b));
+    let plant_loop = plant_linearisation(setup, &settings).and_then(|(f, b)| settings.sampled_loop(f, &b));
     let mut plant_margin = None;
     if let Some(lp) = &plant_loop {
         (settings, plant_margin) = gains_on_the_plant(le, setup, &mut cfg, settings, lp, &mut report.gains)?;
@@ -245,13 +245,9 @@ pub const LINEARISE_STEPS: usize = 200_000;
 /// velocity, for joint-space tracking; `None` in task space or where the plant cannot be linearised there (the
 /// hand model's margin stands). Moving, joint friction slides (a constant force, which linearises away); at
 /// rest it would stick and hide the input (the Jaco's `frictionloss`: 0.96 predicted at rest, 0.18 measured).
-fn plant_linearisation(
-    le: &LoadedExperiment,
-    setup: &mut Setup,
-    settings: &IlnnSettings,
-) -> Option<(DMatrix<f64>, DMatrix<f64>)> {
+fn plant_linearisation(setup: &mut Setup, settings: &IlnnSettings) -> Option<(DMatrix<f64>, DMatrix<f64>)> {
     let (n, m) = (setup.plant.tracked(), setup.plant.input_dim());
-    if le.exp.task.is_some() || setup.plant.state_dim() != 2 * n || !settings.margin_applies() {
+    if setup.layout.is_task_space() || setup.layout.state_dim() != 2 * n || !settings.margin_applies() {
         return None;
     }
     // Bounded: the linearisation simulates 2(2n + m) periods, never more than one trial does, nor more than
@@ -264,7 +260,7 @@ fn plant_linearisation(
     let speed = |k: usize| r.qd_at(k).iter().map(|v| v * v).sum::<f64>();
     let fastest = (0..=r.intervals()).max_by(|a, b| speed(*a).total_cmp(&speed(*b))).unwrap_or(0);
     let mut x = setup.x0.clone();
-    x[n..].copy_from_slice(r.qd_at(fastest));
+    setup.layout.joint_rates_mut(&mut x).copy_from_slice(r.qd_at(fastest));
     linearise_period(setup.plant.as_mut(), &x, &vec![0.0; m]).ok()
 }
 
@@ -383,13 +379,13 @@ fn refusal(
 /// `nominal.along_path`: the model's input matrix at the measured posture (a separate model instance).
 struct ModelNominal {
     plant: Box<dyn ExperimentPlant>,
+    layout: ilnn_core::StateLayout,
     diagonal: bool,
 }
 
 impl NominalModel for ModelNominal {
     fn input_matrix(&mut self, x: &[f64], out: &mut [f64]) -> Result<(), ilnn_core::CoreError> {
-        let m = self.plant.input_dim();
-        let q = &x[x.len() - 2 * m..x.len() - m];
+        let q = self.layout.joint_positions(x);
         let g = self
             .plant
             .input_matrix(q, self.diagonal)

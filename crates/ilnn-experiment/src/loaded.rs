@@ -281,20 +281,21 @@ impl LoadedExperiment {
 
     /// The initial state of every trial: `[initial]` or `x_d(0)`.
     pub fn initial_state(&self, reference: &Reference) -> Result<Vec<f64>> {
-        let dof = reference.dof;
-        let mut x0 = vec![0.0; 2 * dof];
+        let dof = reference.tracked;
+        let layout = ilnn_core::StateLayout::joint_space(dof);
+        let mut x0 = vec![0.0; layout.state_dim()];
         reference.state_at(0, &mut x0);
         if let Some(init) = &self.exp.initial {
             let qd = if init.qd.is_empty() { vec![0.0; dof] } else { init.qd.clone() };
-            let q = if init.q.is_empty() { x0[..dof].to_vec() } else { init.q.clone() };
+            let q = if init.q.is_empty() { layout.joint_positions(&x0).to_vec() } else { init.q.clone() };
             if q.len() != dof || qd.len() != dof || q.iter().chain(&qd).any(|v| !v.is_finite()) {
                 return Err(input!(
                     "{}: invalid `initial`: q and qd need {dof} finite values each (one per controlled joint)",
                     self.path.display()
                 ));
             }
-            x0[..dof].copy_from_slice(&q);
-            x0[dof..].copy_from_slice(&qd);
+            layout.joint_positions_mut(&mut x0).copy_from_slice(&q);
+            layout.joint_rates_mut(&mut x0).copy_from_slice(&qd);
         }
         Ok(x0)
     }
@@ -302,11 +303,11 @@ impl LoadedExperiment {
     /// Build the reference at the plant's sample period, checking its joint count.
     pub fn reference(&self, period: f64, dof: usize) -> Result<Reference> {
         let r = self.exp.reference.build(period, &self.base).map_err(|e| input!("{}: {e}", self.path.display()))?;
-        if r.dof != dof {
+        if r.tracked != dof {
             return Err(input!(
                 "{}: invalid `reference`: it describes {} joints, the plant controls {dof}",
                 self.path.display(),
-                r.dof
+                r.tracked
             ));
         }
         Ok(r)

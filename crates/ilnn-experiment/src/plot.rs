@@ -187,15 +187,14 @@ pub fn trace_plots(
 fn tracking_plot(traces: &Traces<'_>, title: &str, tracked: Tracked, t_end: f64, path: &Path) -> Result<()> {
     let (sym, unit) = (tracked.symbol(), tracked.unit());
     let Some((_, first)) = traces.first() else { return Ok(()) };
-    let (dof, t) = (first.dof, first.period);
+    let (dof, t) = (first.tracked, first.period);
     let root = SVGBackend::new(path, (900, 60 + 260 * dof as u32)).into_drawing_area();
     root.fill(&WHITE)?;
     let root = root.titled(&format!("{title}: tracking"), ("sans-serif", 20))?;
     for (j, area) in root.split_evenly((dof, 1)).iter().enumerate() {
-        let (lo, hi) =
-            span(traces.iter().flat_map(|(_, tr)| {
-                (0..tr.samples()).flat_map(move |k| [tr.q[k * tr.dof + j], tr.q_des[k * tr.dof + j]])
-            }));
+        let (lo, hi) = span(traces.iter().flat_map(|(_, tr)| {
+            (0..tr.samples()).flat_map(move |k| [tr.q[k * tr.tracked + j], tr.q_des[k * tr.tracked + j]])
+        }));
         let mut c = time_panel(area, t_end, (lo, hi), &format!("{} ({unit})", tracked.coordinate(j)))?;
         let n0 = first.samples();
         line!(c, indices(n0).map(|k| (k as f64 * t, first.q_des[k * dof + j])), BLACK, 3, format!("{sym}_d"));
@@ -223,7 +222,7 @@ fn error_plot(traces: &Traces<'_>, title: &str, tracked: Tracked, t_end: f64, pa
     let root = SVGBackend::new(path, (900, 420)).into_drawing_area();
     root.fill(&WHITE)?;
     let err = |tr: &ilnn_core::Trace, k: usize| {
-        (0..tr.dof).map(|j| (tr.q_des[k * tr.dof + j] - tr.q[k * tr.dof + j]).abs()).fold(0.0, f64::max)
+        (0..tr.tracked).map(|j| (tr.q_des[k * tr.tracked + j] - tr.q[k * tr.tracked + j]).abs()).fold(0.0, f64::max)
     };
     let hi = traces.iter().flat_map(|(_, tr)| (0..tr.samples()).map(move |k| err(tr, k))).fold(1e-12, f64::max) * 2.0;
     let lo = (hi * 1e-6).max(1e-12);
@@ -273,7 +272,7 @@ fn torque_plot(traces: &Traces<'_>, title: &str, t_end: f64, path: &Path) -> Res
 /// `path.svg`: the tracked 2D path, desired against achieved (first and last trial), equal axis scales.
 pub fn path_plot(traces: &Traces<'_>, title: &str, axes: [&str; 2], out: &std::path::Path) -> Result<()> {
     let Some((_, first)) = traces.first() else { return Ok(()) };
-    if first.dof != 2 {
+    if first.tracked != 2 {
         return Ok(());
     }
     let all = || traces.iter().flat_map(|(_, t)| t.q.iter().chain(&t.q_des).copied().collect::<Vec<_>>());

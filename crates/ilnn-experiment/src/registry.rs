@@ -210,7 +210,7 @@ mod tests {
     fn a_section_nobody_owns_is_a_problem_naming_it() {
         let cfg: BaselinesConfig = toml::from_str("[pid]\nkp = [1.0]\n[pd]\nkp = [2.0]").unwrap();
         assert_eq!(cfg.pd.kp, vec![2.0]);
-        let r = Reference { period: 0.01, dof: 1, q: vec![0.0; 3], qd: vec![0.0; 3] };
+        let r = Reference { period: 0.01, tracked: 1, q: vec![0.0; 3], qd: vec![0.0; 3] };
         assert!(Registry::builtin().problems(&cfg, &r).is_empty());
         let problems = Registry::builtin().unknown_sections(&cfg);
         assert_eq!(problems.len(), 1, "{problems:?}");

@@ -1,6 +1,6 @@
 //! The plant, reference and initial state of one controller's experiment, loaded and checked.
 
-use ilnn_core::{Reference, SampleRateMargin};
+use ilnn_core::{Reference, SampleRateMargin, StateLayout};
 use serde::Serialize;
 
 use crate::baselines_config::BaselinesConfig;
@@ -20,6 +20,8 @@ pub struct Setup {
     pub reference: Reference,
     /// The initial state.
     pub x0: Vec<f64>,
+    /// Where the plant's state keeps the tracked coordinates and the joints.
+    pub layout: StateLayout,
 }
 
 /// What building a controller derived from the model and the sample period, for the outputs.
@@ -73,8 +75,13 @@ impl RunLoopModel {
     /// The modelled per-trial contraction of a run of `trials` trials from its trial 0 (`first`, a whole
     /// trial of the tracked joints; [`ilnn_core::lifted`]), with its number of pairs.
     pub fn modelled_contraction(&self, first: &ilnn_core::Trace, trials: usize) -> Option<(f64, usize)> {
-        let e =
-            ilnn_core::lifted::TrialError::from_states(first.dof, &first.q_des, &first.qd_des, &first.q, &first.qd)?;
+        let e = ilnn_core::lifted::TrialError::from_states(
+            first.tracked,
+            &first.q_des,
+            &first.qd_des,
+            &first.q,
+            &first.qd,
+        )?;
         let errors = ilnn_core::lifted::modelled_errors(&self.plant, &self.gains, &self.deadzone, &e, trials)?;
         ilnn_core::lifted::modelled_contraction(&errors)
     }
@@ -113,14 +120,15 @@ pub fn setup_with(
             }
             let x0 = plant.state_at_posture(&init.q);
             let n = plant.tracked();
+            let p0 = plant.state_layout().map_err(|e| in_file(le, e))?.tracked_positions(&x0).to_vec();
             if task.relative {
                 for k in 0..=reference.intervals() {
                     for i in 0..n {
-                        reference.q[k * n + i] += x0[i];
+                        reference.q[k * n + i] += p0[i];
                     }
                 }
             } else {
-                let d = (0..n).map(|i| (reference.q[i] - x0[i]).abs()).fold(0.0, f64::max);
+                let d = (0..n).map(|i| (reference.q[i] - p0[i]).abs()).fold(0.0, f64::max);
                 if d > 1e-9 {
                     eprintln!("warning: the reference starts {d:.3e} m from the site's initial position");
                 }
@@ -128,13 +136,32 @@ pub fn setup_with(
             x0
         }
     };
-    Ok(Setup::new(plant, reference, x0))
+    Setup::new(plant, reference, x0).map_err(|e| in_file(le, e))
 }
 
 impl Setup {
-    /// The plant, reference and initial state, before any controller is built.
-    pub fn new(plant: Box<dyn ExperimentPlant>, reference: Reference, x0: Vec<f64>) -> Self {
-        Self { plant, reference, x0 }
+    /// The plant, reference and initial state, before any controller is built; an error when the plant's
+    /// state has no layout ([`ExperimentPlant::state_layout`]) or `x0` does not fit it.
+    pub fn new(
+        plant: Box<dyn ExperimentPlant>,
+        reference: Reference,
+        x0: Vec<f64>,
+    ) -> std::result::Result<Self, crate::PlantQueryError> {
+        let layout = plant.state_layout()?;
+        if x0.len() != layout.state_dim() {
+            return Err(format!(
+                "the initial state has {} components, the plant's state {}",
+                x0.len(),
+                layout.state_dim()
+            )
+            .into());
+        }
+        Ok(Self { plant, reference, x0, layout })
+    }
+
+    /// The initial joint posture `q(0)`.
+    pub fn q0(&self) -> Vec<f64> {
+        self.layout.joint_positions(&self.x0).to_vec()
     }
 }
 

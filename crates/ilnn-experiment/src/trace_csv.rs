@@ -10,7 +10,7 @@ use crate::tracked::Tracked;
 /// state after the tracked `[p; ṗ]`, i.e. the joints `[q; q̇]` of a task-space plant) per sample (the last
 /// sample has no `u`).
 pub fn trace_csv(trace: &Trace, tracked: Tracked) -> Result<Vec<u8>> {
-    let (dof, m, s) = (trace.dof, trace.m, tracked.symbol());
+    let (dof, m, s) = (trace.tracked, trace.m, tracked.symbol());
     let mut w = csv::Writer::from_writer(Vec::new());
     let mut header = vec!["t".to_string()];
     header.extend((0..dof).map(|j| format!("{s}_des{j}")));

@@ -37,11 +37,11 @@ pub fn validate_with(le: &LoadedExperiment, registry: &Registry) -> Result<(Setu
     match &reference {
         Err(e) => problems.push(in_file(le, e.clone())),
         Ok(r) => match dof {
-            Some(d) if d != r.dof => problems.push(file(ConfigError::new(
+            Some(d) if d != r.tracked => problems.push(file(ConfigError::new(
                 "reference",
-                format!("it describes {} joints, the plant controls {d}", r.dof),
+                format!("it describes {} joints, the plant controls {d}", r.tracked),
             ))),
-            None => dof = Some(r.dof),
+            None => dof = Some(r.tracked),
             _ => {}
         },
     }
@@ -55,7 +55,7 @@ pub fn validate_with(le: &LoadedExperiment, registry: &Registry) -> Result<(Setu
         }
     }
     if let Ok(r) = &reference
-        && dof == Some(r.dof)
+        && dof == Some(r.tracked)
         && le.exp.task.is_none()
     {
         if let Err(e) = le.initial_state(r) {

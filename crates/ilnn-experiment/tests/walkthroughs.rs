@@ -40,7 +40,7 @@ fn every_reference_kind_is_documented_and_builds_from_its_documented_keys() {
     for (k, keys) in minimal {
         let spec: ReferenceSpec = toml::from_str(&format!("kind = \"{k}\"\n{keys}")).unwrap();
         let r = spec.build(1e-3, Path::new(".")).unwrap_or_else(|e| panic!("{k}: {e}"));
-        assert_eq!((r.intervals(), r.dof), (100, 1), "{k}");
+        assert_eq!((r.intervals(), r.tracked), (100, 1), "{k}");
     }
     let covered: Vec<&str> = minimal.iter().map(|(k, _)| *k).chain(["csv"]).collect();
     for k in &kinds {

@@ -10,7 +10,7 @@
 use std::sync::Arc;
 
 use ilnn_core::plant::{check_finite_input, check_len};
-use ilnn_core::{ArmDynamics, Plant, PlantError, StepInfo};
+use ilnn_core::{ArmDynamics, Plant, PlantError, StateLayout, StepInfo};
 use mujoco_rs::prelude::*;
 
 use crate::error::MujocoError;
@@ -74,6 +74,15 @@ pub struct MujocoPlant {
 }
 
 impl MujocoPlant {
+    /// The state's layout: `[q; q̇]` in joint space, `[p; ṗ; q; q̇]` in task space.
+    pub fn state_layout(&self) -> StateLayout {
+        let m = self.joints.len();
+        match &self.task {
+            None => StateLayout::joint_space(m),
+            Some((_, axes)) => StateLayout::task_space(axes.len(), m),
+        }
+    }
+
     /// Load a model and configure the plant.
     pub fn load(source: &ModelSource, opts: &MujocoPlantOptions) -> Result<Self, MujocoError> {
         let model = load_model_for(source, opts)?;
@@ -144,11 +153,12 @@ impl MujocoPlant {
                 probe_at(&mut self.probe, &self.joints, q, None);
                 let p = self.probe.site_xpos()[*site];
                 let n = axes.len();
-                let mut x = vec![0.0; 2 * n + 2 * m];
+                let layout = StateLayout::task_space(n, m);
+                let mut x = vec![0.0; layout.state_dim()];
                 for (i, a) in axes.iter().enumerate() {
                     x[i] = p[*a];
                 }
-                x[2 * n..2 * n + m].copy_from_slice(q);
+                layout.joint_positions_mut(&mut x).copy_from_slice(q);
                 x
             }
         }
@@ -234,7 +244,11 @@ fn probe_at(probe: &mut MjData<Arc<MjModel>>, joints: &[ControlledJoint], q: &[f
 
 impl Plant for MujocoPlant {
     fn state_dim(&self) -> usize {
-        2 * self.joints.len() + self.task.as_ref().map_or(0, |(_, a)| 2 * a.len())
+        self.state_layout().state_dim()
+    }
+
+    fn layout(&self) -> Option<StateLayout> {
+        Some(self.state_layout())
     }
 
     fn input_dim(&self) -> usize {
@@ -250,36 +264,32 @@ impl Plant for MujocoPlant {
     fn reset(&mut self, x0: &[f64]) -> Result<(), PlantError> {
         check_len("initial state", x0.len(), self.state_dim())?;
         ilnn_core::plant::check_finite_state(x0)?;
-        let n = self.joints.len();
-        let x0 = &x0[self.state_dim() - 2 * n..];
+        let layout = self.state_layout();
+        let (q, qd) = (layout.joint_positions(x0), layout.joint_rates(x0));
         self.data.reset();
         for (j, cj) in self.joints.iter().enumerate() {
-            self.data.qpos_mut()[cj.qpos_adr] = x0[j];
-            self.data.qvel_mut()[cj.dof_adr] = x0[n + j];
+            self.data.qpos_mut()[cj.qpos_adr] = q[j];
+            self.data.qvel_mut()[cj.dof_adr] = qd[j];
         }
         self.data.forward();
         self.check_warnings()
     }
 
     fn state(&self, x: &mut [f64]) {
-        let n = self.joints.len();
-        let off = match &self.task {
-            None => 0,
-            Some((site, axes)) => {
-                let p = self.data.site_xpos()[*site];
-                let v = self.data.object_velocity(MjtObjBase::mjOBJ_SITE, *site, false);
-                let t = axes.len();
-                for (i, a) in axes.iter().enumerate() {
-                    x[i] = p[*a];
-                    x[t + i] = v[3 + *a];
-                }
-                2 * t
+        let layout = self.state_layout();
+        if let Some((site, axes)) = &self.task {
+            let p = self.data.site_xpos()[*site];
+            let v = self.data.object_velocity(MjtObjBase::mjOBJ_SITE, *site, false);
+            let t = axes.len();
+            for (i, a) in axes.iter().enumerate() {
+                x[i] = p[*a];
+                x[t + i] = v[3 + *a];
             }
-        };
+        }
         let (qpos, qvel) = (self.data.qpos(), self.data.qvel());
         for (j, cj) in self.joints.iter().enumerate() {
-            x[off + j] = qpos[cj.qpos_adr];
-            x[off + n + j] = qvel[cj.dof_adr];
+            layout.joint_positions_mut(x)[j] = qpos[cj.qpos_adr];
+            layout.joint_rates_mut(x)[j] = qvel[cj.dof_adr];
         }
     }
 

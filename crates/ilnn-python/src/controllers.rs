@@ -23,7 +23,7 @@ fn reference(q_des: &Bound<'_, PyAny>, qd_des: &Bound<'_, PyAny>, period: f64) -
             "`q_des` has shape ({rows}, {dof}) and `qd_des` ({rows2}, {dof2}); they must match"
         )));
     }
-    let r = Reference { period, dof, q, qd };
+    let r = Reference { period, tracked: dof, q, qd };
     r.validate().map_err(|e| PyValueError::new_err(format!("invalid reference: {e}")))?;
     Ok(r)
 }
@@ -119,7 +119,7 @@ pub struct Ilnn {
 
 impl Ilnn {
     fn wrap(inner: CoreIlnn, reference: Reference, inputs: usize, x0: Vec<f64>) -> Self {
-        let state_dim = 2 * reference.dof;
+        let state_dim = 2 * reference.tracked;
         Self { inner, u: vec![0.0; inputs], samples: reference.intervals(), state_dim, reference, x0 }
     }
 }
@@ -141,11 +141,11 @@ impl Ilnn {
     ) -> PyResult<Self> {
         let r = reference(q_des, qd_des, period)?;
         let cfg: IlnnConfig = crate::convert::settings(py, settings, "controller")?;
-        let m = inputs.unwrap_or(r.dof);
-        let s = cfg.validate(r.dof, m).map_err(value_error)?;
-        s.check_against(&r, 2 * r.dof).map_err(value_error)?;
+        let m = inputs.unwrap_or(r.tracked);
+        let s = cfg.validate(r.tracked, m).map_err(value_error)?;
+        s.check_against(&r, 2 * r.tracked).map_err(value_error)?;
         let inner = CoreIlnn::new(s, &r).map_err(value_error)?;
-        let mut x0 = vec![0.0; 2 * r.dof];
+        let mut x0 = vec![0.0; 2 * r.tracked];
         r.state_at(0, &mut x0);
         Ok(Self::wrap(inner, r, m, x0))
     }
@@ -190,14 +190,14 @@ impl Ilnn {
     #[getter]
     fn q_des<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
         PyArray1::from_slice(py, &self.reference.q)
-            .reshape([self.reference.q.len() / self.reference.dof, self.reference.dof])
+            .reshape([self.reference.q.len() / self.reference.tracked, self.reference.tracked])
     }
 
     /// The desired velocities `qd_des`, shape `(N + 1, joints)`.
     #[getter]
     fn qd_des<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
         PyArray1::from_slice(py, &self.reference.qd)
-            .reshape([self.reference.qd.len() / self.reference.dof, self.reference.dof])
+            .reshape([self.reference.qd.len() / self.reference.tracked, self.reference.tracked])
     }
 
     /// The initial state of every trial `x0 = [q, qd]`.
@@ -252,7 +252,7 @@ macro_rules! baseline_class {
                     Err(ilnn_core::CoreError::State("this baseline needs no model".into()))
                 })
                 .map_err(value_error)?;
-                Ok(Self { inner, u: vec![0.0; r.dof], samples: r.intervals(), state_dim: 2 * r.dof })
+                Ok(Self { inner, u: vec![0.0; r.tracked], samples: r.intervals(), state_dim: 2 * r.tracked })
             }
 
             /// Built as `Class(settings, q_des, qd_des, period)`, continuing from a learned `state` (as
@@ -310,7 +310,7 @@ impl ComputedTorque {
         let opts = MujocoPlantOptions { joints, ..Default::default() };
         let plant = MujocoPlant::load(&ModelSource::Path(model.into()), &opts).map_err(value_error)?;
         let inner = CoreCt::new(&cfg, &r, Box::new(plant)).map_err(value_error)?;
-        Ok(Self { inner, u: vec![0.0; r.dof], samples: r.intervals(), state_dim: 2 * r.dof })
+        Ok(Self { inner, u: vec![0.0; r.tracked], samples: r.intervals(), state_dim: 2 * r.tracked })
     }
 }
 

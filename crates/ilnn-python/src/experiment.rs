@@ -147,10 +147,10 @@ impl RunResult {
             let d = PyDict::new(py);
             let rows = tr.samples();
             let shape = |v: &Vec<f64>, cols: usize| PyArray1::from_slice(py, v).reshape([v.len() / cols.max(1), cols]);
-            d.set_item("q", shape(&tr.q, tr.dof)?)?;
-            d.set_item("qd", shape(&tr.qd, tr.dof)?)?;
-            d.set_item("q_des", shape(&tr.q_des, tr.dof)?)?;
-            d.set_item("qd_des", shape(&tr.qd_des, tr.dof)?)?;
+            d.set_item("q", shape(&tr.q, tr.tracked)?)?;
+            d.set_item("qd", shape(&tr.qd, tr.tracked)?)?;
+            d.set_item("q_des", shape(&tr.q_des, tr.tracked)?)?;
+            d.set_item("qd_des", shape(&tr.qd_des, tr.tracked)?)?;
             d.set_item("u", shape(&tr.u, tr.m)?)?;
             d.set_item("t", PyArray1::from_iter(py, (0..rows).map(|k| k as f64 * tr.period)))?;
             out.set_item(*i, d)?;

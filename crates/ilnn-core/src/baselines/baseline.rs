@@ -89,7 +89,7 @@ pub(crate) fn derive(
 /// Error and its rate of joint `j` at sample `k`: `e = q_des − q`, `ė = qd_des − qd`.
 #[inline]
 pub(crate) fn joint_errors(reference: &Reference, k: usize, x: &[f64], j: usize) -> (f64, f64) {
-    let dof = reference.dof;
+    let dof = reference.tracked;
     (reference.q_at(k)[j] - x[j], reference.qd_at(k)[j] - x[dof + j])
 }
 
@@ -97,5 +97,5 @@ pub(crate) fn joint_errors(reference: &Reference, k: usize, x: &[f64], j: usize)
 /// hand-worked tests).
 #[cfg(test)]
 pub(crate) fn two_sample_reference() -> Reference {
-    Reference { period: 0.01, dof: 2, q: vec![0.1, 0.2, 0.3, 0.4], qd: vec![1.0, 2.0, 3.0, 4.0] }
+    Reference { period: 0.01, tracked: 2, q: vec![0.1, 0.2, 0.3, 0.4], qd: vec![1.0, 2.0, 3.0, 4.0] }
 }

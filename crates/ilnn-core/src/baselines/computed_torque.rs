@@ -82,7 +82,7 @@ impl ComputedTorque {
         reference: &Reference,
         model: Box<dyn ArmDynamics + Send>,
     ) -> Result<Self, CoreError> {
-        Self::from_settings(cfg.check(reference.dof)?, reference, model)
+        Self::from_settings(cfg.check(reference.tracked)?, reference, model)
     }
 
     /// Build from checked settings around a dynamics model of the plant (of the reference's joint count).
@@ -91,7 +91,7 @@ impl ComputedTorque {
         reference: &Reference,
         model: Box<dyn ArmDynamics + Send>,
     ) -> Result<Self, CoreError> {
-        let dof = reference.dof;
+        let dof = reference.tracked;
         if model.dof() != dof {
             return Err(CoreError::Dimension(format!("the model has {} joints, the reference {dof}", model.dof())));
         }
@@ -112,7 +112,7 @@ impl Controller for ComputedTorque {
         "ct"
     }
     fn control(&mut self, k: usize, x: &[f64], u: &mut [f64]) -> Result<(), CoreError> {
-        let dof = self.reference.dof;
+        let dof = self.reference.tracked;
         let (q, qd) = (&x[..dof], &x[dof..2 * dof]);
         self.reference.qdd_at(k, &mut self.qdd);
         for j in 0..dof {
@@ -147,7 +147,7 @@ impl Baseline for ComputedTorque {
     type Config = ComputedTorqueConfig;
     type Settings = ComputedTorqueSettings;
     fn check(config: &ComputedTorqueConfig, reference: &Reference) -> Result<ComputedTorqueSettings, ConfigError> {
-        config.check(reference.dof)
+        config.check(reference.tracked)
     }
     fn build(
         settings: ComputedTorqueSettings,
@@ -181,7 +181,7 @@ mod tests {
     fn one_step_by_hand() {
         let r = Reference {
             period: 0.1,
-            dof: 2,
+            tracked: 2,
             q: vec![0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
             qd: vec![0.0, 0.0, 1.0, 0.0, 2.0, 0.0],
         };

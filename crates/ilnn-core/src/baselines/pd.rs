@@ -64,7 +64,7 @@ pub struct Pd {
 impl Pd {
     /// Check `cfg` and build.
     pub fn new(cfg: &PdConfig, reference: &Reference) -> Result<Self, CoreError> {
-        Ok(Self::from_settings(cfg.check(reference.dof)?, reference))
+        Ok(Self::from_settings(cfg.check(reference.tracked)?, reference))
     }
 
     /// Build from checked settings.
@@ -106,7 +106,7 @@ impl Baseline for Pd {
     type Config = PdConfig;
     type Settings = PdSettings;
     fn check(config: &PdConfig, reference: &Reference) -> Result<PdSettings, ConfigError> {
-        config.check(reference.dof)
+        config.check(reference.tracked)
     }
     fn build(settings: PdSettings, reference: &Reference, _: ExactModel<'_>) -> Result<Self, CoreError> {
         Ok(Self::from_settings(settings, reference))

@@ -105,12 +105,12 @@ pub struct PdIlc {
 impl PdIlc {
     /// Check `cfg` and build with zero feedforward.
     pub fn new(cfg: &PdIlcConfig, reference: &Reference) -> Result<Self, CoreError> {
-        Ok(Self::from_settings(cfg.check(reference.dof, reference.period)?, reference))
+        Ok(Self::from_settings(cfg.check(reference.tracked, reference.period)?, reference))
     }
 
     /// Build from checked settings with zero feedforward.
     pub fn from_settings(settings: PdIlcSettings, reference: &Reference) -> Self {
-        let (dof, n) = (reference.dof, reference.intervals());
+        let (dof, n) = (reference.tracked, reference.intervals());
         Self {
             s: settings,
             reference: reference.clone(),
@@ -126,7 +126,7 @@ impl PdIlc {
     }
 
     fn record(&mut self, k: usize, x: &[f64]) {
-        let dof = self.reference.dof;
+        let dof = self.reference.tracked;
         for j in 0..dof {
             let (e, ed) = joint_errors(&self.reference, k, x, j);
             self.e[k * dof + j] = e;
@@ -153,7 +153,7 @@ impl Controller for PdIlc {
     }
     fn control(&mut self, k: usize, x: &[f64], u: &mut [f64]) -> Result<(), CoreError> {
         self.record(k, x);
-        let dof = self.reference.dof;
+        let dof = self.reference.tracked;
         for (j, uj) in u.iter_mut().enumerate() {
             *uj = self.uff[k * dof + j] + self.s.kp[j] * self.e[k * dof + j] + self.s.kd[j] * self.ed[k * dof + j];
         }
@@ -162,7 +162,7 @@ impl Controller for PdIlc {
     /// `u_ff(k) += Γ_p e(k+1) + Γ_d ė(k+1)` for the samples run, then the Q filter.
     fn end_trial(&mut self, k_end: usize, x_end: &[f64]) -> Result<TrialNotes, CoreError> {
         self.record(k_end, x_end);
-        let dof = self.reference.dof;
+        let dof = self.reference.tracked;
         for k in 0..k_end {
             for j in 0..dof {
                 self.uff[k * dof + j] +=
@@ -195,7 +195,7 @@ impl Baseline for PdIlc {
     type Config = PdIlcConfig;
     type Settings = PdIlcSettings;
     fn check(config: &PdIlcConfig, reference: &Reference) -> Result<PdIlcSettings, ConfigError> {
-        config.check(reference.dof, reference.period)
+        config.check(reference.tracked, reference.period)
     }
     fn build(settings: PdIlcSettings, reference: &Reference, _: ExactModel<'_>) -> Result<Self, CoreError> {
         Ok(Self::from_settings(settings, reference))

@@ -245,12 +245,12 @@ pub struct Rbf {
 impl Rbf {
     /// Check `cfg` and build with zero weights.
     pub fn new(cfg: &RbfConfig, reference: &Reference) -> Result<Self, CoreError> {
-        Ok(Self::from_settings(cfg.check(reference.dof)?, reference))
+        Ok(Self::from_settings(cfg.check(reference.tracked)?, reference))
     }
 
     /// Build from checked settings with zero weights.
     pub fn from_settings(settings: RbfSettings, reference: &Reference) -> Self {
-        let dof = reference.dof;
+        let dof = reference.tracked;
         Self {
             inv_b2: 1.0 / (settings.width * settings.width),
             w: vec![0.0; settings.nodes * dof],
@@ -304,7 +304,7 @@ impl Controller for Rbf {
         "rbf"
     }
     fn control(&mut self, k: usize, x: &[f64], u: &mut [f64]) -> Result<(), CoreError> {
-        let dof = self.reference.dof;
+        let dof = self.reference.tracked;
         let dt = self.reference.period;
         let (q_des, qd_des) = (self.reference.q_at(k), self.reference.qd_at(k));
         for j in 0..dof {
@@ -365,7 +365,7 @@ impl Baseline for Rbf {
     type Config = RbfConfig;
     type Settings = RbfSettings;
     fn check(config: &RbfConfig, reference: &Reference) -> Result<RbfSettings, ConfigError> {
-        config.check(reference.dof)
+        config.check(reference.tracked)
     }
     fn build(settings: RbfSettings, reference: &Reference, _: ExactModel<'_>) -> Result<Self, CoreError> {
         Ok(Self::from_settings(settings, reference))
@@ -388,7 +388,7 @@ mod tests {
     use super::*;
 
     fn reference() -> Reference {
-        Reference { period: 0.01, dof: 1, q: vec![0.1, 0.2, 0.3], qd: vec![1.0, 1.0, 1.0] }
+        Reference { period: 0.01, tracked: 1, q: vec![0.1, 0.2, 0.3], qd: vec![1.0, 1.0, 1.0] }
     }
 
     #[test]
@@ -442,6 +442,8 @@ mod tests {
         let c = Rbf::new(&cfg, &reference()).unwrap();
         assert_eq!(c.nodes(), 9);
         let too_many = RbfConfig { centres: RbfCentres::Grid { values: vec![0.0; 11] }, ..cfg };
-        assert!(Rbf::new(&too_many, &Reference { dof: 3, q: vec![0.0; 6], qd: vec![0.0; 6], period: 0.01 }).is_err());
+        assert!(
+            Rbf::new(&too_many, &Reference { tracked: 3, q: vec![0.0; 6], qd: vec![0.0; 6], period: 0.01 }).is_err()
+        );
     }
 }

@@ -69,12 +69,12 @@ pub struct Ilnn {
 impl Ilnn {
     /// A fresh controller with `Ĝ` at its nominal value and every other weight zero.
     pub fn new(settings: IlnnSettings, reference: &Reference) -> Result<Self, CoreError> {
-        let basis = settings.config.basis.build(2 * settings.dof)?;
+        let basis = settings.config.basis.build(2 * settings.tracked)?;
         Self::with_basis(settings, reference, basis)
     }
 
     /// A fresh controller whose local networks use your own `basis` instead of `controller.basis` (which
-    /// is then ignored): any [`Basis`] of `2·dof` state inputs.
+    /// is then ignored): any [`Basis`] of `2·tracked` state inputs.
     ///
     /// ```
     /// use ilnn_core::{Basis, Ilnn, IlnnConfig, ReferenceSpec};
@@ -112,7 +112,7 @@ impl Ilnn {
             nominal_set: vec![false; samples],
         };
         // Ŵ_l(init): weights with φ_k(x_d)ᵀ Ŵ_l = row l of Ĝ_0, along g_direction.
-        let mut xr = vec![0.0; 2 * settings.dof];
+        let mut xr = vec![0.0; 2 * settings.tracked];
         let mut phi = vec![0.0; l];
         let mut dir = vec![0.0; l];
         for k in 0..samples {
@@ -142,7 +142,7 @@ impl Ilnn {
 
     /// A controller that continues from saved learned state.
     pub fn with_state(settings: IlnnSettings, reference: &Reference, state: IlnnState) -> Result<Self, CoreError> {
-        let basis = settings.config.basis.build(2 * settings.dof)?;
+        let basis = settings.config.basis.build(2 * settings.tracked)?;
         Self::from_parts(settings, reference, state, basis)
     }
 
@@ -169,8 +169,8 @@ impl Ilnn {
             damped,
             eps_min,
             eps_max,
-            xr: vec![0.0; 2 * settings.dof],
-            e: vec![0.0; 2 * settings.dof],
+            xr: vec![0.0; 2 * settings.tracked],
+            e: vec![0.0; 2 * settings.tracked],
             et: vec![0.0; n],
             etd: vec![0.0; n],
             phi: vec![0.0; l],
@@ -326,7 +326,7 @@ impl Controller for Ilnn {
             self.acc[r] -= fhat;
         }
         // + K_fb e: u' = x̂̇_d − f̂ + K_fb e.
-        let dof = self.s.dof;
+        let dof = self.s.tracked;
         if self.s.composite {
             for j in 0..dof {
                 self.acc[j] += self.s.fb[j] * self.e[j] + self.s.fb[dof + j] * self.e[dof + j];

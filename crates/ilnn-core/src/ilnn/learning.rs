@@ -11,7 +11,7 @@ use super::state::g_direction;
 impl Ilnn {
     /// `ẽ = C e` for the formulation.
     pub(super) fn tracked_error(&mut self) {
-        let dof = self.s.dof;
+        let dof = self.s.tracked;
         if self.s.composite {
             for j in 0..dof {
                 self.et[j] = self.e[dof + j] + self.s.lambda[j] * self.e[j];
@@ -94,7 +94,7 @@ impl Ilnn {
     /// `u += (I − Ĝ⁺Ĝ)(K_p ⊙ (q_0 − q) − K_d ⊙ q̇)`, with `q`, `q̇` after the tracked state in `x`.
     pub(super) fn null_space_term(&mut self, k: usize, x: &[f64], u: &mut [f64]) -> Result<(), CoreError> {
         let (n, m) = (self.s.n, self.s.m);
-        let off = 2 * self.s.dof;
+        let off = 2 * self.s.tracked;
         if x.len() < off + 2 * m {
             return Err(CoreError::Dimension(format!(
                 "controller.null_space needs the joint state after the tracked state ({} values), the plant gives {}; use a task-space plant",

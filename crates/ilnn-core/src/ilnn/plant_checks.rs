@@ -134,8 +134,8 @@ impl IlnnSettings {
 
     /// `‖φ_0(x_d(0))‖²`, the basis' weight in the `f̂` law's gain.
     pub fn basis_norm2(&self, reference: &Reference) -> Result<f64, CoreError> {
-        let basis = self.config.basis.build(2 * self.dof)?;
-        let mut xr = vec![0.0; 2 * self.dof];
+        let basis = self.config.basis.build(2 * self.tracked)?;
+        let mut xr = vec![0.0; 2 * self.tracked];
         let mut phi = vec![0.0; basis.len()];
         reference.state_at(0, &mut xr);
         basis.eval(&xr, &xr, &mut phi);
@@ -155,22 +155,22 @@ impl IlnnSettings {
 
     /// Check the settings against the reference and the plant's state size before anything runs: the basis
     /// must represent `Ĝ_0` at every reference sample (`φ_k(x_d(t_k)) ≠ 0`), and the null-space term needs the
-    /// joint state after the tracked state (`state_dim ≥ 2·dof + 2m`, a task-space plant). The errors name
+    /// joint state after the tracked state (`state_dim ≥ 2·tracked + 2m`, a task-space plant). The errors name
     /// the key and the sample.
     pub fn check_against(&self, reference: &Reference, state_dim: usize) -> Result<(), CoreError> {
-        if self.null_space.is_some() && state_dim < 2 * self.dof + 2 * self.m {
+        if self.null_space.is_some() && state_dim < 2 * self.tracked + 2 * self.m {
             return Err(ConfigError::new(
                 "controller.null_space",
                 format!(
                     "needs the joint state after the tracked state ({} values), the plant gives {state_dim}; it acts \
                      in the null space of a task (`[task]`), remove it for joint-space tracking",
-                    2 * self.dof + 2 * self.m
+                    2 * self.tracked + 2 * self.m
                 ),
             )
             .into());
         }
-        let basis = self.config.basis.build(2 * self.dof)?;
-        let (mut xr, mut phi, mut dir) = (vec![0.0; 2 * self.dof], vec![0.0; basis.len()], vec![0.0; basis.len()]);
+        let basis = self.config.basis.build(2 * self.tracked)?;
+        let (mut xr, mut phi, mut dir) = (vec![0.0; 2 * self.tracked], vec![0.0; basis.len()], vec![0.0; basis.len()]);
         for k in 0..reference.intervals() {
             reference.state_at(k, &mut xr);
             if !g_direction(basis.as_ref(), &xr, &mut phi, &mut dir) {
@@ -191,14 +191,14 @@ impl IlnnSettings {
 
     /// The position error the deadzone lets the learning settle at, rad: `max_j ε_j/Λ_j` (composite; `None`
     /// if some `Λ_j = 0`, where the position error is not learned) or the largest position width `ε_j`
-    /// (literal, whose first `dof` tracked coordinates are the positions).
+    /// (literal, whose first `tracked` coordinates are the positions).
     pub fn error_floor(&self) -> Option<f64> {
         if self.composite {
-            (0..self.dof)
+            (0..self.tracked)
                 .map(|j| (self.lambda[j] > 0.0).then(|| self.eps[j] / self.lambda[j]))
                 .try_fold(0.0f64, |a, f| f.map(|f| a.max(f)))
         } else {
-            Some(self.eps[..self.dof].iter().copied().fold(0.0, f64::max))
+            Some(self.eps[..self.tracked].iter().copied().fold(0.0, f64::max))
         }
     }
 

@@ -6,20 +6,20 @@ use crate::kernel::{Kernel, KernelSpec};
 
 use super::config::{Formulation, IlnnConfig, NominalG};
 
-/// Validated ILNN settings for a plant with `dof` joints and `m` inputs.
+/// Validated ILNN settings for a plant with `tracked` joints and `m` inputs.
 #[derive(Debug, Clone)]
 pub struct IlnnSettings {
     /// The config it came from.
     pub config: IlnnConfig,
-    /// Joints (state dimension `n_x = 2·dof`).
-    pub dof: usize,
+    /// Tracked coordinates (the tracked pair `[y; ẏ]` has `2·tracked` components).
+    pub tracked: usize,
     /// Inputs `m`.
     pub m: usize,
-    /// Tracked coordinates `n`.
+    /// Rows the networks learn `n`: `tracked` (composite formulation), `2·tracked` (literal).
     pub n: usize,
     pub(crate) composite: bool,
     pub(crate) lambda: Vec<f64>,
-    /// Feedback: literal `K1` (n_x); composite `[Kp; Kd]` (2·dof).
+    /// Feedback: literal `K1` (n_x); composite `[Kp; Kd]` (2·tracked).
     pub(crate) fb: Vec<f64>,
     pub(crate) eps: Vec<f64>,
     pub(crate) gamma: Vec<f64>,
@@ -44,40 +44,41 @@ impl IlnnConfig {
     }
 
     /// Check every value against the plant's dimensions; the first error, naming its key.
-    pub fn validate(&self, dof: usize, m: usize) -> Result<IlnnSettings, CoreError> {
+    pub fn validate(&self, tracked: usize, m: usize) -> Result<IlnnSettings, CoreError> {
         let mut problems = Vec::new();
-        match self.check(dof, m, &mut problems) {
+        match self.check(tracked, m, &mut problems) {
             Some(s) if problems.is_empty() => Ok(s),
             _ => Err(problems.remove(0)),
         }
     }
 
     /// Every problem of the settings (each naming its key), not only the first.
-    pub fn problems(&self, dof: usize, m: usize) -> Vec<CoreError> {
+    pub fn problems(&self, tracked: usize, m: usize) -> Vec<CoreError> {
         let mut problems = Vec::new();
-        self.check(dof, m, &mut problems);
+        self.check(tracked, m, &mut problems);
         problems
     }
 
     /// Check each setting independently, pushing every problem; the settings when all are valid.
-    fn check(&self, dof: usize, m: usize, problems: &mut Vec<CoreError>) -> Option<IlnnSettings> {
+    fn check(&self, tracked: usize, m: usize, problems: &mut Vec<CoreError>) -> Option<IlnnSettings> {
         fn keep<T>(r: Result<T, impl Into<CoreError>>, problems: &mut Vec<CoreError>) -> Option<T> {
             r.map_err(|e| problems.push(e.into())).ok()
         }
-        let n_x = 2 * dof;
+        let n_x = 2 * tracked;
         let formulation = match &self.formulation {
             Formulation::Literal { k1 } => {
                 keep(per_coordinate("controller.formulation.k1", k1, n_x, Sign::NonNegative), problems)
                     .map(|k1| (false, n_x, vec![], k1))
             }
             Formulation::Composite { lambda, kp, kd } => {
-                let l = keep(per_coordinate("controller.formulation.lambda", lambda, dof, Sign::NonNegative), problems);
-                let p = keep(per_coordinate("controller.formulation.kp", kp, dof, Sign::NonNegative), problems);
-                let d = keep(per_coordinate("controller.formulation.kd", kd, dof, Sign::NonNegative), problems);
+                let l =
+                    keep(per_coordinate("controller.formulation.lambda", lambda, tracked, Sign::NonNegative), problems);
+                let p = keep(per_coordinate("controller.formulation.kp", kp, tracked, Sign::NonNegative), problems);
+                let d = keep(per_coordinate("controller.formulation.kd", kd, tracked, Sign::NonNegative), problems);
                 match (l, p, d) {
                     (Some(l), Some(mut p), Some(d)) => {
                         p.extend(d);
-                        Some((true, dof, l, p))
+                        Some((true, tracked, l, p))
                     }
                     _ => None,
                 }
@@ -86,7 +87,7 @@ impl IlnnConfig {
         // The number of tracked coordinates is known even when a gain above was bad.
         let n = match self.formulation {
             Formulation::Literal { .. } => n_x,
-            Formulation::Composite { .. } => dof,
+            Formulation::Composite { .. } => tracked,
         };
         let eps = keep(
             per_coordinate("controller.deadzone", &self.deadzone, n, Sign::NonNegative).map_err(|e| {
@@ -113,7 +114,7 @@ impl IlnnConfig {
         let k = kernel("controller.kernel", &self.kernel, problems);
         let kf = kernel("controller.kernel_f", &self.kernel_f, problems);
         let kg = kernel("controller.kernel_g", &self.kernel_g, problems);
-        let g0 = keep(self.nominal_matrix(dof, m, n), problems);
+        let g0 = keep(self.nominal_matrix(tracked, m, n), problems);
         let [lo, hi] = self.sv_band;
         if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi >= lo) {
             problems
@@ -152,7 +153,7 @@ impl IlnnConfig {
         Some(IlnnSettings {
             null_space: null_space?,
             config: self.clone(),
-            dof,
+            tracked,
             m,
             n,
             composite,
@@ -171,20 +172,20 @@ impl IlnnConfig {
     }
 
     /// `Ĝ_0` as a row-major `n × m` matrix.
-    fn nominal_matrix(&self, dof: usize, m: usize, n: usize) -> Result<Vec<f64>, CoreError> {
+    fn nominal_matrix(&self, tracked: usize, m: usize, n: usize) -> Result<Vec<f64>, CoreError> {
         let g0 = match &self.nominal {
             NominalG::DiagonalInertia { inertia } => {
-                if m != dof {
+                if m != tracked {
                     return Err(ConfigError::new(
                         "controller.nominal",
-                        format!("diagonal_inertia needs one input per joint ({dof}), the plant has {m}; give `kind = \"matrix\"`"),
+                        format!("diagonal_inertia needs one input per joint ({tracked}), the plant has {m}; give `kind = \"matrix\"`"),
                     )
                     .into());
                 }
-                let inertia = per_coordinate("controller.nominal.inertia", inertia, dof, Sign::Positive)?;
+                let inertia = per_coordinate("controller.nominal.inertia", inertia, tracked, Sign::Positive)?;
                 let mut g = vec![0.0; n * m];
-                let off = n - dof; // literal: velocity rows follow the position rows
-                for j in 0..dof {
+                let off = n - tracked; // literal: velocity rows follow the position rows
+                for j in 0..tracked {
                     g[(off + j) * m + j] = 1.0 / inertia[j];
                 }
                 g

@@ -1,0 +1,153 @@
+//! Where a plant's state keeps what the runner and the set-up read: the `n` tracked coordinates `y` and
+//! their rates `ẏ`, and the `m` joints `q`, `q̇` when the plant is an arm.
+//!
+//! The two layouts of an arm:
+//!
+//! ```text
+//! joint space:  x = [q; q̇]            (y = q, n = m, n_x = 2m)
+//! task space:   x = [p; ṗ; q; q̇]      (y = p, n axes of a frame, n_x = 2n + 2m)
+//! ```
+//!
+//! A plant declares its layout with [`crate::Plant::layout`]; one that does not is read as
+//! `x = [y; ẏ; rest]` with `y` as many as the reference tracks ([`StateLayout::tracking`]).
+
+use crate::error::CoreError;
+
+/// The layout of a plant's state `x` (length [`StateLayout::state_dim`]).
+///
+/// ```
+/// use ilnn_core::StateLayout;
+/// // A 3-joint arm tracking 2 task axes: x = [p; ṗ; q; q̇].
+/// let l = StateLayout::task_space(2, 3);
+/// let x = [0.1, 0.2, 1.0, 2.0, 7.0, 8.0, 9.0, -7.0, -8.0, -9.0];
+/// assert_eq!((l.tracked_positions(&x), l.tracked_rates(&x)), (&[0.1, 0.2][..], &[1.0, 2.0][..]));
+/// assert_eq!((l.joint_positions(&x), l.joint_rates(&x)), (&[7.0, 8.0, 9.0][..], &[-7.0, -8.0, -9.0][..]));
+/// assert_eq!(l.rest(&x), &x[4..]);
+/// assert_eq!(StateLayout::joint_space(3).joint_positions(&x[4..]), &[7.0, 8.0, 9.0][..]);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StateLayout {
+    state_dim: usize,
+    tracked: usize,
+    joints: usize,
+    /// Index of `q` in `x` (`q̇` follows it).
+    joints_at: usize,
+}
+
+impl StateLayout {
+    /// An arm of `joints` joints tracked in joint space: `x = [q; q̇]`.
+    pub fn joint_space(joints: usize) -> Self {
+        Self { state_dim: 2 * joints, tracked: joints, joints, joints_at: 0 }
+    }
+
+    /// An arm of `joints` joints tracking `tracked` coordinates of a frame: `x = [p; ṗ; q; q̇]`.
+    pub fn task_space(tracked: usize, joints: usize) -> Self {
+        Self { state_dim: 2 * tracked + 2 * joints, tracked, joints, joints_at: 2 * tracked }
+    }
+
+    /// A plant of `state_dim` states whose first `2·tracked` are `[y; ẏ]` and whose rest is its own (no
+    /// joints known): the layout the runner reads when a plant declares none.
+    pub fn tracking(tracked: usize, state_dim: usize) -> Result<Self, CoreError> {
+        if 2 * tracked > state_dim {
+            return Err(CoreError::Dimension(format!(
+                "the plant's state has {state_dim} components, too few for {tracked} tracked coordinates and \
+                 their rates"
+            )));
+        }
+        Ok(Self { state_dim, tracked, joints: 0, joints_at: 2 * tracked })
+    }
+
+    /// The arm layout of a plant with `tracked` coordinates, `joints` joints and `state_dim` states:
+    /// joint space when `state_dim = 2·joints` and the joints are tracked, task space when
+    /// `state_dim = 2·tracked + 2·joints`.
+    pub fn arm(tracked: usize, joints: usize, state_dim: usize) -> Result<Self, CoreError> {
+        if tracked == joints && state_dim == 2 * joints {
+            Ok(Self::joint_space(joints))
+        } else if state_dim == 2 * tracked + 2 * joints {
+            Ok(Self::task_space(tracked, joints))
+        } else {
+            Err(CoreError::Dimension(format!(
+                "a state of {state_dim} components is neither [q; q̇] of {joints} joints nor [p; ṗ; q; q̇] of \
+                 {tracked} tracked coordinates"
+            )))
+        }
+    }
+
+    /// Length `n_x` of the state.
+    pub fn state_dim(&self) -> usize {
+        self.state_dim
+    }
+
+    /// The tracked coordinates `n`.
+    pub fn tracked(&self) -> usize {
+        self.tracked
+    }
+
+    /// The joints `m` (0 for a plant that is not an arm).
+    pub fn joints(&self) -> usize {
+        self.joints
+    }
+
+    /// Whether the tracked coordinates are not the joints (a task-space layout).
+    pub fn is_task_space(&self) -> bool {
+        self.joints_at > 0 && self.joints > 0
+    }
+
+    /// `y`: the tracked coordinates' positions.
+    pub fn tracked_positions<'a>(&self, x: &'a [f64]) -> &'a [f64] {
+        &x[..self.tracked]
+    }
+
+    /// `ẏ`: the tracked coordinates' rates.
+    pub fn tracked_rates<'a>(&self, x: &'a [f64]) -> &'a [f64] {
+        &x[self.tracked..2 * self.tracked]
+    }
+
+    /// `[y; ẏ]`, mutable (where a scenario perturbs the start or adds noise).
+    pub fn tracked_pair_mut<'a>(&self, x: &'a mut [f64]) -> &'a mut [f64] {
+        &mut x[..2 * self.tracked]
+    }
+
+    /// What follows `[y; ẏ]`: nothing in joint space, `[q; q̇]` in task space, a plant's own states.
+    pub fn rest<'a>(&self, x: &'a [f64]) -> &'a [f64] {
+        &x[2 * self.tracked..]
+    }
+
+    /// `q`: the joint positions.
+    pub fn joint_positions<'a>(&self, x: &'a [f64]) -> &'a [f64] {
+        &x[self.joints_at..self.joints_at + self.joints]
+    }
+
+    /// `q̇`: the joint rates.
+    pub fn joint_rates<'a>(&self, x: &'a [f64]) -> &'a [f64] {
+        &x[self.joints_at + self.joints..self.joints_at + 2 * self.joints]
+    }
+
+    /// `q`, mutable.
+    pub fn joint_positions_mut<'a>(&self, x: &'a mut [f64]) -> &'a mut [f64] {
+        &mut x[self.joints_at..self.joints_at + self.joints]
+    }
+
+    /// `q̇`, mutable.
+    pub fn joint_rates_mut<'a>(&self, x: &'a mut [f64]) -> &'a mut [f64] {
+        &mut x[self.joints_at + self.joints..self.joints_at + 2 * self.joints]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_arm_layout_is_read_from_the_dimensions_and_odd_ones_are_refused() {
+        assert_eq!(StateLayout::arm(3, 3, 6).unwrap(), StateLayout::joint_space(3));
+        assert_eq!(StateLayout::arm(3, 7, 20).unwrap(), StateLayout::task_space(3, 7));
+        // A planar 2-link arm tracking x, y: n = m, but the state says task space.
+        let l = StateLayout::arm(2, 2, 8).unwrap();
+        assert!(l.is_task_space() && !StateLayout::joint_space(2).is_task_space());
+        assert!(StateLayout::arm(2, 3, 7).unwrap_err().to_string().contains("neither"));
+        assert!(StateLayout::tracking(4, 7).is_err());
+        let t = StateLayout::tracking(1, 5).unwrap();
+        assert_eq!((t.rest(&[0.0, 1.0, 2.0, 3.0, 4.0]), t.joints()), (&[2.0, 3.0, 4.0][..], 0));
+    }
+}
