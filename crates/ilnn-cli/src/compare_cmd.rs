@@ -1,8 +1,8 @@
 //! `ilnn compare <experiment.toml> [--controllers ilnn,rbf,...] --out <dir>`: every listed controller
 //! on the same plant, reference, resets and trials.
 
-use ilnn_experiment::OutDir;
 use ilnn_experiment::core::TrialSummary;
+use ilnn_experiment::plumbing::OutDir;
 
 use crate::Failure;
 use crate::console::{Console, install_interrupt_handler};

@@ -239,7 +239,7 @@ fn plot_runs(runs: &[PathBuf], out: &std::path::Path, horizon: bool, title: &str
     }
     let curves = runs.iter().map(|d| ilnn_experiment::read_curve(d)).collect::<Result<Vec<_>, _>>()?;
     let tmp = out.with_extension("svg.tmp");
-    ilnn_experiment::learning_curves(&curves, horizon, title, &tmp)?;
+    ilnn_experiment::plumbing::learning_curves(&curves, horizon, title, &tmp)?;
     std::fs::rename(&tmp, out).map_err(|e| anyhow::anyhow!("cannot write `{}`: {e}", out.display()))?;
     println!("wrote {}", out.display());
     Ok(())

@@ -13,7 +13,7 @@ use ilnn_mujoco::mujoco_rs::prelude::*;
 use ilnn_mujoco::mujoco_rs::renderer::MjRenderer;
 use ilnn_mujoco::{ModelSource, controlled_joints, load_scene};
 
-use ilnn_experiment::read_checkpoint;
+use ilnn_experiment::plumbing::read_checkpoint;
 
 /// Arguments of `ilnn render`.
 pub struct RenderArgs {

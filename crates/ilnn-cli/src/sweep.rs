@@ -7,7 +7,8 @@
 
 use std::path::PathBuf;
 
-use ilnn_experiment::{Grid, PointRecord, PointStatus, Sweep, SweepSpec, shard_points, sorted};
+use ilnn_experiment::plumbing::{shard_points, sorted};
+use ilnn_experiment::{Grid, PointRecord, PointStatus, Sweep, SweepSpec};
 use rayon::prelude::*;
 
 use crate::Failure;

@@ -161,10 +161,10 @@ fn small_mismatches_found_by_trying_it_are_fixed() {
     let o = ilnn(&["run", plain.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let cp_path = out.join("checkpoint.json");
-    let mut cp = ilnn_experiment::parse_checkpoint(&std::fs::read(&cp_path).unwrap(), &cp_path).unwrap();
+    let mut cp = ilnn_experiment::plumbing::parse_checkpoint(&std::fs::read(&cp_path).unwrap(), &cp_path).unwrap();
     cp.progress.schedule.samples = 0;
     // Edited with its checksum made anew (else the checksum refuses it first), so the schedule check speaks.
-    std::fs::write(&cp_path, ilnn_experiment::checkpoint_bytes(&cp).unwrap()).unwrap();
+    std::fs::write(&cp_path, ilnn_experiment::plumbing::checkpoint_bytes(&cp).unwrap()).unwrap();
     let before = std::fs::read(out.join("trials.csv")).unwrap();
     let o = ilnn(&["resume", out.to_str().unwrap(), "--trials", "5"]);
     assert_clean_failure(&o, 2, &["does not match `experiment.toml`", "0 samples"]);

@@ -181,7 +181,7 @@ fn a_full_disk_ends_with_exit_2_naming_the_file_and_loses_no_completed_trial() {
     let done = next_trial(&full).expect("a checkpoint survives");
     assert!((1..10).contains(&done), "stopped after {done} trials");
     let bytes = std::fs::read(full.join("checkpoint.json")).unwrap();
-    ilnn_experiment::parse_checkpoint(&bytes, Path::new("checkpoint.json")).unwrap();
+    ilnn_experiment::plumbing::parse_checkpoint(&bytes, Path::new("checkpoint.json")).unwrap();
     let leftovers: Vec<_> = std::fs::read_dir(&full)
         .unwrap()
         .flatten()

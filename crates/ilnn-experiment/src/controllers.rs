@@ -6,7 +6,7 @@ use crate::registry::{BuildContext, ControllerEntry};
 use crate::setup::{Built, Setup};
 
 /// Build controller `kind` of `cx.registry` for the experiment, a baseline with its feedback derived from
-/// `cx.ilnn_gains` ([`crate::ilnn_gain_choice`]); its report with its warnings and, for a baseline whose
+/// `cx.ilnn_gains` ([`crate::plumbing::ilnn_gain_choice`]); its report with its warnings and, for a baseline whose
 /// feedback was derived, its section as run. A `[baselines.*]` section no entry owns is refused first.
 pub fn build(kind: ControllerKind, cx: &BuildContext<'_>, setup: &mut Setup) -> Result<Built> {
     let le = cx.le;

@@ -1,5 +1,5 @@
 //! The ILNN as a registry entry: configured by `[controller]`, checked and built with the plant
-//! ([`crate::ilnn_settings`], [`crate::build_ilnn`]), the one controller that tracks task space.
+//! ([`crate::plumbing::ilnn_settings`], [`crate::build_ilnn`]), the one controller that tracks task space.
 
 use ilnn_core::{ConfigError, CoreError, ExactModel, FeedbackScale, Formulation, Ilnn, IlnnConfig, Reference};
 

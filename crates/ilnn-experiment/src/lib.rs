@@ -69,46 +69,74 @@ mod trace_csv;
 mod tracked;
 mod validate;
 
+// The experiment API: what a user's test, tool or controller crate needs. The building blocks the `ilnn`
+// command and the Python package assemble it from are in [`plumbing`]; the common few in [`prelude`].
 pub use baseline_entry::BaselineEntry;
-pub use baseline_setup::{derive_baselines, ilnn_gain_choice};
 pub use baselines_config::BaselinesConfig;
-pub use checkpoint::{
-    Checkpoint, CheckpointSink, check_against, checkpoint_bytes, file_sha256, parse_checkpoint, read_checkpoint,
-    relative_base, write_checkpoint,
-};
 pub use comparison::Comparison;
-pub use controllers::build;
-pub use curve::{CURVE_POINTS, Curve, CurveBuilder, read_curve};
+pub use curve::{Curve, read_curve};
 pub use error::{ExperimentError, InputError, InputKind, Result};
-pub use execute::{Executed, Execution, execute};
 pub use experiment::{Experiment, resume, resume_with};
 pub use experiment_plant::{ExperimentPlant, PlantFactory, PlantQueryError, PlantSource, inverse_mass};
 pub use file::{ExperimentConfig, InitialState, OutputConfig, PlantBackend, PlantConfig, TaskConfig};
-pub use folder_lock::FolderLock;
 pub use given::Given;
-pub use ilnn_setup::{GAIN_POSTURES, IlnnDerived, build_ilnn, ilnn_settings, record_gains};
-pub use journal::{JournalMark, TrialJournal, for_each_trial, read_trials, trials_csv};
 pub use kind::ControllerKind;
 pub use loaded::LoadedExperiment;
-#[cfg(feature = "mujoco")]
-pub use model_cache::ModelCache;
 pub use observer::{Observer, Silent, Started};
-pub use out_dir::{OutDir, write_atomic};
 pub use outcome::Outcome;
-pub use output::{write_outputs, write_run};
-pub use plot::{learning_curves, path_plot, trace_plots};
 pub use registry::{BuildContext, ControllerEntry, Registry};
 pub use runnable::{Runnable, Timed};
-pub use setup::{BaselineDerivation, Built, RunLoopModel, Setup, SetupReport, in_file, setup, setup_with};
+pub use setup::{Built, Setup, SetupReport};
 pub use summary::{
     CONTRACTION_MIN_PAIRS, CONTRACTION_TOLERANCE, FailureInfo, MeasuredContraction, RunInfo, SegmentalInfo, Summary,
-    SummaryContext, Timing,
+    Timing,
 };
-pub use sweep::{Grid, PointRecord, PointStatus, Sweep, SweepSpec, shard_points, sorted, split_values};
-pub use table_edits::apply_override;
-pub use trace_csv::trace_csv;
+pub use sweep::{Grid, PointRecord, PointStatus, Sweep, SweepSpec};
 pub use tracked::Tracked;
 pub use validate::{validate, validate_with};
+
+/// The few names most uses need: `use ilnn_experiment::prelude::*;`.
+///
+/// ```
+/// use ilnn_experiment::prelude::*;
+/// let text = "[plant]\nbackend = \"analytic\"\n[reference]\nkind = \"rest_to_rest\"\nduration = 0.2\n\
+///             start = [0.0, 0.0]\ngoal = [0.05, 0.0]";
+/// let outcome: Outcome = Experiment::from_toml(text, ".").unwrap().with_trials(2).run().unwrap();
+/// assert_eq!(outcome.errors().unwrap().len(), 2);
+/// ```
+pub mod prelude {
+    pub use crate::{
+        BaselineEntry, Comparison, ControllerEntry, ControllerKind, Experiment, ExperimentConfig, ExperimentError,
+        ExperimentPlant, GainOverrides, Observer, Outcome, Registry, Silent,
+    };
+}
+
+/// The building blocks the `ilnn` command and the Python package assemble experiments from: set-up steps,
+/// the run loop, checkpoints, the trial journal, output writers and plots. Stable enough to build tools on,
+/// but most uses need only the crate root.
+pub mod plumbing {
+    pub use crate::baseline_setup::{derive_baselines, ilnn_gain_choice};
+    pub use crate::checkpoint::{
+        Checkpoint, CheckpointSink, check_against, checkpoint_bytes, file_sha256, parse_checkpoint, read_checkpoint,
+        relative_base, write_checkpoint,
+    };
+    pub use crate::controllers::build;
+    pub use crate::curve::{CURVE_POINTS, CurveBuilder};
+    pub use crate::execute::{Executed, Execution, execute};
+    pub use crate::folder_lock::FolderLock;
+    pub use crate::ilnn_setup::{GAIN_POSTURES, IlnnDerived, build_ilnn, ilnn_settings, record_gains};
+    pub use crate::journal::{JournalMark, TrialJournal, for_each_trial, read_trials, trials_csv};
+    #[cfg(feature = "mujoco")]
+    pub use crate::model_cache::ModelCache;
+    pub use crate::out_dir::{OutDir, write_atomic};
+    pub use crate::output::{write_outputs, write_run};
+    pub use crate::plot::{learning_curves, path_plot, trace_plots};
+    pub use crate::setup::{BaselineDerivation, RunLoopModel, in_file, setup, setup_with};
+    pub use crate::summary::SummaryContext;
+    pub use crate::sweep::{shard_points, sorted, split_values};
+    pub use crate::table_edits::apply_override;
+    pub use crate::trace_csv::trace_csv;
+}
 
 /// ilnn-core, re-exported: one dependency gives the whole API.
 pub use ilnn_core as core;

@@ -74,7 +74,12 @@ pub fn write_outputs(out: &OutDir, prefix: &str, le: &LoadedExperiment, ex: &Exe
 
 /// Write the whole run folder at the end of a run, in its one order: the outputs, the experiment as run,
 /// then `checkpoint` (with its timing).
-pub fn write_run(out: &OutDir, le: &LoadedExperiment, ex: &Executed, checkpoint: &crate::Checkpoint) -> Result<()> {
+pub fn write_run(
+    out: &OutDir,
+    le: &LoadedExperiment,
+    ex: &Executed,
+    checkpoint: &crate::checkpoint::Checkpoint,
+) -> Result<()> {
     write_outputs(out, "", le, ex)?;
     out.write(names::EXPERIMENT, toml::to_string(&le.exp)?.as_bytes())?;
     crate::checkpoint::write_checkpoint(out, checkpoint, &ex.timing)

@@ -22,7 +22,7 @@ use crate::setup::{Built, Setup, SetupReport};
 
 /// What a controller's build is given: the experiment, the registry it is built from (a baseline's
 /// derived feedback covers the sections of all its baselines, as `experiment.toml` records them), and the
-/// ILNN's gain choice for the experiment ([`crate::ilnn_gain_choice`]), which a baseline's feedback
+/// ILNN's gain choice for the experiment ([`crate::plumbing::ilnn_gain_choice`]), which a baseline's feedback
 /// follows (the ILNN makes its own).
 pub struct BuildContext<'a> {
     /// The experiment.
@@ -47,7 +47,7 @@ pub trait ControllerEntry: Send + Sync {
         false
     }
     /// Check its section of `baselines` for `reference`; the error names the key. The ILNN's settings are
-    /// checked with the plant ([`crate::ilnn_settings`]), so its entry finds nothing here.
+    /// checked with the plant ([`crate::plumbing::ilnn_settings`]), so its entry finds nothing here.
     fn check(&self, baselines: &BaselinesConfig, reference: &Reference) -> std::result::Result<(), ConfigError>;
     /// Set the feedback gains of its section that are not `given` (a key of the section, as `kp`) from
     /// `scale`; returns the dotted keys set (as `pd.kp`).

@@ -5,14 +5,14 @@
 //! | file | format | written |
 //! |---|---|---|
 //! | [`EXPERIMENT`] | the experiment as run, every derived gain explicit (TOML) | before the first trial, and at the end |
-//! | [`TRIALS`] | one row per trial ([`crate::trials_csv`]) | appended as each trial ends |
-//! | [`CHECKPOINT`], [`TIMING`] | what a resume needs, with its checksum ([`crate::checkpoint_bytes`]); wall-clock figures | every `checkpoint_every` trials, and at the end |
-//! | [`trace`] files | samples of kept trials ([`crate::trace_csv`]) | at the end (`traces = "all"`: as each trial ends) |
+//! | [`TRIALS`] | one row per trial ([`crate::plumbing::trials_csv`]) | appended as each trial ends |
+//! | [`CHECKPOINT`], [`TIMING`] | what a resume needs, with its checksum ([`crate::plumbing::checkpoint_bytes`]); wall-clock figures | every `checkpoint_every` trials, and at the end |
+//! | [`trace`] files | samples of kept trials ([`crate::plumbing::trace_csv`]) | at the end (`traces = "all"`: as each trial ends) |
 //! | [`SUMMARY`], [`STATE`], [`MUJOCO_LOG`], the plots | the summary ([`crate::Summary`]), the learned state, MuJoCo's messages, SVG | at the end |
 //!
-//! At the end the files are written in one order ([`crate::write_run`]: the outputs, the experiment, then the
+//! At the end the files are written in one order ([`crate::plumbing::write_run`]: the outputs, the experiment, then the
 //! checkpoint with its timing, so that a folder with a checkpoint has everything before it) into the
-//! folder's temporary twin, which then replaces the folder ([`crate::OutDir::commit`]). A comparison writes one such set per controller
+//! folder's temporary twin, which then replaces the folder ([`crate::plumbing::OutDir::commit`]). A comparison writes one such set per controller
 //! under `<controller>/`, beside [`COMPARISON_CSV`], [`CONTROLLERS_CSV`], [`COMPARISON_SVG`] and its
 //! [`EXPERIMENT`]; a sweep writes [`SWEEP_SPEC`], one run folder per point with its [`POINT`] record, and
 //! [`SWEEP_CSV`].

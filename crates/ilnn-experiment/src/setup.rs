@@ -165,7 +165,7 @@ impl Setup {
     }
 }
 
-/// The baselines' settings as derived by [`crate::derive_baselines`].
+/// The baselines' settings as derived by [`crate::plumbing::derive_baselines`].
 #[derive(Debug, Clone, Serialize)]
 pub struct BaselineDerivation {
     /// The feedback bandwidths `[ω` of PD, PD-type ILC and RBF`, ω` of computed torque`]`, 1/s; `None` when

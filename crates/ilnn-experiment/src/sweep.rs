@@ -22,7 +22,7 @@ use crate::run_folder;
 /// Split `v1,v2,...` at the commas that are not inside brackets, braces or quotes.
 ///
 /// ```
-/// use ilnn_experiment::split_values;
+/// use ilnn_experiment::plumbing::split_values;
 /// assert_eq!(split_values("[1,2],[3]"), ["[1,2]", "[3]"]);
 /// ```
 pub fn split_values(s: &str) -> Vec<String> {
@@ -91,7 +91,7 @@ impl Grid {
 /// split whatever the number of points.
 ///
 /// ```
-/// assert_eq!(ilnn_experiment::shard_points(10, 1, 4), [1, 5, 9]);
+/// assert_eq!(ilnn_experiment::plumbing::shard_points(10, 1, 4), [1, 5, 9]);
 /// ```
 pub fn shard_points(points: usize, index: usize, count: usize) -> Vec<usize> {
     (0..points).filter(|p| p % count.max(1) == index).collect()

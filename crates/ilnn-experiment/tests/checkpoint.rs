@@ -3,7 +3,8 @@
 
 use std::path::Path;
 
-use ilnn_experiment::{Experiment, checkpoint_bytes, parse_checkpoint};
+use ilnn_experiment::Experiment;
+use ilnn_experiment::plumbing::{checkpoint_bytes, parse_checkpoint};
 
 fn checkpoint_of_a_short_run() -> Vec<u8> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");

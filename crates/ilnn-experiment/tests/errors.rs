@@ -67,7 +67,7 @@ fn an_existing_output_folder_and_a_damaged_checkpoint_say_which() {
     let input = e.input().unwrap();
     assert_eq!((input.kind, input.file.as_deref()), (InputKind::Folder, Some(out.as_path())), "{e}");
     assert_eq!(std::fs::read_to_string(out.join("keep.txt")).unwrap(), "mine", "nothing on disk was touched");
-    let e =
-        ilnn_experiment::parse_checkpoint(b"{\"controller\":\"ilnn\"}", Path::new("run/checkpoint.json")).unwrap_err();
+    let e = ilnn_experiment::plumbing::parse_checkpoint(b"{\"controller\":\"ilnn\"}", Path::new("run/checkpoint.json"))
+        .unwrap_err();
     assert_eq!(e.input().unwrap().kind, InputKind::Checkpoint, "{e}");
 }

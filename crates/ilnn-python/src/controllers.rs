@@ -162,8 +162,8 @@ impl Ilnn {
         if le.exp.task.is_some() {
             return Err(PyValueError::new_err("from_experiment drives joint-space experiments; this one has [task]"));
         }
-        let mut setup = ilnn_experiment::setup(&le).map_err(value_error)?;
-        let (inner, _) = ilnn_experiment::build_ilnn(&le, &mut setup).map_err(value_error)?;
+        let mut setup = ilnn_experiment::plumbing::setup(&le).map_err(value_error)?;
+        let (inner, _) = ilnn_experiment::plumbing::build_ilnn(&le, &mut setup).map_err(value_error)?;
         let m = setup.plant.input_dim();
         Ok(Self::wrap(inner, setup.reference, m, setup.x0))
     }
