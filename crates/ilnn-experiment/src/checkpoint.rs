@@ -120,7 +120,7 @@ pub fn write_checkpoint(out: &OutDir, cp: &Checkpoint, timing: &Timing) -> Resul
 
 /// sha256 of a file, hex.
 pub fn file_sha256(path: &Path) -> Result<String> {
-    let bytes = std::fs::read(path).map_err(|e| input!("cannot read `{}`: {e}", path.display()))?;
+    let bytes = std::fs::read(path).map_err(|e| input!(Checkpoint; "cannot read `{}`: {e}", path.display()))?;
     Ok(Sha256::digest(&bytes).iter().map(|b| format!("{b:02x}")).collect())
 }
 
@@ -152,7 +152,7 @@ pub fn relative_base(base: &Path, target: &Path) -> PathBuf {
 pub fn read_checkpoint(dir: &Path, trials: Option<usize>) -> Result<(Checkpoint, LoadedExperiment, f64)> {
     let cp_path = dir.join(run_folder::CHECKPOINT);
     let text = std::fs::read(&cp_path).map_err(|e| {
-        input!("cannot read `{}`: {e}; only folders written by `ilnn run` can be resumed", cp_path.display())
+        input!(Checkpoint; "cannot read `{}`: {e}; only folders written by `ilnn run` can be resumed", cp_path.display())
     })?;
     let cp = parse_checkpoint(&text, &cp_path)?;
     let base = dir.join(&cp.base_dir);
@@ -164,6 +164,7 @@ pub fn read_checkpoint(dir: &Path, trials: Option<usize>) -> Result<(Checkpoint,
         let now = file_sha256(&le.model_path())?;
         if &now != want {
             return Err(input!(
+                Checkpoint;
                 "the model `{}` changed since the run in `{}` started (sha256 {want}, now {now}); rerun with `ilnn run`",
                 le.model_path().display(),
                 dir.display()
@@ -177,6 +178,7 @@ pub fn read_checkpoint(dir: &Path, trials: Option<usize>) -> Result<(Checkpoint,
     }
     if le.exp.trials < cp.progress.next_trial {
         return Err(input!(
+            Checkpoint;
             "`{}` already has {} trials; ask for more with --trials",
             dir.display(),
             cp.progress.next_trial
@@ -200,6 +202,7 @@ pub fn check_against(cp: &Checkpoint, setup: &Setup, dir: &Path) -> Result<()> {
         || cp.stats.samples != samples
     {
         return Err(input!(
+            Checkpoint;
             "`{}` does not match `experiment.toml`: its schedule has {samples} samples and horizon {horizon}, and {} \
              trials for next trial {}; the reference has {} samples; rerun with `ilnn run` instead",
             dir.join(run_folder::CHECKPOINT).display(),

@@ -85,11 +85,12 @@ impl CurveBuilder {
 /// `summary.json`, joints where that does not say).
 pub fn read_curve(dir: &Path) -> Result<Curve> {
     let path = dir.join(crate::run_folder::TRIALS);
-    let bad = |e: &dyn std::fmt::Display| input!("cannot read `{}`: {e}", path.display());
+    let bad = |e: &dyn std::fmt::Display| input!(Folder; "cannot read `{}`: {e}", path.display());
     let mut rdr = csv::Reader::from_path(&path).map_err(|e| bad(&e))?;
     let header = rdr.headers().map_err(|e| bad(&e))?.clone();
-    let col =
-        |n: &str| header.iter().position(|h| h == n).ok_or_else(|| input!("`{}` has no column {n}", path.display()));
+    let col = |n: &str| {
+        header.iter().position(|h| h == n).ok_or_else(|| input!(Folder; "`{}` has no column {n}", path.display()))
+    };
     let (ct, ch, ce) = (col("trial")?, col("horizon")?, col("max_abs_error")?);
     let mut c = Curve {
         label: dir.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),

@@ -167,6 +167,19 @@ pub type Result<T, E = ExperimentError> = std::result::Result<T, E>;
 
 /// `ExperimentError::Input` of kind `Other` with the message `format!(...)`.
 macro_rules! input {
+    // `input!(Kind @ "key"; "message", ...)`: bad input of a kind, at a key.
+    ($kind:ident @ $key:expr; $($arg:tt)*) => {
+        $crate::error::ExperimentError::Input(
+            $crate::error::InputError::new($crate::error::InputKind::$kind, format!($($arg)*)).at_key($key),
+        )
+    };
+    // `input!(Kind; "message", ...)`: bad input of a kind, no key.
+    ($kind:ident; $($arg:tt)*) => {
+        $crate::error::ExperimentError::Input($crate::error::InputError::new(
+            $crate::error::InputKind::$kind,
+            format!($($arg)*),
+        ))
+    };
     ($($arg:tt)*) => {
         $crate::error::ExperimentError::Input($crate::error::InputError::new(
             $crate::error::InputKind::Other,

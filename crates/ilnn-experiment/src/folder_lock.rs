@@ -32,7 +32,7 @@ impl FolderLock {
     pub fn acquire(folder: &Path) -> Result<Self> {
         let path = Self::path_of(folder);
         if let Some(parent) = path.parent() {
-            fs::create_dir_all(parent).map_err(|e| input!("cannot create `{}`: {e}", parent.display()))?;
+            fs::create_dir_all(parent).map_err(|e| input!(Folder; "cannot create `{}`: {e}", parent.display()))?;
         }
         for _ in 0..TRIES {
             let mut file = OpenOptions::new()
@@ -41,7 +41,7 @@ impl FolderLock {
                 .create(true)
                 .truncate(false)
                 .open(&path)
-                .map_err(|e| input!("cannot open the lock file `{}`: {e}", path.display()))?;
+                .map_err(|e| input!(Folder; "cannot open the lock file `{}`: {e}", path.display()))?;
             match file.try_lock() {
                 Ok(()) => {
                     // The previous holder may have removed the file between our open and our lock: then
@@ -67,7 +67,7 @@ impl FolderLock {
                     )));
                 }
                 Err(std::fs::TryLockError::Error(e)) => {
-                    return Err(input!("cannot lock `{}`: {e}", path.display()));
+                    return Err(input!(Folder; "cannot lock `{}`: {e}", path.display()));
                 }
             }
         }

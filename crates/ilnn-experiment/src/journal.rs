@@ -108,13 +108,13 @@ pub fn trials_csv(trials: &[TrialSummary]) -> Result<Vec<u8>> {
 
 /// Read `trials.csv` one trial at a time (in constant memory), giving each to `f`; the number of trials.
 pub fn for_each_trial(path: &Path, f: impl FnMut(TrialSummary)) -> Result<usize> {
-    let file = File::open(path).map_err(|e| input!("cannot read `{}`: {e}", path.display()))?;
+    let file = File::open(path).map_err(|e| input!(Folder; "cannot read `{}`: {e}", path.display()))?;
     for_each_in(file, path, f)
 }
 
 /// [`for_each_trial`] of what `from` reads (shown as `path` in messages).
 fn for_each_in(from: impl Read, path: &Path, mut f: impl FnMut(TrialSummary)) -> Result<usize> {
-    let bad = |e: &dyn std::fmt::Display| input!("cannot read `{}`: {e}", path.display());
+    let bad = |e: &dyn std::fmt::Display| input!(Folder; "cannot read `{}`: {e}", path.display());
     let mut rdr = csv::Reader::from_reader(BufReader::new(from));
     let mut n = 0;
     for rec in rdr.deserialize::<TrialRow>() {

@@ -10,6 +10,7 @@ use crate::error::{ExperimentError, InputKind, Result, bad_input, input};
 use crate::experiment_plant::{ExperimentPlant, PlantSource};
 use crate::file::{ExperimentConfig, PlantBackend};
 use crate::given::Given;
+use crate::setup::at_path;
 use crate::table_edits::{apply_override, apply_preset, default_formulation_kind, default_nominal_kind};
 use crate::toml_keys::toml_error;
 
@@ -45,7 +46,7 @@ impl LoadedExperiment {
     /// not valid TOML is taken as a string).
     pub fn read_with(path: &Path, overrides: &[String]) -> Result<Self> {
         let text = std::fs::read_to_string(path)
-            .map_err(|e| input!("cannot read experiment file `{}`: {e}", path.display()))?;
+            .map_err(|e| input!(Config; "cannot read experiment file `{}`: {e}", path.display()))?;
         let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
         Self::from_text(path, &base, &text, overrides)
     }
@@ -80,7 +81,7 @@ impl LoadedExperiment {
         for o in overrides {
             apply_override(&mut table, o).map_err(|e| input!("--set {o}: {e}"))?;
         }
-        let preset = apply_preset(&mut table).map_err(|e| input!("{}: {e}", path.display()))?;
+        let preset = apply_preset(&mut table).map_err(|e| at_path(path, e))?;
         let formulation = default_formulation_kind(&mut table);
         let nominal = default_nominal_kind(&mut table);
         let defaulted = formulation || nominal || preset;
@@ -90,7 +91,7 @@ impl LoadedExperiment {
             }
             _ => toml::Value::Table(table.clone()).try_into().map_err(|e: toml::de::Error| {
                 let with = if overrides.is_empty() { "" } else { " (with --set)" };
-                input!("{}{with}: {}", path.display(), e.message().split_whitespace().collect::<Vec<_>>().join(" "))
+                input!(Config; "{}{with}: {}", path.display(), e.message().split_whitespace().collect::<Vec<_>>().join(" "))
             })?,
         };
         let base = base.to_path_buf();
@@ -122,6 +123,7 @@ impl LoadedExperiment {
         for (key, v) in gains.clone().entries() {
             if v.is_some() && !composite && !key.starts_with("controller.gamma") {
                 return Err(input!(
+                    Config @ key;
                     "`{key}` is a gain of the composite formulation; set `controller.formulation.kind = \"composite\"` \
                      to give it"
                 ));
@@ -178,12 +180,14 @@ impl LoadedExperiment {
     /// `[plant]` on its backend.
     pub fn plant(&self) -> Result<Box<dyn ExperimentPlant>> {
         if let Some(source) = &self.plant_source {
-            return (source.make)().map_err(|e| input!("{}: the plant `{}`: {e}", self.path.display(), source.name));
+            return (source.make)()
+                .map_err(|e| input!(Model; "{}: the plant `{}`: {e}", self.path.display(), source.name));
         }
         match self.exp.plant.backend {
             PlantBackend::Analytic => Ok(Box::new(self.analytic_plant()?)),
             PlantBackend::Mujoco => self.mujoco_plant(),
             PlantBackend::External => Err(input!(
+                Config @ "plant.backend";
                 "{}: `[plant] backend = \"external\"` runs the plant given in code: give it with \
                  `Experiment::with_plant`",
                 self.path.display()
@@ -218,6 +222,7 @@ impl LoadedExperiment {
     #[cfg(not(feature = "mujoco"))]
     fn mujoco_plant(&self) -> Result<Box<dyn ExperimentPlant>> {
         Err(input!(
+            Config @ "plant.backend";
             "{}: `[plant] backend = \"mujoco\"` (the default) needs ilnn-experiment's `mujoco` feature; build with it, \
              or use `backend = \"analytic\"`",
             self.path.display()
@@ -242,7 +247,9 @@ impl LoadedExperiment {
             return Err(bad_input(InputKind::Config, &self.path, Some("plant.joints"), message));
         }
         if self.exp.task.is_some() {
-            return Err(input!("{file}: task space (`[task]`) needs `[plant] backend = \"mujoco\"` (a site to track)"));
+            return Err(
+                input!(Config @ "plant.backend"; "{file}: task space (`[task]`) needs `[plant] backend = \"mujoco\"` (a site to track)"),
+            );
         }
         let given = toml::Table::try_from(opts).unwrap_or_default();
         let default = toml::Table::try_from(MujocoPlantOptions::default()).unwrap_or_default();
@@ -272,9 +279,9 @@ impl LoadedExperiment {
             scenario: self.exp.scenario.clone(),
             keep_trials: true,
         };
-        opts.validate().map_err(|e| input!("{}: {e}", self.path.display()))?;
+        opts.validate().map_err(|e| at_path(&self.path, e))?;
         if let Some(s) = &self.exp.segmental {
-            s.validate().map_err(|e| input!("{}: {e}", self.path.display()))?;
+            s.validate().map_err(|e| at_path(&self.path, e))?;
         }
         Ok(())
     }
@@ -290,6 +297,7 @@ impl LoadedExperiment {
             let q = if init.q.is_empty() { layout.joint_positions(&x0).to_vec() } else { init.q.clone() };
             if q.len() != dof || qd.len() != dof || q.iter().chain(&qd).any(|v| !v.is_finite()) {
                 return Err(input!(
+                    Config @ "initial";
                     "{}: invalid `initial`: q and qd need {dof} finite values each (one per controlled joint)",
                     self.path.display()
                 ));
@@ -302,9 +310,10 @@ impl LoadedExperiment {
 
     /// Build the reference at the plant's sample period, checking its joint count.
     pub fn reference(&self, period: f64, dof: usize) -> Result<Reference> {
-        let r = self.exp.reference.build(period, &self.base).map_err(|e| input!("{}: {e}", self.path.display()))?;
+        let r = self.exp.reference.build(period, &self.base).map_err(|e| at_path(&self.path, e))?;
         if r.tracked != dof {
             return Err(input!(
+                Config @ "reference";
                 "{}: invalid `reference`: it describes {} joints, the plant controls {dof}",
                 self.path.display(),
                 r.tracked

@@ -35,8 +35,10 @@ impl OutDir {
                     format!("output path `{}` exists and is not a folder; choose another --out", target.display());
                 return Err(bad_input(InputKind::Folder, target, None, message));
             }
-            let non_empty =
-                fs::read_dir(target).map_err(|e| input!("cannot read `{}`: {e}", target.display()))?.next().is_some();
+            let non_empty = fs::read_dir(target)
+                .map_err(|e| input!(Folder; "cannot read `{}`: {e}", target.display()))?
+                .next()
+                .is_some();
             if non_empty && !force {
                 let message = format!(
                     "output folder `{}` exists and is not empty; pass --force to replace it or choose another --out",
@@ -46,13 +48,13 @@ impl OutDir {
             }
         }
         let parent = crate::paths::parent_dir(target);
-        fs::create_dir_all(parent).map_err(|e| input!("cannot create `{}`: {e}", parent.display()))?;
+        fs::create_dir_all(parent).map_err(|e| input!(Folder; "cannot create `{}`: {e}", parent.display()))?;
         let name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
         let tmp = parent.join(format!(".{name}.tmp-{}", std::process::id()));
         if tmp.exists() {
-            fs::remove_dir_all(&tmp).map_err(|e| input!("cannot remove `{}`: {e}", tmp.display()))?;
+            fs::remove_dir_all(&tmp).map_err(|e| input!(Folder; "cannot remove `{}`: {e}", tmp.display()))?;
         }
-        fs::create_dir_all(&tmp).map_err(|e| input!("cannot create `{}`: {e}", tmp.display()))?;
+        fs::create_dir_all(&tmp).map_err(|e| input!(Folder; "cannot create `{}`: {e}", tmp.display()))?;
         Ok(Self { target: target.to_path_buf(), tmp, force, committed: AtomicBool::new(false), _lock: lock })
     }
 
@@ -60,10 +62,11 @@ impl OutDir {
     /// left in it (`.<name>.tmp-<pid>`) are removed.
     pub fn open_live(target: &Path) -> Result<Self> {
         if !target.is_dir() {
-            return Err(input!("`{}` is not a folder", target.display()));
+            return Err(input!(Folder; "`{}` is not a folder", target.display()));
         }
         let lock = FolderLock::acquire(target)?;
-        for e in fs::read_dir(target).map_err(|e| input!("cannot read `{}`: {e}", target.display()))?.flatten() {
+        for e in fs::read_dir(target).map_err(|e| input!(Folder; "cannot read `{}`: {e}", target.display()))?.flatten()
+        {
             let name = e.file_name().to_string_lossy().into_owned();
             if name.starts_with('.') && name.contains(".tmp-") && e.path().is_file() {
                 let _ = fs::remove_file(e.path());

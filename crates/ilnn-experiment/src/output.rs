@@ -21,7 +21,8 @@ pub fn write_outputs(out: &OutDir, prefix: &str, le: &LoadedExperiment, ex: &Exe
     match &ex.journal {
         Some(journal) if *journal == out.file(&trials) => {}
         Some(journal) => {
-            let bytes = std::fs::read(journal).map_err(|e| input!("cannot read `{}`: {e}", journal.display()))?;
+            let bytes =
+                std::fs::read(journal).map_err(|e| input!(Folder; "cannot read `{}`: {e}", journal.display()))?;
             out.write(&trials, &bytes)?
         }
         None => out.write(&trials, &trials_csv(&log.trials)?)?,

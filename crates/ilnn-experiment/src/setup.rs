@@ -179,7 +179,12 @@ pub struct BaselineDerivation {
 
 /// Prefix an error with the experiment file.
 pub fn in_file(le: &LoadedExperiment, e: impl InputDetail) -> ExperimentError {
-    let mut err = InputError::new(e.kind(), format!("{}: {e}", le.path.display())).in_file(&le.path);
+    at_path(&le.path, e)
+}
+
+/// Prefix an error with the file `path`, keeping its kind and key.
+pub(crate) fn at_path(path: &std::path::Path, e: impl InputDetail) -> ExperimentError {
+    let mut err = InputError::new(e.kind(), format!("{}: {e}", path.display())).in_file(path);
     err.key = e.key();
     ExperimentError::Input(err)
 }
@@ -222,6 +227,14 @@ impl InputDetail for ilnn_core::CoreError {
 }
 
 impl InputDetail for String {}
+impl InputDetail for ExperimentError {
+    fn key(&self) -> Option<String> {
+        ExperimentError::key(self).map(str::to_string)
+    }
+    fn kind(&self) -> InputKind {
+        self.input().map_or(InputKind::Other, |e| e.kind)
+    }
+}
 impl InputDetail for &str {}
 
 impl InputDetail for crate::experiment_plant::PlantQueryError {

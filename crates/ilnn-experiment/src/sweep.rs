@@ -159,9 +159,7 @@ impl Sweep {
     /// `force`, which empties it.
     pub fn prepare(spec: SweepSpec, out: &Path, force: bool) -> Result<Self> {
         let spec_path = out.join(run_folder::SWEEP_SPEC);
-        let other = |what: &str| {
-            input!("output folder `{}` {what}; pass --force to replace it or choose another --out", out.display())
-        };
+        let other = |what: &str| input!(Folder; "output folder `{}` {what}; pass --force to replace it or choose another --out", out.display());
         match read_spec(&spec_path) {
             Some(existing) if existing == spec => return Ok(Self { spec, out: out.to_path_buf(), stop: None }),
             Some(_) if !force => return Err(other("holds another sweep")),
@@ -169,9 +167,9 @@ impl Sweep {
             _ => {}
         }
         if force && out.exists() {
-            std::fs::remove_dir_all(out).map_err(|e| input!("cannot remove `{}`: {e}", out.display()))?;
+            std::fs::remove_dir_all(out).map_err(|e| input!(Folder; "cannot remove `{}`: {e}", out.display()))?;
         }
-        std::fs::create_dir_all(out).map_err(|e| input!("cannot create `{}`: {e}", out.display()))?;
+        std::fs::create_dir_all(out).map_err(|e| input!(Folder; "cannot create `{}`: {e}", out.display()))?;
         // Created once, complete: written under a temporary name, then linked (which fails if another shard
         // of the same sweep linked its own first; then that one must be the same sweep).
         let tmp = out.join(format!(".sweep.json.tmp-{}", std::process::id()));
@@ -193,9 +191,10 @@ impl Sweep {
     /// Open the sweep in `out` as `sweep.json` describes it (for `--collect`).
     pub fn open(out: &Path) -> Result<Self> {
         let path = out.join(run_folder::SWEEP_SPEC);
-        let bytes =
-            std::fs::read(&path).map_err(|e| input!("cannot read `{}`: {e}; is it a sweep folder?", path.display()))?;
-        let spec = serde_json::from_slice(&bytes).map_err(|e| input!("`{}` is not a sweep: {e}", path.display()))?;
+        let bytes = std::fs::read(&path)
+            .map_err(|e| input!(Folder; "cannot read `{}`: {e}; is it a sweep folder?", path.display()))?;
+        let spec =
+            serde_json::from_slice(&bytes).map_err(|e| input!(Folder; "`{}` is not a sweep: {e}", path.display()))?;
         Ok(Self { spec, out: out.to_path_buf(), stop: None })
     }
 

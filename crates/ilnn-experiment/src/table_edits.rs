@@ -23,7 +23,9 @@ pub(crate) fn apply_preset(table: &mut toml::Table) -> crate::Result<bool> {
             }
             Ok(true)
         }
-        _ => Err(input!("invalid `controller.preset`: {preset} is not a preset; the one preset is \"paper\"")),
+        _ => Err(
+            input!(Config @ "controller.preset"; "invalid `controller.preset`: {preset} is not a preset; the one preset is \"paper\""),
+        ),
     }
 }
 

@@ -71,3 +71,44 @@ fn an_existing_output_folder_and_a_damaged_checkpoint_say_which() {
         .unwrap_err();
     assert_eq!(e.input().unwrap().kind, InputKind::Checkpoint, "{e}");
 }
+
+/// Each kind of bad input says its kind, and its key where it has one: the preset, the initial state, the
+/// reference, the trial count, the plant backend, a folder and a checkpoint.
+#[test]
+fn errors_of_every_kind_carry_their_kind_and_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let load = |extra: &str| Experiment::from_file(file_with(dir.path(), extra)).and_then(|e| e.run()).unwrap_err();
+    let cases = [
+        ("[controller]\npreset = \"fast\"\n", InputKind::Config, Some("controller.preset")),
+        ("[initial]\nq = [0.0]\n", InputKind::Config, Some("initial")),
+        ("[plant.analytic]\n[task]\nsite = \"hand\"\naxes = [\"x\"]\n", InputKind::Config, Some("plant.backend")),
+    ];
+    for (extra, kind, key) in cases {
+        let e = load(extra);
+        assert_eq!((e.input().map(|i| i.kind), e.key()), (Some(kind), key), "{extra}: {e}");
+    }
+    // A key the core checks keeps its key through the experiment's prefix.
+    let path = dir.path().join("zero.toml");
+    std::fs::write(&path, format!("trials = 0\n{PLANT}{REFERENCE}")).unwrap();
+    let e = Experiment::from_file(&path).and_then(|e| e.run()).unwrap_err();
+    assert_eq!((e.input().map(|i| i.kind), e.key()), (Some(InputKind::Config), Some("trials")), "{e}");
+    // A reference of another joint count than the plant's.
+    let three = dir.path().join("three.toml");
+    std::fs::write(
+        &three,
+        format!("{PLANT}[reference]\nkind = \"rest_to_rest\"\nduration = 0.2\nstart = [0, 0, 0]\ngoal = [0, 0, 1]\n"),
+    )
+    .unwrap();
+    let e = Experiment::from_file(&three).and_then(|e| e.run()).unwrap_err();
+    assert_eq!(e.key(), Some("reference"), "{e}");
+    // A folder that is not a run: resuming it is a checkpoint error; saving over a file is a folder error.
+    let not_a_run = dir.path().join("empty");
+    std::fs::create_dir(&not_a_run).unwrap();
+    let e = ilnn_experiment::resume(&not_a_run, None, &mut ilnn_experiment::Silent, None).unwrap_err();
+    assert_eq!(e.input().map(|i| i.kind), Some(InputKind::Checkpoint), "{e}");
+    let a_file = dir.path().join("a_file");
+    std::fs::write(&a_file, "x").unwrap();
+    let exp = Experiment::from_file(file_with(dir.path(), "")).unwrap();
+    let e = exp.run_saving(&a_file, true, &mut ilnn_experiment::Silent).unwrap_err();
+    assert_eq!(e.input().map(|i| i.kind), Some(InputKind::Folder), "{e}");
+}

@@ -1,0 +1,100 @@
+//! The MuJoCo plant against the plant contract and against independent computations: the conformance check,
+//! the state layouts, the input matrix `M⁻¹` against the mass matrix, and in task space `J M⁻¹` against a
+//! finite-difference Jacobian of the site's position; and a joint the model lacks refused by name.
+
+use std::path::PathBuf;
+
+use ilnn_core::nalgebra::DMatrix;
+use ilnn_core::testing::check_plant;
+use ilnn_core::{ArmDynamics, Plant, StateLayout};
+use ilnn_mujoco::{ModelSource, MujocoPlant, MujocoPlantOptions, TaskSpace};
+
+fn model(name: &str) -> ModelSource {
+    ModelSource::Path(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models").join(name))
+}
+
+fn mass(plant: &mut MujocoPlant, q: &[f64]) -> DMatrix<f64> {
+    let m = q.len();
+    let mut out = vec![0.0; m * m];
+    plant.mass_matrix(q, &mut out);
+    DMatrix::from_row_slice(m, m, &out)
+}
+
+fn rows(g: Vec<Vec<f64>>) -> DMatrix<f64> {
+    let (r, c) = (g.len(), g[0].len());
+    DMatrix::from_row_iterator(r, c, g.into_iter().flatten())
+}
+
+#[test]
+fn the_two_link_arm_keeps_the_plant_contract_and_its_input_matrix_inverts_its_mass_matrix() {
+    let mut plant = MujocoPlant::load(&model("two_link_arm.xml"), &MujocoPlantOptions::default()).unwrap();
+    assert_eq!(plant.state_layout(), StateLayout::joint_space(2));
+    assert_eq!(Plant::layout(&plant), Some(StateLayout::joint_space(2)));
+    let x0 = plant.state_at_posture(&[0.3, -0.5]);
+    assert_eq!(x0, [0.3, -0.5, 0.0, 0.0]);
+    check_plant(&mut plant, &x0, 1.0, 50).unwrap();
+    for q in [[0.0, 0.0], [0.7, -1.2], [-1.5, 2.0]] {
+        let g = rows(plant.input_matrix(&q, false).unwrap());
+        let err = (g * mass(&mut plant, &q) - DMatrix::identity(2, 2)).amax();
+        assert!(err < 1e-9, "M⁻¹ M − I = {err:e} at {q:?}");
+        // The diagonal form inverts the diagonal of M.
+        let d = rows(plant.input_matrix(&q, true).unwrap());
+        let mm = mass(&mut plant, &q);
+        for j in 0..2 {
+            assert!((d[(j, j)] * mm[(j, j)] - 1.0).abs() < 1e-12);
+        }
+        assert_eq!(d[(0, 1)], 0.0);
+    }
+}
+
+#[test]
+fn in_task_space_the_state_is_the_sites_position_then_the_joints_and_the_input_matrix_is_j_m_inverse() {
+    let opts = MujocoPlantOptions {
+        task: Some(TaskSpace { site: "tip".into(), axes: vec!["x".into(), "z".into()] }),
+        ..Default::default()
+    };
+    let mut plant = MujocoPlant::load(&model("three_link_planar.xml"), &opts).unwrap();
+    let layout = plant.state_layout();
+    assert_eq!(layout, StateLayout::task_space(2, 3));
+    assert_eq!((plant.tracked(), plant.state_dim()), (2, 10));
+    let q = [0.4, -0.6, 0.9];
+    let x0 = plant.state_at_posture(&q);
+    assert_eq!(layout.joint_positions(&x0), q);
+    // After a reset at x0, the measured state agrees: the site's position where the posture puts it.
+    plant.reset(&x0).unwrap();
+    let mut x = vec![0.0; 10];
+    plant.state(&mut x);
+    for i in 0..2 {
+        assert!((x[i] - x0[i]).abs() < 1e-12, "{x:?} vs {x0:?}");
+    }
+    // The planar arm's tip: links 0.6, 0.5, 0.4 m, angles raising it (axes −y), from the shoulder.
+    let (c, s) = (|a: f64| a.cos(), |a: f64| a.sin());
+    let (a1, a2, a3) = (q[0], q[0] + q[1], q[0] + q[1] + q[2]);
+    let reach_x = 0.6 * c(a1) + 0.5 * c(a2) + 0.4 * c(a3);
+    let reach_z = 0.6 * s(a1) + 0.5 * s(a2) + 0.4 * s(a3);
+    let x_rest = plant.state_at_posture(&[0.0, 0.0, 0.0]);
+    assert!((x0[0] - (x_rest[0] - 1.5 + reach_x)).abs() < 1e-9, "x {} vs {}", x0[0], reach_x);
+    assert!((x0[1] - (x_rest[1] + reach_z)).abs() < 1e-9, "z {} vs {}", x0[1], reach_z);
+    // J by central differences of the site's position, against J M⁻¹ · M.
+    let h = 1e-6;
+    let mut jac = DMatrix::zeros(2, 3);
+    for j in 0..3 {
+        let (mut up, mut down) = (q, q);
+        up[j] += h;
+        down[j] -= h;
+        let (pu, pd) = (plant.state_at_posture(&up), plant.state_at_posture(&down));
+        for i in 0..2 {
+            jac[(i, j)] = (pu[i] - pd[i]) / (2.0 * h);
+        }
+    }
+    let jm = rows(plant.input_matrix(&q, false).unwrap()) * mass(&mut plant, &q);
+    let err = (&jm - &jac).amax();
+    assert!(err < 1e-6, "J M⁻¹ M − J = {err:e}\n{jm}\n{jac}");
+}
+
+#[test]
+fn a_joint_the_model_lacks_is_refused_by_name() {
+    let opts = MujocoPlantOptions { joints: Some(vec!["shoulder".into(), "wrist".into()]), ..Default::default() };
+    let e = MujocoPlant::load(&model("two_link_arm.xml"), &opts).err().expect("refused").to_string();
+    assert!(e.contains("wrist"), "{e}");
+}
