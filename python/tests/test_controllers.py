@@ -76,3 +76,44 @@ def test_learning_baselines_and_computed_torque():
     assert u.shape == (2,) and np.all(np.isfinite(u))
     with pytest.raises(ValueError, match="not_a_joint"):
         ilnn.ComputedTorque(None, q, qd, 0.001, "models/two_link_arm.xml", joints=["not_a_joint", "elbow"])
+
+
+def test_every_registered_controller_is_built_by_name_as_its_typed_class_acts():
+    q, qd = reference(4, 2)
+    names = [c["name"] for c in ilnn.controllers()]
+    assert names == ["ilnn", "rbf", "pd", "pd-ilc", "ct"]
+    assert {c["section"] for c in ilnn.controllers()} == {
+        "controller", "baselines.rbf", "baselines.pd", "baselines.pd_ilc", "baselines.ct"}
+    model = "models/two_link_arm.xml"
+    settings = {"ilnn": {"nominal": {"kind": "diagonal_inertia", "inertia": [1.0]}}, "pd": {"kp": [50.0]}}
+    typed = {
+        "ilnn": lambda s: ilnn.Ilnn(s, q, qd, 0.001),
+        "rbf": lambda s: ilnn.AdaptiveRbf(s, q, qd, 0.001),
+        "pd": lambda s: ilnn.Pd(s, q, qd, 0.001),
+        "pd-ilc": lambda s: ilnn.PdIlc(s, q, qd, 0.001),
+        "ct": lambda s: ilnn.ComputedTorque(s, q, qd, 0.001, model),
+    }
+    rng = np.random.default_rng(1)
+    states = [rng.normal(0.0, 0.01, 4) for _ in range(3)]
+    for name in names:
+        s = settings.get(name)
+        a = ilnn.Controller(name, s, q, qd, 0.001, model=model)
+        b = typed[name](s)
+        assert a.name == name and a.parameter_count == b.parameter_count
+        for trial in range(2):
+            a.begin_trial(trial)
+            b.begin_trial(trial)
+            for k, x in enumerate(states):
+                assert np.array_equal(a.control(k, x), b.control(k, x)), (name, trial, k)
+            assert a.end_trial(3, states[-1]) == b.end_trial(3, states[-1])
+        assert a.state() == b.state(), name
+        if a.state() is not None:
+            c = ilnn.Controller(name, s, q, qd, 0.001, model=model)
+            c.restore_state(a.state())
+            assert c.state() == a.state()
+    with pytest.raises(ValueError, match="choose from"):
+        ilnn.Controller("pid", None, q, qd, 0.001)
+    with pytest.raises(ValueError, match="baselines.pd.kp"):
+        ilnn.Controller("pd", {"kp": [-1.0]}, q, qd, 0.001)
+    with pytest.raises(ValueError, match="model="):
+        ilnn.Controller("ct", None, q, qd, 0.001)

@@ -12,7 +12,9 @@ def test_every_declared_name_exists():
     tree = ast.parse(STUB.read_text())
     classes = [n for n in tree.body if isinstance(n, ast.ClassDef) and not n.name.startswith("_")]
     assert {c.name for c in classes} == {"Experiment", "RunResult", "Ilnn", "AdaptiveRbf", "Pd", "PdIlc",
-                                         "ComputedTorque"}
+                                         "ComputedTorque", "Controller"}
+    functions = {n.name for n in tree.body if isinstance(n, ast.FunctionDef)}
+    assert functions == {"controllers"} and ilnn.controllers.__doc__
     shared = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == "_Stepped")
     for c in classes:
         cls = getattr(ilnn, c.name)

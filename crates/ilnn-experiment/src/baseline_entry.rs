@@ -151,12 +151,14 @@ impl<B: Baseline> ControllerEntry for BaselineEntry<B> {
         )
     }
 
-    fn build_default(
+    fn build_standalone(
         &self,
+        settings: Option<&serde_json::Value>,
         reference: &Reference,
         model: ExactModel<'_>,
     ) -> std::result::Result<Box<dyn Runnable>, CoreError> {
-        let settings = B::check(&B::Config::default(), reference)?;
-        Ok(Box::new(B::build(settings, reference, model)?))
+        let config: B::Config = crate::registry::section_settings(settings, &format!("baselines.{}", self.section))?;
+        let checked = B::check(&config, reference)?;
+        Ok(Box::new(B::build(checked, reference, model)?))
     }
 }

@@ -83,13 +83,17 @@ impl ControllerEntry for IlnnEntry {
         warnings
     }
 
-    fn build_default(
+    fn build_standalone(
         &self,
+        settings: Option<&serde_json::Value>,
         reference: &Reference,
         _: ExactModel<'_>,
     ) -> std::result::Result<Box<dyn Runnable>, CoreError> {
-        let dof = reference.tracked;
-        Ok(Box::new(Ilnn::new(IlnnConfig::default().validate(dof, dof)?, reference)?))
+        let n = reference.tracked;
+        let config: IlnnConfig = crate::registry::section_settings(settings, "controller")?;
+        let checked = config.validate(n, n)?;
+        checked.check_against(reference, 2 * n)?;
+        Ok(Box::new(Ilnn::new(checked, reference)?))
     }
 }
 

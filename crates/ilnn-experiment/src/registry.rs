@@ -67,13 +67,39 @@ pub trait ControllerEntry: Send + Sync {
     fn warnings(&self, le: &LoadedExperiment, _report: &SetupReport) -> Vec<String> {
         le.plant_warnings()
     }
-    /// Build it from its default settings for `reference` (joint space, as many inputs as tracked joints),
-    /// with `model` the plant's exact model: for benchmarks and the conformance tests of every entry.
+    /// Build it outside an experiment, for `reference` (joint space, as many inputs as tracked joints), from
+    /// `settings` (its section as JSON, as `[baselines.<section>]` or `[controller]` would give it; `None`:
+    /// every default), with `model` the plant's exact model: for a loop of the user's own (the Python
+    /// package's `ilnn.Controller`), benchmarks and the conformance tests of every entry. Nothing is derived
+    /// from a plant here: the settings are used as given.
+    fn build_standalone(
+        &self,
+        settings: Option<&serde_json::Value>,
+        reference: &Reference,
+        model: ExactModel<'_>,
+    ) -> std::result::Result<Box<dyn Runnable>, CoreError>;
+    /// [`ControllerEntry::build_standalone`] from every default.
     fn build_default(
         &self,
         reference: &Reference,
         model: ExactModel<'_>,
-    ) -> std::result::Result<Box<dyn Runnable>, CoreError>;
+    ) -> std::result::Result<Box<dyn Runnable>, CoreError> {
+        self.build_standalone(None, reference, model)
+    }
+}
+
+/// `settings` (a controller's section as JSON, `None` for the defaults) as its config type; a bad key or
+/// value is a config error of `section`'s key.
+pub(crate) fn section_settings<T: serde::de::DeserializeOwned + Default>(
+    settings: Option<&serde_json::Value>,
+    section: &str,
+) -> std::result::Result<T, CoreError> {
+    let Some(v) = settings else { return Ok(T::default()) };
+    serde_path_to_error::deserialize(v.clone()).map_err(|e| {
+        let path = e.path().to_string();
+        let key = if path == "." { section.to_string() } else { format!("{section}.{path}") };
+        CoreError::Config(ConfigError::new(key, e.inner().to_string()))
+    })
 }
 
 /// The controllers an experiment can run, in the default order of a comparison: a cheap value to clone.

@@ -13,6 +13,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{from_json, matrix, plain, values, vector};
+use ilnn_experiment::{Registry, Runnable};
 
 /// A reference from `q_des` and `qd_des` arrays of shape `(N + 1, joints)` at `period` s.
 fn reference(q_des: &Bound<'_, PyAny>, qd_des: &Bound<'_, PyAny>, period: f64) -> PyResult<Reference> {
@@ -34,6 +35,55 @@ fn value_error(e: impl std::fmt::Display) -> PyErr {
 
 fn runtime_error(e: impl std::fmt::Display) -> PyErr {
     PyRuntimeError::new_err(e.to_string())
+}
+
+/// A controller's learned state to and from Python's plain data.
+trait PyLearned {
+    /// The learned state as JSON text, `None` if it learns nothing.
+    fn state_json(&self) -> Result<Option<String>, serde_json::Error>;
+    /// Restore a state `state()` gave.
+    fn restore_py(&mut self, py: Python<'_>, state: &Bound<'_, PyAny>) -> PyResult<()>;
+}
+
+impl<T: Learner> PyLearned for T {
+    fn state_json(&self) -> Result<Option<String>, serde_json::Error> {
+        self.learned_state().map(|s| serde_json::to_string(&s)).transpose()
+    }
+    fn restore_py(&mut self, py: Python<'_>, state: &Bound<'_, PyAny>) -> PyResult<()> {
+        let s: T::State = plain(py, state, "state")?;
+        self.restore_state(s).map_err(value_error)
+    }
+}
+
+/// Any controller of the registry, as the experiment layer builds it.
+pub struct Registered(Box<dyn Runnable>);
+
+impl PyLearned for Registered {
+    fn state_json(&self) -> Result<Option<String>, serde_json::Error> {
+        self.0.save_state().map(|s| serde_json::to_string(&s)).transpose()
+    }
+    fn restore_py(&mut self, py: Python<'_>, state: &Bound<'_, PyAny>) -> PyResult<()> {
+        let s: serde_json::Value = plain(py, state, "state")?;
+        self.0.load_state(s).map_err(value_error)
+    }
+}
+
+impl Controller for Registered {
+    fn name(&self) -> &str {
+        self.0.name()
+    }
+    fn begin_trial(&mut self, trial: usize) -> Result<(), ilnn_core::CoreError> {
+        self.0.begin_trial(trial)
+    }
+    fn control(&mut self, k: usize, x: &[f64], u: &mut [f64]) -> Result<(), ilnn_core::CoreError> {
+        self.0.control(k, x, u)
+    }
+    fn end_trial(&mut self, k_end: usize, x_end: &[f64]) -> Result<ilnn_core::TrialNotes, ilnn_core::CoreError> {
+        self.0.end_trial(k_end, x_end)
+    }
+    fn parameter_count(&self) -> usize {
+        self.0.parameter_count()
+    }
 }
 
 /// The per-sample protocol and the state, the same for every controller class.
@@ -85,16 +135,15 @@ macro_rules! stepped {
 
             /// The learned state as plain data (dicts, lists), or `None` if it learns nothing.
             fn state(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-                match self.inner.learned_state() {
-                    Some(s) => from_json(py, &serde_json::to_string(&s).map_err(runtime_error)?),
+                match PyLearned::state_json(&self.inner).map_err(runtime_error)? {
+                    Some(s) => from_json(py, &s),
                     None => Ok(py.None()),
                 }
             }
 
             /// Restore a state [`state`] gave.
             fn restore_state(&mut self, py: Python<'_>, state: &Bound<'_, PyAny>) -> PyResult<()> {
-                let s: <$inner as Learner>::State = plain(py, state, "state")?;
-                self.inner.restore_state(s).map_err(value_error)
+                PyLearned::restore_py(&mut self.inner, py, state)
             }
 
             /// Learned parameters.
@@ -315,3 +364,75 @@ impl ComputedTorque {
 }
 
 stepped!(ComputedTorque, CoreCt);
+
+/// Any controller of the registry by its name (`ilnn.controllers()` lists them): `Controller(name, settings,
+/// q_des, qd_des, period, model=None, joints=None)`. `settings` is its section as a dict (`[controller]` for
+/// the ILNN, `[baselines.<section>]` for a baseline; `None`: every default), used as given (nothing is derived
+/// from a plant); `model` (an MJCF or URDF file, its controlled joints `joints`) is the exact model a
+/// model-based controller needs.
+#[pyclass(name = "Controller", unsendable, module = "ilnn")]
+pub struct RegisteredController {
+    inner: Registered,
+    u: Vec<f64>,
+    samples: usize,
+    state_dim: usize,
+}
+
+#[pymethods]
+impl RegisteredController {
+    #[new]
+    #[pyo3(signature = (name, settings, q_des, qd_des, period, model = None, joints = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        name: &str,
+        settings: Option<&Bound<'_, PyAny>>,
+        q_des: &Bound<'_, PyAny>,
+        qd_des: &Bound<'_, PyAny>,
+        period: f64,
+        model: Option<String>,
+        joints: Option<Vec<String>>,
+    ) -> PyResult<Self> {
+        let registry = Registry::builtin();
+        let kind = registry.parse(name).map_err(PyValueError::new_err)?;
+        let entry = registry.get(kind).expect("a parsed name has an entry");
+        let r = reference(q_des, qd_des, period)?;
+        let settings: Option<serde_json::Value> = settings.map(|s| plain(py, s, "settings")).transpose()?;
+        let mut exact = || -> Result<Box<dyn ilnn_core::ArmDynamics + Send>, ilnn_core::CoreError> {
+            let Some(path) = &model else {
+                return Err(ilnn_core::CoreError::State(format!("`{name}` needs the exact model: pass model=")));
+            };
+            let opts = MujocoPlantOptions { joints: joints.clone(), ..Default::default() };
+            let plant = MujocoPlant::load(&ModelSource::Path(path.into()), &opts)
+                .map_err(|e| ilnn_core::CoreError::State(e.to_string()))?;
+            Ok(Box::new(plant))
+        };
+        let inner = entry.build_standalone(settings.as_ref(), &r, &mut exact).map_err(value_error)?;
+        Ok(Self { inner: Registered(inner), u: vec![0.0; r.tracked], samples: r.intervals(), state_dim: 2 * r.tracked })
+    }
+
+    /// The controller's name in the registry.
+    #[getter]
+    fn name(&self) -> String {
+        self.inner.name().to_string()
+    }
+}
+
+stepped!(RegisteredController, Registered);
+
+/// The registry's controllers, in a comparison's default order: each a dict of `name`, `section` (its
+/// experiment-file section), `summary` and `task_space`.
+#[pyfunction]
+pub fn controllers(py: Python<'_>) -> PyResult<Vec<Py<PyDict>>> {
+    Registry::builtin()
+        .entries()
+        .map(|e| {
+            let d = PyDict::new(py);
+            d.set_item("name", e.kind().name())?;
+            d.set_item("section", e.section().map_or("controller".to_string(), |s| format!("baselines.{s}")))?;
+            d.set_item("summary", e.summary())?;
+            d.set_item("task_space", e.task_space())?;
+            Ok(d.unbind())
+        })
+        .collect()
+}

@@ -17,6 +17,8 @@ fn _ilnn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controllers::Pd>()?;
     m.add_class::<controllers::PdIlc>()?;
     m.add_class::<controllers::ComputedTorque>()?;
+    m.add_class::<controllers::RegisteredController>()?;
+    m.add_function(wrap_pyfunction!(controllers::controllers, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

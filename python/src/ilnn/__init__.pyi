@@ -9,6 +9,9 @@ __version__: str
 
 Array = npt.NDArray[np.float64]
 
+def controllers() -> list[dict[str, Any]]:
+    """The registry's controllers in a comparison's default order: `name`, `section`, `summary`, `task_space`."""
+
 class Experiment:
     """An experiment file (TOML, docs/config.md), loaded and checked."""
 
@@ -19,7 +22,8 @@ class Experiment:
     def run(self, out: Optional[str] = None, force: bool = False) -> "RunResult":
         """Run the ILNN through every trial; with `out`, save every output as `ilnn run --out` does."""
     def compare(self, controllers: list[str]) -> dict[str, "RunResult"]:
-        """Run each of `controllers` (`"ilnn"`, `"rbf"`, `"pd"`, `"pd-ilc"`, `"ct"`) through the same trials."""
+        """Run each of `controllers` (names of `controllers()`: `"ilnn"`, `"rbf"`, `"pd"`, ...) through the same
+        trials."""
     @property
     def trials(self) -> int:
         """Trials in all."""
@@ -137,3 +141,14 @@ class ComputedTorque(_Stepped):
     def __init__(self, settings: Optional[dict[str, Any]], q_des: Array, qd_des: Array, period: float, model: str,
                  joints: Optional[list[str]] = None) -> None:
         """From `[baselines.ct]` as a dict, around the MuJoCo model file `model`."""
+
+class Controller(_Stepped):
+    """Any controller of the registry by its name (`controllers()` lists them)."""
+
+    def __init__(self, name: str, settings: Optional[dict[str, Any]], q_des: Array, qd_des: Array, period: float,
+                 model: Optional[str] = None, joints: Optional[list[str]] = None) -> None:
+        """From its section as a dict (`[controller]`, `[baselines.<section>]`; `None`: every default), used as
+        given, for the reference at `period` s; `model` is the exact model a model-based controller needs."""
+    @property
+    def name(self) -> str:
+        """Its name in the registry."""
