@@ -45,6 +45,7 @@ mod folder_lock;
 mod given;
 mod ilnn_entry;
 mod ilnn_setup;
+mod input_detail;
 mod journal;
 mod kind;
 mod loaded;
@@ -125,6 +126,7 @@ pub mod plumbing {
     pub use crate::execute::{Executed, Execution, execute};
     pub use crate::folder_lock::FolderLock;
     pub use crate::ilnn_setup::{GAIN_POSTURES, IlnnDerived, build_ilnn, ilnn_settings, record_gains};
+    pub use crate::input_detail::InputDetail;
     pub use crate::journal::{JournalMark, TrialJournal, for_each_trial, read_trials, trials_csv};
     #[cfg(feature = "mujoco")]
     pub use crate::model_cache::ModelCache;

@@ -10,7 +10,7 @@ use crate::error::{ExperimentError, InputKind, Result, bad_input, input};
 use crate::experiment_plant::{ExperimentPlant, PlantSource};
 use crate::file::{ExperimentConfig, PlantBackend};
 use crate::given::Given;
-use crate::setup::at_path;
+use crate::input_detail::at_path;
 use crate::table_edits::{apply_override, apply_preset, default_formulation_kind, default_nominal_kind};
 use crate::toml_keys::toml_error;
 

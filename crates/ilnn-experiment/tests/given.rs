@@ -39,11 +39,10 @@ fn a_gain_at_its_default_is_chosen_in_code_unless_pinned_and_pinned_is_as_in_a_f
 fn pinning_a_feedback_gain_of_the_literal_formulation_is_refused_by_key() {
     let text = format!("{ARM}[controller.formulation]\nkind = \"literal\"\n");
     let exp = Experiment::from_toml(&text, ".").unwrap();
-    let e = exp
-        .with_given_gains(&GainOverrides { lambda: Some(vec![5.0]), ..Default::default() })
-        .err()
-        .expect("refused")
-        .to_string();
+    let Err(e) = exp.with_given_gains(&GainOverrides { lambda: Some(vec![5.0]), ..Default::default() }) else {
+        panic!("a feedback gain of the literal formulation is refused")
+    };
+    let e = e.to_string();
     assert!(e.contains("`controller.formulation.lambda`") && e.contains("composite"), "{e}");
 }
 
