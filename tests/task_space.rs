@@ -8,10 +8,7 @@ use ilnn::mujoco::{ModelSource, MujocoPlant, MujocoPlantOptions, TaskSpace};
 
 fn plant(task: bool) -> MujocoPlant {
     let model = ModelSource::Path(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/three_link_planar.xml"));
-    let opts = MujocoPlantOptions {
-        task: task.then(|| TaskSpace { site: "tip".into(), axes: vec!["x".into(), "z".into()] }),
-        ..Default::default()
-    };
+    let opts = MujocoPlantOptions { task: task.then(|| TaskSpace::at_site("tip", &["x", "z"])), ..Default::default() };
     MujocoPlant::load(&model, &opts).unwrap()
 }
 
@@ -46,4 +43,19 @@ fn input_matrix_predicts_the_tip_acceleration() {
     assert!((x0[0] - (0.6 * 0.3f64.cos() + 0.5 * 1.2f64.cos() + 0.4 * 1.9f64.cos())).abs() < 1e-12);
     assert!((x0[1] - (0.6 * 0.3f64.sin() + 0.5 * 1.2f64.sin() + 0.4 * 1.9f64.sin())).abs() < 1e-12);
     assert_eq!(&x0[4..7], &q);
+}
+
+/// A model with no site at the hand: `[task] body` with an `offset` in the body's frame names the same point
+/// as the site there, and the experiment runs to the same errors, bit for bit.
+#[test]
+fn the_end_effector_named_by_body_and_offset_runs_as_the_site_there() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/examples");
+    let text = std::fs::read_to_string(format!("{dir}/three_link_task_space.toml")).unwrap();
+    let run = |text: &str| ilnn_experiment::Experiment::from_toml(text, dir).unwrap().with_trials(3).run().unwrap();
+    let by_site = run(&text);
+    assert!(text.contains("site = \"tip\"\n"));
+    let by_body = run(&text.replace("site = \"tip\"\n", "body = \"link3\"\noffset = [0.4, 0.0, 0.0]\n"));
+    let bits = |o: &ilnn_experiment::Outcome| o.errors().unwrap().iter().map(|e| e.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&by_body), bits(&by_site));
+    assert!(by_site.final_error().unwrap() < by_site.errors().unwrap()[0], "it learns: {:?}", by_site.errors());
 }

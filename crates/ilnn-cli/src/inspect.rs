@@ -3,7 +3,9 @@
 use std::path::Path;
 
 use ilnn_mujoco::mujoco_rs::prelude::*;
-use ilnn_mujoco::{ModelSource, UrdfOptions, import_urdf, is_urdf, joint_names, load_model};
+use ilnn_mujoco::{
+    ModelSource, UrdfOptions, import_urdf, is_urdf, joint_names, joints_moving_body, joints_moving_site, load_model,
+};
 
 /// Print joints, actuators, timestep, sizes and the mass matrix at the initial pose; for a URDF first what
 /// it gives of each movable joint and what became of each mesh.
@@ -52,6 +54,7 @@ pub fn inspect(path: &Path) -> anyhow::Result<()> {
         };
         println!("  {a}: {name:<16} {target:<20} gear {:<6} {range}", model.actuator_gear()[a][0]);
     }
+    print_frames(&model, &names);
     let mut data = MjData::new(&model);
     data.forward();
     let nv = f.nv as usize;
@@ -63,6 +66,33 @@ pub fn inspect(path: &Path) -> anyhow::Result<()> {
         println!("  [{}]", row.join(" "));
     }
     Ok(())
+}
+
+/// Each site and body with the joints that move it (the frames `[task] site` or `[task] body` can name):
+/// a frame no joint moves cannot be an end effector.
+fn print_frames(model: &MjModel, joints: &[String]) {
+    let moved_by = |ids: Vec<usize>| -> String {
+        let movable: Vec<&str> = ids
+            .into_iter()
+            .filter(|&j| matches!(model.jnt_type()[j], MjtJoint::mjJNT_HINGE | MjtJoint::mjJNT_SLIDE))
+            .map(|j| joints[j].as_str())
+            .collect();
+        if movable.is_empty() { "moved by no joint".into() } else { format!("moved by {}", movable.join(", ")) }
+    };
+    let body_name = |b: usize| model.id_to_name(MjtObjBase::mjOBJ_BODY, b).unwrap_or("").to_string();
+    println!("sites (`[task] site`):");
+    if model.ffi().nsite == 0 {
+        println!("  (none: name a body with `[task] body`)");
+    }
+    for s in 0..model.ffi().nsite as usize {
+        let name = model.id_to_name(MjtObjBase::mjOBJ_SITE, s).unwrap_or("");
+        let body = body_name(model.site_bodyid()[s] as usize);
+        println!("  {name:<20} on {body:<20} {}", moved_by(joints_moving_site(model, s)));
+    }
+    println!("bodies (`[task] body`, with an optional `offset` in its frame):");
+    for b in 1..model.ffi().nbody as usize {
+        println!("  {:<20} {}", body_name(b), moved_by(joints_moving_body(model, b)));
+    }
 }
 
 /// A URDF's movable joints (type, range, effort and velocity limits, damping, friction, mimic, the child

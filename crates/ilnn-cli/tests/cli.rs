@@ -21,6 +21,17 @@ fn inspect_prints_joints_actuators_and_mass_matrix() {
 }
 
 #[test]
+fn inspect_lists_each_site_and_body_with_the_joints_that_move_it() {
+    let model = root().join("models/three_link_planar.xml");
+    let o = ilnn(&["inspect", model.to_str().unwrap()]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let line = |start: &str| out.lines().find(|l| l.trim_start().starts_with(start)).unwrap_or_default().to_string();
+    assert!(line("tip ").contains("on link3") && line("tip ").ends_with("moved by j1, j2, j3"), "{out}");
+    assert!(line("link1 ").ends_with("moved by j1") && line("link2 ").ends_with("moved by j1, j2"), "{out}");
+}
+
+#[test]
 fn inspect_bad_files_exit_2_with_one_line() {
     let dir = tempfile::tempdir().unwrap();
     let missing = dir.path().join("nope.xml");

@@ -106,12 +106,19 @@ pub struct InitialState {
     pub qd: Vec<f64>,
 }
 
-/// Task-space tracking (`[task]`): the reference is the path of a site.
+/// Task-space tracking (`[task]`): the reference is the path of the end effector, a site or a point of a body.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TaskConfig {
-    /// The site (e.g. `tip`).
-    pub site: String,
+    /// The end effector's site (e.g. `tip`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub site: Option<String>,
+    /// Or the body it is on, for models with no site at the hand (`ilnn inspect` lists the bodies).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub body: Option<String>,
+    /// With `body`: the point tracked, in the body's frame, m. Default `[0, 0, 0]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub offset: Option<[f64; 3]>,
     /// Tracked world axes of its position: `["x", "z"]` for an arm in the x-z plane, `["x", "y", "z"]`.
     pub axes: Vec<String>,
     /// The reference gives displacements from the site's initial position (so every trial starts on the

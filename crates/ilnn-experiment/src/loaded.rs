@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use ilnn_core::{Formulation, GainOverrides, Gains, NominalG, Reference};
+use ilnn_core::{Formulation, GAIN_KEYS, GainOverrides, Gains, NominalG, Reference};
 use ilnn_mujoco::MujocoPlantOptions;
 
 use crate::error::{ExperimentError, InputKind, Result, bad_input, input};
@@ -120,8 +120,9 @@ impl LoadedExperiment {
     pub fn pin_gains(&mut self, gains: &GainOverrides) -> Result<()> {
         let cfg = &mut self.exp.controller;
         let composite = matches!(cfg.formulation, Formulation::Composite { .. });
-        for (key, v) in gains.clone().entries() {
-            if v.is_some() && !composite && !key.starts_with("controller.gamma") {
+        let feedback = [(GAIN_KEYS.lambda, &gains.lambda), (GAIN_KEYS.kp, &gains.kp), (GAIN_KEYS.kd, &gains.kd)];
+        for (key, v) in feedback {
+            if v.is_some() && !composite {
                 return Err(input!(
                     Config @ key;
                     "`{key}` is a gain of the composite formulation; set `controller.formulation.kind = \"composite\"` \
@@ -155,8 +156,12 @@ impl LoadedExperiment {
         for dir in options.packages.values_mut() {
             *dir = self.base.join(&*dir);
         }
-        options.task =
-            self.exp.task.as_ref().map(|t| ilnn_mujoco::TaskSpace { site: t.site.clone(), axes: t.axes.clone() });
+        options.task = self.exp.task.as_ref().map(|t| ilnn_mujoco::TaskSpace {
+            site: t.site.clone(),
+            body: t.body.clone(),
+            offset: t.offset,
+            axes: t.axes.clone(),
+        });
         options
     }
 
@@ -207,8 +212,11 @@ impl LoadedExperiment {
             Ok(p) => Ok(Box::new(p)),
             Err(e) => {
                 let message = match e.key() {
-                    Some(key) => format!("{}: invalid `{key}`: {e}", self.path.display()),
-                    None => format!("{}: {e}", self.path.display()),
+                    // `Invalid` names its key in its own message.
+                    Some(key) if !matches!(e, ilnn_mujoco::MujocoError::Invalid { .. }) => {
+                        format!("{}: invalid `{key}`: {e}", self.path.display())
+                    }
+                    _ => format!("{}: {e}", self.path.display()),
                 };
                 let kind = if e.key().is_some() { InputKind::Config } else { InputKind::Model };
                 let mut err = crate::error::InputError::new(kind, message).in_file(&self.path);

@@ -20,7 +20,8 @@ impl MujocoError {
             | MujocoError::NoControlledJoints => Some("plant.joints"),
             MujocoError::ControlPeriod { .. } => Some("plant.control_period"),
             MujocoError::UnknownBody { .. } => Some("plant.payload.body"),
-            MujocoError::Invalid { .. } | MujocoError::SingularMass { .. } => None,
+            MujocoError::Invalid { key, .. } => Some(key),
+            MujocoError::SingularMass { .. } => None,
         }
     }
 }

@@ -6,6 +6,8 @@
 
 pub mod error;
 #[cfg(feature = "sim")]
+pub mod kinematic_tree;
+#[cfg(feature = "sim")]
 pub mod log;
 #[cfg(feature = "sim")]
 pub mod model;
@@ -19,6 +21,8 @@ pub mod urdf_import;
 
 pub use error::MujocoError;
 #[cfg(feature = "sim")]
+pub use kinematic_tree::{joints_moving_body, joints_moving_site};
+#[cfg(feature = "sim")]
 pub use log::{capture_mujoco_log, take_mujoco_log};
 #[cfg(feature = "sim")]
 pub use model::{
@@ -26,8 +30,8 @@ pub use model::{
     load_model_with, load_scene, urdf_joints,
 };
 pub use options::{
-    ActuatorMode, Integrator, MeshSelect, MujocoPlantOptions, Payload, SinusoidalTorque, TaskSpace, UrdfOptions,
-    is_urdf,
+    ActuatorMode, Integrator, MeshSelect, MujocoPlantOptions, Payload, SinusoidalTorque, TASK_SITE, TaskSpace,
+    UrdfOptions, is_urdf,
 };
 #[cfg(feature = "sim")]
 pub use plant::MujocoPlant;

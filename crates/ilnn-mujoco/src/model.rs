@@ -44,7 +44,28 @@ pub fn load_model_with(
 /// (`packages`, `meshes`).
 pub fn load_model_for(source: &ModelSource, opts: &MujocoPlantOptions) -> Result<MjModel, MujocoError> {
     let (mut spec, shown) = edited_spec(source, opts.actuators, opts.joints.as_deref(), &opts.urdf())?;
+    if let Some(task) = &opts.task {
+        add_task_site(&mut spec, task)?;
+    }
     spec.compile().map_err(|e| MujocoError::ModelLoad { path: shown, message: error_text(&e.to_string()) })
+}
+
+/// `[task] body` (+ `offset`): the site [`crate::TASK_SITE`] added to that body at the offset, so that the
+/// plant tracks it as it tracks a site of the model. A body the model lacks is refused by name.
+fn add_task_site(spec: &mut MjSpec, task: &crate::TaskSpace) -> Result<(), MujocoError> {
+    task.site_name()?;
+    let Some(body) = &task.body else { return Ok(()) };
+    let Some(target) = spec.body_mut(body) else {
+        return Err(MujocoError::Invalid {
+            key: "task.body".into(),
+            reason: format!("body `{body}` is not in the model (`ilnn inspect` lists its bodies)"),
+        });
+    };
+    let site = target.add_site();
+    site.set_name(crate::TASK_SITE)
+        .map_err(|e| MujocoError::Invalid { key: "task.body".into(), reason: e.to_string() })?;
+    *site.pos_mut() = task.offset.unwrap_or([0.0; 3]);
+    Ok(())
 }
 
 /// [`load_model_with`] dressed for pictures: where the model has no light, a directional light from above

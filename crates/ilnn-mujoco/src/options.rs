@@ -100,15 +100,66 @@ pub struct Payload {
     pub from_trial: usize,
 }
 
-/// Task-space tracking: the state is `x = [p; ṗ; q; q̇]`, with `p` the chosen world axes of a site's
-/// position, followed by the controlled joints' positions and velocities.
+/// Task-space tracking: the state is `x = [p; ṗ; q; q̇]`, with `p` the chosen world axes of the end
+/// effector's position, followed by the controlled joints' positions and velocities. The end effector is a
+/// site of the model, or a point of a body (`body`, at `offset` in the body's frame: for models with no
+/// site at the hand; [`TASK_SITE`] is added there when the model loads).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TaskSpace {
-    /// The site (e.g. the end effector).
-    pub site: String,
+    /// The end effector's site, when the model has one (e.g. `tip`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub site: Option<String>,
+    /// Or the body the end effector is on.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub body: Option<String>,
+    /// With `body`: the point tracked, in the body's frame, m. Default `[0, 0, 0]` (the body's origin).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub offset: Option<[f64; 3]>,
     /// World axes of its position that are tracked: `x`, `y`, `z`.
     pub axes: Vec<String>,
+}
+
+/// The name of the site added at `[task] body` + `offset` when the model loads.
+pub const TASK_SITE: &str = "ilnn_task_frame";
+
+impl TaskSpace {
+    /// Track site `site` along `axes`.
+    pub fn at_site(site: &str, axes: &[&str]) -> Self {
+        Self { site: Some(site.into()), body: None, offset: None, axes: axes.iter().map(|a| a.to_string()).collect() }
+    }
+
+    /// Track the point `offset` (m, in the body's frame) of body `body` along `axes`.
+    pub fn at_body(body: &str, offset: [f64; 3], axes: &[&str]) -> Self {
+        Self {
+            site: None,
+            body: Some(body.into()),
+            offset: Some(offset),
+            axes: axes.iter().map(|a| a.to_string()).collect(),
+        }
+    }
+
+    /// The site the plant tracks (the model's, or [`TASK_SITE`] for a body), or the error naming the keys:
+    /// exactly one of `site` and `body`, `offset` only with `body`, every offset finite.
+    pub fn site_name(&self) -> Result<&str, crate::MujocoError> {
+        let invalid = |key: &str, reason: &str| crate::MujocoError::Invalid { key: key.into(), reason: reason.into() };
+        match (&self.site, &self.body) {
+            (Some(_), Some(_)) => Err(invalid("task.body", "give the end effector as `site` or as `body`, not both")),
+            (None, None) => Err(invalid(
+                "task.site",
+                "name the end effector: `site = \"...\"`, or `body = \"...\"` with an optional `offset` in its frame \
+                 (`ilnn inspect` lists the model's sites and bodies)",
+            )),
+            (Some(_), None) if self.offset.is_some() => {
+                Err(invalid("task.offset", "`offset` applies to `body`; a site is its own point"))
+            }
+            (Some(site), None) => Ok(site),
+            (None, Some(_)) if self.offset.is_some_and(|o| o.iter().any(|v| !v.is_finite())) => {
+                Err(invalid("task.offset", "needs three finite values, m"))
+            }
+            (None, Some(_)) => Ok(TASK_SITE),
+        }
+    }
 }
 
 /// A torque disturbance `d_j(t) = a_j sin(2π f t + φ)` on each controlled joint (N·m, Hz, rad).

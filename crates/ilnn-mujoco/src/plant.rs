@@ -102,7 +102,10 @@ impl MujocoPlant {
         let (period, substeps) = control_period(&model, opts)?;
         let task = match &opts.task {
             None => None,
-            Some(t) => Some(task_site(&model, t, joints.len())?),
+            Some(t) => {
+                let ids: Vec<usize> = joints.iter().map(|j| j.joint_id).collect();
+                Some(task_site(&model, t, &ids)?)
+            }
         };
         let nv = model.ffi().nv as usize;
         let model = Arc::new(model);
@@ -508,12 +511,34 @@ fn control_period(model: &MjModel, opts: &MujocoPlantOptions) -> Result<(f64, us
 fn task_site(
     model: &MjModel,
     t: &crate::options::TaskSpace,
-    joints: usize,
+    controlled: &[usize],
 ) -> Result<(usize, Vec<usize>), MujocoError> {
-    let site = model.name_to_id(MjtObjBase::mjOBJ_SITE, &t.site).ok_or_else(|| MujocoError::Invalid {
-        key: "task.site".into(),
-        reason: format!("site `{}` is not in the model", t.site),
+    let joints = controlled.len();
+    let name = t.site_name()?;
+    let site = model.name_to_id(MjtObjBase::mjOBJ_SITE, name).ok_or_else(|| match &t.body {
+        Some(body) => MujocoError::Invalid {
+            key: "task.body".into(),
+            reason: format!("the model was not loaded for `[task] body = \"{body}\"` (load it with `load_model_for`)"),
+        },
+        None => MujocoError::Invalid {
+            key: "task.site".into(),
+            reason: format!("site `{name}` is not in the model (`ilnn inspect` lists its sites)"),
+        },
     })?;
+    let moving = crate::kinematic_tree::joints_moving_site(model, site);
+    if !controlled.iter().any(|j| moving.contains(j)) {
+        let (key, what) = match &t.body {
+            Some(body) => ("task.body", format!("body `{body}`")),
+            None => ("task.site", format!("`{name}`")),
+        };
+        return Err(MujocoError::Invalid {
+            key: key.into(),
+            reason: format!(
+                "{what} does not move with any of the controlled joints; name a frame on the arm's last link \
+                 (`ilnn inspect` lists each site and body with the joints that move it)"
+            ),
+        });
+    }
     let axes = t
         .axes
         .iter()

@@ -49,10 +49,7 @@ fn the_two_link_arm_keeps_the_plant_contract_and_its_input_matrix_inverts_its_ma
 
 #[test]
 fn in_task_space_the_state_is_the_sites_position_then_the_joints_and_the_input_matrix_is_j_m_inverse() {
-    let opts = MujocoPlantOptions {
-        task: Some(TaskSpace { site: "tip".into(), axes: vec!["x".into(), "z".into()] }),
-        ..Default::default()
-    };
+    let opts = MujocoPlantOptions { task: Some(TaskSpace::at_site("tip", &["x", "z"])), ..Default::default() };
     let mut plant = MujocoPlant::load(&model("three_link_planar.xml"), &opts).unwrap();
     let layout = plant.state_layout();
     assert_eq!(layout, StateLayout::task_space(2, 3));
@@ -97,4 +94,64 @@ fn a_joint_the_model_lacks_is_refused_by_name() {
     let opts = MujocoPlantOptions { joints: Some(vec!["shoulder".into(), "wrist".into()]), ..Default::default() };
     let e = MujocoPlant::load(&model("two_link_arm.xml"), &opts).err().expect("refused").to_string();
     assert!(e.contains("wrist"), "{e}");
+}
+
+#[test]
+fn a_point_of_a_body_is_tracked_as_the_site_there_is() {
+    // `tip` sits on link3 at (0.4, 0, 0) in its frame: the body and that offset name the same point.
+    let at = |task: TaskSpace| {
+        let opts = MujocoPlantOptions { task: Some(task), ..Default::default() };
+        let source = model("three_link_planar.xml");
+        MujocoPlant::from_model(ilnn_mujoco::load_model_for(&source, &opts).unwrap(), &opts).unwrap()
+    };
+    let mut site = at(TaskSpace::at_site("tip", &["x", "z"]));
+    let mut body = at(TaskSpace::at_body("link3", [0.4, 0.0, 0.0], &["x", "z"]));
+    let q = [0.4, -0.6, 0.9];
+    assert_eq!(site.state_at_posture(&q), body.state_at_posture(&q));
+    assert_eq!(site.input_matrix(&q, false).unwrap(), body.input_matrix(&q, false).unwrap());
+    let x0 = site.state_at_posture(&q);
+    site.reset(&x0).unwrap();
+    body.reset(&x0).unwrap();
+    let (mut xs, mut xb) = (vec![0.0; 10], vec![0.0; 10]);
+    for _ in 0..20 {
+        site.step(&[1.0, -0.5, 0.2]).unwrap();
+        body.step(&[1.0, -0.5, 0.2]).unwrap();
+    }
+    site.state(&mut xs);
+    body.state(&mut xb);
+    assert_eq!(xs, xb, "the added site moves as the model's own");
+    // The body's origin is another point: 0.4 m back along the link.
+    let origin = at(TaskSpace::at_body("link3", [0.0; 3], &["x", "z"])).state_at_posture(&q);
+    let d = ((origin[0] - x0[0]).powi(2) + (origin[1] - x0[1]).powi(2)).sqrt();
+    assert!((d - 0.4).abs() < 1e-12, "{d}");
+}
+
+#[test]
+fn an_end_effector_no_controlled_joint_moves_or_the_model_lacks_is_refused_by_name() {
+    let xml = r#"<mujoco><worldbody><site name="base_site"/>
+        <body name="link"><joint name="j" type="hinge" axis="0 1 0"/><geom size="0.1" mass="1"/>
+        <site name="hand" pos="0.3 0 0"/></body></worldbody>
+        <actuator><motor joint="j"/></actuator></mujoco>"#;
+    let load = |task: TaskSpace| {
+        let opts = MujocoPlantOptions { task: Some(task), ..Default::default() };
+        let source = ModelSource::Xml(xml.into());
+        ilnn_mujoco::load_model_for(&source, &opts)
+            .and_then(|m| MujocoPlant::from_model(m, &opts))
+            .err()
+            .map(|e| (e.to_string(), e.key().map(str::to_string)))
+    };
+    assert_eq!(load(TaskSpace::at_site("hand", &["x"])), None);
+    let (e, key) = load(TaskSpace::at_site("base_site", &["x"])).expect("refused");
+    assert!(e.contains("`base_site` does not move with any of the controlled joints"), "{e}");
+    assert_eq!(key.as_deref(), Some("task.site"));
+    let (e, key) = load(TaskSpace::at_body("world", [0.0; 3], &["x"])).expect("refused");
+    assert!(e.contains("does not move with any of the controlled joints"), "{e}");
+    assert_eq!(key.as_deref(), Some("task.body"));
+    let (e, key) = load(TaskSpace::at_body("hand_link", [0.0; 3], &["x"])).expect("refused");
+    assert!(e.contains("body `hand_link` is not in the model"), "{e}");
+    assert_eq!(key.as_deref(), Some("task.body"));
+    let both = TaskSpace { body: Some("link".into()), ..TaskSpace::at_site("hand", &["x"]) };
+    assert_eq!(load(both).expect("refused").1.as_deref(), Some("task.body"));
+    let neither = TaskSpace { site: None, ..TaskSpace::at_site("hand", &["x"]) };
+    assert!(load(neither).expect("refused").0.contains("name the end effector"));
 }
