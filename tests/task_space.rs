@@ -59,3 +59,47 @@ fn the_end_effector_named_by_body_and_offset_runs_as_the_site_there() {
     assert_eq!(bits(&by_body), bits(&by_site));
     assert!(by_site.final_error().unwrap() < by_site.errors().unwrap()[0], "it learns: {:?}", by_site.errors());
 }
+
+/// The reference against the arm's reach and its singularities (damped least-squares IK of the path,
+/// `ilnn_experiment::task_path`): the example's path is inside both; a path past the 1.5 m reach is out of
+/// it by what it asks beyond, and one that ends stretched out is near a singularity; each warning names
+/// the sample, its time and the margin.
+#[test]
+fn validate_warns_of_a_path_out_of_reach_or_through_a_singularity_naming_the_sample() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/examples");
+    let text = std::fs::read_to_string(format!("{dir}/three_link_task_space.toml")).unwrap();
+    let check = |text: &str| {
+        let exp = ilnn_experiment::Experiment::from_toml(text, dir).unwrap();
+        let (_, report) = ilnn_experiment::validate(exp.loaded()).unwrap();
+        (report.task_path.expect("task space is checked"), report.warnings)
+    };
+    let (path, warnings) = check(&text);
+    assert!(path.worst_distance < 1e-6, "{path:?}");
+    assert!(path.least_ratio > ilnn_experiment::task_path::SINGULAR_RATIO, "{path:?}");
+    assert!(!warnings.iter().any(|w| w.contains("reach") || w.contains("singularity")), "{warnings:?}");
+    // The shoulder: the tip at q = 0 is 1.5 m out along x (links 0.6 + 0.5 + 0.4 m).
+    let mut p = plant(true);
+    let (rest, start) = (p.state_at_posture(&[0.0; 3]), p.state_at_posture(&[0.3, 0.9, 0.7]));
+    let shoulder = [rest[0] - 1.5, rest[1]];
+    let to = |d: f64| {
+        let end = [shoulder[0] + d, shoulder[1]];
+        text.replace("relative = true", "")
+            .replace("axes = [\"x\", \"z\"]", "axes = [\"x\", \"z\"]\nrelative = false")
+            .replace(
+                "waypoints = [[0.0, 0.0], [0.15, -0.05], [0.2, -0.25], [0.0, -0.3]]\ndurations = [0.7, 0.7, 0.6]",
+                &format!("waypoints = [[{}, {}], [{}, {}]]\ndurations = [2.0]", start[0], start[1], end[0], end[1]),
+            )
+    };
+    let (far, warnings) = check(&to(1.7));
+    assert!((far.worst_distance - 0.2).abs() < 1e-3, "0.2 m past the reach: {far:?}");
+    let w = warnings.iter().find(|w| w.contains("leaves the arm's reach")).expect("warned");
+    assert!(w.contains(&format!("sample {}", far.worst_distance_at)) && w.contains(" m away"), "{w}");
+    assert_eq!(far.worst_distance_at, 2000, "the last sample is the farthest");
+    let (stretched, warnings) = check(&to(1.4999));
+    assert!(stretched.worst_distance < REACH, "reachable: {stretched:?}");
+    assert!(stretched.least_ratio < ilnn_experiment::task_path::SINGULAR_RATIO, "{stretched:?}");
+    let w = warnings.iter().find(|w| w.contains("near a singularity")).expect("warned");
+    assert!(w.contains(&format!("sample {}", stretched.least_ratio_at)) && w.contains("m/rad"), "{w}");
+}
+
+const REACH: f64 = ilnn_experiment::task_path::REACH_TOLERANCE;

@@ -25,7 +25,7 @@ pub fn validate(path: &Path, set: &[String], allow_unstable: bool) -> Result<(),
     }
 }
 
-/// The `ok` line, and the sample-rate margin with its warning if any.
+/// The `ok` line, the gains and the sample-rate margin, and the warnings a run of the ILNN gives.
 fn print_ok(path: &Path, s: &Setup, report: &SetupReport, trials: usize) {
     let joints = s.plant.joint_names();
     println!(
@@ -38,17 +38,14 @@ fn print_ok(path: &Path, s: &Setup, report: &SetupReport, trials: usize) {
     );
     if let Some(g) = &report.gains {
         println!("{}", g.report(s.reference.period));
-        if !g.within_safety {
-            eprintln!("warning: no gains of the automatic family keep the safety factor at every posture checked");
-        }
     }
     if let Some(m) = report.margin {
         println!(
             "sample-rate margin: contraction {:.3}, pole radius {:.3}, T·|eig(G Ĝ⁺)| up to {:.3e}",
             m.contraction, m.pole_radius, m.input_gain
         );
-        if let Some(w) = m.verdict() {
-            eprintln!("warning: {w}");
-        }
+    }
+    for w in &report.warnings {
+        eprintln!("warning: {w}");
     }
 }

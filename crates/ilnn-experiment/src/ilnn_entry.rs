@@ -70,6 +70,7 @@ impl ControllerEntry for IlnnEntry {
         let mut warnings = scenario_warnings(le);
         warnings.extend(le.plant_warnings());
         warnings.extend(report.margin.and_then(|m| m.verdict()));
+        warnings.extend(report.task_path.as_ref().map(crate::task_path::path_warnings).unwrap_or_default());
         if let Some(g) = report.gains.as_ref().filter(|g| !g.within_safety) {
             warnings.push(format!(
                 "no gains of the automatic family keep the safety factor (contraction ≤ {}, gain margin {}) at \

@@ -86,6 +86,9 @@ pub fn ilnn_settings(le: &LoadedExperiment, setup: &mut Setup) -> Result<IlnnDer
         NominalG::Model { along_path: true, diagonal, scale } => Some((diagonal, scale)),
         _ => None,
     };
+    if setup.layout.is_task_space() {
+        report.task_path = crate::task_path::check_path(setup).ok();
+    }
     let (mut cfg, template) = resolved_config(le, setup, &q0)?;
     if template.margin_applies() && !le.given.gains.all_given() {
         report.gains = hand_model_gains(le, setup, &template, &q0, along)?;

@@ -65,6 +65,7 @@ mod setup;
 mod summary;
 mod sweep;
 mod table_edits;
+pub mod task_path;
 mod toml_keys;
 mod trace_csv;
 mod tracked;

@@ -48,6 +48,9 @@ pub struct SetupReport {
     /// A baseline's own section as JSON, when some of its feedback gains were derived (for the summary and
     /// the console).
     pub baseline_settings: Option<serde_json::Value>,
+    /// In task space, the damped least-squares IK of the reference: its reach and conditioning
+    /// ([`crate::task_path`]; `None` in joint space or where the plant could not answer).
+    pub task_path: Option<crate::task_path::PathCheck>,
     /// The controller's warnings about the set-up ([`crate::ControllerEntry::warnings`]).
     pub warnings: Vec<String>,
 }

@@ -68,7 +68,13 @@ pub fn validate_with(le: &LoadedExperiment, registry: &Registry) -> Result<(Setu
         // for its sample-rate margin (a warning, not a problem).
         let (Some(plant), Ok(reference)) = (plant, reference) else { unreachable!("no problems") };
         match setup_with(le, plant, reference).and_then(|mut s| ilnn_settings(le, &mut s).map(|d| (s, d.report))) {
-            Ok(s) => return Ok(s),
+            Ok((s, mut report)) => {
+                // The warnings a run of the ILNN gives.
+                if let Some(entry) = registry.get(crate::ControllerKind::ILNN) {
+                    report.warnings = entry.warnings(le, &report);
+                }
+                return Ok((s, report));
+            }
             Err(e) => problems.push(e),
         }
     }
