@@ -11,7 +11,6 @@ errors equal `ilnn run`'s (python/tests/test_mujoco_loop.py checks them to 1e-12
 """
 
 import sys
-from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -67,11 +66,8 @@ def run(model_path: str, joints: list[str], ctl: "ilnn.Ilnn", trials: int) -> np
 
 
 def main(experiment: str = "examples/two_link.toml", trials: int = 10) -> None:
-    import tomllib
-
-    spec = tomllib.loads(Path(experiment).read_text())
-    model = str(Path(experiment).parent / spec["plant"]["model"])
-    joints = spec["plant"]["joints"]
+    exp = ilnn.Experiment.from_toml(experiment)
+    model, joints = exp.model, exp.joints
     ctl = ilnn.Ilnn.from_experiment(experiment)
     errors = run(model, joints, ctl, trials)
     for i, e in enumerate(errors):

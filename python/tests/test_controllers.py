@@ -117,3 +117,58 @@ def test_every_registered_controller_is_built_by_name_as_its_typed_class_acts():
         ilnn.Controller("pd", {"kp": [-1.0]}, q, qd, 0.001)
     with pytest.raises(ValueError, match="model="):
         ilnn.Controller("ct", None, q, qd, 0.001)
+
+
+def test_out_must_be_writable_and_is_never_written_when_read_only():
+    q, qd = reference(3, 1)
+    pd = ilnn.Pd({"kp": [100.0], "kd": [2.0]}, q, qd, 0.001)
+    frozen = np.zeros(1)
+    frozen.flags.writeable = False
+    with pytest.raises(ValueError, match="out"):
+        pd.control(1, np.array([0.0, 0.5]), out=frozen)
+    assert frozen[0] == 0.0
+    raw = bytes(8)
+    over_bytes = np.frombuffer(raw, dtype=np.float64)
+    with pytest.raises(ValueError, match="out"):
+        pd.control(1, np.array([0.0, 0.5]), out=over_bytes)
+    assert raw == bytes(8), "an immutable bytes object is never written"
+    with pytest.raises(TypeError):
+        pd.control(1, np.array([0.0, 0.5]), out=np.zeros(1, dtype=np.float32))
+    with pytest.raises(ValueError, match="shape"):
+        pd.control(1, np.array([0.0, 0.5]), out=np.zeros(2))
+
+
+def test_a_non_finite_state_raises_before_anything_learned_changes():
+    q, qd = reference(4, 2)
+    model = "models/two_link_arm.xml"
+    x = np.zeros(4)
+    for name in [c["name"] for c in ilnn.controllers()]:
+        settings = {"nominal": {"kind": "diagonal_inertia", "inertia": [1.0]}} if name == "ilnn" else None
+        c = ilnn.Controller(name, settings, q, qd, 0.001, model=model)
+        c.begin_trial(0)
+        c.control(0, x)
+        before = c.state()
+        for bad in (np.inf, np.nan):
+            y = x.copy()
+            y[1] = bad
+            with pytest.raises(FloatingPointError, match=r"x\[1\]"):
+                c.control(1, y)
+            with pytest.raises(FloatingPointError, match=r"x_end\[1\]"):
+                c.end_trial(3, y)
+        assert c.state() == before, name
+        c.control(1, x)
+        c.end_trial(3, x)
+        after = c.state()
+        assert after is None or all(np.isfinite(v) for v in _numbers(after)), name
+    assert repr(ilnn.Pd(None, q, qd, 0.001)) == "Pd('pd', inputs=2, states=4, samples=3, parameters=0)"
+
+
+def _numbers(v):
+    if isinstance(v, dict):
+        for x in v.values():
+            yield from _numbers(x)
+    elif isinstance(v, list):
+        for x in v:
+            yield from _numbers(x)
+    elif isinstance(v, (int, float)) and not isinstance(v, bool):
+        yield float(v)

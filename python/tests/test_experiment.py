@@ -22,7 +22,7 @@ def test_overrides_reach_the_settings_and_bad_keys_name_themselves():
         ilnn.Experiment.from_toml("examples/two_link.toml", overrides={"controller.gamma": [-1.0]}).run()
     with pytest.raises(ValueError, match="nope"):
         ilnn.Experiment.from_toml("examples/two_link.toml", overrides={"plant.nope": 1})
-    with pytest.raises(ValueError, match="cannot read"):
+    with pytest.raises(FileNotFoundError, match="no/such.toml"):
         ilnn.Experiment.from_toml("no/such.toml")
 
 
@@ -35,3 +35,22 @@ def test_compare_and_save(tmp_path):
         exp.compare(["lqr"])
     r = exp.run(out=str(tmp_path / "run"))
     assert (tmp_path / "run" / "trials.csv").is_file() and r.saved_to.endswith("run")
+
+
+def test_paths_existing_folders_reprs_and_allow_unstable(tmp_path):
+    from pathlib import Path
+
+    exp = ilnn.Experiment.from_toml(Path("examples/two_link.toml"), overrides={"trials": 2})
+    assert repr(exp) == "Experiment('examples/two_link.toml', trials=2)"
+    r = exp.run(out=tmp_path / "run")
+    assert r.saved_to.endswith("run") and repr(r).startswith("RunResult(controller='ilnn', trials=2, final_error=")
+    # An existing run folder: FileExistsError, saying the argument that replaces it.
+    with pytest.raises(FileExistsError, match="force=True"):
+        exp.run(out=tmp_path / "run")
+    assert exp.run(out=tmp_path / "run", force=True).saved_to.endswith("run")
+    # Given gains that break the margin are refused, unless allowed.
+    hot = {"trials": 1, "controller.gamma": [1e6], "controller.gamma_f": [1e6]}
+    with pytest.raises(ValueError, match="allow-unstable|margin"):
+        ilnn.Experiment.from_toml("examples/two_link.toml", overrides=hot).run()
+    allowed = ilnn.Experiment.from_toml("examples/two_link.toml", overrides=hot, allow_unstable=True).run()
+    assert allowed.summary["trials_run"] >= 1

@@ -8,7 +8,7 @@ use ilnn_core::{
 };
 use ilnn_mujoco::{ModelSource, MujocoPlant, MujocoPlantOptions};
 use numpy::{PyArray1, PyArrayMethods};
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyFloatingPointError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -27,6 +27,25 @@ fn reference(q_des: &Bound<'_, PyAny>, qd_des: &Bound<'_, PyAny>, period: f64) -
     let r = Reference { period, tracked: dof, q, qd };
     r.validate().map_err(|e| PyValueError::new_err(format!("invalid reference: {e}")))?;
     Ok(r)
+}
+
+/// `x` when every value is finite; `FloatingPointError` naming the first that is not, before the controller
+/// sees it (so nothing learned changes).
+fn finite<'a>(x: &'a [f64], name: &str) -> PyResult<&'a [f64]> {
+    match x.iter().position(|v| !v.is_finite()) {
+        None => Ok(x),
+        Some(i) => Err(PyFloatingPointError::new_err(format!(
+            "`{name}[{i}]` is {}: a state must be finite (the controller was not stepped and learned nothing)",
+            x[i]
+        ))),
+    }
+}
+
+/// `out` borrowed for writing: `ValueError` when it is read-only.
+fn writable<'py>(o: &Bound<'py, PyArray1<f64>>) -> PyResult<numpy::PyReadwriteArray1<'py, f64>> {
+    o.try_readwrite().map_err(|e| {
+        PyValueError::new_err(format!("`out` cannot be written ({e}): pass a writable float64 array, or no `out`"))
+    })
 }
 
 fn value_error(e: impl std::fmt::Display) -> PyErr {
@@ -113,13 +132,19 @@ macro_rules! stepped {
                         self.samples - 1
                     )));
                 }
-                let x = vector(x, "x", self.state_dim)?;
-                self.inner.control(k, values(x), &mut self.u).map_err(runtime_error)?;
-                match out {
-                    Some(o) => {
-                        let o = vector(o.as_any(), "out", self.u.len())?;
-                        // SAFETY: contiguous float64 of the right length (checked); written with the GIL held.
-                        unsafe { o.as_slice_mut().expect("contiguous") }.copy_from_slice(&self.u);
+                let x = finite(values(vector(x, "x", self.state_dim)?), "x")?;
+                // `out` is checked before anything runs: a read-only array (over `bytes`, or with
+                // `flags.writeable = False`) is refused, never written.
+                let target = match out {
+                    Some(o) => Some((vector(o.as_any(), "out", self.u.len())?, writable(o)?)),
+                    None => None,
+                };
+                self.inner.control(k, x, &mut self.u).map_err(runtime_error)?;
+                match target {
+                    Some((o, mut w)) => {
+                        w.as_slice_mut()
+                            .map_err(|e| PyValueError::new_err(format!("`out`: {e}")))?
+                            .copy_from_slice(&self.u);
                         Ok(o.clone())
                     }
                     None => Ok(PyArray1::from_slice(py, &self.u)),
@@ -128,8 +153,8 @@ macro_rules! stepped {
 
             /// Finish the trial with the last measured sample `k_end` and its state; the trial's notes.
             fn end_trial(&mut self, py: Python<'_>, k_end: usize, x_end: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
-                let x = vector(x_end, "x_end", self.state_dim)?;
-                let notes = self.inner.end_trial(k_end, values(x)).map_err(runtime_error)?;
+                let x = finite(values(vector(x_end, "x_end", self.state_dim)?), "x_end")?;
+                let notes = self.inner.end_trial(k_end, x).map_err(runtime_error)?;
                 from_json(py, &serde_json::to_string(&notes).map_err(runtime_error)?)
             }
 
@@ -150,6 +175,19 @@ macro_rules! stepped {
             #[getter]
             fn parameter_count(&self) -> usize {
                 self.inner.parameter_count()
+            }
+
+            fn __repr__(slf: &Bound<'_, Self>) -> PyResult<String> {
+                let class = slf.get_type().name()?.to_string();
+                let me = slf.borrow();
+                Ok(format!(
+                    "{class}('{}', inputs={}, states={}, samples={}, parameters={})",
+                    me.inner.name(),
+                    me.u.len(),
+                    me.state_dim,
+                    me.samples,
+                    me.inner.parameter_count()
+                ))
             }
         }
     };

@@ -4,42 +4,66 @@
 use ilnn_core::{Trace, TrialSummary};
 use ilnn_experiment::{ControllerKind, Outcome, Silent};
 use numpy::{PyArray1, PyArrayMethods};
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use std::path::PathBuf;
+
+use ilnn_experiment::InputKind;
+use pyo3::exceptions::{PyFileExistsError, PyFileNotFoundError, PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::from_json;
 
+/// An experiment error as the Python exception for it: an output folder that exists `FileExistsError`, other
+/// bad input `ValueError`, a failure to write `OSError`; the command line's flags named as this API's
+/// arguments.
 fn error(e: ilnn_experiment::ExperimentError) -> PyErr {
-    if e.is_input() { PyValueError::new_err(e.to_string()) } else { PyRuntimeError::new_err(e.to_string()) }
+    let text = e.to_string().replace("pass --force", "pass force=True").replace("--set ", "overrides ");
+    match e.input().map(|i| i.kind) {
+        Some(InputKind::Folder) if text.contains("exists") || text.contains("is not empty") => {
+            PyFileExistsError::new_err(text)
+        }
+        Some(_) => PyValueError::new_err(text),
+        None => PyOSError::new_err(text),
+    }
 }
 
 /// An experiment file, loaded and checked.
 #[pyclass(module = "ilnn")]
 pub struct Experiment {
     inner: ilnn_experiment::Experiment,
+    path: PathBuf,
 }
 
 #[pymethods]
 impl Experiment {
     /// Load an experiment file (TOML; docs/config.md) with `overrides` as `ilnn run --set` gives them
     /// (`{"trials": 5, "controller.gamma": [100.0]}`).
+    /// `path` is a `str` or a `pathlib.Path`; a missing file raises `FileNotFoundError`, a bad key
+    /// `ValueError` naming it. `allow_unstable` runs given gains that break the sample-rate margin.
     #[staticmethod]
-    #[pyo3(signature = (path, overrides = None))]
-    fn from_toml(path: &str, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+    #[pyo3(signature = (path, overrides = None, allow_unstable = false))]
+    fn from_toml(path: PathBuf, overrides: Option<&Bound<'_, PyDict>>, allow_unstable: bool) -> PyResult<Self> {
+        if !path.is_file() {
+            return Err(PyFileNotFoundError::new_err(format!("no experiment file `{}`", path.display())));
+        }
         let sets = crate::convert::overrides(overrides)?;
-        let inner = ilnn_experiment::Experiment::from_file_with(path, &sets).map_err(error)?;
-        Ok(Self { inner })
+        let inner =
+            ilnn_experiment::Experiment::from_file_with(&path, &sets).map_err(error)?.allow_unstable(allow_unstable);
+        Ok(Self { inner, path })
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Experiment('{}', trials={})", self.path.display(), self.inner.config().trials)
     }
 
     /// Run the ILNN through every trial; with `out`, save every output as `ilnn run --out` does (an existing
     /// non-empty folder needs `force`).
     #[pyo3(signature = (out = None, force = false))]
-    fn run(&self, py: Python<'_>, out: Option<String>, force: bool) -> PyResult<RunResult> {
+    fn run(&self, py: Python<'_>, out: Option<PathBuf>, force: bool) -> PyResult<RunResult> {
         let exp = self.inner.clone();
         let outcome = py
             .detach(move || match out {
-                Some(dir) => exp.run_saving(std::path::Path::new(&dir), force, &mut Silent),
+                Some(dir) => exp.run_saving(&dir, force, &mut Silent),
                 None => exp.run(),
             })
             .map_err(error)?;
@@ -68,6 +92,18 @@ impl Experiment {
     fn trials(&self) -> usize {
         self.inner.config().trials
     }
+
+    /// The model file, resolved against the experiment's folder (what `mujoco.MjModel.from_xml_path` takes).
+    #[getter]
+    fn model(&self) -> String {
+        self.inner.loaded().model_path().display().to_string()
+    }
+
+    /// The controlled joints' names, in state order (the file's `plant.joints`, or every motor's joint).
+    #[getter]
+    fn joints(&self) -> PyResult<Vec<String>> {
+        Ok(self.inner.loaded().plant().map_err(error)?.joint_names())
+    }
 }
 
 /// What a run gave.
@@ -78,6 +114,8 @@ pub struct RunResult {
     traces: Vec<(usize, Trace)>,
     state: Option<String>,
     saved_to: Option<String>,
+    /// `controller=…, trials=…, final_error=…, diverged=…` for the repr.
+    shown: String,
 }
 
 impl RunResult {
@@ -88,12 +126,23 @@ impl RunResult {
             traces: o.log().traces.clone(),
             state: o.state_json().map(|s| s.to_string()),
             saved_to: o.saved_to().map(|p| p.display().to_string()),
+            shown: format!(
+                "controller='{}', trials={}, final_error={}, diverged={}",
+                o.summary().run.controller,
+                o.summary().trials_run,
+                o.final_error().map_or("None".into(), |e| format!("{e:.3e}")),
+                if o.diverged() { "True" } else { "False" }
+            ),
         })
     }
 }
 
 #[pymethods]
 impl RunResult {
+    fn __repr__(&self) -> String {
+        format!("RunResult({})", self.shown)
+    }
+
     /// The summary (the schema of `summary.json`) as a dict.
     #[getter]
     fn summary(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {

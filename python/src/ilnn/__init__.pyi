@@ -1,6 +1,7 @@
 """Iterative learning neural network control of MuJoCo arms, from Python (docs/python.md)."""
 
-from typing import Any, Optional
+from os import PathLike
+from typing import Any, Optional, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -16,17 +17,26 @@ class Experiment:
     """An experiment file (TOML, docs/config.md), loaded and checked."""
 
     @staticmethod
-    def from_toml(path: str, overrides: Optional[dict[str, Any]] = None) -> "Experiment":
+    def from_toml(path: Union[str, PathLike[str]], overrides: Optional[dict[str, Any]] = None,
+                  allow_unstable: bool = False) -> "Experiment":
         """Load `path` with `overrides` as `ilnn run --set` gives them (`{"trials": 5, "controller.gamma": [100.0]}`).
-        Bad input raises `ValueError` naming the file and the key."""
-    def run(self, out: Optional[str] = None, force: bool = False) -> "RunResult":
-        """Run the ILNN through every trial; with `out`, save every output as `ilnn run --out` does."""
+        A missing file raises `FileNotFoundError`, bad input `ValueError` naming the file and the key;
+        `allow_unstable` runs given gains that break the sample-rate margin."""
+    def run(self, out: Optional[Union[str, PathLike[str]]] = None, force: bool = False) -> "RunResult":
+        """Run the ILNN through every trial; with `out`, save every output as `ilnn run --out` does (a folder that
+        exists raises `FileExistsError` unless `force`)."""
     def compare(self, controllers: list[str]) -> dict[str, "RunResult"]:
         """Run each of `controllers` (names of `controllers()`: `"ilnn"`, `"rbf"`, `"pd"`, ...) through the same
         trials."""
     @property
     def trials(self) -> int:
         """Trials in all."""
+    @property
+    def model(self) -> str:
+        """The model file, resolved against the experiment's folder."""
+    @property
+    def joints(self) -> list[str]:
+        """The controlled joints' names, in state order."""
 
 class RunResult:
     """What a run gave: the summary as a dict, the trials and traces as numpy arrays."""
