@@ -172,3 +172,18 @@ def _numbers(v):
             yield from _numbers(x)
     elif isinstance(v, (int, float)) and not isinstance(v, bool):
         yield float(v)
+
+
+def test_the_docs_own_loop_snippet_runs_and_learns():
+    from pathlib import Path
+
+    doc = Path("docs/python.md").read_text()
+    section = doc[doc.index("## Controllers in your own loop"):]
+    code = section[section.index("```python\n") + len("```python\n"):]
+    code = code[:code.index("```")]
+    scope = {}
+    exec(compile(code, "docs/python.md", "exec"), scope)
+    errors = scope["errors"]
+    # Trial 0 is the feedback alone (9.8e-4 rad); the learning takes it to the deadzone's floor, about 1.9e-4.
+    assert len(errors) == 5 and errors[-1] < 0.3 * errors[0], errors
+    assert scope["state"] is not None
