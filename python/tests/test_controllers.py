@@ -187,3 +187,32 @@ def test_the_docs_own_loop_snippet_runs_and_learns():
     # Trial 0 is the feedback alone (9.8e-4 rad); the learning takes it to the deadzone's floor, about 1.9e-4.
     assert len(errors) == 5 and errors[-1] < 0.3 * errors[0], errors
     assert scope["state"] is not None
+
+
+def test_controllers_work_from_any_thread():
+    import threading
+
+    q, qd = reference(4, 2)
+    model = "models/two_link_arm.xml"
+    x = np.full(4, 0.01)
+    for name in [c["name"] for c in ilnn.controllers()]:
+        settings = {"nominal": {"kind": "diagonal_inertia", "inertia": [1.0]}} if name == "ilnn" else None
+        here = ilnn.Controller(name, settings, q, qd, 0.001, model=model)
+        there = ilnn.Controller(name, settings, q, qd, 0.001, model=model)
+        here.begin_trial(0)
+        expected = [here.control(k, x).copy() for k in range(3)]
+        got, failures = [], []
+
+        def step():
+            try:
+                there.begin_trial(0)
+                got.extend(there.control(k, x).copy() for k in range(3))
+            except BaseException as e:  # a PanicException is not an Exception: catch everything
+                failures.append(e)
+
+        t = threading.Thread(target=step)
+        t.start()
+        t.join()
+        assert not failures, (name, failures)
+        assert all(np.array_equal(a, b) for a, b in zip(expected, got)), name
+        assert there.state() == here.state() and repr(there).startswith("Controller(")

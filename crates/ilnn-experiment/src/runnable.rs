@@ -6,8 +6,9 @@ use std::time::{Duration, Instant};
 use ilnn_core::{Controller, CoreError, Extension, Learner, TrialNotes};
 
 /// A controller as the runner holds it: its learned state as JSON (for checkpoints and `state.json`).
-/// Every [`Controller`] + [`Learner`] is one.
-pub trait Runnable: Controller {
+/// Every [`Controller`] + [`Learner`] that can move between threads is one (a sweep's points run on
+/// threads, the Python package's controllers may be stepped from any).
+pub trait Runnable: Controller + Send {
     /// The learned state as JSON; `None` if it learns nothing.
     fn save_state(&self) -> Option<serde_json::Value>;
     /// Restore a state [`Runnable::save_state`] gave.
@@ -16,7 +17,7 @@ pub trait Runnable: Controller {
     fn grow_horizon(&mut self, ext: Extension, init_from_last: bool);
 }
 
-impl<T: Controller + Learner> Runnable for T {
+impl<T: Controller + Learner + Send> Runnable for T {
     fn save_state(&self) -> Option<serde_json::Value> {
         self.learned_state().and_then(|s| serde_json::to_value(s).ok())
     }

@@ -74,6 +74,28 @@ impl<T: Learner> PyLearned for T {
     }
 }
 
+/// A controller behind a mutex, so that its Python object can be used from any thread (pyo3 needs its
+/// classes `Send` and `Sync`): the per-sample calls take `&mut` and reach it without locking
+/// (`Mutex::get_mut`); only `&self` queries (name, parameters, state) lock. Two threads stepping one
+/// controller at once get pyo3's "already borrowed" `RuntimeError`, never a data race.
+pub struct Shared<T>(std::sync::Mutex<T>);
+
+impl<T> Shared<T> {
+    fn new(inner: T) -> Self {
+        Self(std::sync::Mutex::new(inner))
+    }
+
+    /// The controller, for a `&mut` call (no lock: the borrow is exclusive).
+    fn get(&mut self) -> &mut T {
+        self.0.get_mut().unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+
+    /// `f` of the controller, under the lock.
+    fn with<R>(&self, f: impl FnOnce(&T) -> R) -> R {
+        f(&self.0.lock().unwrap_or_else(std::sync::PoisonError::into_inner))
+    }
+}
+
 /// Any controller of the registry, as the experiment layer builds it.
 pub struct Registered(Box<dyn Runnable>);
 
@@ -113,7 +135,7 @@ macro_rules! stepped {
             /// Prepare trial `i` (0-based).
             #[pyo3(signature = (i = 0))]
             fn begin_trial(&mut self, i: usize) -> PyResult<()> {
-                self.inner.begin_trial(i).map_err(runtime_error)
+                self.inner.get().begin_trial(i).map_err(runtime_error)
             }
 
             /// `u(k)` from the state `x = [q, qd]` (float64, shape `(2·joints,)`) measured at sample `k`;
@@ -139,7 +161,7 @@ macro_rules! stepped {
                     Some(o) => Some((vector(o.as_any(), "out", self.u.len())?, writable(o)?)),
                     None => None,
                 };
-                self.inner.control(k, x, &mut self.u).map_err(runtime_error)?;
+                self.inner.get().control(k, x, &mut self.u).map_err(runtime_error)?;
                 match target {
                     Some((o, mut w)) => {
                         w.as_slice_mut()
@@ -154,13 +176,13 @@ macro_rules! stepped {
             /// Finish the trial with the last measured sample `k_end` and its state; the trial's notes.
             fn end_trial(&mut self, py: Python<'_>, k_end: usize, x_end: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
                 let x = finite(values(vector(x_end, "x_end", self.state_dim)?), "x_end")?;
-                let notes = self.inner.end_trial(k_end, x).map_err(runtime_error)?;
+                let notes = self.inner.get().end_trial(k_end, x).map_err(runtime_error)?;
                 from_json(py, &serde_json::to_string(&notes).map_err(runtime_error)?)
             }
 
             /// The learned state as plain data (dicts, lists), or `None` if it learns nothing.
             fn state(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-                match PyLearned::state_json(&self.inner).map_err(runtime_error)? {
+                match self.inner.with(|c| PyLearned::state_json(c)).map_err(runtime_error)? {
                     Some(s) => from_json(py, &s),
                     None => Ok(py.None()),
                 }
@@ -168,13 +190,13 @@ macro_rules! stepped {
 
             /// Restore a state [`state`] gave.
             fn restore_state(&mut self, py: Python<'_>, state: &Bound<'_, PyAny>) -> PyResult<()> {
-                PyLearned::restore_py(&mut self.inner, py, state)
+                PyLearned::restore_py(self.inner.get(), py, state)
             }
 
             /// Learned parameters.
             #[getter]
             fn parameter_count(&self) -> usize {
-                self.inner.parameter_count()
+                self.inner.with(|c| c.parameter_count())
             }
 
             fn __repr__(slf: &Bound<'_, Self>) -> PyResult<String> {
@@ -182,11 +204,11 @@ macro_rules! stepped {
                 let me = slf.borrow();
                 Ok(format!(
                     "{class}('{}', inputs={}, states={}, samples={}, parameters={})",
-                    me.inner.name(),
+                    me.inner.with(|c| c.name().to_string()),
                     me.u.len(),
                     me.state_dim,
                     me.samples,
-                    me.inner.parameter_count()
+                    me.inner.with(|c| c.parameter_count())
                 ))
             }
         }
@@ -194,9 +216,9 @@ macro_rules! stepped {
 }
 
 /// The ILNN controller.
-#[pyclass(unsendable, module = "ilnn")]
+#[pyclass(module = "ilnn")]
 pub struct Ilnn {
-    inner: CoreIlnn,
+    inner: Shared<CoreIlnn>,
     u: Vec<f64>,
     samples: usize,
     state_dim: usize,
@@ -207,7 +229,14 @@ pub struct Ilnn {
 impl Ilnn {
     fn wrap(inner: CoreIlnn, reference: Reference, inputs: usize, x0: Vec<f64>) -> Self {
         let state_dim = 2 * reference.tracked;
-        Self { inner, u: vec![0.0; inputs], samples: reference.intervals(), state_dim, reference, x0 }
+        Self {
+            inner: Shared::new(inner),
+            u: vec![0.0; inputs],
+            samples: reference.intervals(),
+            state_dim,
+            reference,
+            x0,
+        }
     }
 }
 
@@ -269,7 +298,7 @@ impl Ilnn {
     ) -> PyResult<Self> {
         let mut c = Self::new(py, settings, q_des, qd_des, period, inputs)?;
         let st: IlnnState = plain(py, state, "state")?;
-        c.inner.restore_state(st).map_err(value_error)?;
+        c.inner.get().restore_state(st).map_err(value_error)?;
         Ok(c)
     }
 
@@ -312,9 +341,9 @@ stepped!(Ilnn, CoreIlnn);
 macro_rules! baseline_class {
     ($class:ident, $inner:ty, $config:ty, $section:literal, $doc:literal) => {
         #[doc = $doc]
-        #[pyclass(unsendable, module = "ilnn")]
+        #[pyclass(module = "ilnn")]
         pub struct $class {
-            inner: $inner,
+            inner: Shared<$inner>,
             u: Vec<f64>,
             samples: usize,
             state_dim: usize,
@@ -339,7 +368,12 @@ macro_rules! baseline_class {
                     Err(ilnn_core::CoreError::State("this baseline needs no model".into()))
                 })
                 .map_err(value_error)?;
-                Ok(Self { inner, u: vec![0.0; r.tracked], samples: r.intervals(), state_dim: 2 * r.tracked })
+                Ok(Self {
+                    inner: Shared::new(inner),
+                    u: vec![0.0; r.tracked],
+                    samples: r.intervals(),
+                    state_dim: 2 * r.tracked,
+                })
             }
 
             /// Built as `Class(settings, q_des, qd_des, period)`, continuing from a learned `state` (as
@@ -355,7 +389,7 @@ macro_rules! baseline_class {
             ) -> PyResult<Self> {
                 let mut c = Self::new(py, settings, q_des, qd_des, period)?;
                 let s: <$inner as Learner>::State = plain(py, state, "state")?;
-                c.inner.restore_state(s).map_err(value_error)?;
+                c.inner.get().restore_state(s).map_err(value_error)?;
                 Ok(c)
             }
         }
@@ -369,9 +403,9 @@ baseline_class!(Pd, CorePd, PdConfig, "baselines.pd", "PD feedback.");
 baseline_class!(PdIlc, CorePdIlc, PdIlcConfig, "baselines.pd_ilc", "PD-type iterative learning control.");
 
 /// Computed torque with an exact model: MuJoCo's of `model` (an MJCF or URDF file).
-#[pyclass(unsendable, module = "ilnn")]
+#[pyclass(module = "ilnn")]
 pub struct ComputedTorque {
-    inner: CoreCt,
+    inner: Shared<CoreCt>,
     u: Vec<f64>,
     samples: usize,
     state_dim: usize,
@@ -397,7 +431,12 @@ impl ComputedTorque {
         let opts = MujocoPlantOptions { joints, ..Default::default() };
         let plant = MujocoPlant::load(&ModelSource::Path(model.into()), &opts).map_err(value_error)?;
         let inner = CoreCt::new(&cfg, &r, Box::new(plant)).map_err(value_error)?;
-        Ok(Self { inner, u: vec![0.0; r.tracked], samples: r.intervals(), state_dim: 2 * r.tracked })
+        Ok(Self {
+            inner: Shared::new(inner),
+            u: vec![0.0; r.tracked],
+            samples: r.intervals(),
+            state_dim: 2 * r.tracked,
+        })
     }
 }
 
@@ -408,9 +447,9 @@ stepped!(ComputedTorque, CoreCt);
 /// the ILNN, `[baselines.<section>]` for a baseline; `None`: every default), used as given (nothing is derived
 /// from a plant); `model` (an MJCF or URDF file, its controlled joints `joints`) is the exact model a
 /// model-based controller needs.
-#[pyclass(name = "Controller", unsendable, module = "ilnn")]
+#[pyclass(name = "Controller", module = "ilnn")]
 pub struct RegisteredController {
-    inner: Registered,
+    inner: Shared<Registered>,
     u: Vec<f64>,
     samples: usize,
     state_dim: usize,
@@ -446,13 +485,18 @@ impl RegisteredController {
             Ok(Box::new(plant))
         };
         let inner = entry.build_standalone(settings.as_ref(), &r, &mut exact).map_err(value_error)?;
-        Ok(Self { inner: Registered(inner), u: vec![0.0; r.tracked], samples: r.intervals(), state_dim: 2 * r.tracked })
+        Ok(Self {
+            inner: Shared::new(Registered(inner)),
+            u: vec![0.0; r.tracked],
+            samples: r.intervals(),
+            state_dim: 2 * r.tracked,
+        })
     }
 
     /// The controller's name in the registry.
     #[getter]
     fn name(&self) -> String {
-        self.inner.name().to_string()
+        self.inner.with(|c| c.name().to_string())
     }
 }
 
