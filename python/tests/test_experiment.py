@@ -54,3 +54,35 @@ def test_paths_existing_folders_reprs_and_allow_unstable(tmp_path):
         ilnn.Experiment.from_toml("examples/two_link.toml", overrides=hot).run()
     allowed = ilnn.Experiment.from_toml("examples/two_link.toml", overrides=hot, allow_unstable=True).run()
     assert allowed.summary["trials_run"] >= 1
+
+
+def test_ctrl_c_stops_a_long_run_promptly_and_keeps_its_result(tmp_path):
+    import json
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    script = tmp_path / "long_run.py"
+    script.write_text(
+        "import json, sys, time, ilnn\n"
+        "exp = ilnn.Experiment.from_toml('examples/two_link.toml', overrides={'trials': 800})\n"
+        "print('ready', flush=True)\n"
+        "t = time.monotonic()\n"
+        "try:\n"
+        "    exp.run()\n"
+        "    print(json.dumps({'interrupted': False}))\n"
+        "except KeyboardInterrupt as e:\n"
+        "    s = e.result.summary\n"
+        "    print(json.dumps({'interrupted': s['interrupted'], 'trials': s['trials_run'],\n"
+        "                      'seconds': time.monotonic() - t}))\n"
+    )
+    p = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True, cwd=os.getcwd())
+    assert p.stdout.readline().strip() == "ready"
+    time.sleep(0.5)
+    p.send_signal(signal.SIGINT)
+    out, _ = p.communicate(timeout=60)
+    got = json.loads(out.strip().splitlines()[-1])
+    assert got["interrupted"] is True, got
+    assert 0 < got["trials"] < 800 and got["seconds"] < 3.0, got

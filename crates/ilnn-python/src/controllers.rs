@@ -271,15 +271,24 @@ impl Ilnn {
     /// as `--set` gives them (`{"controller.gamma": [100.0]}`). Joint space only.
     #[staticmethod]
     #[pyo3(signature = (path, overrides = None))]
-    fn from_experiment(path: &str, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+    fn from_experiment(
+        py: Python<'_>,
+        path: std::path::PathBuf,
+        overrides: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
         let sets = crate::convert::overrides(overrides)?;
-        let le =
-            ilnn_experiment::LoadedExperiment::read_with(std::path::Path::new(path), &sets).map_err(value_error)?;
+        let le = ilnn_experiment::LoadedExperiment::read_with(&path, &sets).map_err(value_error)?;
         if le.exp.task.is_some() {
             return Err(PyValueError::new_err("from_experiment drives joint-space experiments; this one has [task]"));
         }
-        let mut setup = ilnn_experiment::plumbing::setup(&le).map_err(value_error)?;
-        let (inner, _) = ilnn_experiment::plumbing::build_ilnn(&le, &mut setup).map_err(value_error)?;
+        // The gain search takes a while on a large arm: other Python threads run meanwhile.
+        let (inner, setup) = py
+            .detach(move || {
+                let mut setup = ilnn_experiment::plumbing::setup(&le)?;
+                let (inner, _) = ilnn_experiment::plumbing::build_ilnn(&le, &mut setup)?;
+                Ok::<_, ilnn_experiment::ExperimentError>((inner, setup))
+            })
+            .map_err(value_error)?;
         let m = setup.plant.input_dim();
         Ok(Self::wrap(inner, setup.reference, m, setup.x0))
     }

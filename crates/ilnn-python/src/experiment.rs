@@ -5,6 +5,7 @@ use ilnn_core::{Trace, TrialSummary};
 use ilnn_experiment::{ControllerKind, Outcome, Silent};
 use numpy::{PyArray1, PyArrayMethods};
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use ilnn_experiment::InputKind;
 use pyo3::exceptions::{PyFileExistsError, PyFileNotFoundError, PyOSError, PyRuntimeError, PyValueError};
@@ -25,6 +26,37 @@ fn error(e: ilnn_experiment::ExperimentError) -> PyErr {
         Some(_) => PyValueError::new_err(text),
         None => PyOSError::new_err(text),
     }
+}
+
+/// A stop flag of its own for one run (a few bytes that live as long as the process: the library's stop
+/// flag is `&'static`).
+fn stop_flag() -> &'static AtomicBool {
+    Box::leak(Box::new(AtomicBool::new(false)))
+}
+
+/// `work` on a worker thread with the GIL released, Python's signal handlers run every 20 ms meanwhile: when
+/// one raises (Ctrl-C's `KeyboardInterrupt`) `flag` is set, so the run stops after its current trial, and
+/// its exception is returned beside the work's result. A panic of the work is a `RuntimeError`.
+pub(crate) fn interruptible<T: Send>(
+    py: Python<'_>,
+    flag: &'static AtomicBool,
+    work: impl FnOnce() -> T + Send,
+) -> PyResult<(T, Option<PyErr>)> {
+    std::thread::scope(|scope| {
+        let handle = scope.spawn(work);
+        let mut raised = None;
+        while !handle.is_finished() {
+            py.detach(|| std::thread::sleep(std::time::Duration::from_millis(20)));
+            if raised.is_none()
+                && let Err(e) = py.check_signals()
+            {
+                flag.store(true, Ordering::SeqCst);
+                raised = Some(e);
+            }
+        }
+        let out = handle.join().map_err(|_| PyRuntimeError::new_err("the run failed unexpectedly (a panic)"))?;
+        Ok((out, raised))
+    })
 }
 
 /// An experiment file, loaded and checked.
@@ -57,34 +89,50 @@ impl Experiment {
     }
 
     /// Run the ILNN through every trial; with `out`, save every output as `ilnn run --out` does (an existing
-    /// non-empty folder needs `force`).
+    /// non-empty folder needs `force`). Ctrl-C stops it after the current trial and raises
+    /// `KeyboardInterrupt` with the run so far as its `result` (a saving run keeps its checkpoint: resume it
+    /// with `ilnn resume`).
     #[pyo3(signature = (out = None, force = false))]
     fn run(&self, py: Python<'_>, out: Option<PathBuf>, force: bool) -> PyResult<RunResult> {
-        let exp = self.inner.clone();
-        let outcome = py
-            .detach(move || match out {
-                Some(dir) => exp.run_saving(&dir, force, &mut Silent),
-                None => exp.run(),
-            })
-            .map_err(error)?;
-        RunResult::of(&outcome)
+        let flag = stop_flag();
+        let exp = self.inner.clone().stop_on(flag);
+        let (outcome, raised) = interruptible(py, flag, move || match out {
+            Some(dir) => exp.run_saving(&dir, force, &mut Silent),
+            None => exp.run(),
+        })?;
+        let result = RunResult::of(&outcome.map_err(error)?)?;
+        match raised {
+            Some(e) => {
+                e.value(py).setattr("result", Py::new(py, result)?)?;
+                Err(e)
+            }
+            None => Ok(result),
+        }
     }
 
-    /// Run each controller of `controllers` (`"ilnn"`, `"rbf"`, `"pd"`, `"pd-ilc"`, `"ct"`) through the same
-    /// trials; a dict of results by name.
+    /// Run each controller of `controllers` (names of `ilnn.controllers()`) through the same trials; a dict
+    /// of results by name. Ctrl-C stops it and raises `KeyboardInterrupt` with the results so far as its
+    /// `result`.
     fn compare<'py>(&self, py: Python<'py>, controllers: Vec<String>) -> PyResult<Bound<'py, PyDict>> {
         let kinds = controllers
             .iter()
             .map(|c| self.inner.registry().parse(c))
             .collect::<Result<Vec<ControllerKind>, String>>()
             .map_err(PyValueError::new_err)?;
-        let exp = self.inner.clone();
-        let cmp = py.detach(move || exp.compare(&kinds, &mut Silent)).map_err(error)?;
+        let flag = stop_flag();
+        let exp = self.inner.clone().stop_on(flag);
+        let (cmp, raised) = interruptible(py, flag, move || exp.compare(&kinds, &mut Silent))?;
         let d = PyDict::new(py);
-        for o in cmp.outcomes() {
+        for o in cmp.map_err(error)?.outcomes() {
             d.set_item(o.summary().run.controller.clone(), RunResult::of(o)?)?;
         }
-        Ok(d)
+        match raised {
+            Some(e) => {
+                e.value(py).setattr("result", &d)?;
+                Err(e)
+            }
+            None => Ok(d),
+        }
     }
 
     /// Trials in all.
