@@ -216,3 +216,20 @@ def test_controllers_work_from_any_thread():
         assert not failures, (name, failures)
         assert all(np.array_equal(a, b) for a, b in zip(expected, got)), name
         assert there.state() == here.state() and repr(there).startswith("Controller(")
+
+
+def test_settings_take_numbers_numpy_values_and_every_spelling_of_a_name():
+    q, qd = reference(3, 2)
+    lists = ilnn.Pd({"kp": [150.0], "kd": [2.0]}, q, qd, 0.001)
+    scalars = ilnn.Pd({"kp": 150, "kd": 2.0}, q, qd, 0.001)
+    arrays = ilnn.Pd({"kp": np.array([150.0, 150.0]), "kd": np.float64(2.0)}, q, qd, 0.001)
+    x = np.array([0.0, 0.01, 0.5, 0.0])
+    u = lists.control(1, x)
+    assert np.array_equal(scalars.control(1, x), u) and np.array_equal(arrays.control(1, x), u)
+    with pytest.raises(TypeError, match="plain data"):
+        ilnn.Pd({"kp": object()}, q, qd, 0.001)
+    a = ilnn.Controller("pd-ilc", None, q, qd, 0.001)
+    b = ilnn.Controller("pd_ilc", None, q, qd, 0.001)
+    assert a.name == b.name == "pd-ilc"
+    exp = ilnn.Experiment.from_toml("examples/two_link.toml", overrides={"trials": 1, "controller.gamma": np.array([60.0])})
+    assert set(exp.compare(["pd_ilc"])) == {"pd-ilc"}

@@ -13,6 +13,12 @@ def test_every_declared_name_exists():
     classes = [n for n in tree.body if isinstance(n, ast.ClassDef) and not n.name.startswith("_")]
     assert {c.name for c in classes} == {"Experiment", "RunResult", "Ilnn", "AdaptiveRbf", "Pd", "PdIlc",
                                          "ComputedTorque", "Controller"}
+    # The stub's other names (the array alias, the shared protocol) exist at runtime too.
+    assigned = {t.id for n in tree.body if isinstance(n, ast.Assign) for t in n.targets if isinstance(t, ast.Name)}
+    assert assigned == {"Array"} and hasattr(ilnn, "Array") and hasattr(ilnn, "_Stepped")
+    for cls in (ilnn.Ilnn, ilnn.Pd, ilnn.Controller):
+        for m in ("begin_trial", "control", "end_trial", "state", "restore_state", "parameter_count"):
+            assert hasattr(ilnn._Stepped, m) and hasattr(cls, m), (cls, m)
     functions = {n.name for n in tree.body if isinstance(n, ast.FunctionDef)}
     assert functions == {"controllers"} and ilnn.controllers.__doc__
     shared = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == "_Stepped")

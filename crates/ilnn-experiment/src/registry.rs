@@ -162,10 +162,20 @@ impl Registry {
         self.kinds().map(ControllerKind::name).collect::<Vec<_>>().join(", ")
     }
 
-    /// A controller by its name.
+    /// A controller by its name, or by its section's name (`pd-ilc` or `pd_ilc`).
+    ///
+    /// ```
+    /// use ilnn_experiment::{ControllerKind, Registry};
+    /// let r = Registry::builtin();
+    /// assert_eq!(r.parse("pd-ilc"), Ok(ControllerKind::PD_ILC));
+    /// assert_eq!(r.parse("pd_ilc"), Ok(ControllerKind::PD_ILC));
+    /// assert!(r.parse("pid").unwrap_err().contains("choose from ilnn, rbf, pd, pd-ilc, ct"));
+    /// ```
     pub fn parse(&self, name: &str) -> std::result::Result<ControllerKind, String> {
-        self.kinds()
-            .find(|k| k.name() == name.trim())
+        let name = name.trim();
+        self.entries()
+            .find(|e| e.kind().name() == name || e.section() == Some(name))
+            .map(|e| e.kind())
             .ok_or_else(|| format!("unknown controller `{name}`; choose from {}", self.names()))
     }
 

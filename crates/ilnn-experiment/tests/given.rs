@@ -62,3 +62,20 @@ fn a_baseline_key_given_is_kept_and_the_others_derived() -> ilnn_experiment::Res
     assert_ne!(derived["kp"], serde_json::json!([123.0]));
     Ok(())
 }
+
+#[test]
+fn a_gain_written_as_one_number_is_that_number_for_every_coordinate() -> ilnn_experiment::Result<()> {
+    let run = |extra: &str| -> ilnn_experiment::Result<Vec<u64>> {
+        let exp = Experiment::from_toml(&format!("{ARM}{extra}"), ".")?.with_trials(2);
+        let cmp = exp.compare(&[ControllerKind::ILNN, ControllerKind::PD], &mut Silent)?;
+        Ok(cmp.outcomes().iter().flat_map(bits).collect())
+    };
+    let lists = run("[controller]\ngamma = [60.0]\ndeadzone = [2e-4]\n[baselines.pd]\nkp = [123.0]\n")?;
+    let scalars = run("[controller]\ngamma = 60\ndeadzone = 2e-4\n[baselines.pd]\nkp = 123\n")?;
+    assert_eq!(scalars, lists);
+    let Err(e) = Experiment::from_toml(&format!("{ARM}[baselines.pd]\nkp = \"high\"\n"), ".") else {
+        panic!("a gain that is not a number is refused")
+    };
+    assert!(e.to_string().contains("a number or a list of numbers"), "{e}");
+    Ok(())
+}

@@ -22,7 +22,14 @@ pub fn settings<T: DeserializeOwned + Default>(
 
 /// Plain data (dicts, lists, numbers) as `T`, the error naming the key under `prefix`.
 pub fn plain<T: DeserializeOwned>(py: Python<'_>, d: &Bound<'_, PyAny>, prefix: &str) -> PyResult<T> {
-    let text: String = py.import("json")?.call_method1("dumps", (d,))?.extract()?;
+    // numpy arrays and numpy scalars are written through their `tolist()`.
+    let kwargs = PyDict::new(py);
+    kwargs.set_item("default", py.import("operator")?.call_method1("methodcaller", ("tolist",))?)?;
+    let text: String = py
+        .import("json")?
+        .call_method("dumps", (d,), Some(&kwargs))
+        .map_err(|e| PyTypeError::new_err(format!("`{prefix}` must be plain data (dicts, lists, numbers): {e}")))?
+        .extract()?;
     let mut de = serde_json::Deserializer::from_str(&text);
     serde_path_to_error::deserialize(&mut de).map_err(|e| {
         let path = e.path().to_string();
@@ -52,9 +59,12 @@ fn toml_value(v: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
         }
         return Ok(toml::Value::Table(t));
     }
-    if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() || v.hasattr("tolist")? {
-        let items: Vec<Bound<'_, PyAny>> =
-            if v.hasattr("tolist")? { v.call_method0("tolist")?.extract()? } else { v.extract()? };
+    if v.hasattr("tolist")? {
+        // A numpy array or scalar: its plain Python value.
+        return toml_value(&v.call_method0("tolist")?);
+    }
+    if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
+        let items: Vec<Bound<'_, PyAny>> = v.extract()?;
         return Ok(toml::Value::Array(items.iter().map(toml_value).collect::<PyResult<_>>()?));
     }
     Err(PyTypeError::new_err(format!("cannot write {} as a TOML value", v.get_type().name()?)))

@@ -6,6 +6,11 @@ registry (``controllers()`` lists them) for your own loop (``begin_trial``, ``co
 typed classes. See docs/python.md.
 """
 
+from typing import Any, Optional, Protocol
+
+import numpy as np
+import numpy.typing as npt
+
 from ._ilnn import (
     AdaptiveRbf,
     ComputedTorque,
@@ -19,7 +24,35 @@ from ._ilnn import (
     controllers,
 )
 
+#: The arrays the controllers take and give: float64 numpy arrays.
+Array = npt.NDArray[np.float64]
+
+
+class _Stepped(Protocol):
+    """The per-sample protocol every controller shares (each controller class has these methods)."""
+
+    def begin_trial(self, i: int = 0) -> None:
+        """Prepare trial `i` (0-based)."""
+
+    def control(self, k: int, x: Array, out: Optional[Array] = None) -> Array:
+        """`u(k)` from `x = [q, qd]` measured at sample `k`."""
+
+    def end_trial(self, k_end: int, x_end: Array) -> dict[str, Any]:
+        """Finish the trial with the last measured sample and its state; the trial's notes."""
+
+    def state(self) -> Optional[dict[str, Any]]:
+        """The learned state as plain data, or None if it learns nothing."""
+
+    def restore_state(self, state: dict[str, Any]) -> None:
+        """Restore a state `state()` gave."""
+
+    @property
+    def parameter_count(self) -> int:
+        """Learned parameters."""
+
+
 __all__ = [
+    "Array",
     "AdaptiveRbf",
     "ComputedTorque",
     "Controller",

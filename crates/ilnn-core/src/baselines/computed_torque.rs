@@ -21,8 +21,10 @@ use crate::reference::Reference;
 #[serde(deny_unknown_fields, default)]
 pub struct ComputedTorqueConfig {
     /// `Kp` per joint, 1/s². Default `[400]`; in an experiment, derived unless given (`ω_e²`).
+    #[serde(deserialize_with = "crate::coordinates::one_or_many")]
     pub kp: Vec<f64>,
     /// `Kd` per joint, 1/s. Default `[40]`; in an experiment, derived unless given (`2ω_e`).
+    #[serde(deserialize_with = "crate::coordinates::one_or_many")]
     pub kd: Vec<f64>,
 }
 

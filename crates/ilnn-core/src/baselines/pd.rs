@@ -14,9 +14,11 @@ use crate::reference::Reference;
 pub struct PdConfig {
     /// `Kp` per joint (or one broadcast), N·m/rad. Default `[400]`; in an experiment, derived from the
     /// model and the sample period unless given (`ω² M̄`).
+    #[serde(deserialize_with = "crate::coordinates::one_or_many")]
     pub kp: Vec<f64>,
     /// `Kd` per joint (or one broadcast), N·m·s/rad. Default `[40]`; in an experiment, derived unless given
     /// (`2ω M̄`).
+    #[serde(deserialize_with = "crate::coordinates::one_or_many")]
     pub kd: Vec<f64>,
 }
 

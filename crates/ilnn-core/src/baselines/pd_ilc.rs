@@ -20,12 +20,16 @@ use crate::reference::Reference;
 #[serde(deny_unknown_fields, default)]
 pub struct PdIlcConfig {
     /// Feedback `Kp` per joint (or one broadcast), N·m/rad. Default `[400]`.
+    #[serde(deserialize_with = "crate::coordinates::one_or_many")]
     pub kp: Vec<f64>,
     /// Feedback `Kd` per joint (or one broadcast), N·m·s/rad. Default `[40]`.
+    #[serde(deserialize_with = "crate::coordinates::one_or_many")]
     pub kd: Vec<f64>,
     /// Learning gain `Γ_p` on `e(k+1)`, N·m/rad. Default `[400]`.
+    #[serde(deserialize_with = "crate::coordinates::one_or_many")]
     pub learn_p: Vec<f64>,
     /// Learning gain `Γ_d` on `ė(k+1)`, N·m·s/rad. Default `[40]`.
+    #[serde(deserialize_with = "crate::coordinates::one_or_many")]
     pub learn_d: Vec<f64>,
     /// Cut-off of the zero-phase Q filter, Hz; absent: no filter. Default none.
     pub q_cutoff: Option<f64>,

@@ -92,8 +92,10 @@ pub struct RbfConfig {
     /// Width `b` (units of `z`). Default 10.
     pub width: f64,
     /// `Λ` per joint, 1/s. Default `[5]`.
+    #[serde(deserialize_with = "crate::coordinates::one_or_many")]
     pub lambda: Vec<f64>,
     /// `K_v` per joint, N·m·s/rad. Default `[20]`.
+    #[serde(deserialize_with = "crate::coordinates::one_or_many")]
     pub kv: Vec<f64>,
     /// Adaptation gain `Γ` (scalar). Default 15.
     pub gamma: f64,

@@ -17,6 +17,7 @@ pub enum Formulation {
     Literal {
         /// `K1` per state component (or one value broadcast), 1/s. Default `[50]`.
         #[serde(default = "default_k1")]
+        #[serde(deserialize_with = "crate::coordinates::one_or_many")]
         k1: Vec<f64>,
     },
     /// Recommended: the learning error in the actuated rows is the filtered error `ẽ = e_v + Λ e_q`
@@ -24,12 +25,15 @@ pub enum Formulation {
     Composite {
         /// `Λ` per joint (or one broadcast), 1/s. Default `[20]`.
         #[serde(default = "default_lambda")]
+        #[serde(deserialize_with = "crate::coordinates::one_or_many")]
         lambda: Vec<f64>,
         /// `Kp` per joint (or one broadcast), 1/s². Default `[400]`.
         #[serde(default = "default_kp")]
+        #[serde(deserialize_with = "crate::coordinates::one_or_many")]
         kp: Vec<f64>,
         /// `Kd` per joint (or one broadcast), 1/s. Default `[40]`.
         #[serde(default = "default_kd")]
+        #[serde(deserialize_with = "crate::coordinates::one_or_many")]
         kd: Vec<f64>,
     },
 }
@@ -105,10 +109,13 @@ fn unit_scale() -> f64 {
 pub struct NullSpaceConfig {
     /// Rest posture `q_0` per joint, rad. Default: the initial posture (filled in by the runner).
     #[serde(default)]
+    #[serde(deserialize_with = "crate::coordinates::one_or_many")]
     pub posture: Vec<f64>,
     /// `K_p` per joint (or one broadcast), N·m/rad.
+    #[serde(deserialize_with = "crate::coordinates::one_or_many")]
     pub kp: Vec<f64>,
     /// `K_d` per joint (or one broadcast), N·m·s/rad.
+    #[serde(deserialize_with = "crate::coordinates::one_or_many")]
     pub kd: Vec<f64>,
 }
 
@@ -125,6 +132,7 @@ pub struct IlnnConfig {
     /// Tracked coordinates, the dead-zoned error and the feedback. Default: composite.
     pub formulation: Formulation,
     /// Deadzone width `ε` per tracked coordinate (or one broadcast), in units of `ẽ`. Default `[5e-5]`.
+    #[serde(deserialize_with = "crate::coordinates::one_or_many")]
     pub deadzone: Vec<f64>,
     /// Basis `φ_k` of every local network. Default: constant.
     pub basis: BasisSpec,
@@ -135,10 +143,13 @@ pub struct IlnnConfig {
     /// Kernel `F_g` of the `Ĝ` law (10). Default: accumulation.
     pub kernel_g: KernelSpec,
     /// Gain `Γ` of (7) per tracked coordinate (or one broadcast), 1/s per trial. Default `[150]`.
+    #[serde(deserialize_with = "crate::coordinates::one_or_many")]
     pub gamma: Vec<f64>,
     /// Gain `Γ_f` of (9) per tracked coordinate (or one broadcast). Default `[150]`.
+    #[serde(deserialize_with = "crate::coordinates::one_or_many")]
     pub gamma_f: Vec<f64>,
     /// Gain `Γ_g` of (10) per tracked coordinate (or one broadcast); 0 disables learning `Ĝ`. Default `[0]`.
+    #[serde(deserialize_with = "crate::coordinates::one_or_many")]
     pub gamma_g: Vec<f64>,
     /// Nominal `Ĝ_0`. Default: diagonal inertia 1 kg·m².
     pub nominal: NominalG,
