@@ -19,7 +19,11 @@ def test_overrides_reach_the_settings_and_bad_keys_name_themselves():
     a = ilnn.Experiment.from_toml("examples/two_link.toml", overrides={"trials": 2, "controller.deadzone": [2e-4]})
     assert a.trials == 2
     with pytest.raises(ValueError, match="controller.gamma"):
-        ilnn.Experiment.from_toml("examples/two_link.toml", overrides={"controller.gamma": [-1.0]}).run()
+        ilnn.Experiment.from_toml("examples/two_link.toml", overrides={"controller.gamma": [-1.0]})
+    # Every problem at once, each by its key, when the experiment is loaded.
+    with pytest.raises(ValueError, match=r"(?s)controller\.deadzone.*baselines\.pd\.kp"):
+        ilnn.Experiment.from_toml("examples/two_link.toml",
+                                  overrides={"controller.deadzone": [-1.0], "baselines.pd.kp": [-1.0]})
     with pytest.raises(ValueError, match="nope"):
         ilnn.Experiment.from_toml("examples/two_link.toml", overrides={"plant.nope": 1})
     with pytest.raises(FileNotFoundError, match="no/such.toml"):
@@ -51,7 +55,7 @@ def test_paths_existing_folders_reprs_and_allow_unstable(tmp_path):
     # Given gains that break the margin are refused, unless allowed.
     hot = {"trials": 1, "controller.gamma": [1e6], "controller.gamma_f": [1e6]}
     with pytest.raises(ValueError, match="allow-unstable|margin"):
-        ilnn.Experiment.from_toml("examples/two_link.toml", overrides=hot).run()
+        ilnn.Experiment.from_toml("examples/two_link.toml", overrides=hot)
     allowed = ilnn.Experiment.from_toml("examples/two_link.toml", overrides=hot, allow_unstable=True).run()
     assert allowed.summary["trials_run"] >= 1
 

@@ -70,8 +70,8 @@ pub struct Experiment {
 impl Experiment {
     /// Load an experiment file (TOML; docs/config.md) with `overrides` as `ilnn run --set` gives them
     /// (`{"trials": 5, "controller.gamma": [100.0]}`).
-    /// `path` is a `str` or a `pathlib.Path`; a missing file raises `FileNotFoundError`, a bad key
-    /// `ValueError` naming it. `allow_unstable` runs given gains that break the sample-rate margin.
+    /// `path` is a `str` or a `pathlib.Path`; a missing file raises `FileNotFoundError`, bad input
+    /// `ValueError` naming the key (every problem `ilnn validate` finds, checked here, not at `run()`). `allow_unstable` runs given gains that break the sample-rate margin.
     #[staticmethod]
     #[pyo3(signature = (path, overrides = None, allow_unstable = false))]
     fn from_toml(path: PathBuf, overrides: Option<&Bound<'_, PyDict>>, allow_unstable: bool) -> PyResult<Self> {
@@ -81,6 +81,14 @@ impl Experiment {
         let sets = crate::convert::overrides(overrides)?;
         let inner =
             ilnn_experiment::Experiment::from_file_with(&path, &sets).map_err(error)?.allow_unstable(allow_unstable);
+        // Every problem now, as `ilnn validate` finds them, not at `run()`.
+        if let Err(problems) = ilnn_experiment::validate(inner.loaded()) {
+            let lines: Vec<String> = problems.iter().map(|p| p.to_string()).collect();
+            return Err(match problems.into_iter().next() {
+                Some(first) if lines.len() == 1 => error(first),
+                _ => PyValueError::new_err(lines.join("\n")),
+            });
+        }
         Ok(Self { inner, path })
     }
 
