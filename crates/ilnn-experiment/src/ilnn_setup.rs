@@ -87,7 +87,8 @@ pub fn ilnn_settings(le: &LoadedExperiment, setup: &mut Setup) -> Result<IlnnDer
         _ => None,
     };
     if setup.layout.is_task_space() {
-        report.task_path = crate::task_path::check_path(setup).ok();
+        report.task_path =
+            crate::task_path::check_path(setup.plant.as_mut(), setup.layout, &setup.reference, &setup.x0).ok();
     }
     let (mut cfg, template) = resolved_config(le, setup, &q0)?;
     if template.margin_applies() && !le.given.gains.all_given() {

@@ -9,9 +9,9 @@
 //! state at a posture: nothing but the experiment plant's own queries.
 
 use ilnn_core::nalgebra::{DMatrix, DVector};
+use ilnn_core::{Reference, StateLayout};
 
 use crate::experiment_plant::{ExperimentPlant, PlantQueryError};
-use crate::setup::Setup;
 
 /// Samples of the path checked (evenly spaced, the last one included).
 pub const IK_SAMPLES: usize = 100;
@@ -41,11 +41,16 @@ pub struct PathCheck {
     pub period: f64,
 }
 
-/// The damped least-squares IK of `setup`'s reference (tracked positions) from its initial posture.
-pub fn check_path(setup: &mut Setup) -> Result<PathCheck, PlantQueryError> {
-    let layout = setup.layout;
-    let mut q = DVector::from_column_slice(layout.joint_positions(&setup.x0));
-    let last = setup.reference.intervals();
+/// The damped least-squares IK on `plant` (its state laid out as `layout`) of `reference` (tracked
+/// positions) from the initial state `x0`'s posture.
+pub fn check_path(
+    plant: &mut dyn ExperimentPlant,
+    layout: StateLayout,
+    reference: &Reference,
+    x0: &[f64],
+) -> Result<PathCheck, PlantQueryError> {
+    let mut q = DVector::from_column_slice(layout.joint_positions(x0));
+    let last = reference.intervals();
     let step = last.div_ceil(IK_SAMPLES).max(1);
     let mut samples: Vec<usize> = (0..=last).step_by(step).collect();
     if samples.last() != Some(&last) {
@@ -57,11 +62,10 @@ pub fn check_path(setup: &mut Setup) -> Result<PathCheck, PlantQueryError> {
         least_ratio: f64::INFINITY,
         least_sigma: f64::INFINITY,
         least_ratio_at: 0,
-        period: setup.reference.period,
+        period: reference.period,
     };
     for k in samples {
-        let target = DVector::from_column_slice(setup.reference.q_at(k));
-        let plant = setup.plant.as_mut();
+        let target = DVector::from_column_slice(reference.q_at(k));
         let distance = solve(plant, &layout, &mut q, &target)?;
         if distance > out.worst_distance {
             (out.worst_distance, out.worst_distance_at) = (distance, k);
@@ -79,7 +83,7 @@ pub fn check_path(setup: &mut Setup) -> Result<PathCheck, PlantQueryError> {
 /// Bring `q` towards `target` by at most [`IK_ITERATIONS`] damped steps; the distance left, m.
 fn solve(
     plant: &mut dyn ExperimentPlant,
-    layout: &ilnn_core::StateLayout,
+    layout: &StateLayout,
     q: &mut DVector<f64>,
     target: &DVector<f64>,
 ) -> Result<f64, PlantQueryError> {
