@@ -233,3 +233,33 @@ def test_settings_take_numbers_numpy_values_and_every_spelling_of_a_name():
     assert a.name == b.name == "pd-ilc"
     exp = ilnn.Experiment.from_toml("examples/two_link.toml", overrides={"trials": 1, "controller.gamma": np.array([60.0])})
     assert set(exp.compare(["pd_ilc"])) == {"pd-ilc"}
+
+
+def test_every_controller_pickles_and_copies_with_its_learned_state():
+    import copy
+    import pickle
+
+    q, qd = reference(4, 2)
+    model = "models/two_link_arm.xml"
+    x = np.full(4, 0.01)
+    settings = {"nominal": {"kind": "diagonal_inertia", "inertia": [1.0]}}
+    made = [
+        ilnn.Ilnn(settings, q, qd, 0.001),
+        ilnn.Ilnn.from_experiment("examples/two_link.toml", {"trials": 2}),
+        ilnn.AdaptiveRbf(None, q, qd, 0.001),
+        ilnn.Pd({"kp": 50}, q, qd, 0.001),
+        ilnn.PdIlc(None, q, qd, 0.001),
+        ilnn.ComputedTorque(None, q, qd, 0.001, model),
+    ] + [ilnn.Controller(c["name"], settings if c["name"] == "ilnn" else None, q, qd, 0.001, model=model)
+         for c in ilnn.controllers()]
+    for c in made:  # every one has 2 joints: x = [q, qd] of 4
+        c.begin_trial(0)
+        for k in range(3):
+            c.control(k, x)
+        c.end_trial(3, x)
+        for make in (lambda: pickle.loads(pickle.dumps(c)), lambda: copy.copy(c), lambda: copy.deepcopy(c)):
+            twin = make()  # of c as it is now (an adaptive controller's state moves with every sample)
+            assert type(twin) is type(c) and twin.state() == c.state(), repr(c)
+            c.begin_trial(1)
+            twin.begin_trial(1)
+            assert np.array_equal(twin.control(0, x), c.control(0, x)), repr(c)

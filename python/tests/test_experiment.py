@@ -90,3 +90,17 @@ def test_ctrl_c_stops_a_long_run_promptly_and_keeps_its_result(tmp_path):
     got = json.loads(out.strip().splitlines()[-1])
     assert got["interrupted"] is True, got
     assert 0 < got["trials"] < 800 and got["seconds"] < 3.0, got
+
+
+def test_experiments_and_results_pickle_and_copy():
+    import copy
+    import pickle
+
+    exp = ilnn.Experiment.from_toml("examples/two_link.toml", overrides={"trials": 2})
+    twin = pickle.loads(pickle.dumps(exp))
+    assert repr(twin) == repr(exp) and twin.trials == 2
+    r = exp.run()
+    for back in (pickle.loads(pickle.dumps(r)), copy.deepcopy(r)):
+        assert back.summary == r.summary and np.array_equal(back.errors, r.errors)
+        assert np.array_equal(back.traces[0]["q"], r.traces[0]["q"]) and back.state == r.state
+    assert np.array_equal(twin.run().errors, r.errors), "the copy runs the same experiment"

@@ -10,7 +10,7 @@ use ilnn_mujoco::{ModelSource, MujocoPlant, MujocoPlantOptions};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::{PyFloatingPointError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyTuple};
 
 use crate::convert::{from_json, matrix, plain, values, vector};
 use ilnn_experiment::{Registry, Runnable};
@@ -94,6 +94,59 @@ impl<T> Shared<T> {
     fn with<R>(&self, f: impl FnOnce(&T) -> R) -> R {
         f(&self.0.lock().unwrap_or_else(std::sync::PoisonError::into_inner))
     }
+}
+
+/// How to make a controller again, for `pickle`, `copy` and `multiprocessing`: `factory(*args, **kwargs)`
+/// (the class, or `Ilnn.from_experiment`, with deep copies of the arguments it was made with), then its
+/// learned state restored. A copy continues from the learned state at a trial boundary.
+pub struct Recipe {
+    factory: Py<PyAny>,
+    args: Py<PyTuple>,
+    kwargs: Py<PyDict>,
+}
+
+impl Recipe {
+    /// `factory(*args, **kwargs)`, the arguments deep-copied (a settings dict changed later does not change
+    /// the copy).
+    fn of(
+        py: Python<'_>,
+        factory: Bound<'_, PyAny>,
+        args: Vec<Bound<'_, PyAny>>,
+        kwargs: &[(&str, Bound<'_, PyAny>)],
+    ) -> PyResult<Self> {
+        let deepcopy = py.import("copy")?.getattr("deepcopy")?;
+        let args = deepcopy.call1((PyTuple::new(py, args)?,))?.cast_into::<PyTuple>()?.unbind();
+        let d = PyDict::new(py);
+        for (k, v) in kwargs {
+            d.set_item(k, deepcopy.call1((v,))?)?;
+        }
+        Ok(Self { factory: factory.unbind(), args, kwargs: d.unbind() })
+    }
+
+    /// `(ilnn._restore, (factory, args, kwargs, state))`: what `__reduce__` returns.
+    fn reduce<'py>(&self, py: Python<'py>, state: Py<PyAny>) -> PyResult<Bound<'py, PyTuple>> {
+        let restore = py.import("ilnn")?.getattr("_restore")?;
+        let inner = PyTuple::new(
+            py,
+            [
+                self.factory.clone_ref(py).into_bound(py),
+                self.args.bind(py).clone().into_any(),
+                self.kwargs.bind(py).clone().into_any(),
+                state.into_bound(py),
+            ],
+        )?;
+        PyTuple::new(py, [restore, inner.into_any()])
+    }
+}
+
+/// `v` as a Python object.
+fn obj<'py, T: IntoPyObject<'py>>(py: Python<'py>, v: T) -> PyResult<Bound<'py, PyAny>> {
+    pyo3::IntoPyObjectExt::into_bound_py_any(v, py)
+}
+
+/// An optional argument as a Python object (`None` when absent).
+fn opt<'py>(py: Python<'py>, v: Option<&Bound<'py, PyAny>>) -> Bound<'py, PyAny> {
+    v.map_or_else(|| py.None().into_bound(py), |v| v.clone())
 }
 
 /// Any controller of the registry, as the experiment layer builds it.
@@ -199,6 +252,17 @@ macro_rules! stepped {
                 self.inner.with(|c| c.parameter_count())
             }
 
+            /// Pickling and copying: made again from its arguments, its learned state restored.
+            fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+                let py = slf.py();
+                let me = slf.borrow();
+                let state = match me.inner.with(|c| PyLearned::state_json(c)).map_err(runtime_error)? {
+                    Some(s) => from_json(py, &s)?,
+                    None => py.None(),
+                };
+                me.recipe.reduce(py, state)
+            }
+
             fn __repr__(slf: &Bound<'_, Self>) -> PyResult<String> {
                 let class = slf.get_type().name()?.to_string();
                 let me = slf.borrow();
@@ -224,12 +288,14 @@ pub struct Ilnn {
     state_dim: usize,
     reference: Reference,
     x0: Vec<f64>,
+    recipe: Recipe,
 }
 
 impl Ilnn {
-    fn wrap(inner: CoreIlnn, reference: Reference, inputs: usize, x0: Vec<f64>) -> Self {
+    fn wrap(inner: CoreIlnn, reference: Reference, inputs: usize, x0: Vec<f64>, recipe: Recipe) -> Self {
         let state_dim = 2 * reference.tracked;
         Self {
+            recipe,
             inner: Shared::new(inner),
             u: vec![0.0; inputs],
             samples: reference.intervals(),
@@ -263,7 +329,9 @@ impl Ilnn {
         let inner = CoreIlnn::new(s, &r).map_err(value_error)?;
         let mut x0 = vec![0.0; 2 * r.tracked];
         r.state_at(0, &mut x0);
-        Ok(Self::wrap(inner, r, m, x0))
+        let args = vec![opt(py, settings), q_des.clone(), qd_des.clone(), obj(py, period)?];
+        let recipe = Recipe::of(py, py.get_type::<Self>().into_any(), args, &[("inputs", obj(py, inputs)?)])?;
+        Ok(Self::wrap(inner, r, m, x0, recipe))
     }
 
     /// The ILNN exactly as `ilnn run <path>` builds it: the gains chosen from the model and the sample
@@ -276,6 +344,8 @@ impl Ilnn {
         path: std::path::PathBuf,
         overrides: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
+        let factory = py.get_type::<Self>().getattr("from_experiment")?;
+        let recipe = Recipe::of(py, factory, vec![obj(py, &path)?, opt(py, overrides.map(|d| d.as_any()))], &[])?;
         let sets = crate::convert::overrides(overrides)?;
         let le = ilnn_experiment::LoadedExperiment::read_with(&path, &sets).map_err(value_error)?;
         if le.exp.task.is_some() {
@@ -290,7 +360,7 @@ impl Ilnn {
             })
             .map_err(value_error)?;
         let m = setup.plant.input_dim();
-        Ok(Self::wrap(inner, setup.reference, m, setup.x0))
+        Ok(Self::wrap(inner, setup.reference, m, setup.x0, recipe))
     }
 
     /// An ILNN from `settings` and the reference, continuing from a learned `state` (as `state()` gave it).
@@ -352,6 +422,7 @@ macro_rules! baseline_class {
         #[doc = $doc]
         #[pyclass(module = "ilnn")]
         pub struct $class {
+            recipe: Recipe,
             inner: Shared<$inner>,
             u: Vec<f64>,
             samples: usize,
@@ -377,7 +448,9 @@ macro_rules! baseline_class {
                     Err(ilnn_core::CoreError::State("this baseline needs no model".into()))
                 })
                 .map_err(value_error)?;
+                let args = vec![opt(py, settings), q_des.clone(), qd_des.clone(), obj(py, period)?];
                 Ok(Self {
+                    recipe: Recipe::of(py, py.get_type::<Self>().into_any(), args, &[])?,
                     inner: Shared::new(inner),
                     u: vec![0.0; r.tracked],
                     samples: r.intervals(),
@@ -414,6 +487,7 @@ baseline_class!(PdIlc, CorePdIlc, PdIlcConfig, "baselines.pd_ilc", "PD-type iter
 /// Computed torque with an exact model: MuJoCo's of `model` (an MJCF or URDF file).
 #[pyclass(module = "ilnn")]
 pub struct ComputedTorque {
+    recipe: Recipe,
     inner: Shared<CoreCt>,
     u: Vec<f64>,
     samples: usize,
@@ -437,10 +511,13 @@ impl ComputedTorque {
     ) -> PyResult<Self> {
         let r = reference(q_des, qd_des, period)?;
         let cfg: ComputedTorqueConfig = crate::convert::settings(py, settings, "baselines.ct")?;
+        let args = vec![opt(py, settings), q_des.clone(), qd_des.clone(), obj(py, period)?, obj(py, model)?];
+        let recipe = Recipe::of(py, py.get_type::<Self>().into_any(), args, &[("joints", obj(py, joints.clone())?)])?;
         let opts = MujocoPlantOptions { joints, ..Default::default() };
         let plant = MujocoPlant::load(&ModelSource::Path(model.into()), &opts).map_err(value_error)?;
         let inner = CoreCt::new(&cfg, &r, Box::new(plant)).map_err(value_error)?;
         Ok(Self {
+            recipe,
             inner: Shared::new(inner),
             u: vec![0.0; r.tracked],
             samples: r.intervals(),
@@ -458,6 +535,7 @@ stepped!(ComputedTorque, CoreCt);
 /// model-based controller needs.
 #[pyclass(name = "Controller", module = "ilnn")]
 pub struct RegisteredController {
+    recipe: Recipe,
     inner: Shared<Registered>,
     u: Vec<f64>,
     samples: usize,
@@ -483,6 +561,9 @@ impl RegisteredController {
         let kind = registry.parse(name).map_err(PyValueError::new_err)?;
         let entry = registry.get(kind).expect("a parsed name has an entry");
         let r = reference(q_des, qd_des, period)?;
+        let args = vec![obj(py, name)?, opt(py, settings), q_des.clone(), qd_des.clone(), obj(py, period)?];
+        let kwargs = [("model", obj(py, model.clone())?), ("joints", obj(py, joints.clone())?)];
+        let recipe = Recipe::of(py, py.get_type::<Self>().into_any(), args, &kwargs)?;
         let settings: Option<serde_json::Value> = settings.map(|s| plain(py, s, "settings")).transpose()?;
         let mut exact = || -> Result<Box<dyn ilnn_core::ArmDynamics + Send>, ilnn_core::CoreError> {
             let Some(path) = &model else {
@@ -495,6 +576,7 @@ impl RegisteredController {
         };
         let inner = entry.build_standalone(settings.as_ref(), &r, &mut exact).map_err(value_error)?;
         Ok(Self {
+            recipe,
             inner: Shared::new(Registered(inner)),
             u: vec![0.0; r.tracked],
             samples: r.intervals(),

@@ -10,7 +10,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use ilnn_experiment::InputKind;
 use pyo3::exceptions::{PyFileExistsError, PyFileNotFoundError, PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyTuple};
 
 use crate::convert::from_json;
 
@@ -64,6 +64,8 @@ pub(crate) fn interruptible<T: Send>(
 pub struct Experiment {
     inner: ilnn_experiment::Experiment,
     path: PathBuf,
+    /// The overrides it was loaded with (a deep copy, or `None`), for pickling.
+    overrides: Py<PyAny>,
 }
 
 #[pymethods]
@@ -74,7 +76,12 @@ impl Experiment {
     /// `ValueError` naming the key (every problem `ilnn validate` finds, checked here, not at `run()`). `allow_unstable` runs given gains that break the sample-rate margin.
     #[staticmethod]
     #[pyo3(signature = (path, overrides = None, allow_unstable = false))]
-    fn from_toml(path: PathBuf, overrides: Option<&Bound<'_, PyDict>>, allow_unstable: bool) -> PyResult<Self> {
+    fn from_toml(
+        py: Python<'_>,
+        path: PathBuf,
+        overrides: Option<&Bound<'_, PyDict>>,
+        allow_unstable: bool,
+    ) -> PyResult<Self> {
         if !path.is_file() {
             return Err(PyFileNotFoundError::new_err(format!("no experiment file `{}`", path.display())));
         }
@@ -89,11 +96,26 @@ impl Experiment {
                 _ => PyValueError::new_err(lines.join("\n")),
             });
         }
-        Ok(Self { inner, path })
+        let overrides = match overrides {
+            Some(d) => py.import("copy")?.call_method1("deepcopy", (d,))?.unbind(),
+            None => py.None(),
+        };
+        Ok(Self { inner, path, overrides })
     }
 
     fn __repr__(&self) -> String {
         format!("Experiment('{}', trials={})", self.path.display(), self.inner.config().trials)
+    }
+
+    /// Pickling and copying: loaded again from its file, with the same overrides.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let me = slf.borrow();
+        let factory = py.get_type::<Self>().getattr("from_toml")?;
+        let path = pyo3::IntoPyObjectExt::into_bound_py_any(&me.path, py)?;
+        let allow = pyo3::IntoPyObjectExt::into_bound_py_any(me.inner.loaded().allow_unstable, py)?;
+        let args = PyTuple::new(py, [path, me.overrides.bind(py).clone(), allow])?;
+        PyTuple::new(py, [factory, args.into_any()])
     }
 
     /// Run the ILNN through every trial; with `out`, save every output as `ilnn run --out` does (an existing
@@ -164,6 +186,7 @@ impl Experiment {
 
 /// What a run gave.
 #[pyclass(module = "ilnn")]
+#[derive(serde::Serialize, serde::Deserialize)]
 pub struct RunResult {
     summary: String,
     trials: Vec<TrialSummary>,
@@ -197,6 +220,20 @@ impl RunResult {
 impl RunResult {
     fn __repr__(&self) -> String {
         format!("RunResult({})", self.shown)
+    }
+
+    /// Pickling and copying: the whole result as JSON (floats round-trip exactly).
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let text = serde_json::to_string(&*slf.borrow()).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        let factory = py.get_type::<Self>().getattr("_from_json")?;
+        PyTuple::new(py, [factory, PyTuple::new(py, [text])?.into_any()])
+    }
+
+    /// A result from the JSON `__reduce__` wrote.
+    #[staticmethod]
+    fn _from_json(text: &str) -> PyResult<Self> {
+        serde_json::from_str(text).map_err(|e| PyValueError::new_err(format!("not a pickled RunResult: {e}")))
     }
 
     /// The summary (the schema of `summary.json`) as a dict.

@@ -51,6 +51,14 @@ class _Stepped(Protocol):
         """Learned parameters."""
 
 
+def _restore(factory: Any, args: tuple, kwargs: dict, state: Any) -> Any:
+    """A controller made again for `pickle` and `copy`: `factory(*args, **kwargs)`, its learned state restored."""
+    controller = factory(*args, **kwargs)
+    if state is not None:
+        controller.restore_state(state)
+    return controller
+
+
 __all__ = [
     "Array",
     "AdaptiveRbf",
