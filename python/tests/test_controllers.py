@@ -263,3 +263,11 @@ def test_every_controller_pickles_and_copies_with_its_learned_state():
             c.begin_trial(1)
             twin.begin_trial(1)
             assert np.array_equal(twin.control(0, x), c.control(0, x)), repr(c)
+
+
+def test_the_reference_is_one_read_only_array_not_a_copy_per_access():
+    ctl = ilnn.Ilnn.from_experiment("examples/two_link.toml")
+    assert ctl.q_des is ctl.q_des and ctl.qd_des is ctl.qd_des
+    assert ctl.q_des.shape == (2001, 2) and not ctl.q_des.flags.writeable
+    with pytest.raises(ValueError):
+        ctl.q_des[0, 0] = 1.0

@@ -289,13 +289,35 @@ pub struct Ilnn {
     reference: Reference,
     x0: Vec<f64>,
     recipe: Recipe,
+    /// `q_des`, `qd_des` as numpy arrays, made on first access.
+    arrays: std::sync::OnceLock<ReferenceArrays>,
 }
 
+/// The reference as two read-only numpy arrays `(q_des, qd_des)`.
+type ReferenceArrays = (Py<numpy::PyArray2<f64>>, Py<numpy::PyArray2<f64>>);
+
 impl Ilnn {
+    /// `(q_des, qd_des)`, made on the first access and kept.
+    fn reference_arrays(&self, py: Python<'_>) -> PyResult<&ReferenceArrays> {
+        if let Some(a) = self.arrays.get() {
+            return Ok(a);
+        }
+        let r = &self.reference;
+        let make = |v: &[f64]| -> PyResult<Py<numpy::PyArray2<f64>>> {
+            let a = PyArray1::from_slice(py, v).reshape([v.len() / r.tracked, r.tracked])?;
+            a.getattr("flags")?.setattr("writeable", false)?;
+            Ok(a.unbind())
+        };
+        let made = (make(&r.q)?, make(&r.qd)?);
+        // Another thread may have made them first: either pair is the same data.
+        Ok(self.arrays.get_or_init(|| made))
+    }
+
     fn wrap(inner: CoreIlnn, reference: Reference, inputs: usize, x0: Vec<f64>, recipe: Recipe) -> Self {
         let state_dim = 2 * reference.tracked;
         Self {
             recipe,
+            arrays: std::sync::OnceLock::new(),
             inner: Shared::new(inner),
             u: vec![0.0; inputs],
             samples: reference.intervals(),
@@ -381,18 +403,17 @@ impl Ilnn {
         Ok(c)
     }
 
-    /// The desired positions `q_des`, shape `(N + 1, joints)`.
+    /// The desired positions `q_des`, shape `(N + 1, joints)`: one read-only array, the same object at every
+    /// access (made once).
     #[getter]
     fn q_des<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
-        PyArray1::from_slice(py, &self.reference.q)
-            .reshape([self.reference.q.len() / self.reference.tracked, self.reference.tracked])
+        Ok(self.reference_arrays(py)?.0.bind(py).clone())
     }
 
-    /// The desired velocities `qd_des`, shape `(N + 1, joints)`.
+    /// The desired velocities `qd_des`, shape `(N + 1, joints)`: read-only, made once.
     #[getter]
     fn qd_des<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
-        PyArray1::from_slice(py, &self.reference.qd)
-            .reshape([self.reference.qd.len() / self.reference.tracked, self.reference.tracked])
+        Ok(self.reference_arrays(py)?.1.bind(py).clone())
     }
 
     /// The initial state of every trial `x0 = [q, qd]`.
