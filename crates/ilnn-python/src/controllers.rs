@@ -12,8 +12,9 @@ use pyo3::exceptions::{PyFloatingPointError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
-use crate::convert::{from_json, matrix, plain, values, vector};
-use ilnn_experiment::{Registry, Runnable};
+use crate::convert::{from_json, matrix, plain, value_error, values, vector};
+use crate::held::{PyLearned, Recipe, Registered, Shared, obj, opt};
+use ilnn_experiment::Registry;
 
 /// A reference from `q_des` and `qd_des` arrays of shape `(N + 1, joints)` at `period` s.
 fn reference(q_des: &Bound<'_, PyAny>, qd_des: &Bound<'_, PyAny>, period: f64) -> PyResult<Reference> {
@@ -48,136 +49,14 @@ fn writable<'py>(o: &Bound<'py, PyArray1<f64>>) -> PyResult<numpy::PyReadwriteAr
     })
 }
 
-fn value_error(e: impl std::fmt::Display) -> PyErr {
-    PyValueError::new_err(e.to_string())
+/// The MuJoCo model `path` (MJCF or URDF) with its controlled joints `joints` (default every motor's), as the
+/// exact model of a model-based controller.
+fn exact_model(path: &str, joints: Option<Vec<String>>) -> Result<MujocoPlant, ilnn_mujoco::MujocoError> {
+    MujocoPlant::load(&ModelSource::Path(path.into()), &MujocoPlantOptions { joints, ..Default::default() })
 }
 
 fn runtime_error(e: impl std::fmt::Display) -> PyErr {
     PyRuntimeError::new_err(e.to_string())
-}
-
-/// A controller's learned state to and from Python's plain data.
-trait PyLearned {
-    /// The learned state as JSON text, `None` if it learns nothing.
-    fn state_json(&self) -> Result<Option<String>, serde_json::Error>;
-    /// Restore a state `state()` gave.
-    fn restore_py(&mut self, py: Python<'_>, state: &Bound<'_, PyAny>) -> PyResult<()>;
-}
-
-impl<T: Learner> PyLearned for T {
-    fn state_json(&self) -> Result<Option<String>, serde_json::Error> {
-        self.learned_state().map(|s| serde_json::to_string(&s)).transpose()
-    }
-    fn restore_py(&mut self, py: Python<'_>, state: &Bound<'_, PyAny>) -> PyResult<()> {
-        let s: T::State = plain(py, state, "state")?;
-        self.restore_state(s).map_err(value_error)
-    }
-}
-
-/// A controller behind a mutex, so that its Python object can be used from any thread (pyo3 needs its
-/// classes `Send` and `Sync`): the per-sample calls take `&mut` and reach it without locking
-/// (`Mutex::get_mut`); only `&self` queries (name, parameters, state) lock. Two threads stepping one
-/// controller at once get pyo3's "already borrowed" `RuntimeError`, never a data race.
-pub struct Shared<T>(std::sync::Mutex<T>);
-
-impl<T> Shared<T> {
-    fn new(inner: T) -> Self {
-        Self(std::sync::Mutex::new(inner))
-    }
-
-    /// The controller, for a `&mut` call (no lock: the borrow is exclusive).
-    fn get(&mut self) -> &mut T {
-        self.0.get_mut().unwrap_or_else(std::sync::PoisonError::into_inner)
-    }
-
-    /// `f` of the controller, under the lock.
-    fn with<R>(&self, f: impl FnOnce(&T) -> R) -> R {
-        f(&self.0.lock().unwrap_or_else(std::sync::PoisonError::into_inner))
-    }
-}
-
-/// How to make a controller again, for `pickle`, `copy` and `multiprocessing`: `factory(*args, **kwargs)`
-/// (the class, or `Ilnn.from_experiment`, with deep copies of the arguments it was made with), then its
-/// learned state restored. A copy continues from the learned state at a trial boundary.
-pub struct Recipe {
-    factory: Py<PyAny>,
-    args: Py<PyTuple>,
-    kwargs: Py<PyDict>,
-}
-
-impl Recipe {
-    /// `factory(*args, **kwargs)`, the arguments deep-copied (a settings dict changed later does not change
-    /// the copy).
-    fn of(
-        py: Python<'_>,
-        factory: Bound<'_, PyAny>,
-        args: Vec<Bound<'_, PyAny>>,
-        kwargs: &[(&str, Bound<'_, PyAny>)],
-    ) -> PyResult<Self> {
-        let deepcopy = py.import("copy")?.getattr("deepcopy")?;
-        let args = deepcopy.call1((PyTuple::new(py, args)?,))?.cast_into::<PyTuple>()?.unbind();
-        let d = PyDict::new(py);
-        for (k, v) in kwargs {
-            d.set_item(k, deepcopy.call1((v,))?)?;
-        }
-        Ok(Self { factory: factory.unbind(), args, kwargs: d.unbind() })
-    }
-
-    /// `(ilnn._restore, (factory, args, kwargs, state))`: what `__reduce__` returns.
-    fn reduce<'py>(&self, py: Python<'py>, state: Py<PyAny>) -> PyResult<Bound<'py, PyTuple>> {
-        let restore = py.import("ilnn")?.getattr("_restore")?;
-        let inner = PyTuple::new(
-            py,
-            [
-                self.factory.clone_ref(py).into_bound(py),
-                self.args.bind(py).clone().into_any(),
-                self.kwargs.bind(py).clone().into_any(),
-                state.into_bound(py),
-            ],
-        )?;
-        PyTuple::new(py, [restore, inner.into_any()])
-    }
-}
-
-/// `v` as a Python object.
-fn obj<'py, T: IntoPyObject<'py>>(py: Python<'py>, v: T) -> PyResult<Bound<'py, PyAny>> {
-    pyo3::IntoPyObjectExt::into_bound_py_any(v, py)
-}
-
-/// An optional argument as a Python object (`None` when absent).
-fn opt<'py>(py: Python<'py>, v: Option<&Bound<'py, PyAny>>) -> Bound<'py, PyAny> {
-    v.map_or_else(|| py.None().into_bound(py), |v| v.clone())
-}
-
-/// Any controller of the registry, as the experiment layer builds it.
-pub struct Registered(Box<dyn Runnable>);
-
-impl PyLearned for Registered {
-    fn state_json(&self) -> Result<Option<String>, serde_json::Error> {
-        self.0.save_state().map(|s| serde_json::to_string(&s)).transpose()
-    }
-    fn restore_py(&mut self, py: Python<'_>, state: &Bound<'_, PyAny>) -> PyResult<()> {
-        let s: serde_json::Value = plain(py, state, "state")?;
-        self.0.load_state(s).map_err(value_error)
-    }
-}
-
-impl Controller for Registered {
-    fn name(&self) -> &str {
-        self.0.name()
-    }
-    fn begin_trial(&mut self, trial: usize) -> Result<(), ilnn_core::CoreError> {
-        self.0.begin_trial(trial)
-    }
-    fn control(&mut self, k: usize, x: &[f64], u: &mut [f64]) -> Result<(), ilnn_core::CoreError> {
-        self.0.control(k, x, u)
-    }
-    fn end_trial(&mut self, k_end: usize, x_end: &[f64]) -> Result<ilnn_core::TrialNotes, ilnn_core::CoreError> {
-        self.0.end_trial(k_end, x_end)
-    }
-    fn parameter_count(&self) -> usize {
-        self.0.parameter_count()
-    }
 }
 
 /// The per-sample protocol and the state, the same for every controller class.
@@ -534,8 +413,7 @@ impl ComputedTorque {
         let cfg: ComputedTorqueConfig = crate::convert::settings(py, settings, "baselines.ct")?;
         let args = vec![opt(py, settings), q_des.clone(), qd_des.clone(), obj(py, period)?, obj(py, model)?];
         let recipe = Recipe::of(py, py.get_type::<Self>().into_any(), args, &[("joints", obj(py, joints.clone())?)])?;
-        let opts = MujocoPlantOptions { joints, ..Default::default() };
-        let plant = MujocoPlant::load(&ModelSource::Path(model.into()), &opts).map_err(value_error)?;
+        let plant = exact_model(model, joints).map_err(value_error)?;
         let inner = CoreCt::new(&cfg, &r, Box::new(plant)).map_err(value_error)?;
         Ok(Self {
             recipe,
@@ -590,9 +468,7 @@ impl RegisteredController {
             let Some(path) = &model else {
                 return Err(ilnn_core::CoreError::State(format!("`{name}` needs the exact model: pass model=")));
             };
-            let opts = MujocoPlantOptions { joints: joints.clone(), ..Default::default() };
-            let plant = MujocoPlant::load(&ModelSource::Path(path.into()), &opts)
-                .map_err(|e| ilnn_core::CoreError::State(e.to_string()))?;
+            let plant = exact_model(path, joints.clone()).map_err(|e| ilnn_core::CoreError::State(e.to_string()))?;
             Ok(Box::new(plant))
         };
         let inner = entry.build_standalone(settings.as_ref(), &r, &mut exact).map_err(value_error)?;

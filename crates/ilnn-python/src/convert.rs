@@ -7,6 +7,11 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use serde::de::DeserializeOwned;
 
+/// `ValueError` with the message of `e`.
+pub fn value_error(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
 /// A settings dict (or `None`: every default) as `T`, the error naming the key under `prefix`
 /// (`controller`, `baselines.rbf`).
 pub fn settings<T: DeserializeOwned + Default>(

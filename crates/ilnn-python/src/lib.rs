@@ -4,6 +4,7 @@
 mod controllers;
 mod convert;
 mod experiment;
+mod held;
 
 use pyo3::prelude::*;
 
