@@ -32,8 +32,8 @@ test: mujoco peers
 render: mujoco peers
 	bash scripts/render_check.sh
 
-# The Python package: the wheel (maturin, abi3) into .deps/wheels-built/, installed into .deps/venv/, and
-# its tests (docs/python.md).
+# The Python package: the wheel (maturin, abi3, manylinux) into .deps/wheels-built/, installed and tested on
+# every CPython 3.10-3.13 the machine has, each in its own venv under .deps/ (docs/python.md).
 python: mujoco peers
 	bash scripts/python_check.sh
 

@@ -1,22 +1,69 @@
 #!/usr/bin/env bash
 # `make python` (run by `make test` after the Rust tests): the `ilnn` wheel built with maturin into
-# .deps/wheels-built/, installed into the venv .deps/venv/ with numpy, mujoco 3.17.0 and pytest (every wheel
-# pinned by version and sha256 in python/requirements-dev.txt and cached in .deps/wheels/), then
-# `pytest python/tests`.
+# .deps/wheels-built/ with a manylinux tag (maturin's compliance check must pass), then installed and tested
+# (`pytest python/tests`) on every CPython from 3.10 to 3.13 that the machine has, each in its own venv
+# (.deps/venv for 3.11, which also holds maturin; .deps/venv-3.X for the others) with numpy, mujoco 3.17.0
+# and pytest, every wheel pinned by version and sha256 (python/requirements-dev.txt for 3.11,
+# python/requirements-test-py3X.txt for the others) and cached in .deps/wheels/.
+#
+# PY: the CPython 3.11 that builds (default python3). ILNN_PYTHONS: the versions to test (default all four);
+# a version the machine lacks is reported and skipped, 3.11 never is.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PY:-python3}
-venv=.deps/venv
+versions=${ILNN_PYTHONS:-3.10 3.11 3.12 3.13}
 mkdir -p .deps/wheels .deps/wheels-built
-# Downloads only what the cache lacks (pip reuses a file already in the folder once its hash matches).
-"$PY" -m pip download -q --no-deps --require-hashes -r python/requirements-dev.txt -d .deps/wheels
-[ -x "$venv/bin/python" ] || "$PY" -m venv "$venv"
-"$venv/bin/python" -m pip install -q --no-index --find-links .deps/wheels --no-deps --require-hashes \
-    -r python/requirements-dev.txt
+
+# A venv made by interpreter $1 at $2 with the pinned wheels of $3; downloads only what the cache lacks (pip
+# reuses a file already in the folder once its hash matches).
+make_venv() {
+    local interpreter=$1 venv=$2 pins=$3
+    "$interpreter" -m pip download -q --no-deps --require-hashes -r "$pins" -d .deps/wheels
+    [ -x "$venv/bin/python" ] || "$interpreter" -m venv "$venv"
+    "$venv/bin/python" -m pip install -q --no-index --find-links .deps/wheels --no-deps --require-hashes -r "$pins"
+}
+
+make_venv "$PY" .deps/venv python/requirements-dev.txt
+
+# The extension uses MuJoCo's C functions from the libmujoco.so.3.17.0 of the `mujoco` package, which
+# `ilnn/__init__.py` loads (RTLD_GLOBAL) before the extension: one copy of the library in the process. It is
+# linked against an empty linker script named libmujoco.so, so it records no dependency on a library outside
+# the manylinux set (the functions stay undefined until that load), and maturin's compliance check can pass.
+link_dir="$PWD/.deps/mujoco-python-link"
+mkdir -p "$link_dir"
+echo '/* empty: the MuJoCo functions come from the mujoco package at run time (see python_check.sh) */' \
+    > "$link_dir/libmujoco.so"
 rm -f .deps/wheels-built/ilnn-*.whl
-# The extension links the libmujoco.so.3.17.0 of the `mujoco` package (run path $ORIGIN/../mujoco), so the
-# wheel must not bundle its own copy: no auditwheel repair.
-(cd python && "../$venv/bin/maturin" build --release --quiet --auditwheel skip --interpreter "../$venv/bin/python" \
-    -o ../.deps/wheels-built)
-"$venv/bin/python" -m pip install -q --no-deps --force-reinstall .deps/wheels-built/ilnn-*.whl
-"$venv/bin/python" -m pytest -q python/tests
+(cd python && MUJOCO_DYNAMIC_LINK_DIR="$link_dir" "../.deps/venv/bin/maturin" build --release --quiet \
+    --auditwheel check --interpreter "../.deps/venv/bin/python" -o ../.deps/wheels-built)
+wheel=$(ls .deps/wheels-built/ilnn-*.whl)
+case "$wheel" in
+    *-cp310-abi3-manylinux_2_*_x86_64.whl) ;;
+    *) echo "python_check.sh: $wheel has no manylinux tag" >&2; exit 1 ;;
+esac
+
+# CPython $1 (e.g. 3.10): on the PATH, or one that pyenv keeps but has not activated; empty if neither.
+find_python() {
+    local candidate
+    for candidate in "$(command -v "python$1" || true)" \
+        $(ls -d "$(pyenv root 2>/dev/null || echo /nonexistent)"/versions/"$1".*/bin/"python$1" 2>/dev/null); do
+        if [ -n "$candidate" ] && "$candidate" -c pass 2>/dev/null; then echo "$candidate"; return; fi
+    done
+}
+
+for v in $versions; do
+    if [ "$v" = 3.11 ]; then
+        venv=.deps/venv
+    else
+        interpreter=$(find_python "$v")
+        if [ -z "$interpreter" ]; then
+            echo "python_check.sh: no CPython $v on this machine; the wheel is not tested on it"
+            continue
+        fi
+        venv=.deps/venv-$v
+        make_venv "$interpreter" "$venv" "python/requirements-test-py${v/./}.txt"
+    fi
+    "$venv/bin/python" -m pip install -q --no-deps --force-reinstall "$wheel"
+    echo "python_check.sh: CPython $("$venv/bin/python" -c 'import platform; print(platform.python_version())')"
+    "$venv/bin/python" -m pytest -q python/tests
+done

@@ -6,12 +6,43 @@ registry (``controllers()`` lists them) for your own loop (``begin_trial``, ``co
 typed classes. See docs/python.md.
 """
 
+import ctypes
+import importlib.util
+import os
 from typing import Any, Optional, Protocol
 
 import numpy as np
 import numpy.typing as npt
 
-from ._ilnn import (
+#: The MuJoCo release the extension is built against; the `mujoco` package of that release provides it.
+_MUJOCO = "3.17.0"
+
+
+def _load_mujoco() -> None:
+    """Load the `mujoco` package's libmujoco into the process's global scope, without importing `mujoco`.
+
+    The extension calls MuJoCo's C functions but records no library dependency for them (so the wheel meets
+    manylinux's rules without bundling a second copy of MuJoCo): they resolve against this library when the
+    extension loads. If `mujoco` was imported first, this is the same library, made global; either way one
+    copy of MuJoCo serves both packages.
+    """
+    try:
+        spec = importlib.util.find_spec("mujoco")
+    except (ImportError, ValueError):  # a `mujoco` that cannot be found or was blocked in sys.modules
+        spec = None
+    where = list(spec.submodule_search_locations or []) if spec is not None else []
+    lib = os.path.join(where[0], f"libmujoco.so.{_MUJOCO}") if where else ""
+    if not os.path.isfile(lib):
+        raise ImportError(
+            f"ilnn needs the library of the mujoco package {_MUJOCO} "
+            f"({lib or 'no mujoco package found'}); install it with: pip install mujoco=={_MUJOCO}"
+        )
+    ctypes.CDLL(lib, mode=os.RTLD_GLOBAL | os.RTLD_NOW)
+
+
+_load_mujoco()
+
+from ._ilnn import (  # noqa: E402  (the library above must be loaded first)
     AdaptiveRbf,
     ComputedTorque,
     Controller,
