@@ -325,8 +325,9 @@ pub struct ControlledJoint {
     pub actuator: usize,
     /// Actuator name.
     pub actuator_name: String,
-    /// Gear: `τ = gear · ctrl`.
-    pub gear: f64,
+    /// Torque per unit of control, N·m (N on a slide joint): `gear · gainprm[0]`, as a fixed-gain motor
+    /// applies `τ = gear · gainprm[0] · ctrl` (`gainprm[0]` is 1 for `<motor>`).
+    pub torque_per_ctrl: f64,
     /// `ctrlrange`, if the control is limited.
     pub ctrl_range: Option<(f64, f64)>,
 }
@@ -335,7 +336,7 @@ impl ControlledJoint {
     /// Torque limits `(low, high)` in N·m implied by the control range and gear.
     pub fn torque_limits(&self) -> Option<(f64, f64)> {
         self.ctrl_range.map(|(lo, hi)| {
-            let (a, b) = (lo * self.gear, hi * self.gear);
+            let (a, b) = (lo * self.torque_per_ctrl, hi * self.torque_per_ctrl);
             (a.min(b), a.max(b))
         })
     }
@@ -409,7 +410,7 @@ pub fn controlled_joints(model: &MjModel, names: Option<&[String]>) -> Result<Ve
                 dof_adr: model.jnt_dofadr()[jid] as usize,
                 actuator: a,
                 actuator_name,
-                gear: model.actuator_gear()[a][0],
+                torque_per_ctrl: model.actuator_gear()[a][0] * model.actuator_gainprm()[a][0],
                 ctrl_range: limited.then_some((lo, hi)),
             })
         })

@@ -1,7 +1,7 @@
 //! [`MujocoPlant`]: a MuJoCo model driven by torque, as an `ilnn_core::Plant`.
 //!
 //! State `x = [q; q̇]` of the controlled joints, input `u = τ` (N·m or N). Per sample the torque becomes
-//! `ctrl = τ / gear`, clipped to `ctrlrange` (counted as saturation), and is held over
+//! `ctrl = τ / (gear · gainprm[0])`, clipped to `ctrlrange` (counted as saturation), and is held over
 //! `control_period / timestep` MuJoCo steps. Every `reset` starts from exactly the same `mjData`
 //! (`mj_resetData`: qpos0, zero qvel, act, ctrl, applied forces, warm-start, time and warning counters),
 //! then sets the controlled joints, so identical trials are bit-identical. A MuJoCo warning or a non-finite
@@ -302,7 +302,7 @@ impl Plant for MujocoPlant {
         let mut saturated = 0;
         let ctrl = self.data.ctrl_mut();
         for (cj, &tau) in self.joints.iter().zip(u) {
-            let mut c = tau / cj.gear;
+            let mut c = tau / cj.torque_per_ctrl;
             if let Some((lo, hi)) = cj.ctrl_range
                 && (c < lo || c > hi)
             {
@@ -452,7 +452,7 @@ fn apply_torque_limits(model: &mut MjModel, joints: &[ControlledJoint], lim: &[f
         return Err(MujocoError::Invalid { key: "plant.torque_limits".into(), reason: "must be positive N·m".into() });
     }
     for (cj, l) in joints.iter().zip(&lim) {
-        model.actuator_ctrlrange_mut()[cj.actuator] = [-l / cj.gear.abs(), l / cj.gear.abs()];
+        model.actuator_ctrlrange_mut()[cj.actuator] = [-l / cj.torque_per_ctrl.abs(), l / cj.torque_per_ctrl.abs()];
         model.actuator_ctrllimited_mut()[cj.actuator] = true;
     }
     Ok(())

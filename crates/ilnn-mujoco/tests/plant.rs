@@ -155,3 +155,35 @@ fn an_end_effector_no_controlled_joint_moves_or_the_model_lacks_is_refused_by_na
     let neither = TaskSpace { site: None, ..TaskSpace::at_site("hand", &["x"]) };
     assert!(load(neither).expect("refused").0.contains("name the end effector"));
 }
+
+/// A joint driven by a fixed-gain `<general>` actuator with gear 2 and gain 3 (6 N·m per unit of ctrl) moves
+/// exactly as the same joint under a plain `<motor>` given the same torque: the plant divides by gear · gain,
+/// and MuJoCo's own actuator force on the joint is the torque asked for.
+#[test]
+fn a_fixed_gain_actuator_gets_the_torque_asked_for_through_its_gear_and_gain() {
+    let arm = |actuator: &str| {
+        format!(
+            r#"<mujoco><option gravity="0 0 0" timestep="0.001"/><worldbody><body>
+              <joint name="j" axis="0 1 0"/><geom type="capsule" fromto="0 0 0 0.3 0 0" size="0.02" mass="1"/>
+              </body></worldbody><actuator>{actuator}</actuator></mujoco>"#
+        )
+    };
+    let load = |xml: String| MujocoPlant::load(&ModelSource::Xml(xml), &MujocoPlantOptions::default()).unwrap();
+    let mut general = load(arm(r#"<general joint="j" gear="2" gainprm="3"/>"#));
+    let mut motor = load(arm(r#"<motor joint="j"/>"#));
+    assert_eq!(general.joints()[0].torque_per_ctrl, 6.0);
+    let x0 = [0.1, 0.0];
+    general.reset(&x0).unwrap();
+    motor.reset(&x0).unwrap();
+    for k in 0..200 {
+        let tau = [0.5 * (k as f64 * 0.05).sin()];
+        general.step(&tau).unwrap();
+        motor.step(&tau).unwrap();
+        assert!((general.data().qfrc_actuator()[0] - tau[0]).abs() < 1e-12, "sample {k}");
+    }
+    let (mut a, mut b) = ([0.0; 2], [0.0; 2]);
+    general.state(&mut a);
+    motor.state(&mut b);
+    assert!(a[0] != x0[0], "the joint moved");
+    assert!((a[0] - b[0]).abs() < 1e-12 && (a[1] - b[1]).abs() < 1e-12, "{a:?} against {b:?}");
+}
