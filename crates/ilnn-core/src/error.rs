@@ -122,3 +122,22 @@ pub enum CoreError {
     #[error("learned state: {0}")]
     State(String),
 }
+
+impl CoreError {
+    /// The dotted key of the setting at fault (`controller.deadzone`), for a configuration error; `None` for
+    /// every other error.
+    ///
+    /// ```
+    /// use ilnn_core::{ConfigError, CoreError};
+    /// let e = CoreError::from(ConfigError::new("controller.gamma", "must not be negative"));
+    /// assert_eq!(e.key(), Some("controller.gamma"));
+    /// assert_eq!(CoreError::Dimension("2 against 3".into()).key(), None);
+    /// ```
+    pub fn key(&self) -> Option<&str> {
+        match self {
+            CoreError::Config(c) => Some(&c.key),
+            CoreError::Kernel { key, .. } => Some(key),
+            _ => None,
+        }
+    }
+}

@@ -89,9 +89,17 @@ impl LoadedExperiment {
             Some(text) if overrides.is_empty() && !defaulted => {
                 toml::from_str(text).map_err(|e| ExperimentError::from(toml_error(path, text, &e)))?
             }
-            _ => toml::Value::Table(table.clone()).try_into().map_err(|e: toml::de::Error| {
+            _ => serde_path_to_error::deserialize(toml::Value::Table(table.clone())).map_err(|e| {
                 let with = if overrides.is_empty() { "" } else { " (with --set)" };
-                input!(Config; "{}{with}: {}", path.display(), e.message().split_whitespace().collect::<Vec<_>>().join(" "))
+                let message = e.inner().message().split_whitespace().collect::<Vec<_>>().join(" ");
+                // An unknown key is reported at its table: name the key itself.
+                let table = e.path().to_string();
+                let key = match message.strip_prefix("unknown field `").and_then(|m| m.split('`').next()) {
+                    Some(field) if table == "." => field.to_string(),
+                    Some(field) => format!("{table}.{field}"),
+                    None => table,
+                };
+                input!(Config @ key.clone(); "{}{with}: invalid `{key}`: {message}", path.display())
             })?,
         };
         let base = base.to_path_buf();

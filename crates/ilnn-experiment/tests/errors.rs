@@ -112,3 +112,13 @@ fn errors_of_every_kind_carry_their_kind_and_key() {
     let e = exp.run_saving(&a_file, true, &mut ilnn_experiment::Silent).unwrap_err();
     assert_eq!(e.input().map(|i| i.kind), Some(InputKind::Folder), "{e}");
 }
+
+#[test]
+fn an_unknown_key_given_by_an_override_is_named_with_its_path() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = file_with(dir.path(), "");
+    let e = Experiment::from_file_with(&path, &["plant.nope=1".to_string()]).unwrap_err();
+    assert_eq!(e.input().map(|i| i.kind), Some(InputKind::Config), "{e}");
+    assert_eq!(e.key(), Some("plant.nope"), "{e}");
+    assert!(e.to_string().contains("(with --set): invalid `plant.nope`: unknown field `nope`"), "{e}");
+}
