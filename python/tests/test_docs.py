@@ -1,0 +1,70 @@
+"""Every code block of docs/python.md runs as written (each in a fresh namespace, from the repository root),
+and does what the text around it says."""
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+DOC = Path(__file__).resolve().parents[2] / "docs" / "python.md"
+REACHER = ".deps/dm_control-1.0.50/dm_control/suite/reacher.xml"
+
+
+def blocks(language: str) -> list[tuple[int, str]]:
+    """The fenced blocks of `language` in docs/python.md: (line of the fence, code)."""
+    text = DOC.read_text()
+    return [(text[:m.start()].count("\n") + 1, m.group(1))
+            for m in re.finditer(rf"^```{language}\n(.*?)^```$", text, re.S | re.M)]
+
+
+def run(block: tuple[int, str]) -> dict:
+    line, code = block
+    scope: dict = {}
+    exec(compile("\n" * line + code, str(DOC), "exec"), scope)
+    return scope
+
+
+def block_with(text: str) -> tuple[int, str]:
+    found = [b for b in blocks("python") if text in b[1]]
+    assert len(found) == 1, f"{len(found)} python blocks of docs/python.md contain {text!r}"
+    return found[0]
+
+
+def test_the_docs_have_these_python_blocks_and_no_other():
+    assert len(blocks("python")) == 3
+
+
+def test_the_experiments_block():
+    scope = run(block_with("ilnn.Experiment.from_toml"))
+    r, results = scope["r"], scope["results"]
+    assert len(r.errors) == 20 and r.errors[-1] < 1e-4 and r.summary["first_trial_below"] is not None
+    assert r.traces[0]["q"].shape[1] == 2 and r.state is not None
+    assert sorted(results) == ["ct", "ilnn", "pd", "pd-ilc", "rbf"]
+
+
+def test_the_own_loop_block_learns():
+    scope = run(block_with("ctl = ilnn.Ilnn(settings"))
+    errors = scope["errors"]
+    # Trial 0 is the feedback alone (9.8e-4 rad); the learning takes it to the deadzone's floor, about 1.9e-4.
+    assert len(errors) == 5 and errors[-1] < 0.3 * errors[0], errors
+    assert scope["state"] is not None
+
+
+def test_the_joint_motors_block_gives_the_torques_it_says():
+    if not Path(REACHER).exists():
+        pytest.skip("the dm_control models are not provisioned (make peers)")
+    scope = run(block_with("ilnn.JointMotors(model"))
+    data, motors = scope["data"], scope["motors"]
+    assert np.allclose(data.qfrc_actuator[motors.dof_adr], [0.03, -0.02], rtol=0, atol=1e-12)
+    assert np.allclose(motors.torque_limits, [[-0.05, 0.05], [-0.05, 0.05]], rtol=1e-12)
+    assert scope["clipped"] == 0 and scope["x"].shape == (4,)
+
+
+def test_the_install_block_names_the_wheel_make_python_built():
+    (_, code), = blocks("sh")
+    named = set(re.findall(r"\.deps/wheels-built/(ilnn-\S+\.whl)", code))
+    built = {p.name for p in Path(".deps/wheels-built").glob("ilnn-*.whl")}
+    if not built:
+        pytest.skip("no wheel in .deps/wheels-built (the package was installed another way)")
+    assert named == built, (named, built)
