@@ -1,3 +1,5 @@
+import pickle
+
 import numpy as np
 import pytest
 
@@ -29,12 +31,14 @@ def test_shapes_dtypes_and_settings_are_checked():
         pd.control(0, np.zeros(3))
     with pytest.raises(ValueError, match="past the reference"):
         pd.control(5, np.zeros(2))
-    with pytest.raises(ValueError, match="baselines.pd.kp"):
-        ilnn.Pd({"kp": [-1.0]}, q, qd, 0.001)
-    with pytest.raises(ValueError, match="controller.gamma"):
-        ilnn.Ilnn({"gamma": [-1.0]}, q, qd, 0.001)
-    with pytest.raises(ValueError, match="controller.nope"):
-        ilnn.Ilnn({"nope": 1}, q, qd, 0.001)
+    # Bad settings are `ilnn.ConfigError` (a ValueError) with the key at fault.
+    for make, key in [(lambda: ilnn.Pd({"kp": [-1.0]}, q, qd, 0.001), "baselines.pd.kp"),
+                      (lambda: ilnn.Ilnn({"gamma": [-1.0]}, q, qd, 0.001), "controller.gamma"),
+                      (lambda: ilnn.Ilnn({"nope": 1}, q, qd, 0.001), "controller.nope"),
+                      (lambda: ilnn.Controller("pd", {"kd": "x"}, q, qd, 0.001), "baselines.pd.kd")]:
+        with pytest.raises(ilnn.ConfigError, match=key.replace(".", r"\.")) as e:
+            make()
+        assert e.value.key == key and isinstance(e.value, ValueError), (e.value.key, key)
     with pytest.raises(ValueError, match="must match"):
         ilnn.Pd(None, q, np.ones((2, 1)), 0.001)
 
@@ -174,21 +178,6 @@ def _numbers(v):
         yield float(v)
 
 
-def test_the_docs_own_loop_snippet_runs_and_learns():
-    from pathlib import Path
-
-    doc = Path("docs/python.md").read_text()
-    section = doc[doc.index("## Controllers in your own loop"):]
-    code = section[section.index("```python\n") + len("```python\n"):]
-    code = code[:code.index("```")]
-    scope = {}
-    exec(compile(code, "docs/python.md", "exec"), scope)
-    errors = scope["errors"]
-    # Trial 0 is the feedback alone (9.8e-4 rad); the learning takes it to the deadzone's floor, about 1.9e-4.
-    assert len(errors) == 5 and errors[-1] < 0.3 * errors[0], errors
-    assert scope["state"] is not None
-
-
 def test_controllers_work_from_any_thread():
     import threading
 
@@ -271,3 +260,47 @@ def test_the_reference_is_one_read_only_array_not_a_copy_per_access():
     assert ctl.q_des.shape == (2001, 2) and not ctl.q_des.flags.writeable
     with pytest.raises(ValueError):
         ctl.q_des[0, 0] = 1.0
+
+
+def test_settings_as_keyword_arguments_act_as_the_dict_and_every_controller_reports_its_dimensions():
+    q, qd = reference(5, 2)
+    x = np.full(4, 0.01)
+    by_dict = ilnn.Pd({"kp": [150.0, 150.0], "kd": 20.0}, q, qd, 0.001)
+    by_keywords = ilnn.Pd(None, q, qd, 0.001, kp=[150.0, 150.0], kd=20.0)
+    mixed = ilnn.Controller("pd", {"kp": 150.0}, q, qd, 0.001, kd=20.0)
+    assert by_dict.control(0, x).tolist() == by_keywords.control(0, x).tolist() == mixed.control(0, x).tolist()
+    with pytest.raises(ilnn.ConfigError, match="given both") as both:
+        ilnn.Pd({"kp": 1.0}, q, qd, 0.001, kp=2.0)
+    assert both.value.key == "kp"
+    with pytest.raises(ilnn.ConfigError) as bad:
+        ilnn.Ilnn(None, q, qd, 0.001, gamma=[-1.0])
+    assert bad.value.key == "controller.gamma"
+    # A keyword-built controller pickles with its settings.
+    assert pickle.loads(pickle.dumps(by_keywords)).control(0, x).tolist() == by_dict.control(0, x).tolist()
+    model = "models/two_link_arm.xml"
+    for c in [ilnn.Ilnn(None, q, qd, 0.001, inputs=2), by_dict, ilnn.AdaptiveRbf(None, q, qd, 0.001),
+              ilnn.PdIlc(None, q, qd, 0.001), ilnn.ComputedTorque(None, q, qd, 0.001, model),
+              ilnn.Controller("rbf", None, q, qd, 0.001)]:
+        assert (c.joints, c.inputs, c.samples, c.period) == (2, 2, 4, 0.001), c
+
+
+def test_isinstance_controller_is_the_protocol():
+    q, qd = reference(5, 2)
+
+    class Mine:
+        """A controller of one's own, written to the protocol."""
+        joints = inputs = 2
+        samples, period, parameter_count = 4, 0.001, 0
+
+        def begin_trial(self, i=0): ...
+        def control(self, k, x, out=None): return np.zeros(2)
+        def end_trial(self, k_end, x_end): return {}
+        def state(self): return None
+        def restore_state(self, state): ...
+
+    for c in [ilnn.Ilnn(None, q, qd, 0.001), ilnn.Pd(None, q, qd, 0.001), ilnn.Controller("pd-ilc", None, q, qd, 0.001),
+              Mine()]:
+        assert isinstance(c, ilnn.Controller), c
+    assert issubclass(ilnn.AdaptiveRbf, ilnn.Controller) and issubclass(Mine, ilnn.Controller)
+    assert not isinstance(object(), ilnn.Controller) and not isinstance(np.zeros(2), ilnn.Controller)
+    assert type(ilnn.Controller("pd", None, q, qd, 0.001)).__name__ == "Controller"

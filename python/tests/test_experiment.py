@@ -1,3 +1,4 @@
+import pickle
 import numpy as np
 import pytest
 
@@ -18,14 +19,21 @@ def test_an_experiment_runs_and_returns_numbers():
 def test_overrides_reach_the_settings_and_bad_keys_name_themselves():
     a = ilnn.Experiment.from_toml("examples/two_link.toml", overrides={"trials": 2, "controller.deadzone": [2e-4]})
     assert a.trials == 2
-    with pytest.raises(ValueError, match="controller.gamma"):
+    with pytest.raises(ilnn.ConfigError, match="controller.gamma") as one:
         ilnn.Experiment.from_toml("examples/two_link.toml", overrides={"controller.gamma": [-1.0]})
+    assert isinstance(one.value, ValueError) and one.value.key == "controller.gamma"
+    assert one.value.problems == [("controller.gamma", str(one.value))]
     # Every problem at once, each by its key, when the experiment is loaded.
-    with pytest.raises(ValueError, match=r"(?s)controller\.deadzone.*baselines\.pd\.kp"):
+    with pytest.raises(ilnn.ConfigError, match=r"(?s)controller\.deadzone.*baselines\.pd\.kp") as several:
         ilnn.Experiment.from_toml("examples/two_link.toml",
                                   overrides={"controller.deadzone": [-1.0], "baselines.pd.kp": [-1.0]})
-    with pytest.raises(ValueError, match="nope"):
+    assert several.value.key is None
+    assert [k for k, _ in several.value.problems] == ["controller.deadzone", "baselines.pd.kp"]
+    with pytest.raises(ilnn.ConfigError, match="nope") as unknown:
         ilnn.Experiment.from_toml("examples/two_link.toml", overrides={"plant.nope": 1})
+    assert unknown.value.key == "plant.nope", unknown.value.key
+    with pytest.raises(FileNotFoundError, match="no/such.toml"):
+        ilnn.Ilnn.from_experiment("no/such.toml")
     with pytest.raises(FileNotFoundError, match="no/such.toml"):
         ilnn.Experiment.from_toml("no/such.toml")
 
@@ -104,3 +112,23 @@ def test_experiments_and_results_pickle_and_copy():
         assert back.summary == r.summary and np.array_equal(back.errors, r.errors)
         assert np.array_equal(back.traces[0]["q"], r.traces[0]["q"]) and back.state == r.state
     assert np.array_equal(twin.run().errors, r.errors), "the copy runs the same experiment"
+
+
+def test_an_experiment_from_a_dict_runs_as_its_file_does():
+    try:
+        import tomllib
+    except ImportError:  # CPython 3.10: pytest's own TOML reader
+        import tomli as tomllib
+
+    with open("examples/two_link.toml", "rb") as f:
+        config = tomllib.load(f)
+    # The file's relative paths resolve against its folder; the dict's against `base`.
+    a = ilnn.Experiment.from_dict(config, base="examples", overrides={"trials": 3})
+    b = ilnn.Experiment.from_toml("examples/two_link.toml", overrides={"trials": 3})
+    assert a.run().errors.tolist() == b.run().errors.tolist()
+    assert repr(a) == "Experiment(<dict>, base='examples', trials=3)"
+    assert pickle.loads(pickle.dumps(a)).run().errors.tolist() == b.run().errors.tolist()
+    config["controller"] = {"gamma": [-1.0]}
+    with pytest.raises(ilnn.ConfigError) as e:
+        ilnn.Experiment.from_dict(config, base="examples")
+    assert e.value.key == "controller.gamma"

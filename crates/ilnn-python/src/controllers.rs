@@ -12,8 +12,10 @@ use pyo3::exceptions::{PyFloatingPointError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
-use crate::convert::{from_json, matrix, plain, value_error, values, vector};
-use crate::held::{PyLearned, Recipe, Registered, Shared, obj, opt};
+use crate::convert::{
+    core_error, experiment_error, experiment_file, from_json, matrix, plain, value_error, values, vector, with_keywords,
+};
+use crate::held::{PyLearned, Recipe, Registered, Shared, Sizes, obj, opt};
 use ilnn_experiment::Registry;
 
 /// A reference from `q_des` and `qd_des` arrays of shape `(N + 1, joints)` at `period` s.
@@ -80,13 +82,13 @@ macro_rules! stepped {
                 x: &Bound<'py, PyAny>,
                 out: Option<&Bound<'py, PyArray1<f64>>>,
             ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-                if k >= self.samples {
+                if k >= self.sizes.samples {
                     return Err(PyValueError::new_err(format!(
                         "sample k = {k} is past the reference's last control sample {}",
-                        self.samples - 1
+                        self.sizes.samples - 1
                     )));
                 }
-                let x = finite(values(vector(x, "x", self.state_dim)?), "x")?;
+                let x = finite(values(vector(x, "x", 2 * self.sizes.joints)?), "x")?;
                 // `out` is checked before anything runs: a read-only array (over `bytes`, or with
                 // `flags.writeable = False`) is refused, never written.
                 let target = match out {
@@ -107,7 +109,7 @@ macro_rules! stepped {
 
             /// Finish the trial with the last measured sample `k_end` and its state; the trial's notes.
             fn end_trial(&mut self, py: Python<'_>, k_end: usize, x_end: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
-                let x = finite(values(vector(x_end, "x_end", self.state_dim)?), "x_end")?;
+                let x = finite(values(vector(x_end, "x_end", 2 * self.sizes.joints)?), "x_end")?;
                 let notes = self.inner.get().end_trial(k_end, x).map_err(runtime_error)?;
                 from_json(py, &serde_json::to_string(&notes).map_err(runtime_error)?)
             }
@@ -131,6 +133,30 @@ macro_rules! stepped {
                 self.inner.with(|c| c.parameter_count())
             }
 
+            /// Tracked joints: the state `x = [q, qd]` has twice as many values.
+            #[getter]
+            fn joints(&self) -> usize {
+                self.sizes.joints
+            }
+
+            /// Inputs: the length of `u`.
+            #[getter]
+            fn inputs(&self) -> usize {
+                self.sizes.inputs
+            }
+
+            /// Control samples per trial `N` (`control` takes `k` in `0..N`).
+            #[getter]
+            fn samples(&self) -> usize {
+                self.sizes.samples
+            }
+
+            /// Sample period `T`, s.
+            #[getter]
+            fn period(&self) -> f64 {
+                self.sizes.period
+            }
+
             /// Pickling and copying: made again from its arguments, its learned state restored.
             fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
                 let py = slf.py();
@@ -149,8 +175,8 @@ macro_rules! stepped {
                     "{class}('{}', inputs={}, states={}, samples={}, parameters={})",
                     me.inner.with(|c| c.name().to_string()),
                     me.u.len(),
-                    me.state_dim,
-                    me.samples,
+                    2 * me.sizes.joints,
+                    me.sizes.samples,
                     me.inner.with(|c| c.parameter_count())
                 ))
             }
@@ -163,8 +189,7 @@ macro_rules! stepped {
 pub struct Ilnn {
     inner: Shared<CoreIlnn>,
     u: Vec<f64>,
-    samples: usize,
-    state_dim: usize,
+    sizes: Sizes,
     reference: Reference,
     x0: Vec<f64>,
     recipe: Recipe,
@@ -193,14 +218,12 @@ impl Ilnn {
     }
 
     fn wrap(inner: CoreIlnn, reference: Reference, inputs: usize, x0: Vec<f64>, recipe: Recipe) -> Self {
-        let state_dim = 2 * reference.tracked;
         Self {
             recipe,
             arrays: std::sync::OnceLock::new(),
             inner: Shared::new(inner),
             u: vec![0.0; inputs],
-            samples: reference.intervals(),
-            state_dim,
+            sizes: Sizes::of(&reference, inputs),
             reference,
             x0,
         }
@@ -213,7 +236,7 @@ impl Ilnn {
     /// `q_des`, `qd_des` (float64, shape `(N + 1, joints)`) at `period` s, with `inputs` inputs (default: one
     /// per joint).
     #[new]
-    #[pyo3(signature = (settings, q_des, qd_des, period, inputs = None))]
+    #[pyo3(signature = (settings, q_des, qd_des, period, inputs = None, **keywords))]
     fn new(
         py: Python<'_>,
         settings: Option<&Bound<'_, PyAny>>,
@@ -221,13 +244,16 @@ impl Ilnn {
         qd_des: &Bound<'_, PyAny>,
         period: f64,
         inputs: Option<usize>,
+        keywords: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
+        let settings = with_keywords(py, settings, keywords)?;
+        let settings = settings.as_ref();
         let r = reference(q_des, qd_des, period)?;
         let cfg: IlnnConfig = crate::convert::settings(py, settings, "controller")?;
         let m = inputs.unwrap_or(r.tracked);
-        let s = cfg.validate(r.tracked, m).map_err(value_error)?;
-        s.check_against(&r, 2 * r.tracked).map_err(value_error)?;
-        let inner = CoreIlnn::new(s, &r).map_err(value_error)?;
+        let s = cfg.validate(r.tracked, m).map_err(core_error)?;
+        s.check_against(&r, 2 * r.tracked).map_err(core_error)?;
+        let inner = CoreIlnn::new(s, &r).map_err(core_error)?;
         let mut x0 = vec![0.0; 2 * r.tracked];
         r.state_at(0, &mut x0);
         let args = vec![opt(py, settings), q_des.clone(), qd_des.clone(), obj(py, period)?];
@@ -247,8 +273,9 @@ impl Ilnn {
     ) -> PyResult<Self> {
         let factory = py.get_type::<Self>().getattr("from_experiment")?;
         let recipe = Recipe::of(py, factory, vec![obj(py, &path)?, opt(py, overrides.map(|d| d.as_any()))], &[])?;
+        experiment_file(&path)?;
         let sets = crate::convert::overrides(overrides)?;
-        let le = ilnn_experiment::LoadedExperiment::read_with(&path, &sets).map_err(value_error)?;
+        let le = ilnn_experiment::LoadedExperiment::read_with(&path, &sets).map_err(experiment_error)?;
         if le.exp.task.is_some() {
             return Err(PyValueError::new_err("from_experiment drives joint-space experiments; this one has [task]"));
         }
@@ -259,7 +286,7 @@ impl Ilnn {
                 let (inner, _) = ilnn_experiment::plumbing::build_ilnn(&le, &mut setup)?;
                 Ok::<_, ilnn_experiment::ExperimentError>((inner, setup))
             })
-            .map_err(value_error)?;
+            .map_err(experiment_error)?;
         let m = setup.plant.input_dim();
         Ok(Self::wrap(inner, setup.reference, m, setup.x0, recipe))
     }
@@ -276,7 +303,7 @@ impl Ilnn {
         state: &Bound<'_, PyAny>,
         inputs: Option<usize>,
     ) -> PyResult<Self> {
-        let mut c = Self::new(py, settings, q_des, qd_des, period, inputs)?;
+        let mut c = Self::new(py, settings, q_des, qd_des, period, inputs, None)?;
         let st: IlnnState = plain(py, state, "state")?;
         c.inner.get().restore_state(st).map_err(value_error)?;
         Ok(c)
@@ -300,18 +327,6 @@ impl Ilnn {
     fn x0<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_slice(py, &self.x0)
     }
-
-    /// Control samples per trial `N`.
-    #[getter]
-    fn samples(&self) -> usize {
-        self.samples
-    }
-
-    /// Sample period `T`, s.
-    #[getter]
-    fn period(&self) -> f64 {
-        self.reference.period
-    }
 }
 
 stepped!(Ilnn, CoreIlnn);
@@ -325,8 +340,7 @@ macro_rules! baseline_class {
             recipe: Recipe,
             inner: Shared<$inner>,
             u: Vec<f64>,
-            samples: usize,
-            state_dim: usize,
+            sizes: Sizes,
         }
 
         #[pymethods]
@@ -334,27 +348,30 @@ macro_rules! baseline_class {
             /// Built from `settings` (the experiment file's section as a dict; `None`: every default) for the
             /// reference `q_des`, `qd_des` (float64, shape `(N + 1, joints)`) at `period` s.
             #[new]
+            #[pyo3(signature = (settings, q_des, qd_des, period, **keywords))]
             fn new(
                 py: Python<'_>,
                 settings: Option<&Bound<'_, PyAny>>,
                 q_des: &Bound<'_, PyAny>,
                 qd_des: &Bound<'_, PyAny>,
                 period: f64,
+                keywords: Option<&Bound<'_, PyDict>>,
             ) -> PyResult<Self> {
+                let settings = with_keywords(py, settings, keywords)?;
+                let settings = settings.as_ref();
                 let r = reference(q_des, qd_des, period)?;
                 let cfg: $config = crate::convert::settings(py, settings, $section)?;
-                let checked = <$inner as Baseline>::check(&cfg, &r).map_err(value_error)?;
+                let checked = <$inner as Baseline>::check(&cfg, &r).map_err(|e| core_error(e.into()))?;
                 let inner = <$inner as Baseline>::build(checked, &r, &mut || {
                     Err(ilnn_core::CoreError::State("this baseline needs no model".into()))
                 })
-                .map_err(value_error)?;
+                .map_err(core_error)?;
                 let args = vec![opt(py, settings), q_des.clone(), qd_des.clone(), obj(py, period)?];
                 Ok(Self {
                     recipe: Recipe::of(py, py.get_type::<Self>().into_any(), args, &[])?,
                     inner: Shared::new(inner),
                     u: vec![0.0; r.tracked],
-                    samples: r.intervals(),
-                    state_dim: 2 * r.tracked,
+                    sizes: Sizes::of(&r, r.tracked),
                 })
             }
 
@@ -369,7 +386,7 @@ macro_rules! baseline_class {
                 period: f64,
                 state: &Bound<'_, PyAny>,
             ) -> PyResult<Self> {
-                let mut c = Self::new(py, settings, q_des, qd_des, period)?;
+                let mut c = Self::new(py, settings, q_des, qd_des, period, None)?;
                 let s: <$inner as Learner>::State = plain(py, state, "state")?;
                 c.inner.get().restore_state(s).map_err(value_error)?;
                 Ok(c)
@@ -390,8 +407,7 @@ pub struct ComputedTorque {
     recipe: Recipe,
     inner: Shared<CoreCt>,
     u: Vec<f64>,
-    samples: usize,
-    state_dim: usize,
+    sizes: Sizes,
 }
 
 #[pymethods]
@@ -399,7 +415,8 @@ impl ComputedTorque {
     /// Built from `settings` (`[baselines.ct]` as a dict; `None`: every default) for the reference at
     /// `period` s, around the MuJoCo model `model` (its controlled joints: `joints`, default every motor's).
     #[new]
-    #[pyo3(signature = (settings, q_des, qd_des, period, model, joints = None))]
+    #[pyo3(signature = (settings, q_des, qd_des, period, model, joints = None, **keywords))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
         settings: Option<&Bound<'_, PyAny>>,
@@ -408,20 +425,17 @@ impl ComputedTorque {
         period: f64,
         model: &str,
         joints: Option<Vec<String>>,
+        keywords: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
+        let settings = with_keywords(py, settings, keywords)?;
+        let settings = settings.as_ref();
         let r = reference(q_des, qd_des, period)?;
         let cfg: ComputedTorqueConfig = crate::convert::settings(py, settings, "baselines.ct")?;
         let args = vec![opt(py, settings), q_des.clone(), qd_des.clone(), obj(py, period)?, obj(py, model)?];
         let recipe = Recipe::of(py, py.get_type::<Self>().into_any(), args, &[("joints", obj(py, joints.clone())?)])?;
         let plant = exact_model(model, joints).map_err(value_error)?;
-        let inner = CoreCt::new(&cfg, &r, Box::new(plant)).map_err(value_error)?;
-        Ok(Self {
-            recipe,
-            inner: Shared::new(inner),
-            u: vec![0.0; r.tracked],
-            samples: r.intervals(),
-            state_dim: 2 * r.tracked,
-        })
+        let inner = CoreCt::new(&cfg, &r, Box::new(plant)).map_err(core_error)?;
+        Ok(Self { recipe, inner: Shared::new(inner), u: vec![0.0; r.tracked], sizes: Sizes::of(&r, r.tracked) })
     }
 }
 
@@ -431,20 +445,20 @@ stepped!(ComputedTorque, CoreCt);
 /// q_des, qd_des, period, model=None, joints=None)`. `settings` is its section as a dict (`[controller]` for
 /// the ILNN, `[baselines.<section>]` for a baseline; `None`: every default), used as given (nothing is derived
 /// from a plant); `model` (an MJCF or URDF file, its controlled joints `joints`) is the exact model a
-/// model-based controller needs.
-#[pyclass(name = "Controller", module = "ilnn")]
+/// model-based controller needs; settings may also be given as keyword arguments. (`ilnn.Controller` is the
+/// Python class in front of this one: it builds one, and `isinstance` checks the per-sample protocol.)
+#[pyclass(name = "Controller", module = "ilnn._ilnn")]
 pub struct RegisteredController {
     recipe: Recipe,
     inner: Shared<Registered>,
     u: Vec<f64>,
-    samples: usize,
-    state_dim: usize,
+    sizes: Sizes,
 }
 
 #[pymethods]
 impl RegisteredController {
     #[new]
-    #[pyo3(signature = (name, settings, q_des, qd_des, period, model = None, joints = None))]
+    #[pyo3(signature = (name, settings, q_des, qd_des, period, model = None, joints = None, **keywords))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -455,7 +469,10 @@ impl RegisteredController {
         period: f64,
         model: Option<String>,
         joints: Option<Vec<String>>,
+        keywords: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
+        let settings = with_keywords(py, settings, keywords)?;
+        let settings = settings.as_ref();
         let registry = Registry::builtin();
         let kind = registry.parse(name).map_err(PyValueError::new_err)?;
         let entry = registry.get(kind).expect("a parsed name has an entry");
@@ -471,13 +488,12 @@ impl RegisteredController {
             let plant = exact_model(path, joints.clone()).map_err(|e| ilnn_core::CoreError::State(e.to_string()))?;
             Ok(Box::new(plant))
         };
-        let inner = entry.build_standalone(settings.as_ref(), &r, &mut exact).map_err(value_error)?;
+        let inner = entry.build_standalone(settings.as_ref(), &r, &mut exact).map_err(core_error)?;
         Ok(Self {
             recipe,
             inner: Shared::new(Registered(inner)),
             u: vec![0.0; r.tracked],
-            samples: r.intervals(),
-            state_dim: 2 * r.tracked,
+            sizes: Sizes::of(&r, r.tracked),
         })
     }
 

@@ -1,11 +1,85 @@
 //! Python values to and from the crates' data: settings dicts (through JSON, the error naming the key),
 //! `--set`-style overrides, float64 arrays with their shapes checked.
 
+use ilnn_experiment::InputKind;
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
-use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::exceptions::{PyFileExistsError, PyFileNotFoundError, PyOSError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use serde::de::DeserializeOwned;
+
+pyo3::create_exception!(
+    ilnn,
+    ConfigError,
+    PyValueError,
+    "A setting, an override or an experiment file that is not valid (a `ValueError`). `key` is the dotted \
+     key at fault (`controller.deadzone`), or None when no one key is; `problems` lists every problem found \
+     as `(key, message)` pairs."
+);
+
+/// `ConfigError` with `message`, its `key` and its `problems` (`(key, message)` pairs; this one alone when
+/// empty).
+pub fn config_error(key: Option<&str>, message: &str, problems: &[(Option<String>, String)]) -> PyErr {
+    Python::attach(|py| {
+        let e = ConfigError::new_err(message.to_string());
+        let listed: Vec<(Option<String>, String)> =
+            if problems.is_empty() { vec![(key.map(str::to_string), message.to_string())] } else { problems.to_vec() };
+        let value = e.value(py);
+        if value.setattr("key", key).and_then(|_| value.setattr("problems", listed)).is_err() {
+            return PyValueError::new_err(message.to_string());
+        }
+        e
+    })
+}
+
+/// `FileNotFoundError` unless `path` is a file.
+pub fn experiment_file(path: &std::path::Path) -> PyResult<()> {
+    if path.is_file() {
+        return Ok(());
+    }
+    Err(PyFileNotFoundError::new_err(format!("no experiment file `{}`", path.display())))
+}
+
+/// An experiment error as the Python exception for it: an output folder that exists `FileExistsError`, other
+/// bad input `ConfigError` with its key, a failure to write or a folder in use `OSError`; the command line's
+/// flags named as this API's arguments.
+pub fn experiment_error(e: ilnn_experiment::ExperimentError) -> PyErr {
+    let text = python_terms(&e.to_string());
+    match e.input().map(|i| i.kind) {
+        Some(InputKind::Folder) if text.contains("exists") || text.contains("is not empty") => {
+            PyFileExistsError::new_err(text)
+        }
+        Some(_) => config_error(e.key(), &text, &[]),
+        None => PyOSError::new_err(text),
+    }
+}
+
+/// Every problem `ilnn validate` found, as one `ConfigError` (one problem: its own exception) whose
+/// `problems` name each key.
+pub fn experiment_problems(problems: Vec<ilnn_experiment::ExperimentError>) -> PyErr {
+    if problems.len() == 1 {
+        return experiment_error(problems.into_iter().next().expect("one problem"));
+    }
+    let listed: Vec<(Option<String>, String)> =
+        problems.iter().map(|p| (p.key().map(str::to_string), python_terms(&p.to_string()))).collect();
+    let text: Vec<&str> = listed.iter().map(|(_, m)| m.as_str()).collect();
+    config_error(None, &text.join("\n"), &listed)
+}
+
+/// A message of the command line in this API's terms: `--force` is `force=True`, `--set` is `overrides`.
+fn python_terms(text: &str) -> String {
+    text.replace("pass --force", "pass force=True")
+        .replace("--set ", "overrides ")
+        .replace("(with --set)", "(with overrides)")
+}
+
+/// A core error as `ConfigError` when a setting is at fault (with its key), else `ValueError`.
+pub fn core_error(e: ilnn_core::CoreError) -> PyErr {
+    match e.key() {
+        Some(key) => config_error(Some(key), &e.to_string(), &[]),
+        None => PyValueError::new_err(e.to_string()),
+    }
+}
 
 /// `ValueError` with the message of `e`.
 pub fn value_error(e: impl std::fmt::Display) -> PyErr {
@@ -25,6 +99,33 @@ pub fn settings<T: DeserializeOwned + Default>(
     }
 }
 
+/// `settings` with the keyword arguments `kwargs` added (`Pd(None, q_des, qd_des, T, kp=150)`): a new dict,
+/// or `settings` itself when there are none. A key given both ways is a `ConfigError`.
+pub fn with_keywords<'py>(
+    py: Python<'py>,
+    settings: Option<&Bound<'py, PyAny>>,
+    kwargs: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Option<Bound<'py, PyAny>>> {
+    let settings = settings.filter(|s| !s.is_none());
+    let Some(kwargs) = kwargs.filter(|k| !k.is_empty()) else { return Ok(settings.cloned()) };
+    let merged = PyDict::new(py);
+    if let Some(s) = settings {
+        let d = s.cast::<PyDict>().map_err(|_| {
+            PyTypeError::new_err("`settings` must be a dict (or None) when settings are given as keywords too")
+        })?;
+        merged.update(d.as_mapping())?;
+    }
+    for (k, v) in kwargs.iter() {
+        if merged.contains(&k)? {
+            let key = k.to_string();
+            let text = format!("`{key}` is given both in `settings` and as a keyword argument; give it once");
+            return Err(config_error(Some(&key), &text, &[]));
+        }
+        merged.set_item(k, v)?;
+    }
+    Ok(Some(merged.into_any()))
+}
+
 /// Plain data (dicts, lists, numbers) as `T`, the error naming the key under `prefix`.
 pub fn plain<T: DeserializeOwned>(py: Python<'_>, d: &Bound<'_, PyAny>, prefix: &str) -> PyResult<T> {
     // numpy arrays and numpy scalars are written through their `tolist()`.
@@ -39,8 +140,16 @@ pub fn plain<T: DeserializeOwned>(py: Python<'_>, d: &Bound<'_, PyAny>, prefix: 
     serde_path_to_error::deserialize(&mut de).map_err(|e| {
         let path = e.path().to_string();
         let key = if path == "." { prefix.to_string() } else { format!("{prefix}.{path}") };
-        PyValueError::new_err(format!("invalid `{key}`: {}", e.inner()))
+        config_error(Some(&key), &format!("invalid `{key}`: {}", e.inner()), &[])
     })
+}
+
+/// A dict of an experiment file's tables as the TOML text of that file.
+pub fn toml_text(config: &Bound<'_, PyDict>) -> PyResult<String> {
+    match toml_value(config.as_any())? {
+        toml::Value::Table(t) => toml::to_string(&t).map_err(|e| PyTypeError::new_err(format!("`config`: {e}"))),
+        _ => unreachable!("a dict is a table"),
+    }
 }
 
 /// A Python value as TOML text (numbers, booleans, strings, lists, dicts as inline tables).

@@ -7,26 +7,11 @@ use numpy::{PyArray1, PyArrayMethods};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use ilnn_experiment::InputKind;
-use pyo3::exceptions::{PyFileExistsError, PyFileNotFoundError, PyOSError, PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
-use crate::convert::from_json;
-
-/// An experiment error as the Python exception for it: an output folder that exists `FileExistsError`, other
-/// bad input `ValueError`, a failure to write `OSError`; the command line's flags named as this API's
-/// arguments.
-fn error(e: ilnn_experiment::ExperimentError) -> PyErr {
-    let text = e.to_string().replace("pass --force", "pass force=True").replace("--set ", "overrides ");
-    match e.input().map(|i| i.kind) {
-        Some(InputKind::Folder) if text.contains("exists") || text.contains("is not empty") => {
-            PyFileExistsError::new_err(text)
-        }
-        Some(_) => PyValueError::new_err(text),
-        None => PyOSError::new_err(text),
-    }
-}
+use crate::convert::{experiment_error as error, experiment_file, experiment_problems, from_json};
 
 /// A stop flag of its own for one run (a few bytes that live as long as the process: the library's stop
 /// flag is `&'static`).
@@ -59,13 +44,44 @@ pub(crate) fn interruptible<T: Send>(
     })
 }
 
+/// Where an experiment came from, to load it again when it is pickled or copied.
+enum Source {
+    /// An experiment file.
+    File(PathBuf),
+    /// A dict of the file's tables (a deep copy) and the folder its relative paths resolve against.
+    Dict { config: Py<PyAny>, base: PathBuf },
+}
+
 /// An experiment file, loaded and checked.
 #[pyclass(module = "ilnn")]
 pub struct Experiment {
     inner: ilnn_experiment::Experiment,
-    path: PathBuf,
+    source: Source,
     /// The overrides it was loaded with (a deep copy, or `None`), for pickling.
     overrides: Py<PyAny>,
+}
+
+/// A deep copy of `value` (`None` stays `None`).
+fn deep_copy(py: Python<'_>, value: Option<&Bound<'_, PyAny>>) -> PyResult<Py<PyAny>> {
+    match value {
+        Some(v) => Ok(py.import("copy")?.call_method1("deepcopy", (v,))?.unbind()),
+        None => Ok(py.None()),
+    }
+}
+
+impl Experiment {
+    /// `loaded` with `allow_unstable`, checked now for every problem `ilnn validate` finds (not at `run()`).
+    fn checked(
+        py: Python<'_>,
+        loaded: ilnn_experiment::Experiment,
+        allow_unstable: bool,
+        source: Source,
+        overrides: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let inner = loaded.allow_unstable(allow_unstable);
+        ilnn_experiment::validate(inner.loaded()).map_err(experiment_problems)?;
+        Ok(Self { inner, source, overrides: deep_copy(py, overrides.map(|d| d.as_any()))? })
+    }
 }
 
 #[pymethods]
@@ -73,7 +89,8 @@ impl Experiment {
     /// Load an experiment file (TOML; docs/config.md) with `overrides` as `ilnn run --set` gives them
     /// (`{"trials": 5, "controller.gamma": [100.0]}`).
     /// `path` is a `str` or a `pathlib.Path`; a missing file raises `FileNotFoundError`, bad input
-    /// `ValueError` naming the key (every problem `ilnn validate` finds, checked here, not at `run()`). `allow_unstable` runs given gains that break the sample-rate margin.
+    /// `ilnn.ConfigError` naming the key (every problem `ilnn validate` finds, checked here, not at `run()`).
+    /// `allow_unstable` runs given gains that break the sample-rate margin.
     #[staticmethod]
     #[pyo3(signature = (path, overrides = None, allow_unstable = false))]
     fn from_toml(
@@ -82,40 +99,57 @@ impl Experiment {
         overrides: Option<&Bound<'_, PyDict>>,
         allow_unstable: bool,
     ) -> PyResult<Self> {
-        if !path.is_file() {
-            return Err(PyFileNotFoundError::new_err(format!("no experiment file `{}`", path.display())));
-        }
+        experiment_file(&path)?;
         let sets = crate::convert::overrides(overrides)?;
-        let inner =
-            ilnn_experiment::Experiment::from_file_with(&path, &sets).map_err(error)?.allow_unstable(allow_unstable);
-        // Every problem now, as `ilnn validate` finds them, not at `run()`.
-        if let Err(problems) = ilnn_experiment::validate(inner.loaded()) {
-            let lines: Vec<String> = problems.iter().map(|p| p.to_string()).collect();
-            return Err(match problems.into_iter().next() {
-                Some(first) if lines.len() == 1 => error(first),
-                _ => PyValueError::new_err(lines.join("\n")),
-            });
-        }
-        let overrides = match overrides {
-            Some(d) => py.import("copy")?.call_method1("deepcopy", (d,))?.unbind(),
-            None => py.None(),
-        };
-        Ok(Self { inner, path, overrides })
+        let loaded = ilnn_experiment::Experiment::from_file_with(&path, &sets).map_err(error)?;
+        Self::checked(py, loaded, allow_unstable, Source::File(path), overrides)
+    }
+
+    /// An experiment from `config`, a dict of the experiment file's tables
+    /// (`{"plant": {"model": "models/two_link_arm.xml"}, "reference": {...}}`), read as `from_toml` reads a
+    /// file, with the same `overrides` and `allow_unstable`; its relative paths resolve against `base` (a
+    /// folder; default: the working folder).
+    #[staticmethod]
+    #[pyo3(signature = (config, base = None, overrides = None, allow_unstable = false))]
+    fn from_dict(
+        py: Python<'_>,
+        config: &Bound<'_, PyDict>,
+        base: Option<PathBuf>,
+        overrides: Option<&Bound<'_, PyDict>>,
+        allow_unstable: bool,
+    ) -> PyResult<Self> {
+        let base = base.unwrap_or_else(|| PathBuf::from("."));
+        let text = crate::convert::toml_text(config)?;
+        let sets = crate::convert::overrides(overrides)?;
+        let shown = std::path::Path::new("(the dict)");
+        let le = ilnn_experiment::LoadedExperiment::from_text(shown, &base, &text, &sets).map_err(error)?;
+        let source = Source::Dict { config: deep_copy(py, Some(config.as_any()))?, base };
+        Self::checked(py, ilnn_experiment::Experiment::from_loaded(le), allow_unstable, source, overrides)
     }
 
     fn __repr__(&self) -> String {
-        format!("Experiment('{}', trials={})", self.path.display(), self.inner.config().trials)
+        let trials = self.inner.config().trials;
+        match &self.source {
+            Source::File(path) => format!("Experiment('{}', trials={trials})", path.display()),
+            Source::Dict { base, .. } => format!("Experiment(<dict>, base='{}', trials={trials})", base.display()),
+        }
     }
 
-    /// Pickling and copying: loaded again from its file, with the same overrides.
+    /// Pickling and copying: loaded again from its file or its dict, with the same overrides.
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        use pyo3::IntoPyObjectExt;
         let py = slf.py();
         let me = slf.borrow();
-        let factory = py.get_type::<Self>().getattr("from_toml")?;
-        let path = pyo3::IntoPyObjectExt::into_bound_py_any(&me.path, py)?;
-        let allow = pyo3::IntoPyObjectExt::into_bound_py_any(me.inner.loaded().allow_unstable, py)?;
-        let args = PyTuple::new(py, [path, me.overrides.bind(py).clone(), allow])?;
-        PyTuple::new(py, [factory, args.into_any()])
+        let allow = me.inner.loaded().allow_unstable.into_bound_py_any(py)?;
+        let overrides = me.overrides.bind(py).clone();
+        let (factory, args) = match &me.source {
+            Source::File(path) => ("from_toml", vec![path.into_bound_py_any(py)?, overrides, allow]),
+            Source::Dict { config, base } => {
+                ("from_dict", vec![config.bind(py).clone(), base.into_bound_py_any(py)?, overrides, allow])
+            }
+        };
+        let factory = py.get_type::<Self>().getattr(factory)?;
+        PyTuple::new(py, [factory, PyTuple::new(py, args)?.into_any()])
     }
 
     /// Run the ILNN through every trial; with `out`, save every output as `ilnn run --out` does (an existing

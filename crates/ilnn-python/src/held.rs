@@ -132,3 +132,23 @@ impl Controller for Registered {
         self.0.parameter_count()
     }
 }
+
+/// The dimensions every controller class reports: the reference's samples and period, the tracked joints and
+/// the inputs.
+pub(crate) struct Sizes {
+    /// Control samples per trial `N`.
+    pub samples: usize,
+    /// Sample period `T`, s.
+    pub period: f64,
+    /// Tracked joints.
+    pub joints: usize,
+    /// Inputs (the length of `u`).
+    pub inputs: usize,
+}
+
+impl Sizes {
+    /// The sizes of a controller of `inputs` inputs on `reference`.
+    pub fn of(reference: &ilnn_core::Reference, inputs: usize) -> Self {
+        Self { samples: reference.intervals(), period: reference.period, joints: reference.tracked, inputs }
+    }
+}

@@ -9,7 +9,7 @@ typed classes. See docs/python.md.
 import ctypes
 import importlib.util
 import os
-from typing import Any, Optional, Protocol
+from typing import Any, Optional, Protocol, runtime_checkable
 
 import numpy as np
 import numpy.typing as npt
@@ -45,7 +45,7 @@ _load_mujoco()
 from ._ilnn import (  # noqa: E402  (the library above must be loaded first)
     AdaptiveRbf,
     ComputedTorque,
-    Controller,
+    ConfigError,
     Experiment,
     Ilnn,
     Pd,
@@ -54,11 +54,14 @@ from ._ilnn import (  # noqa: E402  (the library above must be loaded first)
     __version__,
     controllers,
 )
+from ._ilnn import Controller as _Registered  # noqa: E402
+from ._motors import JointMotors  # noqa: E402
 
 #: The arrays the controllers take and give: float64 numpy arrays.
 Array = npt.NDArray[np.float64]
 
 
+@runtime_checkable
 class _Stepped(Protocol):
     """The per-sample protocol every controller shares (each controller class has these methods)."""
 
@@ -81,6 +84,70 @@ class _Stepped(Protocol):
     def parameter_count(self) -> int:
         """Learned parameters."""
 
+    @property
+    def joints(self) -> int:
+        """Tracked joints: the state `x = [q, qd]` has twice as many values."""
+
+    @property
+    def inputs(self) -> int:
+        """Inputs: the length of `u`."""
+
+    @property
+    def samples(self) -> int:
+        """Control samples per trial `N` (`control` takes `k` in `0..N`)."""
+
+    @property
+    def period(self) -> float:
+        """Sample period `T`, s."""
+
+
+#: What `isinstance(obj, ilnn.Controller)` checks: the per-sample protocol and the dimensions.
+_PROTOCOL = ("begin_trial", "control", "end_trial", "state", "restore_state")
+_DIMENSIONS = ("parameter_count", "joints", "inputs", "samples", "period")
+
+
+class _ControllerType(type):
+    """The metaclass of `Controller`: `isinstance` and `issubclass` check the protocol."""
+
+    def __instancecheck__(cls, obj: Any) -> bool:
+        return all(callable(getattr(obj, m, None)) for m in _PROTOCOL) and all(
+            hasattr(obj, d) for d in _DIMENSIONS
+        )
+
+    def __subclasscheck__(cls, sub: type) -> bool:
+        return all(callable(getattr(sub, m, None)) for m in _PROTOCOL) and all(hasattr(sub, d) for d in _DIMENSIONS)
+
+
+class Controller(metaclass=_ControllerType):
+    """Any controller of the registry by its name, and the protocol every controller keeps.
+
+    `Controller(name, settings, q_des, qd_des, period, model=None, joints=None, **settings)` builds the
+    controller `name` of `ilnn.controllers()`: `settings` is its section as a dict (`[controller]` for the
+    ILNN, `[baselines.<section>]` for a baseline; `None`: every default), used as given; `model` (an MJCF or
+    URDF file, its controlled joints `joints`) is the exact model a model-based controller needs.
+
+    `isinstance(obj, ilnn.Controller)` is true of every object with the per-sample protocol (`begin_trial`,
+    `control`, `end_trial`, `state`, `restore_state`) and the dimensions (`parameter_count`, `joints`,
+    `inputs`, `samples`, `period`): every built-in class, and a controller of your own written to it.
+    """
+
+    def __new__(cls, name: str, settings: Optional[dict], q_des: Any, qd_des: Any, period: float,
+                model: Optional[str] = None, joints: Optional[list] = None, **keywords: Any) -> Any:
+        """The registry's controller `name` (an `ilnn._ilnn.Controller`), built from its settings."""
+        return _Registered(name, settings, q_des, qd_des, period, model=model, joints=joints, **keywords)
+
+    begin_trial = _Stepped.begin_trial
+    control = _Stepped.control
+    end_trial = _Stepped.end_trial
+    state = _Stepped.state
+    restore_state = _Stepped.restore_state
+    parameter_count = _Stepped.parameter_count
+    joints = _Stepped.joints
+    inputs = _Stepped.inputs
+    samples = _Stepped.samples
+    period = _Stepped.period
+    name = _Registered.name
+
 
 def _restore(factory: Any, args: tuple, kwargs: dict, state: Any) -> Any:
     """A controller made again for `pickle` and `copy`: `factory(*args, **kwargs)`, its learned state restored."""
@@ -94,9 +161,11 @@ __all__ = [
     "Array",
     "AdaptiveRbf",
     "ComputedTorque",
+    "ConfigError",
     "Controller",
     "Experiment",
     "Ilnn",
+    "JointMotors",
     "Pd",
     "PdIlc",
     "RunResult",

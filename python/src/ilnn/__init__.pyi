@@ -1,18 +1,40 @@
 """Iterative learning neural network control of MuJoCo arms, from Python (docs/python.md)."""
 
 from os import PathLike
-from typing import Any, Optional, Union
+from typing import Any, Optional, Protocol, Union, final
 
 import numpy as np
 import numpy.typing as npt
 
 __version__: str
 
+__all__ = [
+    "Array",
+    "AdaptiveRbf",
+    "ComputedTorque",
+    "ConfigError",
+    "Controller",
+    "Experiment",
+    "Ilnn",
+    "JointMotors",
+    "Pd",
+    "PdIlc",
+    "RunResult",
+    "__version__",
+    "controllers",
+]
+
 Array = npt.NDArray[np.float64]
+
+class ConfigError(ValueError):
+    """A setting, an override or an experiment file that is not valid: `key` names the key at fault."""
+    key: Optional[str]
+    problems: list[tuple[Optional[str], str]]
 
 def controllers() -> list[dict[str, Any]]:
     """The registry's controllers in a comparison's default order: `name`, `section`, `summary`, `task_space`."""
 
+@final
 class Experiment:
     """An experiment file (TOML, docs/config.md), loaded and checked."""
 
@@ -20,8 +42,13 @@ class Experiment:
     def from_toml(path: Union[str, PathLike[str]], overrides: Optional[dict[str, Any]] = None,
                   allow_unstable: bool = False) -> "Experiment":
         """Load `path` with `overrides` as `ilnn run --set` gives them (`{"trials": 5, "controller.gamma": [100.0]}`).
-        A missing file raises `FileNotFoundError`, bad input `ValueError` naming the file and the key;
+        A missing file raises `FileNotFoundError`, bad input `ConfigError` naming the file and the key;
         `allow_unstable` runs given gains that break the sample-rate margin."""
+    @staticmethod
+    def from_dict(config: dict[str, Any], base: Optional[Union[str, PathLike[str]]] = None,
+                  overrides: Optional[dict[str, Any]] = None, allow_unstable: bool = False) -> "Experiment":
+        """An experiment from a dict of the experiment file's tables, read as `from_toml` reads a file; its
+        relative paths resolve against the folder `base` (default: the working folder)."""
     def run(self, out: Optional[Union[str, PathLike[str]]] = None, force: bool = False) -> "RunResult":
         """Run the ILNN through every trial; with `out`, save every output as `ilnn run --out` does (a folder that
         exists raises `FileExistsError` unless `force`)."""
@@ -38,6 +65,7 @@ class Experiment:
     def joints(self) -> list[str]:
         """The controlled joints' names, in state order."""
 
+@final
 class RunResult:
     """What a run gave: the summary as a dict, the trials and traces as numpy arrays."""
 
@@ -67,7 +95,7 @@ class RunResult:
     def saved_to(self) -> Optional[str]:
         """The folder the run was saved to, if it was."""
 
-class _Stepped:
+class _Stepped(Protocol):
     """The per-sample protocol every controller shares."""
 
     def begin_trial(self, i: int = 0) -> None:
@@ -84,14 +112,28 @@ class _Stepped:
     @property
     def parameter_count(self) -> int:
         """Learned parameters."""
+    @property
+    def joints(self) -> int:
+        """Tracked joints: the state `x = [q, qd]` has twice as many values."""
+    @property
+    def inputs(self) -> int:
+        """Inputs: the length of `u`."""
+    @property
+    def samples(self) -> int:
+        """Control samples per trial `N` (`control` takes `k` in `0..N`)."""
+    @property
+    def period(self) -> float:
+        """Sample period `T`, s."""
 
+@final
 class Ilnn(_Stepped):
     """The ILNN controller."""
 
-    def __init__(self, settings: Optional[dict[str, Any]], q_des: Array, qd_des: Array, period: float,
-                 inputs: Optional[int] = None) -> None:
-        """From `settings` (the `[controller]` table as a dict) for the reference `q_des`, `qd_des` (float64,
-        `(N + 1, joints)`) at `period` s. Bad settings raise `ValueError` naming the key."""
+    def __new__(cls, settings: Optional[dict[str, Any]], q_des: Array, qd_des: Array, period: float,
+                inputs: Optional[int] = None, **keywords: Any) -> "Ilnn":
+        """From `settings` (the `[controller]` table as a dict, and any keyword arguments: `gamma=[150]`) for the
+        reference `q_des`, `qd_des` (float64, `(N + 1, joints)`) at `period` s. Bad settings raise
+        `ConfigError` naming the key."""
     @staticmethod
     def from_experiment(path: str, overrides: Optional[dict[str, Any]] = None) -> "Ilnn":
         """The ILNN exactly as `ilnn run <path>` builds it (gains and nominal from the model)."""
@@ -108,57 +150,85 @@ class Ilnn(_Stepped):
     @property
     def x0(self) -> Array:
         """The initial state of every trial."""
-    @property
-    def samples(self) -> int:
-        """Control samples per trial `N`."""
-    @property
-    def period(self) -> float:
-        """Sample period `T`, s."""
 
+@final
 class AdaptiveRbf(_Stepped):
     """Adaptive RBF neural-network control."""
 
-    def __init__(self, settings: Optional[dict[str, Any]], q_des: Array, qd_des: Array, period: float) -> None:
-        """From `[baselines.rbf]` as a dict, for the reference at `period` s."""
+    def __new__(cls, settings: Optional[dict[str, Any]], q_des: Array, qd_des: Array, period: float,
+                **keywords: Any) -> "AdaptiveRbf":
+        """From `[baselines.rbf]` as a dict (and keyword arguments), for the reference at `period` s."""
     @staticmethod
     def from_state(settings: Optional[dict[str, Any]], q_des: Array, qd_des: Array, period: float,
                    state: Any) -> "AdaptiveRbf":
         """Built as `AdaptiveRbf(settings, q_des, qd_des, period)`, continuing from a learned `state`."""
 
+@final
 class Pd(_Stepped):
     """PD feedback."""
 
-    def __init__(self, settings: Optional[dict[str, Any]], q_des: Array, qd_des: Array, period: float) -> None:
-        """From `[baselines.pd]` as a dict, for the reference at `period` s."""
+    def __new__(cls, settings: Optional[dict[str, Any]], q_des: Array, qd_des: Array, period: float,
+                **keywords: Any) -> "Pd":
+        """From `[baselines.pd]` as a dict (and keyword arguments: `kp=150`), for the reference at `period` s."""
     @staticmethod
     def from_state(settings: Optional[dict[str, Any]], q_des: Array, qd_des: Array, period: float,
                    state: Any) -> "Pd":
         """Built as `Pd(settings, q_des, qd_des, period)`, continuing from a learned `state`."""
 
+@final
 class PdIlc(_Stepped):
     """PD-type iterative learning control."""
 
-    def __init__(self, settings: Optional[dict[str, Any]], q_des: Array, qd_des: Array, period: float) -> None:
-        """From `[baselines.pd_ilc]` as a dict, for the reference at `period` s."""
+    def __new__(cls, settings: Optional[dict[str, Any]], q_des: Array, qd_des: Array, period: float,
+                **keywords: Any) -> "PdIlc":
+        """From `[baselines.pd_ilc]` as a dict (and keyword arguments), for the reference at `period` s."""
     @staticmethod
     def from_state(settings: Optional[dict[str, Any]], q_des: Array, qd_des: Array, period: float,
                    state: Any) -> "PdIlc":
         """Built as `PdIlc(settings, q_des, qd_des, period)`, continuing from a learned `state`."""
 
+@final
 class ComputedTorque(_Stepped):
     """Computed torque with MuJoCo's exact model."""
 
-    def __init__(self, settings: Optional[dict[str, Any]], q_des: Array, qd_des: Array, period: float, model: str,
-                 joints: Optional[list[str]] = None) -> None:
-        """From `[baselines.ct]` as a dict, around the MuJoCo model file `model`."""
+    def __new__(cls, settings: Optional[dict[str, Any]], q_des: Array, qd_des: Array, period: float, model: str,
+                joints: Optional[list[str]] = None, **keywords: Any) -> "ComputedTorque":
+        """From `[baselines.ct]` as a dict (and keyword arguments), around the MuJoCo model file `model`."""
 
-class Controller(_Stepped):
-    """Any controller of the registry by its name (`controllers()` lists them)."""
+class _ControllerType(type):
+    """The metaclass of `Controller`: `isinstance` and `issubclass` check the protocol."""
 
-    def __init__(self, name: str, settings: Optional[dict[str, Any]], q_des: Array, qd_des: Array, period: float,
-                 model: Optional[str] = None, joints: Optional[list[str]] = None) -> None:
-        """From its section as a dict (`[controller]`, `[baselines.<section>]`; `None`: every default), used as
-        given, for the reference at `period` s; `model` is the exact model a model-based controller needs."""
+class Controller(_Stepped, metaclass=_ControllerType):
+    """Any controller of the registry by its name (`controllers()` lists them); `isinstance(obj, Controller)` is
+    true of every object with the per-sample protocol and the dimensions (every built-in class, and your own)."""
+
+    def __new__(cls, name: str, settings: Optional[dict[str, Any]], q_des: Array, qd_des: Array, period: float,
+                model: Optional[str] = None, joints: Optional[list[str]] = None, **keywords: Any) -> "Controller":
+        """From its section as a dict (`[controller]`, `[baselines.<section>]`; `None`: every default) and keyword
+        arguments, used as given, for the reference at `period` s; `model` is the exact model a model-based
+        controller needs."""
     @property
     def name(self) -> str:
         """Its name in the registry."""
+
+class JointMotors:
+    """The torque motors of `joints` in a `mujoco.MjModel`: torque to `data.ctrl`, and `x = [q, qd]` from `data`."""
+    joints: list[str]
+    qpos_adr: npt.NDArray[np.intp]
+    dof_adr: npt.NDArray[np.intp]
+    actuators: npt.NDArray[np.intp]
+    torque_per_ctrl: Array
+    ctrl_low: Array
+    ctrl_high: Array
+    def __init__(self, model: Any, joints: list[str]) -> None: ...
+    @property
+    def torque_limits(self) -> Array:
+        """`(low, high)` torque of each joint that the control range allows, N·m; ±inf where unlimited."""
+    def ctrl(self, u: Any, out: Optional[Array] = None) -> Array:
+        """The controls of the actuators that give the joint torques `u`: `clip(u / (gear · gain), ctrlrange)`."""
+    def apply(self, data: Any, u: Any) -> int:
+        """Write the controls that give the torques `u` into `data.ctrl`; how many were clipped to `ctrlrange`."""
+    def state(self, data: Any, out: Optional[Array] = None) -> Array:
+        """The controllers' state `x = [q, qd]` of the joints, read from `data.qpos` and `data.qvel`."""
+    def set_state(self, data: Any, x: Any) -> None:
+        """Put the joints at `x = [q, qd]` (the rest of `data` as it is; call `mujoco.mj_forward` after)."""
