@@ -100,6 +100,48 @@ def test_ctrl_c_stops_a_long_run_promptly_and_keeps_its_result(tmp_path):
     assert 0 < got["trials"] < 800 and got["seconds"] < 3.0, got
 
 
+def test_an_interrupted_saving_run_resumes_to_the_uninterrupted_result_and_compare_stops_too(tmp_path):
+    import json
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "run"
+    script = tmp_path / "saving_run.py"
+    script.write_text(
+        "import json, sys, ilnn\n"
+        "exp = ilnn.Experiment.from_toml('examples/two_link.toml', overrides={'trials': 300})\n"
+        "print('ready', flush=True)\n"
+        "try:\n"
+        "    if sys.argv[1] == 'run':\n"
+        "        exp.run(out=sys.argv[2])\n"
+        "    else:\n"
+        "        exp.compare(['ilnn', 'pd-ilc'])\n"
+        "    print(json.dumps({'interrupted': False}))\n"
+        "except KeyboardInterrupt as e:\n"
+        "    r = e.result\n"
+        "    done = {k: v.summary['trials_run'] for k, v in r.items()} if isinstance(r, dict) else r.summary['trials_run']\n"
+        "    print(json.dumps({'interrupted': True, 'done': done}))\n"
+    )
+    for mode in ("run", "compare"):
+        p = subprocess.Popen([sys.executable, str(script), mode, str(out)], stdout=subprocess.PIPE, text=True,
+                             cwd=os.getcwd())
+        assert p.stdout.readline().strip() == "ready"
+        time.sleep(0.5)
+        p.send_signal(signal.SIGINT)
+        got = json.loads(p.communicate(timeout=60)[0].strip().splitlines()[-1])
+        assert got["interrupted"] is True, (mode, got)
+        if mode == "compare":
+            assert "ilnn" in got["done"], got
+    # The folder resumes from its checkpoint to the errors of a run that never stopped.
+    resumed = ilnn.resume(out)
+    whole = ilnn.Experiment.from_toml("examples/two_link.toml", overrides={"trials": 300}).run()
+    assert len(resumed.errors) == 300 and resumed.errors.tolist() == whole.errors.tolist()
+    assert resumed.saved_to is not None
+
+
 def test_experiments_and_results_pickle_and_copy():
     import copy
     import pickle

@@ -218,6 +218,25 @@ impl Experiment {
     }
 }
 
+/// Continue the run folder `out` (written by `Experiment.run(out=...)` or `ilnn run --out`) from its
+/// checkpoint up to `trials` trials in all (default: the experiment's), exactly as if it had never stopped, and
+/// save it there again, as `ilnn resume` does. Ctrl-C stops it as it stops `run`.
+#[pyfunction]
+#[pyo3(signature = (out, trials = None))]
+pub fn resume(py: Python<'_>, out: PathBuf, trials: Option<usize>) -> PyResult<RunResult> {
+    let flag = stop_flag();
+    let (outcome, raised) =
+        interruptible(py, flag, move || ilnn_experiment::resume(&out, trials, &mut Silent, Some(flag)))?;
+    let result = RunResult::of(&outcome.map_err(error)?)?;
+    match raised {
+        Some(e) => {
+            e.value(py).setattr("result", Py::new(py, result)?)?;
+            Err(e)
+        }
+        None => Ok(result),
+    }
+}
+
 /// What a run gave.
 #[pyclass(module = "ilnn")]
 #[derive(serde::Serialize, serde::Deserialize)]

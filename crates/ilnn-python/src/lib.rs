@@ -20,6 +20,7 @@ fn _ilnn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controllers::ComputedTorque>()?;
     m.add_class::<controllers::RegisteredController>()?;
     m.add_function(wrap_pyfunction!(controllers::controllers, m)?)?;
+    m.add_function(wrap_pyfunction!(experiment::resume, m)?)?;
     m.add("ConfigError", m.py().get_type::<convert::ConfigError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

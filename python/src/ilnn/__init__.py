@@ -53,6 +53,7 @@ from ._ilnn import (  # noqa: E402  (the library above must be loaded first)
     RunResult,
     __version__,
     controllers,
+    resume,
 )
 from ._ilnn import Controller as _Registered  # noqa: E402
 from ._motors import JointMotors  # noqa: E402
@@ -171,4 +172,5 @@ __all__ = [
     "RunResult",
     "__version__",
     "controllers",
+    "resume",
 ]

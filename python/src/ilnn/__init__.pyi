@@ -22,6 +22,7 @@ __all__ = [
     "RunResult",
     "__version__",
     "controllers",
+    "resume",
 ]
 
 Array = npt.NDArray[np.float64]
@@ -33,6 +34,10 @@ class ConfigError(ValueError):
 
 def controllers() -> list[dict[str, Any]]:
     """The registry's controllers in a comparison's default order: `name`, `section`, `summary`, `task_space`."""
+
+def resume(out: Union[str, PathLike[str]], trials: Optional[int] = None) -> "RunResult":
+    """Continue the run folder `out` from its checkpoint up to `trials` trials in all (default: the
+    experiment's), exactly as if it had never stopped, and save it there again (as `ilnn resume`)."""
 
 @final
 class Experiment:
