@@ -33,7 +33,7 @@ fn servos_become_torque_motors_with_their_limits_and_bare_joints_get_one() {
     assert!(matches!(e, MujocoError::NotMotor { .. }) && e.to_string().contains("actuators = \"motors\""), "{e}");
     let mut plant = MujocoPlant::load(&src, &opts(&["a", "b", "c"], ActuatorMode::Motors)).unwrap();
     let j = plant.joints();
-    assert_eq!(j.iter().map(|j| j.gear).collect::<Vec<_>>(), vec![1.0, 1.0, 1.0]);
+    assert_eq!(j.iter().map(|j| j.torque_per_ctrl).collect::<Vec<_>>(), vec![1.0, 1.0, 1.0]);
     // a: the servo's forcerange; b: the joint's actuatorfrcrange; c: a new, unlimited motor.
     assert_eq!(j[0].torque_limits(), Some((-20.0, 20.0)));
     assert_eq!(j[1].torque_limits(), Some((-7.0, 7.0)));
