@@ -56,6 +56,7 @@ mod out_dir;
 mod outcome;
 mod output;
 mod paths;
+mod plain_terms;
 mod plot;
 mod registry;
 pub mod run_folder;
@@ -133,6 +134,7 @@ pub mod plumbing {
     pub use crate::model_cache::ModelCache;
     pub use crate::out_dir::{OutDir, write_atomic};
     pub use crate::output::{write_outputs, write_run};
+    pub use crate::plain_terms::plain_terms;
     pub use crate::plot::{learning_curves, path_plot, trace_plots};
     pub use crate::setup::{BaselineDerivation, RunLoopModel, in_file, setup, setup_with};
     pub use crate::summary::SummaryContext;

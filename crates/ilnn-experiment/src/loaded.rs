@@ -92,6 +92,7 @@ impl LoadedExperiment {
             _ => serde_path_to_error::deserialize(toml::Value::Table(table.clone())).map_err(|e| {
                 let with = if overrides.is_empty() { "" } else { " (with --set)" };
                 let message = e.inner().message().split_whitespace().collect::<Vec<_>>().join(" ");
+                let message = crate::plain_terms::plain_terms(&message);
                 // An unknown key is reported at its table: name the key itself.
                 let table = e.path().to_string();
                 let key = match message.strip_prefix("unknown field `").and_then(|m| m.split('`').next()) {

@@ -89,7 +89,7 @@ pub(crate) fn toml_error(path: &Path, text: &str, e: &toml::de::Error) -> InputE
 
 /// One-line description of a TOML error with its line number and the key defined there.
 fn toml_error_text(path: &Path, text: &str, e: &toml::de::Error) -> String {
-    let msg = e.message().split_whitespace().collect::<Vec<_>>().join(" ");
+    let msg = crate::plain_terms::plain_terms(&e.message().split_whitespace().collect::<Vec<_>>().join(" "));
     match e.span() {
         Some(span) => {
             let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
