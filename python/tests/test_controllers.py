@@ -304,3 +304,42 @@ def test_isinstance_controller_is_the_protocol():
     assert issubclass(ilnn.AdaptiveRbf, ilnn.Controller) and issubclass(Mine, ilnn.Controller)
     assert not isinstance(object(), ilnn.Controller) and not isinstance(np.zeros(2), ilnn.Controller)
     assert type(ilnn.Controller("pd", None, q, qd, 0.001)).__name__ == "Controller"
+
+
+def test_messages_are_in_python_terms_and_paths_may_be_pathlib():
+    from pathlib import Path
+
+    q, qd = reference(5, 2)
+    for settings in [{"lead": "a"}, {"lead": -1}, {"gamma": {"a": 1}}]:
+        with pytest.raises(ilnn.ConfigError) as e:
+            ilnn.Ilnn(settings, q, qd, 0.001)
+        text = str(e.value)
+        assert not any(w in text for w in ("usize", "u64", "f64", "Vec", "line 1", "column", "sequence")), text
+    model = Path("models/two_link_arm.xml")
+    a = ilnn.ComputedTorque(None, q, qd, 0.001, model)
+    b = ilnn.Controller("ct", None, q, qd, 0.001, model=model)
+    x = np.full(4, 0.01)
+    assert a.control(0, x).tolist() == b.control(0, x).tolist()
+    assert pickle.loads(pickle.dumps(b)).control(0, x).tolist() == a.control(0, x).tolist()
+
+
+def _step_in_a_child(ctl, x):
+    """Run in another process: the controller arrived by pickle; its torque at sample 1."""
+    ctl.begin_trial(1)
+    return ctl.control(1, x).tolist()
+
+
+def test_a_learned_controller_crosses_to_another_process():
+    import multiprocessing
+
+    q, qd = reference(5, 2)
+    ctl = ilnn.Ilnn({"nominal": {"kind": "diagonal_inertia", "inertia": [1.0, 1.0]}}, q, qd, 0.001)
+    x = np.full(4, 0.01)
+    ctl.begin_trial(0)
+    for k in range(4):
+        ctl.control(k, x)
+    ctl.end_trial(4, x)
+    with multiprocessing.get_context("spawn").Pool(1) as pool:
+        there = pool.apply(_step_in_a_child, (ctl, x))
+    assert there == _step_in_a_child(ctl, x)
+    assert ctl.state()["xdot"] and any(v != 0.0 for v in np.ravel(ctl.state()["xdot"])), "it learned"

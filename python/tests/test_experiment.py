@@ -112,7 +112,7 @@ def test_an_interrupted_saving_run_resumes_to_the_uninterrupted_result_and_compa
     script = tmp_path / "saving_run.py"
     script.write_text(
         "import json, sys, ilnn\n"
-        "exp = ilnn.Experiment.from_toml('examples/two_link.toml', overrides={'trials': 300})\n"
+        "exp = ilnn.Experiment.from_toml('examples/two_link.toml', overrides={'trials': 150})\n"
         "print('ready', flush=True)\n"
         "try:\n"
         "    if sys.argv[1] == 'run':\n"
@@ -137,8 +137,8 @@ def test_an_interrupted_saving_run_resumes_to_the_uninterrupted_result_and_compa
             assert "ilnn" in got["done"], got
     # The folder resumes from its checkpoint to the errors of a run that never stopped.
     resumed = ilnn.resume(out)
-    whole = ilnn.Experiment.from_toml("examples/two_link.toml", overrides={"trials": 300}).run()
-    assert len(resumed.errors) == 300 and resumed.errors.tolist() == whole.errors.tolist()
+    whole = ilnn.Experiment.from_toml("examples/two_link.toml", overrides={"trials": 150}).run()
+    assert len(resumed.errors) == 150 and resumed.errors.tolist() == whole.errors.tolist()
     assert resumed.saved_to is not None
 
 

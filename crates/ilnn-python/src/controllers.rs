@@ -16,6 +16,7 @@ use crate::convert::{
     core_error, experiment_error, experiment_file, from_json, matrix, plain, value_error, values, vector, with_keywords,
 };
 use crate::held::{PyLearned, Recipe, Registered, Shared, Sizes, obj, opt};
+use crate::stepped::stepped;
 use ilnn_experiment::Registry;
 
 /// A reference from `q_des` and `qd_des` arrays of shape `(N + 1, joints)` at `period` s.
@@ -53,135 +54,12 @@ fn writable<'py>(o: &Bound<'py, PyArray1<f64>>) -> PyResult<numpy::PyReadwriteAr
 
 /// The MuJoCo model `path` (MJCF or URDF) with its controlled joints `joints` (default every motor's), as the
 /// exact model of a model-based controller.
-fn exact_model(path: &str, joints: Option<Vec<String>>) -> Result<MujocoPlant, ilnn_mujoco::MujocoError> {
-    MujocoPlant::load(&ModelSource::Path(path.into()), &MujocoPlantOptions { joints, ..Default::default() })
+fn exact_model(path: &std::path::Path, joints: Option<Vec<String>>) -> Result<MujocoPlant, ilnn_mujoco::MujocoError> {
+    MujocoPlant::load(&ModelSource::Path(path.to_path_buf()), &MujocoPlantOptions { joints, ..Default::default() })
 }
 
 fn runtime_error(e: impl std::fmt::Display) -> PyErr {
     PyRuntimeError::new_err(e.to_string())
-}
-
-/// The per-sample protocol and the state, the same for every controller class.
-macro_rules! stepped {
-    ($class:ident, $inner:ty) => {
-        #[pymethods]
-        impl $class {
-            /// Prepare trial `i` (0-based).
-            #[pyo3(signature = (i = 0))]
-            fn begin_trial(&mut self, i: usize) -> PyResult<()> {
-                self.inner.get().begin_trial(i).map_err(runtime_error)
-            }
-
-            /// `u(k)` from the state `x = [q, qd]` (float64, shape `(2·joints,)`) measured at sample `k`;
-            /// written into `out` (float64, shape `(inputs,)`) when given, else returned in a new array.
-            #[pyo3(signature = (k, x, out = None))]
-            fn control<'py>(
-                &mut self,
-                py: Python<'py>,
-                k: usize,
-                x: &Bound<'py, PyAny>,
-                out: Option<&Bound<'py, PyArray1<f64>>>,
-            ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-                if k >= self.sizes.samples {
-                    return Err(PyValueError::new_err(format!(
-                        "sample k = {k} is past the reference's last control sample {}",
-                        self.sizes.samples - 1
-                    )));
-                }
-                let x = finite(values(vector(x, "x", 2 * self.sizes.joints)?), "x")?;
-                // `out` is checked before anything runs: a read-only array (over `bytes`, or with
-                // `flags.writeable = False`) is refused, never written.
-                let target = match out {
-                    Some(o) => Some((vector(o.as_any(), "out", self.u.len())?, writable(o)?)),
-                    None => None,
-                };
-                self.inner.get().control(k, x, &mut self.u).map_err(runtime_error)?;
-                match target {
-                    Some((o, mut w)) => {
-                        w.as_slice_mut()
-                            .map_err(|e| PyValueError::new_err(format!("`out`: {e}")))?
-                            .copy_from_slice(&self.u);
-                        Ok(o.clone())
-                    }
-                    None => Ok(PyArray1::from_slice(py, &self.u)),
-                }
-            }
-
-            /// Finish the trial with the last measured sample `k_end` and its state; the trial's notes.
-            fn end_trial(&mut self, py: Python<'_>, k_end: usize, x_end: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
-                let x = finite(values(vector(x_end, "x_end", 2 * self.sizes.joints)?), "x_end")?;
-                let notes = self.inner.get().end_trial(k_end, x).map_err(runtime_error)?;
-                from_json(py, &serde_json::to_string(&notes).map_err(runtime_error)?)
-            }
-
-            /// The learned state as plain data (dicts, lists), or `None` if it learns nothing.
-            fn state(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-                match self.inner.with(|c| PyLearned::state_json(c)).map_err(runtime_error)? {
-                    Some(s) => from_json(py, &s),
-                    None => Ok(py.None()),
-                }
-            }
-
-            /// Restore a state [`state`] gave.
-            fn restore_state(&mut self, py: Python<'_>, state: &Bound<'_, PyAny>) -> PyResult<()> {
-                PyLearned::restore_py(self.inner.get(), py, state)
-            }
-
-            /// Learned parameters.
-            #[getter]
-            fn parameter_count(&self) -> usize {
-                self.inner.with(|c| c.parameter_count())
-            }
-
-            /// Tracked joints: the state `x = [q, qd]` has twice as many values.
-            #[getter]
-            fn joints(&self) -> usize {
-                self.sizes.joints
-            }
-
-            /// Inputs: the length of `u`.
-            #[getter]
-            fn inputs(&self) -> usize {
-                self.sizes.inputs
-            }
-
-            /// Control samples per trial `N` (`control` takes `k` in `0..N`).
-            #[getter]
-            fn samples(&self) -> usize {
-                self.sizes.samples
-            }
-
-            /// Sample period `T`, s.
-            #[getter]
-            fn period(&self) -> f64 {
-                self.sizes.period
-            }
-
-            /// Pickling and copying: made again from its arguments, its learned state restored.
-            fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
-                let py = slf.py();
-                let me = slf.borrow();
-                let state = match me.inner.with(|c| PyLearned::state_json(c)).map_err(runtime_error)? {
-                    Some(s) => from_json(py, &s)?,
-                    None => py.None(),
-                };
-                me.recipe.reduce(py, state)
-            }
-
-            fn __repr__(slf: &Bound<'_, Self>) -> PyResult<String> {
-                let class = slf.get_type().name()?.to_string();
-                let me = slf.borrow();
-                Ok(format!(
-                    "{class}('{}', inputs={}, states={}, samples={}, parameters={})",
-                    me.inner.with(|c| c.name().to_string()),
-                    me.u.len(),
-                    2 * me.sizes.joints,
-                    me.sizes.samples,
-                    me.inner.with(|c| c.parameter_count())
-                ))
-            }
-        }
-    };
 }
 
 /// The ILNN controller.
@@ -423,7 +301,7 @@ impl ComputedTorque {
         q_des: &Bound<'_, PyAny>,
         qd_des: &Bound<'_, PyAny>,
         period: f64,
-        model: &str,
+        model: std::path::PathBuf,
         joints: Option<Vec<String>>,
         keywords: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
@@ -431,9 +309,9 @@ impl ComputedTorque {
         let settings = settings.as_ref();
         let r = reference(q_des, qd_des, period)?;
         let cfg: ComputedTorqueConfig = crate::convert::settings(py, settings, "baselines.ct")?;
-        let args = vec![opt(py, settings), q_des.clone(), qd_des.clone(), obj(py, period)?, obj(py, model)?];
+        let args = vec![opt(py, settings), q_des.clone(), qd_des.clone(), obj(py, period)?, obj(py, &model)?];
         let recipe = Recipe::of(py, py.get_type::<Self>().into_any(), args, &[("joints", obj(py, joints.clone())?)])?;
-        let plant = exact_model(model, joints).map_err(value_error)?;
+        let plant = exact_model(&model, joints).map_err(value_error)?;
         let inner = CoreCt::new(&cfg, &r, Box::new(plant)).map_err(core_error)?;
         Ok(Self { recipe, inner: Shared::new(inner), u: vec![0.0; r.tracked], sizes: Sizes::of(&r, r.tracked) })
     }
@@ -467,7 +345,7 @@ impl RegisteredController {
         q_des: &Bound<'_, PyAny>,
         qd_des: &Bound<'_, PyAny>,
         period: f64,
-        model: Option<String>,
+        model: Option<std::path::PathBuf>,
         joints: Option<Vec<String>>,
         keywords: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {

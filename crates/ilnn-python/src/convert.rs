@@ -140,7 +140,8 @@ pub fn plain<T: DeserializeOwned>(py: Python<'_>, d: &Bound<'_, PyAny>, prefix: 
     serde_path_to_error::deserialize(&mut de).map_err(|e| {
         let path = e.path().to_string();
         let key = if path == "." { prefix.to_string() } else { format!("{prefix}.{path}") };
-        config_error(Some(&key), &format!("invalid `{key}`: {}", e.inner()), &[])
+        let message = ilnn_experiment::plumbing::plain_terms(&e.inner().to_string());
+        config_error(Some(&key), &format!("invalid `{key}`: {message}"), &[])
     })
 }
 

@@ -86,7 +86,7 @@ impl Experiment {
 
 #[pymethods]
 impl Experiment {
-    /// Load an experiment file (TOML; docs/config.md) with `overrides` as `ilnn run --set` gives them
+    /// Load an experiment file (TOML; its keys: the ilnn project's docs/config.md) with `overrides` as `ilnn run --set` gives them
     /// (`{"trials": 5, "controller.gamma": [100.0]}`).
     /// `path` is a `str` or a `pathlib.Path`; a missing file raises `FileNotFoundError`, bad input
     /// `ilnn.ConfigError` naming the key (every problem `ilnn validate` finds, checked here, not at `run()`).
@@ -160,18 +160,10 @@ impl Experiment {
     fn run(&self, py: Python<'_>, out: Option<PathBuf>, force: bool) -> PyResult<RunResult> {
         let flag = stop_flag();
         let exp = self.inner.clone().stop_on(flag);
-        let (outcome, raised) = interruptible(py, flag, move || match out {
+        interruptible_run(py, flag, move || match out {
             Some(dir) => exp.run_saving(&dir, force, &mut Silent),
             None => exp.run(),
-        })?;
-        let result = RunResult::of(&outcome.map_err(error)?)?;
-        match raised {
-            Some(e) => {
-                e.value(py).setattr("result", Py::new(py, result)?)?;
-                Err(e)
-            }
-            None => Ok(result),
-        }
+        })
     }
 
     /// Run each controller of `controllers` (names of `ilnn.controllers()`) through the same trials; a dict
@@ -225,8 +217,17 @@ impl Experiment {
 #[pyo3(signature = (out, trials = None))]
 pub fn resume(py: Python<'_>, out: PathBuf, trials: Option<usize>) -> PyResult<RunResult> {
     let flag = stop_flag();
-    let (outcome, raised) =
-        interruptible(py, flag, move || ilnn_experiment::resume(&out, trials, &mut Silent, Some(flag)))?;
+    interruptible_run(py, flag, move || ilnn_experiment::resume(&out, trials, &mut Silent, Some(flag)))
+}
+
+/// One run (`work`, stopped through `flag`) by [`interruptible`]: its result, or the `KeyboardInterrupt` that
+/// stopped it with the run so far as its `result`.
+fn interruptible_run(
+    py: Python<'_>,
+    flag: &'static AtomicBool,
+    work: impl FnOnce() -> ilnn_experiment::Result<Outcome> + Send,
+) -> PyResult<RunResult> {
+    let (outcome, raised) = interruptible(py, flag, work)?;
     let result = RunResult::of(&outcome.map_err(error)?)?;
     match raised {
         Some(e) => {

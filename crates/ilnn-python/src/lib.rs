@@ -5,6 +5,7 @@ mod controllers;
 mod convert;
 mod experiment;
 mod held;
+mod stepped;
 
 use pyo3::prelude::*;
 

@@ -3,7 +3,7 @@
 ``Experiment`` runs an experiment file as ``ilnn run`` does. ``Controller(name, ...)`` is any controller of the
 registry (``controllers()`` lists them) for your own loop (``begin_trial``, ``control`` per sample,
 ``end_trial``); ``Ilnn``, ``AdaptiveRbf``, ``Pd``, ``PdIlc`` and ``ComputedTorque`` are the built-in ones as
-typed classes. See docs/python.md.
+typed classes. The ilnn project's docs/python.md (in its source, not in this package) covers all of it.
 """
 
 import ctypes
@@ -133,7 +133,7 @@ class Controller(metaclass=_ControllerType):
     """
 
     def __new__(cls, name: str, settings: Optional[dict], q_des: Any, qd_des: Any, period: float,
-                model: Optional[str] = None, joints: Optional[list] = None, **keywords: Any) -> Any:
+                model: Any = None, joints: Optional[list] = None, **keywords: Any) -> Any:
         """The registry's controller `name` (an `ilnn._ilnn.Controller`), built from its settings."""
         return _Registered(name, settings, q_des, qd_des, period, model=model, joints=joints, **keywords)
 

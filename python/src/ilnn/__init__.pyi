@@ -1,4 +1,4 @@
-"""Iterative learning neural network control of MuJoCo arms, from Python (docs/python.md)."""
+"""Iterative learning neural network control of MuJoCo arms, from Python (the ilnn project's docs/python.md)."""
 
 from os import PathLike
 from typing import Any, Optional, Protocol, Union, final
@@ -41,7 +41,7 @@ def resume(out: Union[str, PathLike[str]], trials: Optional[int] = None) -> "Run
 
 @final
 class Experiment:
-    """An experiment file (TOML, docs/config.md), loaded and checked."""
+    """An experiment file (TOML; its keys: the ilnn project's docs/config.md, or `ilnn validate`), loaded and checked."""
 
     @staticmethod
     def from_toml(path: Union[str, PathLike[str]], overrides: Optional[dict[str, Any]] = None,
@@ -140,7 +140,7 @@ class Ilnn(_Stepped):
         reference `q_des`, `qd_des` (float64, `(N + 1, joints)`) at `period` s. Bad settings raise
         `ConfigError` naming the key."""
     @staticmethod
-    def from_experiment(path: str, overrides: Optional[dict[str, Any]] = None) -> "Ilnn":
+    def from_experiment(path: Union[str, PathLike[str]], overrides: Optional[dict[str, Any]] = None) -> "Ilnn":
         """The ILNN exactly as `ilnn run <path>` builds it (gains and nominal from the model)."""
     @staticmethod
     def from_state(settings: Optional[dict[str, Any]], q_des: Array, qd_des: Array, period: float,
@@ -196,8 +196,9 @@ class PdIlc(_Stepped):
 class ComputedTorque(_Stepped):
     """Computed torque with MuJoCo's exact model."""
 
-    def __new__(cls, settings: Optional[dict[str, Any]], q_des: Array, qd_des: Array, period: float, model: str,
-                joints: Optional[list[str]] = None, **keywords: Any) -> "ComputedTorque":
+    def __new__(cls, settings: Optional[dict[str, Any]], q_des: Array, qd_des: Array, period: float,
+                model: Union[str, PathLike[str]], joints: Optional[list[str]] = None,
+                **keywords: Any) -> "ComputedTorque":
         """From `[baselines.ct]` as a dict (and keyword arguments), around the MuJoCo model file `model`."""
 
 class _ControllerType(type):
@@ -208,7 +209,8 @@ class Controller(_Stepped, metaclass=_ControllerType):
     true of every object with the per-sample protocol and the dimensions (every built-in class, and your own)."""
 
     def __new__(cls, name: str, settings: Optional[dict[str, Any]], q_des: Array, qd_des: Array, period: float,
-                model: Optional[str] = None, joints: Optional[list[str]] = None, **keywords: Any) -> "Controller":
+                model: Optional[Union[str, PathLike[str]]] = None, joints: Optional[list[str]] = None,
+                **keywords: Any) -> "Controller":
         """From its section as a dict (`[controller]`, `[baselines.<section>]`; `None`: every default) and keyword
         arguments, used as given, for the reference at `period` s; `model` is the exact model a model-based
         controller needs."""

@@ -3,7 +3,7 @@
 The controllers give joint torque `u` in N·m (N for a slide joint). MuJoCo's `data.ctrl` is in the actuator's
 units: a motor on a joint applies `τ = gear · gain · ctrl` (`gain` = `gainprm[0]`, 1 for `<motor>`), so the
 control that gives `u` is `ctrl = u / (gear · gain)`, clipped to `ctrlrange` where the actuator is limited.
-This is what `ilnn run`'s plant does each sample (see docs/python.md); writing `u` into `data.ctrl` directly is
+This is what `ilnn run`'s plant does each sample; writing `u` into `data.ctrl` directly is
 off by the gear (20× on dm_control's reacher, gear 0.05).
 """
 
