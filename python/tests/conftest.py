@@ -12,3 +12,11 @@ ROOT = Path(__file__).resolve().parents[2]
 def at_root(monkeypatch):
     monkeypatch.chdir(ROOT)
     yield
+
+
+def pytest_configure(config):
+    config.addinivalue_line(
+        "markers",
+        "once: a long test of the Rust side through Python, the same on every CPython; `make python` runs it on "
+        "the building CPython (3.11) only (-m 'not once' on the others)",
+    )

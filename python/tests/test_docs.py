@@ -35,6 +35,7 @@ def test_the_docs_have_these_python_blocks_and_no_other():
     assert len(blocks("python")) == 3
 
 
+@pytest.mark.once
 def test_the_experiments_block():
     scope = run(block_with("ilnn.Experiment.from_toml"))
     r, results = scope["r"], scope["results"]

@@ -100,6 +100,7 @@ def test_ctrl_c_stops_a_long_run_promptly_and_keeps_its_result(tmp_path):
     assert 0 < got["trials"] < 800 and got["seconds"] < 3.0, got
 
 
+@pytest.mark.once
 def test_an_interrupted_saving_run_resumes_to_the_uninterrupted_result_and_compare_stops_too(tmp_path):
     import json
     import os
