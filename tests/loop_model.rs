@@ -62,3 +62,54 @@ fn on_the_damped_reacher_the_plant_model_sees_the_slower_loop() {
     assert!(hc < 0.3 && pc > 0.8 && pc < 0.95, "plant {pc} vs hand {hc}");
     assert!(pr < 1.0, "the feedback is still stable: {pr}");
 }
+
+/// Arm 13 of `crates/ilnn-cli/tests/random_arms.rs`'s damped arms: four joints at 1 ms, links from 1.55 kg to
+/// 0.11 kg (1:14), joint damping 0.07 I/T, friction loss 0.024 N·m, no gravity.
+const LIGHT_LINKED: &str = r#"<mujoco model="damped"><option timestep="0.001" gravity="0 0 0"><flag contact="disable"/></option><worldbody>
+<body name="link0" pos="0 0 0"><joint name="j0" type="hinge" axis="0 0 1" damping="11.533434063018507" frictionloss="0.02441402467416406"/><geom type="capsule" fromto="0 0 0 0.5709895747701996 0 0" size="0.02" mass="1.552428505743201"/>
+<body name="link1" pos="0.5709895747701996 0 0"><joint name="j1" type="hinge" axis="0 1 0" damping="0.33623219792068826" frictionloss="0.02441402467416406"/><geom type="capsule" fromto="0 0 0 0.15186555014258715 0 0" size="0.02" mass="0.6397791659672291"/>
+<body name="link2" pos="0.15186555014258715 0 0"><joint name="j2" type="hinge" axis="0 0 1" damping="0.9956580501444994" frictionloss="0.02441402467416406"/><geom type="capsule" fromto="0 0 0 0.4070853564197029 0 0" size="0.02" mass="0.26366262903022963"/>
+<body name="link3" pos="0.4070853564197029 0 0"><joint name="j3" type="hinge" axis="0 1 0" damping="0.775288904471596" frictionloss="0.02441402467416406"/><geom type="capsule" fromto="0 0 0 0.5595680605156492 0 0" size="0.02" mass="0.10865934004280056"/>
+</body></body></body></body></worldbody></mujoco>"#;
+
+/// The plant's loop is linearised at `LOOP_POSTURES` postures along the reference and the modelled trials
+/// step through them (a time-varying lifted loop). On the light-linked arm with the gains chosen at every
+/// posture, the start posture's loop alone models a contraction of about 0.02 per trial, 28 times faster than
+/// the run's 0.59; through the postures the model gives about 0.35, within 2x.
+#[test]
+fn along_the_path_the_time_varying_loop_model_sees_what_the_start_posture_misses() {
+    use ilnn_experiment::plumbing::{LOOP_POSTURES, ilnn_settings, setup};
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("light.xml");
+    std::fs::write(&model, LIGHT_LINKED).unwrap();
+    let text = format!(
+        "trials = 30\n[plant]\nmodel = {model:?}\nactuators = \"motors\"\n[reference]\nkind = \"rest_to_rest\"\n\
+         duration = 1.0\nstart = [-0.0007118223082747122, -0.3201984019280406, -0.2563419907878912, 0.1941185830902874]\n\
+         goal = [0.21396326290499923, 0.15530592765692208, -0.4689259730248406, 0.5255394164276138]\n"
+    );
+    let exp = ilnn_experiment::Experiment::from_toml(&text, dir.path()).unwrap();
+    let le = exp.loaded();
+    let mut s = setup(le).unwrap();
+    let report = ilnn_settings(le, &mut s).unwrap().report;
+    let lm = report.loop_model.expect("a loop model");
+    assert_eq!(lm.loops.len(), LOOP_POSTURES);
+    // The postures' loops differ (the feedback's gains are the same; the plant is not).
+    assert!((&lm.loops[0].phi - &lm.loops[2].phi).norm() > 1e-6 * lm.loops[0].phi.norm());
+
+    let outcome = exp.run().unwrap();
+    let summary = outcome.summary();
+    let measured = summary.measured_contraction.expect("a measured contraction");
+    let (_, first) = outcome.log().traces.iter().find(|(i, _)| *i == 0).expect("trial 0's trace");
+    let along = lm.modelled_contraction(first, 30).expect("modelled").0;
+    assert_eq!(Some(along), summary.modelled_contraction, "the run reports the time-varying figure");
+    let mut start_only = lm.clone();
+    start_only.loops.truncate(1);
+    let start = start_only.modelled_contraction(first, 30).expect("modelled").0;
+    println!("measured {measured:.3}, modelled along the path {along:.3}, at the start posture alone {start:.3}");
+    assert!(measured < 2.0 * along && measured > along / 2.0, "{measured} vs {along}");
+    assert!(measured > 10.0 * start, "the start posture alone: {start} vs {measured}");
+    // The run's figures: below 1e-4 rad from trial 1, the supremum along the path just below 1.
+    assert_eq!(outcome.first_trial_below(1e-4).unwrap(), Some(1));
+    let along_path = summary.margin_along_path.expect("a margin along the path").contraction;
+    assert!(along_path < 1.0 && along_path > summary.sample_rate_margin.unwrap().contraction);
+}

@@ -25,7 +25,8 @@ pub fn validate(path: &Path, set: &[String], allow_unstable: bool) -> Result<(),
     }
 }
 
-/// The `ok` line, the gains and the sample-rate margin, and the warnings a run of the ILNN gives.
+/// The `ok` line, the gains, the sample-rate margin (at the start and along the reference) and the predicted
+/// contraction, and the warnings a run of the ILNN gives.
 fn print_ok(path: &Path, s: &Setup, report: &SetupReport, trials: usize) {
     let joints = s.plant.joint_names();
     println!(
@@ -44,6 +45,17 @@ fn print_ok(path: &Path, s: &Setup, report: &SetupReport, trials: usize) {
             "sample-rate margin: contraction {:.3}, pole radius {:.3}, T·|eig(G Ĝ⁺)| up to {:.3e}",
             m.contraction, m.pole_radius, m.input_gain
         );
+    }
+    if let Some(m) = report.margin_along_path {
+        println!(
+            "along the reference (the slowest of {} postures): contraction {:.3}, pole radius {:.3}",
+            ilnn_experiment::plumbing::LOOP_POSTURES,
+            m.contraction,
+            m.pole_radius
+        );
+    }
+    if let Some(p) = report.predicted_contraction {
+        println!("predicted per-trial contraction over the motion's frequencies: {p:.3}");
     }
     for w in &report.warnings {
         eprintln!("warning: {w}");

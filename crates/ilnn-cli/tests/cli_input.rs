@@ -106,6 +106,8 @@ fn validate_lists_every_problem() {
     assert!(o.status.success(), "{}", stderr(&o));
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(out.contains("ok: 2 joints") && out.contains("sample-rate margin: contraction"), "{out}");
+    assert!(out.contains("along the reference (the slowest of 4 postures): contraction 0.2"), "{out}");
+    assert!(out.contains("predicted per-trial contraction over the motion's frequencies: 0.167"), "{out}");
     assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
     // Given gains beyond the sample-rate bound are a problem naming each key and its largest safe value
     // (exit 2); with --allow-unstable a warning.

@@ -63,10 +63,12 @@ fn peer(name: &str, (t0, first_doc, last_doc): (f64, usize, f64)) -> serde_json:
 }
 
 /// The predicted per-trial contraction of a summary over the motion's band (`predicted_contraction`) and over
-/// every frequency (`sample_rate_margin.contraction`), and the measured one.
+/// every frequency at the slowest posture along the path (`margin_along_path.contraction`, at least the start's
+/// `sample_rate_margin.contraction`), and the measured one.
 fn contractions(s: &serde_json::Value) -> (f64, f64, f64) {
     let band = s["predicted_contraction"].as_f64().expect("a predicted contraction");
-    let sup = s["sample_rate_margin"]["contraction"].as_f64().expect("a margin");
+    let start = s["sample_rate_margin"]["contraction"].as_f64().expect("a margin");
+    let sup = s["margin_along_path"]["contraction"].as_f64().expect("a margin along the path").max(start);
     (band, sup.max(band), s["measured_contraction"].as_f64().expect("a measured contraction"))
 }
 

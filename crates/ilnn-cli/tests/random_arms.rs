@@ -195,8 +195,8 @@ fn damped_arm(rng: &mut ChaCha8Rng, kinds: &mut ChaCha8Rng) -> (String, usize, S
 }
 
 /// On damped and light-linked arms the measured per-trial contraction is within 2x of the range the plant's
-/// own loop model predicts (from the motion's band, `predicted_contraction`, to every frequency,
-/// `sample_rate_margin.contraction`) on every one, within 2x of the loop model's own trials from trial 0
+/// own loop model predicts (from the motion's band, `predicted_contraction`, to every frequency at every
+/// posture it is linearised at, `margin_along_path.contraction`) on every one, within 2x of the loop model's own trials from trial 0
 /// (`modelled_contraction`) on at least 90 % of them, each learns below 1e-4 rad within 10 trials
 /// (trials 0 to 9), and none diverges. docs/own-arm.md quotes the table this prints.
 #[test]
@@ -210,7 +210,8 @@ fn on_damped_random_arms_the_predicted_contraction_is_the_measured_one() {
         assert_eq!(o.status.code(), Some(0), "arm {a} ({what}): {}", String::from_utf8_lossy(&o.stderr));
         let s = s.unwrap();
         let band = s["predicted_contraction"].as_f64().expect("a prediction");
-        let sup = s["sample_rate_margin"]["contraction"].as_f64().expect("a margin").max(band);
+        let along = s["margin_along_path"]["contraction"].as_f64().expect("a margin along the path");
+        let sup = s["sample_rate_margin"]["contraction"].as_f64().expect("a margin").max(along).max(band);
         let measured = s["measured_contraction"].as_f64();
         let modelled = s["modelled_contraction"].as_f64();
         let first = s["first_trial_below"]["1e-4"].as_u64();

@@ -16,8 +16,9 @@
 //! with `dz` the deadzone of width `ε` (paper eq. 3), so the modelled error settles where the run's does.
 //! [`modelled_errors`] returns each modelled trial's `max_k ‖e_q(k)‖_∞`, the figure a run's `max_abs_error`
 //! is, and [`modelled_contraction`] their median ratio, taken as the measured one is
-//! ([`crate::metrics::ContractionPairs`]). Nonlinearity (the change of `G` and of gravity along the path),
-//! friction and saturation stay outside it, as in the margin.
+//! ([`crate::metrics::ContractionPairs`]). The loop may change along the trial: given the plant's loops at
+//! evenly spaced postures, each sample steps with its nearest one's `A_c` and `Ψ` (a time-varying lifted
+//! operator). What changes between those postures, friction and saturation stay outside it.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -63,9 +64,30 @@ impl TrialError {
     }
 }
 
-/// The modelled `max_k ‖e_q(k)‖_∞` of trials `0 .. trials` (trial 0 is `first`'s own), on `plant`'s loop with
-/// `gains` and the deadzone widths `eps` (one per coordinate). `None` when the shapes disagree, a figure is
-/// not finite, or the modelling would exceed [`MODEL_BUDGET`]; at most [`MAX_MODELLED_TRIALS`] trials.
+/// The loop of sample `k` (`0 ..= intervals`) among `postures` loops taken at evenly spaced samples
+/// `p · intervals / (postures − 1)`: the nearest one (the only one when `postures = 1`).
+///
+/// ```
+/// use ilnn_core::lifted::posture_of;
+/// assert_eq!(posture_of(0, 100, 4), 0);
+/// assert_eq!(posture_of(16, 100, 4), 0);
+/// assert_eq!(posture_of(17, 100, 4), 1);
+/// assert_eq!(posture_of(100, 100, 4), 3);
+/// assert_eq!(posture_of(70, 100, 1), 0);
+/// ```
+pub fn posture_of(k: usize, intervals: usize, postures: usize) -> usize {
+    if postures <= 1 || intervals == 0 {
+        return 0;
+    }
+    ((k * (postures - 1) + intervals / 2) / intervals).min(postures - 1)
+}
+
+/// The modelled `max_k ‖e_q(k)‖_∞` of trials `0 .. trials` (trial 0 is `first`'s own), on the plant's loop
+/// with `gains` and the deadzone widths `eps` (one per coordinate). `loops` are the plant's loops at evenly
+/// spaced postures along the trial (one is a time-invariant loop): the step from sample `k` to `k + 1` uses
+/// [`posture_of`]`(k, N, loops.len())`'s, `s_i(k+1) = A_c(k) s_i(k) + Ψ(k) L dz(ẽ_i(k + lead))`. `None` when
+/// there is no loop, the shapes disagree, a figure is not finite, or the modelling would exceed
+/// [`MODEL_BUDGET`]; at most [`MAX_MODELLED_TRIALS`] trials.
 ///
 /// ```
 /// use ilnn_core::lifted::{TrialError, modelled_errors};
@@ -77,29 +99,31 @@ impl TrialError {
 /// let g = LoopGains { lambda: vec![10.0], kp: vec![0.0], kd: vec![0.0], current: vec![0.0], learning: vec![100.0],
 ///     lead: 1, velocity_weight: 0.5 };
 /// let first = TrialError { n: 1, xi: (0..=50).flat_map(|k| [1e-3 * k as f64, 1e-3]).collect() };
-/// let e = modelled_errors(&lp, &g, &[0.0], &first, 10).unwrap();
+/// let e = modelled_errors(std::slice::from_ref(&lp), &g, &[0.0], &first, 10).unwrap();
 /// assert_eq!(e.len(), 10);
 /// assert!((e[0] - 0.05).abs() < 1e-15);
 /// assert!(e[9] < e[0]);
 /// ```
 pub fn modelled_errors(
-    plant: &SampledLoop,
+    loops: &[SampledLoop],
     gains: &LoopGains,
     eps: &[f64],
     first: &TrialError,
     trials: usize,
 ) -> Option<Vec<f64>> {
-    let n = plant.n();
+    let n = loops.first()?.n();
     let (samples, trials) = (first.samples(), trials.min(MAX_MODELLED_TRIALS));
     let shapes = [gains.lambda.len(), gains.learning.len(), eps.len(), first.n];
-    if n == 0 || samples < 2 || shapes.iter().any(|l| *l != n) || plant.phi.nrows() != 2 * n {
+    if n == 0 || samples < 2 || shapes.iter().any(|l| *l != n) || loops.iter().any(|l| l.phi.nrows() != 2 * n) {
         return None;
     }
     if (trials * samples) as f64 * (4.0 * n as f64 * n as f64 + 2.0 * n as f64 * n as f64) > MODEL_BUDGET {
         return None;
     }
-    let closed = &plant.phi - &plant.psi * feedback_matrix(gains, n);
-    let psi_l = DMatrix::from_fn(2 * n, n, |r, c| plant.psi[(r, c)] * gains.learning[c]);
+    let k_fb = feedback_matrix(gains, n);
+    let closed: Vec<DMatrix<f64>> = loops.iter().map(|l| &l.phi - &l.psi * &k_fb).collect();
+    let psi_l: Vec<DMatrix<f64>> =
+        loops.iter().map(|l| DMatrix::from_fn(2 * n, n, |r, c| l.psi[(r, c)] * gains.learning[c])).collect();
     let (mut xi, mut prev) = (first.xi.clone(), first.xi.clone());
     let (mut s, mut next, mut dz) = (DVector::zeros(2 * n), DVector::zeros(2 * n), DVector::zeros(n));
     let max_eq =
@@ -124,8 +148,9 @@ pub fn modelled_errors(
             } else {
                 dz.fill(0.0);
             }
-            next.gemv(1.0, &closed, &s, 0.0);
-            next.gemv(1.0, &psi_l, &dz, 1.0);
+            let p = posture_of(k, samples - 1, loops.len());
+            next.gemv(1.0, &closed[p], &s, 0.0);
+            next.gemv(1.0, &psi_l[p], &dz, 1.0);
             std::mem::swap(&mut s, &mut next);
             let row = &mut xi[(k + 1) * 2 * n..(k + 2) * 2 * n];
             for (x, v) in row.iter_mut().zip(s.iter()) {
@@ -176,7 +201,7 @@ mod tests {
             n: 1,
             xi: (0..samples).flat_map(|k| [(0.1 * k as f64).sin() * 1e-2, (0.1 * k as f64).cos() * 1e-3]).collect(),
         };
-        let got = modelled_errors(&lp, &g, &[0.0], &first, 6).unwrap();
+        let got = modelled_errors(std::slice::from_ref(&lp), &g, &[0.0], &first, 6).unwrap();
         // Dense: ξ_{i+1} = ξ_i − M ξ_i with M[(k, src)] = Σ A_c^{k−1−j} Ψ L [Λ 1] for src = j + 1.
         let closed = &lp.phi - &lp.psi * feedback_matrix(&g, 1);
         let big = 2 * samples;
@@ -204,6 +229,51 @@ mod tests {
         assert!(got[5] < got[0]);
     }
 
+    /// Loops that change along the trial: the dense lifted operator of the time-varying loop, each step
+    /// `j → j + 1` with its posture's `A_c(j)` and `Ψ(j)`.
+    #[test]
+    fn the_time_varying_trials_are_the_dense_lifted_operator() {
+        let t = 0.01;
+        let loops: Vec<SampledLoop> = [1.0, 0.5, 1.6]
+            .iter()
+            .map(|a| SampledLoop::double_integrator(&DMatrix::from_element(1, 1, a * t), t, 0.5))
+            .collect();
+        let g = gains(4.0, 20.0, 5.0, 2.0, 30.0);
+        let samples = 41;
+        let first = TrialError {
+            n: 1,
+            xi: (0..samples).flat_map(|k| [(0.1 * k as f64).sin() * 1e-2, (0.1 * k as f64).cos() * 1e-3]).collect(),
+        };
+        let got = modelled_errors(&loops, &g, &[0.0], &first, 6).unwrap();
+        let at = |j: usize| posture_of(j, samples - 1, loops.len());
+        assert_eq!((at(0), at(10), at(11), at(30), at(31), at(40)), (0, 1, 1, 2, 2, 2));
+        let closed: Vec<DMatrix<f64>> = loops.iter().map(|l| &l.phi - &l.psi * feedback_matrix(&g, 1)).collect();
+        let big = 2 * samples;
+        let mut m = DMatrix::<f64>::zeros(big, big);
+        for k in 1..samples {
+            for j in 0..k {
+                let mut p = DMatrix::<f64>::identity(2, 2);
+                for step in j + 1..k {
+                    p = &closed[at(step)] * p;
+                }
+                let col = &p * &loops[at(j)].psi * g.learning[0];
+                for r in 0..2 {
+                    m[(2 * k + r, 2 * (j + 1))] += col[(r, 0)] * g.lambda[0];
+                    m[(2 * k + r, 2 * (j + 1) + 1)] += col[(r, 0)];
+                }
+            }
+        }
+        let mut xi = DVector::from_vec(first.xi.clone());
+        for (i, e) in got.iter().enumerate() {
+            let want = (0..samples).map(|k| xi[2 * k].abs()).fold(0.0, f64::max);
+            assert!((e - want).abs() <= 1e-12 * want.max(1e-30), "trial {i}: {e} vs dense {want}");
+            xi = &xi - &m * &xi;
+        }
+        // And differs from the start posture's loop alone.
+        let one = modelled_errors(&loops[..1], &g, &[0.0], &first, 6).unwrap();
+        assert!((one[5] - got[5]).abs() > 1e-3 * got[5], "{} vs {}", one[5], got[5]);
+    }
+
     #[test]
     fn the_deadzone_holds_the_modelled_error_at_a_floor() {
         let t = 0.01;
@@ -220,8 +290,8 @@ mod tests {
             xi.extend(x.iter());
         }
         let first = TrialError { n: 1, xi };
-        let free = modelled_errors(&lp, &g, &[0.0], &first, 200).unwrap();
-        let held = modelled_errors(&lp, &g, &[1e-3], &first, 200).unwrap();
+        let free = modelled_errors(std::slice::from_ref(&lp), &g, &[0.0], &first, 200).unwrap();
+        let held = modelled_errors(std::slice::from_ref(&lp), &g, &[1e-3], &first, 200).unwrap();
         assert!(free[199] < 1e-4 * free[0], "{:e}", free[199]);
         assert!(held[199] > 10.0 * free[199] && held[199] < held[0], "{:e} {:e}", held[199], held[0]);
         assert!((held[198] - held[199]).abs() < 1e-3 * held[199], "settled");
@@ -234,7 +304,7 @@ mod tests {
         let lp = SampledLoop::double_integrator(&DMatrix::from_element(1, 1, 0.01), 0.01, 0.5);
         let g = gains(1.0, 1.0, 1.0, 0.0, 1.0);
         let first = TrialError { n: 1, xi: vec![0.0; 20] };
-        assert!(modelled_errors(&lp, &g, &[0.0, 0.0], &first, 3).is_none());
+        assert!(modelled_errors(std::slice::from_ref(&lp), &g, &[0.0, 0.0], &first, 3).is_none());
         assert!(TrialError::from_states(2, &[0.0; 4], &[0.0; 4], &[0.0; 3], &[0.0; 4]).is_none());
     }
 }

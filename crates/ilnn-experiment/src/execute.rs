@@ -378,6 +378,7 @@ fn summarise(
         segmental: checkpoint.progress.schedule.segmental.as_ref(),
         warnings: report.warnings.clone(),
         sample_rate_margin: report.margin,
+        margin_along_path: report.margin_along_path,
         predicted_contraction: report.predicted_contraction,
         modelled_contraction: modelled_contraction(report, &log, samples, stats.trials),
         gains: begun.own_gains(report).cloned(),

@@ -32,8 +32,12 @@ pub struct SetupReport {
     /// The ILNN's sample-rate margin against the plant's true input matrix at the initial posture (`None`
     /// for other controllers and where the linear model does not apply).
     pub margin: Option<SampleRateMargin>,
+    /// The ILNN's margin at the slowest of the postures along the reference its plant's loop is linearised at
+    /// ([`crate::plumbing::LOOP_POSTURES`]; `None` on the hand model's loop).
+    pub margin_along_path: Option<SampleRateMargin>,
     /// The ILNN's predicted per-trial contraction of a run's error: that of its loop over the motion's own
-    /// frequencies ([`ilnn_core::plant_gains::band_contraction`]; with `margin`).
+    /// frequencies ([`ilnn_core::plant_gains::band_contraction`]) at the slowest of those postures (with
+    /// `margin`).
     pub predicted_contraction: Option<f64>,
     /// The ILNN's linear loop model as run, kept to model the trials after trial 0 (joint space; with
     /// `margin`).
@@ -68,8 +72,9 @@ pub struct Built {
 /// The ILNN's loop as its figures are computed: the plant's sampled loop, the loop gains and the deadzone.
 #[derive(Debug, Clone)]
 pub struct RunLoopModel {
-    /// The plant's own loop (or the hand model's where it could not be linearised).
-    pub plant: ilnn_core::SampledLoop,
+    /// The plant's own loops at evenly spaced postures along the reference, the first at the start
+    /// ([`ilnn_core::lifted::posture_of`]), or the hand model's one loop where it could not be linearised.
+    pub loops: Vec<ilnn_core::SampledLoop>,
     /// The loop gains of the settings as run.
     pub gains: ilnn_core::LoopGains,
     /// The deadzone widths `ε`, one per tracked coordinate.
@@ -87,7 +92,7 @@ impl RunLoopModel {
             &first.q,
             &first.qd,
         )?;
-        let errors = ilnn_core::lifted::modelled_errors(&self.plant, &self.gains, &self.deadzone, &e, trials)?;
+        let errors = ilnn_core::lifted::modelled_errors(&self.loops, &self.gains, &self.deadzone, &e, trials)?;
         ilnn_core::lifted::modelled_contraction(&errors)
     }
 }

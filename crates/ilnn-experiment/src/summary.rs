@@ -93,8 +93,14 @@ pub struct Summary {
     /// The ILNN's linearised sample-rate margin (docs/robustness.md), or null: its `contraction`, the
     /// supremum over every frequency, is the stability figure (below 1 every mode contracts).
     pub sample_rate_margin: Option<SampleRateMargin>,
+    /// The margin at the slowest of the postures along the reference the plant's loop is linearised at
+    /// ([`crate::plumbing::LOOP_POSTURES`], the start among them), or null (the hand model's loop): the upper end
+    /// of the predicted range.
+    #[serde(default)]
+    pub margin_along_path: Option<SampleRateMargin>,
     /// The predicted per-trial contraction of the error: the loop's contraction over the motion's own
-    /// frequencies, `0 < θ ≤ 2π/N` ([`ilnn_core::plant_gains::band_contraction`]), or null.
+    /// frequencies, `0 < θ ≤ H · 2π/N` ([`ilnn_core::plant_gains::band_contraction`]), at the slowest of those
+    /// postures, or null.
     pub predicted_contraction: Option<f64>,
     /// The measured per-trial contraction beside it: the median ratio of successive whole trials' errors
     /// while above 10 times the run's lowest error (`ilnn_core::metrics::measured_contraction`), or null.
@@ -140,6 +146,8 @@ pub struct SummaryContext<'a> {
     pub warnings: Vec<String>,
     /// The predicted sample-rate margin, if any.
     pub sample_rate_margin: Option<SampleRateMargin>,
+    /// The margin at the slowest posture along the reference, if any.
+    pub margin_along_path: Option<SampleRateMargin>,
     /// The predicted per-trial contraction of the error, if any.
     pub predicted_contraction: Option<f64>,
     /// The modelled per-trial contraction from trial 0, with its number of pairs, if any.
@@ -197,7 +205,8 @@ impl Summary {
     /// The warning when the measured per-trial contraction is more than [`CONTRACTION_TOLERANCE`] times from
     /// the modelled one ([`Summary::modelled_contraction`]) either way, or, without a modelled figure, outside
     /// the predicted range: from [`Summary::predicted_contraction`] (the motion's band) to
-    /// `sample_rate_margin.contraction` (every frequency). It names the coordinate that learns slowest when
+    /// `sample_rate_margin.contraction` or `margin_along_path.contraction`, whichever is larger (every
+    /// frequency). It names the coordinate that learns slowest when
     /// each coordinate's contraction is known; none below [`CONTRACTION_MIN_PAIRS`] pairs of trials.
     pub fn contraction_warning(&self) -> Option<String> {
         let band = self.predicted_contraction?;
@@ -225,7 +234,11 @@ impl Summary {
         }
         // The slowest the loop can contract: every frequency's mode (an error with broadband content, e.g.
         // from initial-state errors, meets the supremum once the motion's band has converged).
-        let sup = self.sample_rate_margin.map_or(band, |m| m.contraction).max(band);
+        let sup = [self.sample_rate_margin, self.margin_along_path]
+            .iter()
+            .flatten()
+            .map(|m| m.contraction)
+            .fold(band, f64::max);
         let (factor, how, bound) = if measured > CONTRACTION_TOLERANCE * sup {
             (measured / sup, "slower", sup)
         } else if measured * CONTRACTION_TOLERANCE < band {
@@ -276,6 +289,7 @@ impl Summary {
             interrupted: ctx.interrupted,
             warnings: ctx.warnings,
             sample_rate_margin: ctx.sample_rate_margin,
+            margin_along_path: ctx.margin_along_path,
             predicted_contraction: ctx.predicted_contraction,
             modelled_contraction: ctx.modelled_contraction.map(|m| m.0),
             measured_contraction: measured.map(|m| m.0),
@@ -320,6 +334,7 @@ mod tests {
             segmental: None,
             warnings: vec!["a set-up warning".into()],
             sample_rate_margin: Some(margin),
+            margin_along_path: None,
             predicted_contraction: Some(0.3),
             modelled_contraction: None,
             gains: None,

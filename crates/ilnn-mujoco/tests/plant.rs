@@ -187,3 +187,46 @@ fn a_fixed_gain_actuator_gets_the_torque_asked_for_through_its_gear_and_gain() {
     assert!(a[0] != x0[0], "the joint moved");
     assert!((a[0] - b[0]).abs() < 1e-12 && (a[1] - b[1]).abs() < 1e-12, "{a:?} against {b:?}");
 }
+
+/// The loop model's linearisation of one control period (`ilnn_core::linearise::linearise_period`: central
+/// differences through `Plant::reset` and `Plant::step` alone) is MuJoCo's own `mjd_transitionFD` where a
+/// control period is one time step: a two-joint arm under gravity with joint damping (which MuJoCo's Euler
+/// integrates implicitly), armature and motors of gear 2, moving, linearised about a posture away from zero.
+#[test]
+fn the_loop_linearisation_is_mujocos_own_transition_derivative() {
+    use ilnn_core::linearise::linearise_period;
+    use mujoco_rs::mujoco_c::{mj_forward, mjd_transitionFD};
+    use mujoco_rs::prelude::MjModel;
+    let xml = r#"<mujoco><option timestep="0.002" gravity="0 0 -9.81"><flag contact="disable"/></option>
+      <worldbody><body><joint name="a" axis="0 1 0" damping="3" armature="0.02"/>
+        <geom type="capsule" fromto="0 0 0 0.4 0 0" size="0.03" mass="1.5"/>
+        <body pos="0.4 0 0"><joint name="b" axis="0 1 0" damping="0.5" armature="0.01"/>
+          <geom type="capsule" fromto="0 0 0 0.3 0 0" size="0.02" mass="0.4"/></body></body></worldbody>
+      <actuator><motor joint="a" gear="2"/><motor joint="b" gear="2"/></actuator></mujoco>"#;
+    let (x, u) = ([0.4, -0.7, 1.2, -0.8], [0.3, -0.2]);
+    let mut plant = MujocoPlant::load(&ModelSource::Xml(xml.into()), &MujocoPlantOptions::default()).unwrap();
+    assert_eq!(plant.substeps(), 1, "one control period is one time step");
+    let (f, b) = linearise_period(&mut plant, &x, &u).unwrap();
+
+    let model = MjModel::from_xml_string(xml).unwrap();
+    let mut data = model.make_data();
+    data.qpos_mut().copy_from_slice(&x[..2]);
+    data.qvel_mut().copy_from_slice(&x[2..]);
+    // The plant's input is joint torque: ctrl = τ / gear.
+    data.ctrl_mut().copy_from_slice(&[u[0] / 2.0, u[1] / 2.0]);
+    let (mut a, mut bc) = ([0.0; 16], [0.0; 8]);
+    // SAFETY: the model and data are alive and consistent; A is nx × nx and B nx × nu (nx = 2nv = 4, nu = 2),
+    // row-major, as mjd_transitionFD writes them; C and D are not asked for.
+    unsafe {
+        let (m, d) = (model.ffi() as *const _, data.ffi_mut() as *mut _);
+        mj_forward(m, d);
+        mjd_transitionFD(m, d, 1e-6, true, a.as_mut_ptr(), bc.as_mut_ptr(), std::ptr::null_mut(), std::ptr::null_mut());
+    }
+    let a = DMatrix::from_row_slice(4, 4, &a);
+    // B per unit torque: MuJoCo's per unit ctrl, divided by the gear.
+    let b_mj = DMatrix::from_row_slice(4, 2, &bc) / 2.0;
+    assert!((&f - &a).amax() < 1e-6 * a.amax(), "F:\n{f}\nagainst mjd_transitionFD's A:\n{a}");
+    assert!((&b - &b_mj).amax() < 1e-6 * b_mj.amax(), "B:\n{b}\nagainst mjd_transitionFD's B / gear:\n{b_mj}");
+    // Not the hand model: the damping slows the velocities within the period.
+    assert!(f[(2, 2)] < 1.0 - 1e-3 && f[(3, 3)] < 1.0 - 1e-3, "{f}");
+}

@@ -69,11 +69,18 @@ impl IlnnSettings {
     /// The loop of [`IlnnSettings::sampled_margin`]: the plant's `F`, `B` closed through `Ĝ_0⁺`; `None` where
     /// the margin does not apply or the shapes are wrong.
     pub fn sampled_loop(&self, f: DMatrix<f64>, b: &DMatrix<f64>) -> Option<SampledLoop> {
+        self.sampled_loop_with_nominal(f, b, &self.g0)
+    }
+
+    /// The loop of [`IlnnSettings::sampled_loop`] with the nominal `g0` (row-major `n × m`) in place of the
+    /// settings' own: a network whose `Ĝ_0` is taken at another posture (`nominal.along_path`). `None` where
+    /// the margin does not apply or the shapes are wrong.
+    pub fn sampled_loop_with_nominal(&self, f: DMatrix<f64>, b: &DMatrix<f64>, g0: &[f64]) -> Option<SampledLoop> {
         let (n, m) = (self.n, self.m);
         if f.shape() != (2 * n, 2 * n) || b.shape() != (2 * n, m) {
             return None;
         }
-        Some(SampledLoop::from_linearisation(f, b, &self.nominal_pinv(&self.g0)?))
+        Some(SampledLoop::from_linearisation(f, b, &self.nominal_pinv(g0)?))
     }
 
     /// `Ĝ_0⁺` (`m × n`) of the nominal `g0` (row-major `n × m`) projected into `sv_band` as a fresh
