@@ -382,3 +382,46 @@ fn the_rbf_at_the_ilnns_feedback_uses_more_torque_and_ends_higher() {
     assert!(num(&rbf_row, 2) > num(&ilnn_row, 2) && num(&rbf_row, 1) > 100.0 * num(&ilnn_row, 1));
     assert!(rbf_row[3].contains("kv=[1028.0230 144.6847]"), "the derived feedback: {}", &rbf_row[3]);
 }
+
+/// Issue 24's bar on every shipped example (`examples/*.toml`, the peers have `peers.rs`), 30 trials with
+/// its own settings: where the run measures a contraction over at least 3 pairs of trials, it is within 2x
+/// of the loop model's own trials from trial 0 (`modelled_contraction`) where there is one (joint space),
+/// and within 2x of the predicted range (the motion's band to every frequency at the slowest posture)
+/// always. Measured: `seven_dof.toml` 0.706 against 0.706 modelled; the task-space 3-link arm 0.752 in
+/// 0.195..0.913 (the hand model, no modelled figure).
+#[test]
+fn every_shipped_example_learns_at_the_rate_its_loop_model_predicts() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut checked = Vec::new();
+    for entry in std::fs::read_dir(root().join("examples")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "toml") {
+            continue;
+        }
+        let name = path.file_stem().unwrap().to_string_lossy().to_string();
+        let out = dir.path().join(&name);
+        let o = ilnn(&["run", path.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet", "--set", "trials=30"]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        let s = summary(&out);
+        let (Some(measured), true) =
+            (s["measured_contraction"].as_f64(), s["measured_contraction_pairs"].as_u64() >= Some(3))
+        else {
+            continue;
+        };
+        let band = s["predicted_contraction"].as_f64().expect("a prediction");
+        let sup = [&s["sample_rate_margin"], &s["margin_along_path"]]
+            .iter()
+            .filter_map(|m| m["contraction"].as_f64())
+            .fold(band, f64::max);
+        assert!(measured < 2.0 * sup && measured > band / 2.0, "{name}: measured {measured} outside {band}..{sup}");
+        if let Some(modelled) = s["modelled_contraction"].as_f64() {
+            assert!(
+                measured < 2.0 * modelled && measured > modelled / 2.0,
+                "{name}: {measured} vs modelled {modelled}"
+            );
+        }
+        checked.push(name);
+    }
+    checked.sort();
+    assert_eq!(checked, ["seven_dof", "three_link_task_space"], "the examples that measure a contraction");
+}
