@@ -54,6 +54,15 @@ fn print_ok(path: &Path, s: &Setup, report: &SetupReport, trials: usize) {
             m.pole_radius
         );
     }
+    if let Some(ns) = &report.null_space {
+        let list = |v: &[f64]| v.iter().map(|x| format!("{x:.4}")).collect::<Vec<_>>().join(", ");
+        println!(
+            "null-space posture term for {} joints, from diag M(q_0): kp = [{}] N·m/rad, kd = [{}] N·m·s/rad",
+            ns.kp.len(),
+            list(&ns.kp),
+            list(&ns.kd)
+        );
+    }
     if let Some(p) = report.predicted_contraction {
         println!("predicted per-trial contraction over the motion's frequencies: {p:.3}");
     }

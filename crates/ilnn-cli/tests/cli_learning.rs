@@ -425,3 +425,64 @@ fn every_shipped_example_learns_at_the_rate_its_loop_model_predicts() {
     checked.sort();
     assert_eq!(checked, ["seven_dof", "three_link_task_space"], "the examples that measure a contraction");
 }
+
+/// The joint columns (`state0 ..`) of a trace CSV, one vector per joint.
+fn joint_paths(path: &Path, joints: usize) -> Vec<Vec<f64>> {
+    let mut rdr = csv::Reader::from_path(path).unwrap();
+    let header: Vec<String> = rdr.headers().unwrap().iter().map(String::from).collect();
+    let cols: Vec<usize> =
+        (0..joints).map(|j| header.iter().position(|h| *h == format!("state{j}")).expect("a joint column")).collect();
+    let rows: Vec<csv::StringRecord> = rdr.records().map(Result::unwrap).collect();
+    cols.iter().map(|c| rows.iter().map(|r| r[*c].parse::<f64>().unwrap()).collect()).collect()
+}
+
+/// Issue 27's redundant arm under gravity, given only the site, the axes, the posture and a 10 cm loop in 3D
+/// (`examples/seven_dof_task_space.toml`): with the null-space posture term derived from the model it tracks
+/// below 1e-4 m from trial 0 (6.8e-5 m) and settles at 3.6e-7 m; over 100 trials the joints follow the same
+/// path (trial 99's within 1e-3 rad of trial 0's); without the posture term the arm folds in trial 0 (1.6 m).
+#[test]
+fn a_seven_joint_arm_under_gravity_tracks_its_tip_with_defaults() {
+    let dir = tempfile::tempdir().unwrap();
+    let exp = root().join("examples/seven_dof_task_space.toml");
+    let out = dir.path().join("defaults");
+    let o = ilnn(&["run", exp.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet", "--set", "trials=100"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e = errors(&out);
+    assert!(e[0] < 1e-4 && e[0] > 3e-5, "trial 0: {:e}", e[0]);
+    assert!(e[99] < 1e-6, "trial 99: {:e}", e[99]);
+    assert!(e.iter().all(|v| *v < 1e-4), "stays below 1e-4 m: {e:?}");
+    let s = summary(&out);
+    assert_eq!(s["unit"], "m");
+    // The derived posture gains are saved with the run: ω_ns² M_jj with ω_ns = ω / 10.
+    let saved: toml::Table = std::fs::read_to_string(out.join("experiment.toml")).unwrap().parse().unwrap();
+    let kp = saved["controller"]["null_space"]["kp"].as_array().expect("null-space gains saved").clone();
+    let omega = s["gains"]["omega"].as_f64().unwrap();
+    assert_eq!(kp.len(), 7);
+    let kd = saved["controller"]["null_space"]["kd"].as_array().unwrap().clone();
+    for (p, d) in kp.iter().zip(&kd) {
+        let (p, d) = (p.as_float().unwrap(), d.as_float().unwrap());
+        // K_p / K_d = ω_ns / 2 for every joint.
+        assert!((p / d / (omega / 20.0) - 1.0).abs() < 1e-12, "kp {p}, kd {d}, ω {omega}");
+    }
+    let (first, last) = (joint_paths(&out.join("trace_first.csv"), 7), joint_paths(&out.join("trace_last.csv"), 7));
+    for (j, (a, b)) in first.iter().zip(&last).enumerate() {
+        let drift = a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+        assert!(drift < 1e-3, "joint {j}: trial 99 is {drift:e} rad from trial 0");
+    }
+    let off = dir.path().join("off");
+    let o = ilnn(&[
+        "run",
+        exp.to_str().unwrap(),
+        "--out",
+        off.to_str().unwrap(),
+        "--quiet",
+        "--set",
+        "trials=1",
+        "--set",
+        "controller.null_space.kp=[0]",
+        "--set",
+        "controller.null_space.kd=[0]",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(errors(&off)[0] > 0.1, "without the posture term: {:e}", errors(&off)[0]);
+}

@@ -105,6 +105,11 @@ pub fn ilnn_settings(le: &LoadedExperiment, setup: &mut Setup) -> Result<IlnnDer
     if !plant_loops.is_empty() {
         (settings, plant_margin) = gains_on_the_plant(le, setup, &mut cfg, settings, &plant_loops, &mut report.gains)?;
     }
+    if let Some(ns) = default_null_space(setup, &cfg, &q0) {
+        cfg.null_space = Some(ns.clone());
+        report.null_space = Some(ns);
+        settings = cfg.validate(n, m).map_err(|e| in_file(le, e))?;
+    }
     settings.check_against(&setup.reference, setup.plant.state_dim()).map_err(|e| in_file(le, e))?;
     check_segmental_precision(le, &settings)?;
     let g_true = setup.plant.input_matrix(&q0, false).map_err(|e| in_file(le, e))?;
@@ -180,6 +185,47 @@ fn hand_model_gains(
     }
     choose_gains(template, &le.given.gains, &setup.reference, &a_list, period, vw, Safety::default())
         .map_err(|e| in_file(le, e))
+}
+
+/// How far below the task's feedback bandwidth `ω` the default null-space posture term acts:
+/// `ω_ns = ω / NULL_SPACE_SEPARATION`, a decade (so it settles the redundant joints on a slower time scale
+/// than the task's feedback, which it would otherwise fight through the inexact projection, and stays far
+/// inside the sample-rate bound `ωT`).
+pub const NULL_SPACE_SEPARATION: f64 = 10.0;
+
+/// The null-space posture term for a task with more joints `m` than tracked coordinates `n`, when the file
+/// gives none (`controller.null_space`): at the rest posture `q_0` (the initial one),
+///
+/// ```text
+/// K_p = ω_ns² diag M(q_0),   K_d = 2 ω_ns diag M(q_0),   ω_ns = √(min K_p of the task) / NULL_SPACE_SEPARATION
+/// ```
+///
+/// (N·m/rad and N·m·s/rad per joint): each joint's posture loop at `ω_ns` whatever its inertia, as the
+/// joint-space feedback `M (ω² e + 2ω ė)` is. Without it nothing opposes gravity in the null space of `Ĝ` and
+/// a redundant arm folds in trial 0 (docs/task-space.md). `None` in joint space, for `m ≤ n`, outside the
+/// composite formulation, or when the plant gives no usable mass matrix.
+fn default_null_space(
+    setup: &mut Setup,
+    cfg: &ilnn_core::IlnnConfig,
+    q0: &[f64],
+) -> Option<ilnn_core::NullSpaceConfig> {
+    let (n, m) = (setup.plant.tracked(), setup.plant.input_dim());
+    if !setup.layout.is_task_space() || m <= n || cfg.null_space.is_some() || setup.plant.dof() != m {
+        return None;
+    }
+    let Formulation::Composite { kp, .. } = &cfg.formulation else { return None };
+    let omega = kp.iter().copied().fold(f64::INFINITY, f64::min).sqrt() / NULL_SPACE_SEPARATION;
+    let mut mass = vec![0.0; m * m];
+    setup.plant.mass_matrix(q0, &mut mass);
+    let diag: Vec<f64> = (0..m).map(|j| mass[j * m + j]).collect();
+    if !omega.is_finite() || omega <= 0.0 || diag.iter().any(|d| !d.is_finite() || *d <= 0.0) {
+        return None;
+    }
+    Some(ilnn_core::NullSpaceConfig {
+        posture: Vec::new(),
+        kp: diag.iter().map(|d| omega * omega * d).collect(),
+        kd: diag.iter().map(|d| 2.0 * omega * d).collect(),
+    })
 }
 
 /// `segmental.precision` must lie above the floor the deadzone lets the error settle at.
@@ -393,6 +439,9 @@ pub fn record_gains(le: &mut LoadedExperiment, report: &SetupReport) {
     }
     if let Some(c) = &report.gains {
         c.gains.write_into(&mut le.exp.controller);
+    }
+    if let Some(ns) = &report.null_space {
+        le.exp.controller.null_space = Some(ns.clone());
     }
 }
 

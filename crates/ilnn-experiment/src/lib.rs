@@ -127,7 +127,9 @@ pub mod plumbing {
     pub use crate::curve::{CURVE_POINTS, CurveBuilder};
     pub use crate::execute::{Executed, Execution, execute};
     pub use crate::folder_lock::FolderLock;
-    pub use crate::ilnn_setup::{GAIN_POSTURES, IlnnDerived, LOOP_POSTURES, build_ilnn, ilnn_settings, record_gains};
+    pub use crate::ilnn_setup::{
+        GAIN_POSTURES, IlnnDerived, LOOP_POSTURES, NULL_SPACE_SEPARATION, build_ilnn, ilnn_settings, record_gains,
+    };
     pub use crate::input_detail::InputDetail;
     pub use crate::journal::{JournalMark, TrialJournal, for_each_trial, read_trials, trials_csv};
     #[cfg(feature = "mujoco")]

@@ -47,6 +47,9 @@ pub struct SetupReport {
     pub gains: Option<ilnn_core::GainChoice>,
     /// The projection band set around the nominal (when the file gives none).
     pub sv_band: Option<[f64; 2]>,
+    /// The null-space posture term derived from the model (a task with more joints than tracked
+    /// coordinates, when the file gives none; [`crate::plumbing::NULL_SPACE_SEPARATION`]).
+    pub null_space: Option<ilnn_core::NullSpaceConfig>,
     /// The baselines' settings with their derived feedback gains (a baseline's build).
     pub baselines: Option<BaselineDerivation>,
     /// A baseline's own section as JSON, when some of its feedback gains were derived (for the summary and
