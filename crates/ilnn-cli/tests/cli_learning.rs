@@ -426,16 +426,6 @@ fn every_shipped_example_learns_at_the_rate_its_loop_model_predicts() {
     assert_eq!(checked, ["seven_dof", "three_link_task_space"], "the examples that measure a contraction");
 }
 
-/// The joint columns (`state0 ..`) of a trace CSV, one vector per joint.
-fn joint_paths(path: &Path, joints: usize) -> Vec<Vec<f64>> {
-    let mut rdr = csv::Reader::from_path(path).unwrap();
-    let header: Vec<String> = rdr.headers().unwrap().iter().map(String::from).collect();
-    let cols: Vec<usize> =
-        (0..joints).map(|j| header.iter().position(|h| *h == format!("state{j}")).expect("a joint column")).collect();
-    let rows: Vec<csv::StringRecord> = rdr.records().map(Result::unwrap).collect();
-    cols.iter().map(|c| rows.iter().map(|r| r[*c].parse::<f64>().unwrap()).collect()).collect()
-}
-
 /// Issue 27's redundant arm under gravity, given only the site, the axes, the posture and a 10 cm loop in 3D
 /// (`examples/seven_dof_task_space.toml`): with the null-space posture term derived from the model it tracks
 /// below 1e-4 m from trial 0 (6.8e-5 m) and settles at 3.6e-7 m; over 100 trials the joints follow the same

@@ -207,3 +207,34 @@ fn the_so100_hobby_arm_from_its_ros_package_learns() {
 fn kinova_j2s6s200_from_its_ros_package_learns() {
     ros_peer("kinova_j2s6s200", 6, ".dae: ", (3.4e-3, 2, 7.4e-7));
 }
+
+/// Issue 27's public 6-joint arm in task space (`examples/peers/jaco_task_space.toml`): only the model, the
+/// wrist site, the axes, the posture and a 10 cm loop in 3D. `validate` does not warn (the path is inside
+/// the arm's reach and away from singularities), the site is below 1e-4 m from trial 0 (3.3e-5 m) and holds
+/// 8.3e-6 m from trial 1 (where the motion comes to rest and the joints' friction loss holds it), and over
+/// 100 trials the joints follow trial 0's path within 1e-3 rad.
+#[test]
+fn kinova_jaco_tracks_its_wrist_site_in_task_space_with_defaults() {
+    let file = root().join("examples/peers/jaco_task_space.toml");
+    let o = ilnn(&["validate", file.to_str().unwrap()]);
+    let (out, err) = (String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    assert!(o.status.success() && !err.contains("warning"), "{err}");
+    assert!(out.contains("null-space posture term for 6 joints"), "{out}");
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    let o = ilnn(&["run", file.to_str().unwrap(), "--out", run.to_str().unwrap(), "--trials", "100", "-q"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success() && !err.contains("warning"), "{err}");
+    let errors = common::errors(&run);
+    assert!(errors[0] < 1e-4 && errors[0] > 1e-5, "trial 0: {:e}", errors[0]);
+    assert!(errors[1..].iter().all(|e| (4e-6..1.7e-5).contains(e)), "holds its floor: {errors:?}");
+    let s: serde_json::Value = serde_json::from_slice(&std::fs::read(run.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["unit"], "m");
+    assert_eq!(s["diverged"], false);
+    let (first, last) =
+        (common::joint_paths(&run.join("trace_first.csv"), 6), common::joint_paths(&run.join("trace_last.csv"), 6));
+    for (j, (a, b)) in first.iter().zip(&last).enumerate() {
+        let drift = a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+        assert!(drift < 1e-3, "joint {j}: trial 99 is {drift:e} rad from trial 0");
+    }
+}

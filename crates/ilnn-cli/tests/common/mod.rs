@@ -210,3 +210,13 @@ pub fn trials(dir: &Path) -> Vec<serde_json::Value> {
 pub fn errors(dir: &Path) -> Vec<f64> {
     trials(dir).iter().map(|t| t["max_abs_error"].as_f64().unwrap()).collect()
 }
+
+/// The joint columns (`state0 ..`) of a trace CSV, one vector per joint.
+pub fn joint_paths(path: &Path, joints: usize) -> Vec<Vec<f64>> {
+    let mut rdr = csv::Reader::from_path(path).unwrap();
+    let header: Vec<String> = rdr.headers().unwrap().iter().map(String::from).collect();
+    let cols: Vec<usize> =
+        (0..joints).map(|j| header.iter().position(|h| *h == format!("state{j}")).expect("a joint column")).collect();
+    let rows: Vec<csv::StringRecord> = rdr.records().map(Result::unwrap).collect();
+    cols.iter().map(|c| rows.iter().map(|r| r[*c].parse::<f64>().unwrap()).collect()).collect()
+}
