@@ -254,6 +254,19 @@ fn three_link_arm_tracks_its_tip_path_and_the_joints_stay_bounded() {
         dir.path().join("c").to_str().unwrap(),
     ]);
     assert_clean_failure(&o, 2, &["tracks joints only"]);
+    // Divergence in task space is told in metres (exit 3, trial and sample named).
+    let o = ilnn(&[
+        "run",
+        exp.to_str().unwrap(),
+        "--out",
+        dir.path().join("d").to_str().unwrap(),
+        "--quiet",
+        "--set",
+        "divergence_limit=1e-5",
+    ]);
+    assert_clean_failure(&o, 3, &["diverged at trial 0, sample", "m exceeds the divergence limit 1.000e-5 m"]);
+    let error_line = stderr(&o).lines().rfind(|l| l.starts_with("error: ")).unwrap_or_default().to_string();
+    assert!(!error_line.contains("rad"), "{error_line}");
 }
 
 #[test]

@@ -60,7 +60,7 @@ pub struct TrialOptions {
     pub horizon: usize,
     /// Stop at the first sample `k ≥ 1` whose error exceeds this bound (segmental training).
     pub bound: Option<f64>,
-    /// An error above this (rad) is divergence.
+    /// An error above this (rad, m in task space) is divergence.
     pub divergence_limit: f64,
     /// Keep the full trace.
     pub trace: bool,
@@ -160,8 +160,9 @@ impl Runner {
                     trial,
                     sample: k,
                     what: format!(
-                        "tracking error {ek:.3e} rad exceeds the divergence limit {:.3e} rad",
-                        opts.divergence_limit
+                        "tracking error {ek:.3e} {unit} exceeds the divergence limit {:.3e} {unit}",
+                        opts.divergence_limit,
+                        unit = layout.unit()
                     ),
                 });
             }
@@ -256,7 +257,10 @@ impl ExperimentOptions {
             return Err(ConfigError::new("trials", "must be at least 1"));
         }
         if !(self.divergence_limit.is_finite() && self.divergence_limit > 0.0) {
-            return Err(ConfigError::new("divergence_limit", "must be a positive number of radians"));
+            return Err(ConfigError::new(
+                "divergence_limit",
+                "must be a positive number (rad, or m for a task's position coordinates)",
+            ));
         }
         if let Some(s) = &self.scenario {
             s.validate()?;

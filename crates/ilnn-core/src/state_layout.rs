@@ -93,6 +93,18 @@ impl StateLayout {
         self.joints_at > 0 && self.joints > 0
     }
 
+    /// The unit of the tracked positions in messages: `"m"` in task space (a point's coordinates), `"rad"`
+    /// for joints (a prismatic joint's metres are not told apart).
+    ///
+    /// ```
+    /// use ilnn_core::StateLayout;
+    /// assert_eq!(StateLayout::task_space(3, 7).unit(), "m");
+    /// assert_eq!(StateLayout::joint_space(2).unit(), "rad");
+    /// ```
+    pub fn unit(&self) -> &'static str {
+        if self.is_task_space() { "m" } else { "rad" }
+    }
+
     /// `y`: the tracked coordinates' positions.
     pub fn tracked_positions<'a>(&self, x: &'a [f64]) -> &'a [f64] {
         &x[..self.tracked]
