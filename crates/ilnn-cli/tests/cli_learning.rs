@@ -227,7 +227,8 @@ fn three_link_arm_tracks_its_tip_path_and_the_joints_stay_bounded() {
         let svg = std::fs::read_to_string(out.join(f)).unwrap();
         assert!(svg.contains(axis) && !svg.contains("(rad)"), "{f}: no `{axis}`");
     }
-    // Without the nominal along the path, the single rough matrix at the start grows back (to about 2 m).
+    // Without the nominal along the path, the single rough matrix at the start grows back (to about 2 m by
+    // trial 24, even with the gains checked at 16 postures of the path's IK).
     let single = dir.path().join("single");
     let o = ilnn(&[
         "run",
@@ -235,15 +236,15 @@ fn three_link_arm_tracks_its_tip_path_and_the_joints_stay_bounded() {
         "--out",
         single.to_str().unwrap(),
         "--trials",
-        "21",
+        "31",
         "--quiet",
         "--set",
         "controller.nominal.along_path=false",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let t = trials(&single);
-    let (e0, e20) = (t[0]["max_abs_error"].as_f64().unwrap(), t[20]["max_abs_error"].as_f64().unwrap());
-    assert!(e0 < 1e-3 && e20 > 0.5, "single matrix: {e0:e} then {e20:e}");
+    let (e0, e30) = (t[0]["max_abs_error"].as_f64().unwrap(), t[30]["max_abs_error"].as_f64().unwrap());
+    assert!(e0 < 1e-3 && e30 > 0.5, "single matrix: {e0:e} then {e30:e}");
     // Baselines are joint-space controllers: a clear error.
     let o = ilnn(&[
         "compare",
@@ -441,7 +442,7 @@ fn every_shipped_example_learns_at_the_rate_its_loop_model_predicts() {
 
 /// Issue 27's redundant arm under gravity, given only the site, the axes, the posture and a 10 cm loop in 3D
 /// (`examples/seven_dof_task_space.toml`): with the null-space posture term derived from the model it tracks
-/// below 1e-4 m from trial 0 (6.8e-5 m) and settles at 3.6e-7 m; over 100 trials the joints follow the same
+/// below 1e-4 m from trial 0 (7.2e-5 m) and settles at 3.7e-7 m; over 100 trials the joints follow the same
 /// path (trial 99's within 1e-3 rad of trial 0's); without the posture term the arm folds in trial 0 (1.6 m).
 #[test]
 fn a_seven_joint_arm_under_gravity_tracks_its_tip_with_defaults() {

@@ -210,8 +210,8 @@ fn kinova_j2s6s200_from_its_ros_package_learns() {
 
 /// Issue 27's public 6-joint arm in task space (`examples/peers/jaco_task_space.toml`): only the model, the
 /// wrist site, the axes, the posture and a 10 cm loop in 3D. `validate` does not warn (the path is inside
-/// the arm's reach and away from singularities), the site is below 1e-4 m from trial 0 (3.3e-5 m) and holds
-/// 8.3e-6 m from trial 1 (where the motion comes to rest and the joints' friction loss holds it), and over
+/// the arm's reach and away from singularities), the site is below 1e-4 m from trial 0 (4.8e-5 m) and holds
+/// 9.9e-6 m from trial 1 (where the motion comes to rest and the joints' friction loss holds it), and over
 /// 100 trials the joints follow trial 0's path within 1e-3 rad.
 #[test]
 fn kinova_jaco_tracks_its_wrist_site_in_task_space_with_defaults() {

@@ -91,7 +91,7 @@ pub fn ilnn_settings(le: &LoadedExperiment, setup: &mut Setup) -> Result<IlnnDer
     }
     let (mut cfg, template) = resolved_config(le, setup, &q0)?;
     if template.margin_applies() && !le.given.gains.all_given() {
-        report.gains = hand_model_gains(le, setup, &template, &q0, along)?;
+        report.gains = hand_model_gains(le, setup, &template, &q0, along, report.task_path.as_ref())?;
         if let Some(c) = &report.gains {
             c.gains.write_into(&mut cfg);
         }
@@ -151,13 +151,16 @@ fn resolved_config(
 }
 
 /// The gains the file does not give, chosen on the hand model of the loop ([`choose_gains`]) at the initial
-/// posture `q0` and, in joint space, at [`GAIN_POSTURES`] postures along the reference.
+/// posture `q0` and at [`GAIN_POSTURES`] postures along the reference: its own in joint space, in task space
+/// the damped least-squares IK's of the reference (`path`, [`crate::task_path`]) where it was solved. With
+/// `nominal.along_path` (`along`) each posture's loop has the nominal taken there.
 fn hand_model_gains(
     le: &LoadedExperiment,
     setup: &mut Setup,
     template: &IlnnSettings,
     q0: &[f64],
     along: Option<(bool, f64)>,
+    path: Option<&crate::task_path::PathCheck>,
 ) -> Result<Option<ilnn_core::GainChoice>> {
     let period = setup.plant.sample_period();
     let vw = setup.plant.velocity_weight();
@@ -169,12 +172,16 @@ fn hand_model_gains(
         for p in 1..GAIN_POSTURES {
             postures.push(r.q_at(p * last / (GAIN_POSTURES - 1)).to_vec());
         }
+    } else if let Some(path) = path.filter(|p| p.postures.len() > 1) {
+        let last = path.postures.len() - 1;
+        for p in 1..GAIN_POSTURES {
+            postures.push(path.postures[p * last / (GAIN_POSTURES - 1)].1.clone());
+        }
     }
-    let joint_along = along.filter(|_| le.exp.task.is_none());
     let mut a_list = Vec::new();
     for q in &postures {
         let g = setup.plant.input_matrix(q, false).map_err(|e| in_file(le, e))?;
-        let a = match joint_along {
+        let a = match along {
             Some((diagonal, scale)) => {
                 let g0 = nominal_at(setup.plant.as_mut(), q, diagonal, scale, rows_n).map_err(|e| in_file(le, e))?;
                 template.loop_input_with(&g, &g0, period)

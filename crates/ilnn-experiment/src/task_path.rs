@@ -25,7 +25,7 @@ pub const REACH_TOLERANCE: f64 = 1e-3;
 pub const SINGULAR_RATIO: f64 = 0.02;
 
 /// What the inverse kinematics of a path found: its worst sample for reach and for conditioning.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct PathCheck {
     /// The largest distance, m, between a checked sample and the closest the IK brings the frame to it.
     pub worst_distance: f64,
@@ -39,6 +39,9 @@ pub struct PathCheck {
     pub least_ratio_at: usize,
     /// The reference's sample period, s.
     pub period: f64,
+    /// The IK's joint posture at each checked sample `k` (rad), in the order of the samples: the postures
+    /// the automatic gains are checked at in task space.
+    pub postures: Vec<(usize, Vec<f64>)>,
 }
 
 /// The damped least-squares IK on `plant` (its state laid out as `layout`) of `reference` (tracked
@@ -63,6 +66,7 @@ pub fn check_path(
         least_sigma: f64::INFINITY,
         least_ratio_at: 0,
         period: reference.period,
+        postures: Vec::with_capacity(samples.len()),
     };
     for k in samples {
         let target = DVector::from_column_slice(reference.q_at(k));
@@ -76,6 +80,7 @@ pub fn check_path(
         if ratio < out.least_ratio {
             (out.least_ratio, out.least_sigma, out.least_ratio_at) = (ratio, lo, k);
         }
+        out.postures.push((k, q.as_slice().to_vec()));
     }
     Ok(out)
 }
