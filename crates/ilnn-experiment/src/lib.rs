@@ -51,12 +51,14 @@ mod kind;
 mod loaded;
 #[cfg(feature = "mujoco")]
 mod model_cache;
+mod model_nominal;
 mod observer;
 mod out_dir;
 mod outcome;
 mod output;
 mod paths;
 mod plain_terms;
+mod plant_loop;
 mod plot;
 mod registry;
 pub mod run_folder;
@@ -128,7 +130,7 @@ pub mod plumbing {
     pub use crate::execute::{Executed, Execution, execute};
     pub use crate::folder_lock::FolderLock;
     pub use crate::ilnn_setup::{
-        GAIN_POSTURES, IlnnDerived, LOOP_POSTURES, NULL_SPACE_SEPARATION, build_ilnn, ilnn_settings, record_gains,
+        GAIN_POSTURES, IlnnDerived, NULL_SPACE_SEPARATION, build_ilnn, ilnn_settings, record_gains,
     };
     pub use crate::input_detail::InputDetail;
     pub use crate::journal::{JournalMark, TrialJournal, for_each_trial, read_trials, trials_csv};
@@ -137,6 +139,7 @@ pub mod plumbing {
     pub use crate::out_dir::{OutDir, write_atomic};
     pub use crate::output::{write_outputs, write_run};
     pub use crate::plain_terms::plain_terms;
+    pub use crate::plant_loop::{HAND_MODEL_AGREES, LINEARISE_STEPS, LOOP_POSTURES};
     pub use crate::plot::{learning_curves, path_plot, trace_plots};
     pub use crate::setup::{BaselineDerivation, RunLoopModel, in_file, setup, setup_with};
     pub use crate::summary::SummaryContext;
