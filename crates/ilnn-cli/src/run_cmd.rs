@@ -76,7 +76,7 @@ fn report(outcome: &Outcome, shown: &Path) -> Result<(), Failure> {
         outcome.timing().seconds_per_sample * 1e9,
         dir.display()
     );
-    if let Some(w) = s.contraction_warning() {
+    for w in s.run_warnings() {
         eprintln!("warning: {w}");
     }
     if let Some(f) = &outcome.log().failure {

@@ -490,3 +490,26 @@ fn a_seven_joint_arm_under_gravity_tracks_its_tip_with_defaults() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(errors(&off)[0] > 0.1, "without the posture term: {:e}", errors(&off)[0]);
 }
+
+/// A learning controller whose error does not fall is told so at the end of the run (it measures no
+/// contraction, so nothing else would warn): the demo with its learning gains set to zero holds 5.0e-5 rad,
+/// 500 times its deadzone floor, over 6 trials; the demo itself does not warn.
+#[test]
+fn a_run_that_does_not_learn_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let exp = root().join("examples/two_link.toml");
+    let run = |name: &str, extra: &[&str]| {
+        let out = dir.path().join(name);
+        let mut args = vec!["run", exp.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet", "--trials", "6"];
+        args.extend_from_slice(extra);
+        let o = ilnn(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        (stderr(&o), summary(&out))
+    };
+    let (err, s) = run("stuck", &["--set", "controller.gamma=[0]", "--set", "controller.gamma_f=[0]"]);
+    let line = err.lines().find(|l| l.contains("the error did not fall")).unwrap_or_else(|| panic!("{err}"));
+    assert!(line.starts_with("warning: ") && line.contains("over 6 trials") && line.contains("rad"), "{line}");
+    assert!(s["warnings"].as_array().unwrap().iter().any(|w| w.as_str().unwrap().contains("did not fall")));
+    let (err, _) = run("learns", &[]);
+    assert!(!err.contains("did not fall"), "{err}");
+}

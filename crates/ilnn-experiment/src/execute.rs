@@ -378,6 +378,7 @@ fn summarise(
         segmental: checkpoint.progress.schedule.segmental.as_ref(),
         warnings: report.warnings.clone(),
         sample_rate_margin: report.margin,
+        error_floor: report.error_floor,
         margin_along_path: report.margin_along_path,
         predicted_contraction: report.predicted_contraction,
         modelled_contraction: modelled_contraction(report, &log, samples, stats.trials),

@@ -86,6 +86,7 @@ pub fn ilnn_settings(le: &LoadedExperiment, setup: &mut Setup) -> Result<IlnnDer
     }
     settings.check_against(&setup.reference, setup.plant.state_dim()).map_err(|e| in_file(le, e))?;
     check_segmental_precision(le, &settings)?;
+    report.error_floor = settings.error_floor();
     let g_true = setup.plant.input_matrix(&q0, false).map_err(|e| in_file(le, e))?;
     crate::plant_loop::loop_figures(le, setup, &settings, plant_loops, plant_margin, &g_true, &mut report)?;
     if let Some(margin) = report.margin

@@ -93,8 +93,8 @@ pub use registry::{BuildContext, ControllerEntry, Registry};
 pub use runnable::{Runnable, Timed};
 pub use setup::{Built, Setup, SetupReport};
 pub use summary::{
-    CONTRACTION_MIN_PAIRS, CONTRACTION_TOLERANCE, FailureInfo, MeasuredContraction, RunInfo, SegmentalInfo, Summary,
-    Timing,
+    CONTRACTION_MIN_PAIRS, CONTRACTION_TOLERANCE, FailureInfo, MeasuredContraction, NOT_LEARNING_ABOVE_FLOOR,
+    NOT_LEARNING_TRIALS, RunInfo, SegmentalInfo, Summary, Timing,
 };
 pub use sweep::{Grid, PointRecord, PointStatus, Sweep, SweepSpec};
 pub use tracked::Tracked;

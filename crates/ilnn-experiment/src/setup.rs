@@ -47,6 +47,8 @@ pub struct SetupReport {
     pub gains: Option<ilnn_core::GainChoice>,
     /// The projection band set around the nominal (when the file gives none).
     pub sv_band: Option<[f64; 2]>,
+    /// The ILNN's deadzone floor `max ε/Λ` (tracked unit), for the summary's not-learning warning.
+    pub error_floor: Option<f64>,
     /// The null-space posture term derived from the model (a task with more joints than tracked
     /// coordinates, when the file gives none; [`crate::plumbing::NULL_SPACE_SEPARATION`]).
     pub null_space: Option<ilnn_core::NullSpaceConfig>,

@@ -122,6 +122,10 @@ pub struct Summary {
     pub baseline_settings: Option<serde_json::Value>,
     /// Whether a stop (Ctrl-C, SIGTERM) ended the run before all trials (resume it with `ilnn resume`).
     pub interrupted: bool,
+    /// How many of `warnings` are the set-up's (the rest came from the run's end: the contraction's and the
+    /// not-learning warning); not written.
+    #[serde(skip)]
+    pub setup_warnings: usize,
 }
 
 /// Wall-clock figures of a run (`timing.json`, apart from the summary so that every other file of a run is
@@ -146,6 +150,9 @@ pub struct SummaryContext<'a> {
     pub warnings: Vec<String>,
     /// The predicted sample-rate margin, if any.
     pub sample_rate_margin: Option<SampleRateMargin>,
+    /// The floor the deadzone lets the error settle at (`max ε/Λ`, in the tracked unit), for a learning
+    /// controller that has one.
+    pub error_floor: Option<f64>,
     /// The margin at the slowest posture along the reference, if any.
     pub margin_along_path: Option<SampleRateMargin>,
     /// The predicted per-trial contraction of the error, if any.
@@ -179,6 +186,13 @@ pub const CONTRACTION_TOLERANCE: f64 = 2.0;
 /// a run whose trials differ, as with a disturbance drawn anew every trial, can give a single pair far from
 /// any model).
 pub const CONTRACTION_MIN_PAIRS: usize = 3;
+
+/// Fewest whole trials before a run that does not learn is warned about.
+pub const NOT_LEARNING_TRIALS: usize = 4;
+
+/// How far above the deadzone's floor the last trial's error must stay, with no fall below half the largest
+/// error, for a run to count as not learning.
+pub const NOT_LEARNING_ABOVE_FLOOR: f64 = 10.0;
 
 /// The measured per-trial contraction of a run ([`ilnn_core::metrics::measured_contraction`]) with its number
 /// of pairs, and that of each tracked coordinate ([`ilnn_core::metrics::measured_contraction_by`]).
@@ -287,6 +301,7 @@ impl Summary {
                 full_trials: stats.full_trials,
             }),
             interrupted: ctx.interrupted,
+            setup_warnings: 0,
             warnings: ctx.warnings,
             sample_rate_margin: ctx.sample_rate_margin,
             margin_along_path: ctx.margin_along_path,
@@ -298,8 +313,37 @@ impl Summary {
             gains: ctx.gains,
             baseline_settings: ctx.baseline_settings,
         };
+        s.setup_warnings = s.warnings.len();
         s.warnings.extend(s.contraction_warning());
+        s.warnings.extend(s.not_learning_warning(ctx.error_floor, stats.full_trials));
         s
+    }
+
+    /// The warnings of the run's end (after the set-up's): what the console prints after the last trial.
+    pub fn run_warnings(&self) -> &[String] {
+        &self.warnings[self.setup_warnings.min(self.warnings.len())..]
+    }
+
+    /// The warning when a learning controller's error did not fall: after at least [`NOT_LEARNING_TRIALS`]
+    /// whole trials the last one's error is above half the largest of any trial and more than
+    /// [`NOT_LEARNING_ABOVE_FLOOR`] times the deadzone's floor `floor` (a run that starts at its floor has
+    /// nothing to learn). No contraction can be measured then, so without it such a run would end quietly.
+    pub fn not_learning_warning(&self, floor: Option<f64>, whole_trials: usize) -> Option<String> {
+        let (floor, last) = (floor?, self.final_max_abs_error?);
+        let stuck = whole_trials >= NOT_LEARNING_TRIALS
+            && last > 0.5 * self.peak_error
+            && last > NOT_LEARNING_ABOVE_FLOOR * floor;
+        stuck.then(|| {
+            format!(
+                "the error did not fall: {last:.3e} {unit} in the last trial against {:.3e} {unit} at its largest, over \
+                 {whole_trials} trials, where the deadzone lets it settle at {floor:.1e} {unit}: this run is not \
+                 learning; check `ilnn validate`'s warnings, an initial state off the reference (`[initial]`: the \
+                 error a trial starts with is not learnable), the torque limits (`peak_torque`, \
+                 `saturated_fraction` in trials.csv), and in task space the arm's posture (docs/task-space.md)",
+                self.peak_error,
+                unit = self.run.unit
+            )
+        })
     }
 }
 
@@ -334,6 +378,7 @@ mod tests {
             segmental: None,
             warnings: vec!["a set-up warning".into()],
             sample_rate_margin: Some(margin),
+            error_floor: None,
             margin_along_path: None,
             predicted_contraction: Some(0.3),
             modelled_contraction: None,
