@@ -74,9 +74,9 @@ pub fn ilnn_settings(le: &LoadedExperiment, setup: &mut Setup) -> Result<IlnnDer
     // The plant's own loop at postures along the reference (its `Ĝ_0⁺` does not depend on the gains, so it
     // serves every gain choice), and its margin once the gains are final.
     let plant_loops = crate::plant_loop::plant_loops(le, setup, &settings, along)?;
-    let mut plant_margin = None;
+    let mut plant_margins = Vec::new();
     if !plant_loops.is_empty() {
-        (settings, plant_margin) =
+        (settings, plant_margins) =
             crate::plant_loop::gains_on_the_plant(le, setup, &mut cfg, settings, &plant_loops, &mut report.gains)?;
     }
     if let Some(ns) = default_null_space(setup, &cfg, &q0) {
@@ -88,7 +88,7 @@ pub fn ilnn_settings(le: &LoadedExperiment, setup: &mut Setup) -> Result<IlnnDer
     check_segmental_precision(le, &settings)?;
     report.error_floor = settings.error_floor();
     let g_true = setup.plant.input_matrix(&q0, false).map_err(|e| in_file(le, e))?;
-    crate::plant_loop::loop_figures(le, setup, &settings, plant_loops, plant_margin, &g_true, &mut report)?;
+    crate::plant_loop::loop_figures(le, setup, &settings, plant_loops, plant_margins, &g_true, &mut report)?;
     if let Some(margin) = report.margin
         && margin.verdict().is_some()
         && !le.allow_unstable

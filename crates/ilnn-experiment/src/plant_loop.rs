@@ -13,7 +13,7 @@ use crate::model_nominal::{nominal_at, tracked_rows};
 use crate::setup::{RunLoopModel, Setup, SetupReport, in_file};
 
 /// The figures of the loop as run, into `report`: of the plant's own loops `plant_loops` (at
-/// [`plant_loops`]' postures) where it could be linearised (with the start posture's margin `plant_margin`
+/// [`plant_loops`]' postures) where it could be linearised (with their margins `plant_margins`, one per loop,
 /// when already computed), else of the hand model's at the true input matrix `g_true`. The margin is the
 /// start posture's (what the warning and the refusal of given gains use, docs/algorithm.md); the predicted
 /// contraction the slowest posture's over the motion's band; the modelled trials step through every posture.
@@ -22,20 +22,26 @@ pub(crate) fn loop_figures(
     setup: &Setup,
     settings: &IlnnSettings,
     plant_loops: Vec<ilnn_core::SampledLoop>,
-    plant_margin: Option<ilnn_core::SampleRateMargin>,
+    plant_margins: Vec<ilnn_core::SampleRateMargin>,
     g_true: &[Vec<f64>],
     report: &mut SetupReport,
 ) -> Result<()> {
     let period = setup.plant.sample_period();
     let vw = setup.plant.velocity_weight();
     let gains = settings.loop_gains(&setup.reference).map_err(|e| in_file(le, e))?;
-    let (loops, margin) = match (plant_loops.first(), &gains) {
-        (Some(start), Some(g)) => {
-            let margin = match plant_margin {
-                Some(m) => m,
-                None => ilnn_core::loop_margin(start, g, ilnn_core::margin::GRID).map_err(|e| in_file(le, e))?,
+    let (loops, margin) = match (plant_loops.is_empty(), &gains) {
+        (false, Some(g)) => {
+            let margins = if plant_margins.len() == plant_loops.len() {
+                plant_margins
+            } else {
+                let margin = |lp| ilnn_core::loop_margin(lp, g, ilnn_core::margin::GRID).map_err(|e| in_file(le, e));
+                plant_loops.iter().map(margin).collect::<Result<Vec<_>>>()?
             };
-            (plant_loops, Some(margin))
+            if margins.len() > 1 {
+                report.margin_along_path =
+                    margins.iter().copied().reduce(|a, b| if b.contraction > a.contraction { b } else { a });
+            }
+            (plant_loops, margins.first().copied())
         }
         _ => (
             settings
@@ -49,16 +55,6 @@ pub(crate) fn loop_figures(
     report.margin = margin;
     if let (false, Some(g)) = (loops.is_empty(), &gains) {
         report.predicted_contraction = slowest_band(&loops, g, &setup.reference);
-        if loops.len() > 1 {
-            let mut slowest = margin;
-            for lp in &loops[1..] {
-                let m = ilnn_core::loop_margin(lp, g, ilnn_core::margin::GRID).map_err(|e| in_file(le, e))?;
-                if slowest.is_none_or(|w| m.contraction > w.contraction) {
-                    slowest = Some(m);
-                }
-            }
-            report.margin_along_path = slowest;
-        }
         if le.exp.task.is_none() {
             report.loop_model = Some(RunLoopModel { loops, gains: g.clone(), deadzone: settings.deadzone().to_vec() });
         }
@@ -150,7 +146,7 @@ pub const HAND_MODEL_AGREES: f64 = 1.25;
 /// on the plant's model at every posture ([`ilnn_core::plant_gains::choose_gains_on_plant`]) and keep that
 /// choice where it contracts faster over the motion's band at the slowest posture (replacing `chosen`). Where
 /// the two models agree the hand model's choice stands (its fast path). The settings to run with, and their
-/// margin at the start posture when it was computed here (the gains kept).
+/// margins at every posture when they were computed here (the gains kept; empty otherwise).
 pub(crate) fn gains_on_the_plant(
     le: &LoadedExperiment,
     setup: &Setup,
@@ -158,17 +154,17 @@ pub(crate) fn gains_on_the_plant(
     settings: IlnnSettings,
     loops: &[ilnn_core::SampledLoop],
     chosen: &mut Option<ilnn_core::GainChoice>,
-) -> Result<(IlnnSettings, Option<ilnn_core::SampleRateMargin>)> {
-    let Some(hand) = chosen.as_ref() else { return Ok((settings, None)) };
+) -> Result<(IlnnSettings, Vec<ilnn_core::SampleRateMargin>)> {
+    let Some(hand) = chosen.as_ref() else { return Ok((settings, Vec::new())) };
     let err = |e| in_file(le, e);
     let reference = &setup.reference;
-    let Some(hand_gains) = settings.loop_gains(reference).map_err(err)? else { return Ok((settings, None)) };
+    let Some(hand_gains) = settings.loop_gains(reference).map_err(err)? else { return Ok((settings, Vec::new())) };
     let mut on_plant = Vec::with_capacity(loops.len());
     for lp in loops {
         on_plant.push(ilnn_core::loop_margin(lp, &hand_gains, ilnn_core::margin::GRID).map_err(err)?);
     }
     let slowest = on_plant.iter().map(|m| m.contraction).fold(0.0, f64::max);
-    let kept = |settings| Ok((settings, on_plant.first().copied()));
+    let kept = |settings| Ok((settings, on_plant.clone()));
     if slowest <= HAND_MODEL_AGREES * hand.margin.contraction {
         return kept(settings);
     }
@@ -187,7 +183,7 @@ pub(crate) fn gains_on_the_plant(
         (Some(now), Some(then)) if then < now => {
             *cfg = tried;
             *chosen = Some(c);
-            Ok((tried_settings, None))
+            Ok((tried_settings, Vec::new()))
         }
         _ => kept(settings),
     }

@@ -102,10 +102,7 @@ macro_rules! stepped {
             fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
                 let py = slf.py();
                 let me = slf.borrow();
-                let state = match me.inner.with(|c| PyLearned::state_json(c)).map_err(runtime_error)? {
-                    Some(s) => from_json(py, &s)?,
-                    None => py.None(),
-                };
+                let state = me.state(py)?;
                 me.recipe.reduce(py, state)
             }
 
