@@ -85,9 +85,11 @@ def test_learning_baselines_and_computed_torque():
 def test_every_registered_controller_is_built_by_name_as_its_typed_class_acts():
     q, qd = reference(4, 2)
     names = [c["name"] for c in ilnn.controllers()]
-    assert names == ["ilnn", "rbf", "pd", "pd-ilc", "ct"]
+    assert names == ["ilnn", "rbf", "pd", "pd-ilc", "ct", "osc", "task-pd"]
     assert {c["section"] for c in ilnn.controllers()} == {
-        "controller", "baselines.rbf", "baselines.pd", "baselines.pd_ilc", "baselines.ct"}
+        "controller", "baselines.rbf", "baselines.pd", "baselines.pd_ilc", "baselines.ct", "baselines.osc",
+        "baselines.task_pd"}
+    assert [c["name"] for c in ilnn.controllers() if c["task_space"]] == ["ilnn", "osc", "task-pd"]
     model = "models/two_link_arm.xml"
     settings = {"ilnn": {"nominal": {"kind": "diagonal_inertia", "inertia": [1.0]}}, "pd": {"kp": [50.0]}}
     typed = {
@@ -97,18 +99,25 @@ def test_every_registered_controller_is_built_by_name_as_its_typed_class_acts():
         "pd-ilc": lambda s: ilnn.PdIlc(s, q, qd, 0.001),
         "ct": lambda s: ilnn.ComputedTorque(s, q, qd, 0.001, model),
     }
+    # In joint space (J = I) operational-space control is computed torque and PD through Jᵀ is PD, with the
+    # same default gains: the same torques up to rounding.
+    twins = {"osc": "ct", "task-pd": "pd"}
     rng = np.random.default_rng(1)
     states = [rng.normal(0.0, 0.01, 4) for _ in range(3)]
     for name in names:
         s = settings.get(name)
         a = ilnn.Controller(name, s, q, qd, 0.001, model=model)
-        b = typed[name](s)
+        b = typed[twins.get(name, name)](s)
         assert a.name == name and a.parameter_count == b.parameter_count
         for trial in range(2):
             a.begin_trial(trial)
             b.begin_trial(trial)
             for k, x in enumerate(states):
-                assert np.array_equal(a.control(k, x), b.control(k, x)), (name, trial, k)
+                ua, ub = a.control(k, x), b.control(k, x)
+                if name in twins:
+                    assert np.allclose(ua, ub, rtol=1e-9, atol=1e-9) and not np.array_equal(ua, 0 * ua), (name, k)
+                else:
+                    assert np.array_equal(ua, ub), (name, trial, k)
             assert a.end_trial(3, states[-1]) == b.end_trial(3, states[-1])
         assert a.state() == b.state(), name
         if a.state() is not None:

@@ -14,10 +14,10 @@ pub struct CompareArgs {
     /// The experiment, output folder and overrides (`[baselines.*]` configure the baselines).
     #[command(flatten)]
     pub run: RunArgs,
-    /// Comma-separated controllers.
-    // Its default, every controller of the registry, is set in `main`.
+    /// Comma-separated controllers [default: every controller of the registry that fits the experiment;
+    /// under `[task]`, those that track a task frame]
     #[arg(long, value_delimiter = ',')]
-    pub controllers: Vec<String>,
+    pub controllers: Option<Vec<String>>,
 }
 
 fn at(trials: &[TrialSummary], trial: usize) -> String {
@@ -28,15 +28,20 @@ fn at(trials: &[TrialSummary], trial: usize) -> String {
 /// `comparison.svg`.
 pub fn compare(args: &CompareArgs) -> Result<(), Failure> {
     let exp = args.run.experiment()?;
-    let names: Vec<&str> = args.controllers.iter().map(|s| s.trim()).filter(|s| !s.is_empty()).collect();
-    if names.is_empty() {
-        return Err(anyhow::anyhow!("--controllers is empty; choose from {}", exp.registry().names()).into());
-    }
-    let kinds = names
-        .iter()
-        .map(|n| exp.registry().parse(n))
-        .collect::<Result<Vec<_>, String>>()
-        .map_err(|e| anyhow::anyhow!("{}: {e}", args.run.experiment.display()))?;
+    let kinds = match &args.controllers {
+        None => exp.fitting_controllers(),
+        Some(list) => {
+            let names: Vec<&str> = list.iter().map(|s| s.trim()).filter(|s| !s.is_empty()).collect();
+            if names.is_empty() {
+                return Err(anyhow::anyhow!("--controllers is empty; choose from {}", exp.registry().names()).into());
+            }
+            names
+                .iter()
+                .map(|n| exp.registry().parse(n))
+                .collect::<Result<Vec<_>, String>>()
+                .map_err(|e| anyhow::anyhow!("{}: {e}", args.run.experiment.display()))?
+        }
+    };
     // The output folder is checked before anything runs (and replaced only at the end).
     let out = OutDir::create(&args.run.out, args.run.force)?;
     install_interrupt_handler();

@@ -153,14 +153,11 @@ impl From<ilnn_experiment::ExperimentError> for Failure {
     }
 }
 
-/// The command line, with what lists controllers (`compare`'s summary and its `--controllers` default)
-/// taken from the registry.
+/// The command line, with what lists controllers (`compare`'s summary) taken from the registry.
 fn parse_cli() -> Cli {
     let names = ilnn_experiment::Registry::builtin().names();
-    let default: &'static str = Box::leak(names.replace(' ', "").into_boxed_str());
     let cmd = <Cli as clap::CommandFactory>::command().mut_subcommand("compare", |c| {
         c.about(format!("Run several controllers ({names}) through the same experiment and compare them"))
-            .mut_arg("controllers", |a| a.default_value(default))
     });
     let matches = cmd.get_matches();
     <Cli as clap::FromArgMatches>::from_arg_matches(&matches).unwrap_or_else(|e| e.exit())

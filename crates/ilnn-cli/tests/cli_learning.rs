@@ -513,3 +513,53 @@ fn a_run_that_does_not_learn_says_so() {
     let (err, _) = run("learns", &[]);
     assert!(!err.contains("did not fall"), "{err}");
 }
+
+/// Issue 27's comparison: `ilnn compare` on the 7-joint arm's task-space loop runs, by default, the
+/// controllers that track a task frame (docs/task-space.md's table, 2x): operational-space control with
+/// the exact model holds 1.75e-4 m in every trial, PD through `Jᵀ` 5.1e-4 m, the ILNN ends at 3.7e-7 m.
+/// OSC's error is the sampling's alone: through the exact model its loop is exact in continuous time, so a
+/// 5x shorter period shrinks it about 25x (7.0e-6 m), as a zero-order hold's `O(T²)` error does.
+#[test]
+fn compare_runs_operational_space_control_beside_the_ilnn_on_the_seven_joint_arms_tip() {
+    let dir = tempfile::tempdir().unwrap();
+    let exp = root().join("examples/seven_dof_task_space.toml");
+    let compare = |name: &str, extra: &[&str]| {
+        let out = dir.path().join(name);
+        let mut args = vec!["compare", exp.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"];
+        args.extend_from_slice(extra);
+        let o = ilnn(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        out
+    };
+    let out = compare("defaults", &[]);
+    let text = std::fs::read_to_string(out.join("comparison.csv")).unwrap();
+    let rows: Vec<Vec<f64>> =
+        text.lines().skip(1).map(|l| l.split(',').skip(1).map(|v| v.parse().unwrap()).collect()).collect();
+    assert_eq!(text.lines().next().unwrap(), "trial,ilnn,osc,task-pd");
+    assert_eq!(rows.len(), 30);
+    let last = &rows[29];
+    let within = |v: f64, want: f64| v > want / 2.0 && v < want * 2.0;
+    assert!(within(last[1], 1.75e-4) && within(last[2], 5.1e-4), "osc {:e}, task-pd {:e}", last[1], last[2]);
+    assert!(rows.iter().all(|r| r[1] == last[1] && r[2] == last[2]), "the baselines do not learn");
+    assert!(last[0] < 1e-6 && last[0] < last[1] / 100.0, "ilnn {:e}", last[0]);
+    // Every joint of every controller stays within 1 rad of its start: the null space is held.
+    for c in ["ilnn", "osc", "task-pd"] {
+        for (j, path) in joint_paths(&out.join(c).join("trace_last.csv"), 7).iter().enumerate() {
+            let moved = path.iter().map(|q| (q - path[0]).abs()).fold(0.0, f64::max);
+            assert!(moved < 1.0, "{c}, joint {j}: {moved} rad");
+        }
+    }
+    let fine = compare("fine", &["--controllers", "osc", "--trials", "1", "--set", "plant.timestep=0.0002"]);
+    let fine_error = errors(&fine.join("osc"))[0];
+    let ratio = last[1] / fine_error;
+    assert!(ratio > 12.0 && ratio < 50.0, "1 ms {:e} / 0.2 ms {fine_error:e} = {ratio}", last[1]);
+    // The planar 3-link arm's row: ILNN 4.2e-4 → 9.7e-7 m, osc 6.6e-4 m, task-pd 2.2e-3 m.
+    let three = root().join("examples/three_link_task_space.toml");
+    let out = dir.path().join("three");
+    let o = ilnn(&["compare", three.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e = |c: &str| errors(&out.join(c));
+    let (ilnn_errors, osc, pd) = (e("ilnn"), e("osc")[29], e("task-pd")[29]);
+    assert!(within(ilnn_errors[0], 4.2e-4) && within(ilnn_errors[29], 9.7e-7), "ilnn {ilnn_errors:?}");
+    assert!(within(osc, 6.6e-4) && within(pd, 2.2e-3), "osc {osc:e}, task-pd {pd:e}");
+}

@@ -237,4 +237,11 @@ fn kinova_jaco_tracks_its_wrist_site_in_task_space_with_defaults() {
         let drift = a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
         assert!(drift < 1e-3, "joint {j}: trial 99 is {drift:e} rad from trial 0");
     }
+    // docs/task-space.md's comparison (2x): operational-space control 9.3e-5 m, PD through Jᵀ 8.4e-4 m.
+    let cmp = dir.path().join("compare");
+    let args = ["compare", file.to_str().unwrap(), "--out", cmp.to_str().unwrap(), "--controllers", "osc,task-pd"];
+    let o = ilnn(&[&args[..], &["--trials", "2", "-q"]].concat());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (osc, pd) = (common::errors(&cmp.join("osc"))[1], common::errors(&cmp.join("task-pd"))[1]);
+    assert!(osc > 4.6e-5 && osc < 1.9e-4 && pd > 4.2e-4 && pd < 1.7e-3, "osc {osc:e}, task-pd {pd:e}");
 }

@@ -77,9 +77,10 @@ pub mod trial_stats;
 pub use analytic::{TwoLinkArm, TwoLinkParams};
 pub use auto_gains::{GainChoice, Safety, choose_gains, feedback_bandwidth};
 pub use baselines::{
-    Baseline, ComputedTorque, ComputedTorqueConfig, ComputedTorqueSettings, ExactModel, FeedbackScale, Pd, PdConfig,
-    PdIlc, PdIlcConfig, PdIlcSettings, PdIlcState, PdSettings, Rbf, RbfCentres, RbfConfig, RbfInput, RbfModification,
-    RbfRobust, RbfSettings, RbfState,
+    Baseline, ComputedTorque, ComputedTorqueConfig, ComputedTorqueSettings, ExactModel, FeedbackScale,
+    NULL_SPACE_SEPARATION, Osc, OscConfig, OscSettings, PROJECTION_DAMPING, Pd, PdConfig, PdIlc, PdIlcConfig,
+    PdIlcSettings, PdIlcState, PdSettings, Rbf, RbfCentres, RbfConfig, RbfInput, RbfModification, RbfRobust,
+    RbfSettings, RbfState, TaskPd, TaskPdConfig, TaskPdSettings,
 };
 pub use basis::{Basis, BasisSpec, ConstantBasis, GaussianBasis, TaylorBasis};
 pub use controller::{Controller, Learner};

@@ -67,6 +67,22 @@ pub trait ArmDynamics {
         self.mass_matrix(q, mass);
         self.bias_forces(q, qd, bias);
     }
+    /// The layout of the plant state this model describes: `[q; q̇]` (the default, the joints are tracked),
+    /// or `[y; ẏ; q; q̇]` when it tracks `n` coordinates `y(q)` of a frame (task space).
+    fn tracked_layout(&self) -> StateLayout {
+        StateLayout::joint_space(self.dof())
+    }
+    /// At `(q, q̇)`: the Jacobian `J(q) = ∂y/∂q` of the tracked coordinates, row-major `n × m` (`n` of
+    /// [`ArmDynamics::tracked_layout`]), into `jac`, and the drift `J̇(q, q̇) q̇` (length `n`) into `drift`, so
+    /// that `ÿ = J q̈ + J̇ q̇`. The default (joint space): `J = I`, `J̇ q̇ = 0`.
+    fn tracked_jacobian(&mut self, _q: &[f64], _qd: &[f64], jac: &mut [f64], drift: &mut [f64]) {
+        let m = self.dof();
+        jac.fill(0.0);
+        for j in 0..m {
+            jac[j * m + j] = 1.0;
+        }
+        drift.fill(0.0);
+    }
 }
 
 /// Check a state for NaN and infinity, naming the first offending component.

@@ -234,19 +234,7 @@ impl ReferenceSpec {
                 let dof = waypoints[0].len();
                 let total: f64 = durations.iter().sum();
                 sample(period, dof, steps(total), |t, q, qd| {
-                    let mut t0 = 0.0;
-                    let mut seg = durations.len() - 1;
-                    for (i, d) in durations.iter().enumerate() {
-                        if t < t0 + d || i == durations.len() - 1 {
-                            seg = i;
-                            break;
-                        }
-                        t0 += d;
-                    }
-                    let d = durations[seg];
-                    let tau = ((t - t0) / d).clamp(0.0, 1.0);
-                    let s = tau.powi(3) * (10.0 - 15.0 * tau + 6.0 * tau * tau);
-                    let ds = 30.0 * tau * tau * (1.0 - tau) * (1.0 - tau) / d;
+                    let (seg, s, ds) = minimum_jerk_phase(durations, t);
                     for j in 0..dof {
                         let (a, b) = (waypoints[seg][j], waypoints[seg + 1][j]);
                         q[j] = a + (b - a) * s;
@@ -309,6 +297,25 @@ pub fn load_csv(path: &Path, period: f64) -> Result<Reference, CoreError> {
     } else {
         Reference::from_positions(period, dof, q).map_err(|e| err(e.to_string()))
     }
+}
+
+/// Where a minimum-jerk path through segments of `durations` (s) is at time `t`: the segment, the
+/// profile `s(τ) = 10τ³ − 15τ⁴ + 6τ⁵` of `τ = (t − t_seg)/d_seg ∈ [0, 1]`, and its rate `ṡ` (1/s).
+pub(crate) fn minimum_jerk_phase(durations: &[f64], t: f64) -> (usize, f64, f64) {
+    let mut t0 = 0.0;
+    let mut seg = durations.len() - 1;
+    for (i, d) in durations.iter().enumerate() {
+        if t < t0 + d || i == durations.len() - 1 {
+            seg = i;
+            break;
+        }
+        t0 += d;
+    }
+    let d = durations[seg];
+    let tau = ((t - t0) / d).clamp(0.0, 1.0);
+    let s = tau.powi(3) * (10.0 - 15.0 * tau + 6.0 * tau * tau);
+    let ds = 30.0 * tau * tau * (1.0 - tau) * (1.0 - tau) / d;
+    (seg, s, ds)
 }
 
 #[cfg(test)]

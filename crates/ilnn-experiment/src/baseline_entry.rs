@@ -104,6 +104,10 @@ impl<B: Baseline> ControllerEntry for BaselineEntry<B> {
         Some(&self.section)
     }
 
+    fn task_space(&self) -> bool {
+        B::TASK_SPACE
+    }
+
     fn check(&self, baselines: &BaselinesConfig, reference: &Reference) -> std::result::Result<(), ConfigError> {
         B::check(&self.config(baselines)?, reference).map(|_| ())
     }

@@ -2,7 +2,7 @@
 //! the ILNN's bandwidth and the model; and their build by name.
 
 use crate::experiment_plant::PlantQueryError;
-use ilnn_core::nalgebra::DMatrix;
+use ilnn_core::nalgebra::{DMatrix, DVector};
 use ilnn_core::{ArmDynamics, CoreError, ExactModel, FeedbackScale, GainChoice, Reference, Safety, feedback_bandwidth};
 
 use crate::baselines_config::BaselinesConfig;
@@ -16,38 +16,78 @@ use crate::setup::{BaselineDerivation, Built, Setup, SetupReport, in_file};
 
 /// The baselines' settings as they run: the file's, with every feedback gain it does not give derived from
 /// the ILNN's chosen bandwidth `ω` (the same sample-rate limit), scaled into torque by the model's inertia
-/// `M̄ = diag M(q_0)`, and lowered until the PD loop on `A_p = T M(q_p)⁻¹ M̄` (computed torque: `A = T`) is
-/// stable with the gain margin of [`Safety`] at every posture checked. Each baseline's rule is its
-/// [`ilnn_core::Baseline::derive_feedback`], through the experiment's registry.
+/// `M̄ = diag M(q_0)` (in task space into force by the frame's `Λ̄ = diag (J M⁻¹ Jᵀ)⁻¹` at `q_0`), and
+/// lowered until the PD loop on `A_p = T M(q_p)⁻¹ M̄` (task space: `A_p = T J M⁻¹ Jᵀ Λ̄` at `q_p`; computed
+/// torque and operational-space control: `A = T`) is stable with the gain margin of [`Safety`] at every
+/// posture checked: the reference's in joint space, the damped least-squares IK's of the path in task space.
+/// Each baseline's rule is its [`ilnn_core::Baseline::derive_feedback`], through the experiment's registry.
 pub fn derive_baselines(cx: &BuildContext<'_>, setup: &mut Setup) -> Result<BaselineDerivation> {
     let le = cx.le;
     let mut config = le.exp.baselines.clone();
     let Some(omega_ref) = cx.ilnn_gains.map(|g| g.omega) else {
         return Ok(BaselineDerivation { omega: None, config, derived: vec![] });
     };
-    let m = setup.plant.input_dim();
+    let (n, m) = (setup.plant.tracked(), setup.plant.input_dim());
     let period = setup.plant.sample_period();
     let vw = setup.plant.velocity_weight();
     let q0 = setup.q0();
     let mut mass = vec![0.0; m * m];
     setup.plant.mass_matrix(&q0, &mut mass);
     let inertia: Vec<f64> = (0..m).map(|j| mass[j * m + j]).collect();
-    let r = &setup.reference;
-    let last = r.intervals();
-    let a_list: Vec<DMatrix<f64>> = (0..GAIN_POSTURES)
-        .map(|p| {
-            let g = setup.plant.input_matrix(r.q_at(p * last / (GAIN_POSTURES - 1)), false)?;
-            Ok(DMatrix::from_fn(m, m, |i, j| period * g[i][j] * inertia[j]))
-        })
-        .collect::<Result<_, PlantQueryError>>()
-        .map_err(|e| in_file(le, e))?;
+    let (a_list, task_inertia) = if setup.layout.is_task_space() {
+        task_loops(setup, &q0, period).map_err(|e| in_file(le, e))?
+    } else {
+        let r = &setup.reference;
+        let last = r.intervals();
+        let a_list = (0..GAIN_POSTURES)
+            .map(|p| {
+                let g = setup.plant.input_matrix(r.q_at(p * last / (GAIN_POSTURES - 1)), false)?;
+                Ok(DMatrix::from_fn(m, m, |i, j| period * g[i][j] * inertia[j]))
+            })
+            .collect::<Result<_, PlantQueryError>>()
+            .map_err(|e| in_file(le, e))?;
+        (a_list, inertia.clone())
+    };
     let safety = Safety::default();
     let omega = feedback_bandwidth(&a_list, period, vw, omega_ref, safety.gain_margin);
     let omega_exact =
-        feedback_bandwidth(&[DMatrix::identity(m, m) * period], period, vw, omega_ref, safety.gain_margin);
-    let scale = FeedbackScale { omega, omega_exact, inertia };
+        feedback_bandwidth(&[DMatrix::identity(n, n) * period], period, vw, omega_ref, safety.gain_margin);
+    let scale = FeedbackScale { omega, omega_exact, inertia, task_inertia };
     let derived = cx.registry.derive_feedback(&mut config, &scale, &le.given).map_err(|e| in_file(le, e))?;
     Ok(BaselineDerivation { omega: Some([omega, omega_exact]), config, derived })
+}
+
+/// In task space: the PD loops `A_p = T J M⁻¹ Jᵀ Λ̄` at the initial posture and at [`GAIN_POSTURES`] − 1
+/// postures of the path's damped least-squares IK ([`crate::task_path`]), and `Λ̄ = diag (J M⁻¹ Jᵀ)⁻¹` at
+/// `q0`.
+fn task_loops(setup: &mut Setup, q0: &[f64], period: f64) -> Result<(Vec<DMatrix<f64>>, Vec<f64>), PlantQueryError> {
+    let mut postures = vec![q0.to_vec()];
+    if let Ok(path) = crate::task_path::check_path(setup.plant.as_mut(), setup.layout, &setup.reference, &setup.x0)
+        && path.postures.len() > 1
+    {
+        let last = path.postures.len() - 1;
+        postures.extend((1..GAIN_POSTURES).map(|p| path.postures[p * last / (GAIN_POSTURES - 1)].1.clone()));
+    }
+    // J M⁻¹ Jᵀ at a posture, from the input matrix G = J M⁻¹ and J = G M.
+    let mut task_mobility = |q: &[f64]| -> Result<DMatrix<f64>, PlantQueryError> {
+        let g = setup.plant.input_matrix(q, false)?;
+        let g = DMatrix::from_row_iterator(g.len(), q.len(), g.into_iter().flatten());
+        let j = crate::task_path::jacobian(setup.plant.as_mut(), q)?;
+        Ok(g * j.transpose())
+    };
+    let mobility0 = task_mobility(q0)?;
+    let singular =
+        || -> PlantQueryError { format!("the task frame is singular at the initial posture q = {q0:.4?}").into() };
+    let lambda0 = mobility0.try_inverse().ok_or_else(singular)?;
+    let task_inertia: Vec<f64> = lambda0.diagonal().iter().copied().collect();
+    if task_inertia.iter().any(|l| !(l.is_finite() && *l > 0.0)) {
+        return Err(singular());
+    }
+    let a_list = postures
+        .iter()
+        .map(|q| Ok(task_mobility(q)? * DMatrix::from_diagonal(&DVector::from_column_slice(&task_inertia)) * period))
+        .collect::<Result<_, PlantQueryError>>()?;
+    Ok((a_list, task_inertia))
 }
 
 /// How a registry entry builds its baseline from the derived settings (`[baselines]` with the feedback
@@ -65,8 +105,8 @@ pub fn ilnn_gain_choice(le: &LoadedExperiment, setup: &Setup) -> Option<GainChoi
 }
 
 /// Build baseline `kind` for the experiment by `build`, with its feedback derived from the ILNN's gain choice
-/// `cx.ilnn_gains` ([`derive_baselines`]); the derivation and those gains are its report. Joint space only: a
-/// baseline tracks joints.
+/// `cx.ilnn_gains` ([`derive_baselines`]); the derivation and those gains are its report. The exact model
+/// is a second instance of the experiment's plant, so in task space it tracks the same frame.
 pub(crate) fn build_baseline(
     kind: ControllerKind,
     cx: &BuildContext<'_>,

@@ -22,6 +22,10 @@ macro_rules! builtin_baselines {
             PD_ILC, pd_ilc: ilnn_core::PdIlc;
             /// Computed torque with the simulator's exact model.
             CT, ct: ilnn_core::ComputedTorque;
+            /// Operational-space control with the simulator's exact model (joints or a task frame).
+            OSC, osc: ilnn_core::Osc;
+            /// PD feedback through the transposed Jacobian (joints or a task frame).
+            TASK_PD, task_pd: ilnn_core::TaskPd;
         }
     };
 }

@@ -149,6 +149,20 @@ impl Experiment {
         &self.registry
     }
 
+    /// The registry's controllers that fit this experiment, in order: every one in joint space; under
+    /// `[task]`, those that track a task frame (what `ilnn compare` runs when no `--controllers` are given).
+    ///
+    /// ```
+    /// use ilnn_experiment::Experiment;
+    /// let exp = Experiment::from_file("../../examples/three_link_task_space.toml").unwrap();
+    /// let names: Vec<&str> = exp.fitting_controllers().iter().map(|k| k.name()).collect();
+    /// assert_eq!(names, ["ilnn", "osc", "task-pd"]);
+    /// ```
+    pub fn fitting_controllers(&self) -> Vec<ControllerKind> {
+        let task = self.le.exp.task.is_some();
+        self.registry.entries().filter(|e| !task || e.task_space()).map(|e| e.kind()).collect()
+    }
+
     /// Run even when given gains break the sample-rate margin (they are refused otherwise, as bad input).
     pub fn allow_unstable(mut self, allow: bool) -> Self {
         self.le.allow_unstable = allow;

@@ -119,7 +119,7 @@ fn solve(
 }
 
 /// `J(q) = G(q) M(q)` (`n × m`), from the plant's input matrix and mass matrix.
-fn jacobian(plant: &mut dyn ExperimentPlant, q: &[f64]) -> Result<DMatrix<f64>, PlantQueryError> {
+pub(crate) fn jacobian(plant: &mut dyn ExperimentPlant, q: &[f64]) -> Result<DMatrix<f64>, PlantQueryError> {
     let g = plant.input_matrix(q, false)?;
     let m = q.len();
     let mut mass = vec![0.0; m * m];

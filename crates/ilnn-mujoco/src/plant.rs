@@ -63,6 +63,9 @@ pub struct MujocoPlant {
     substeps: usize,
     period: f64,
     full_m: Vec<f64>,
+    /// The task site's translational Jacobian and its time derivative over every dof, `3 × nv` each.
+    site_jac: Vec<f64>,
+    site_jac_dot: Vec<f64>,
     disturbance: Vec<SinusoidalTorque>,
     /// Task space: site id and axis indices.
     task: Option<(usize, Vec<usize>)>,
@@ -119,6 +122,8 @@ impl MujocoPlant {
             substeps,
             period,
             full_m: vec![0.0; nv * nv],
+            site_jac: vec![0.0; 3 * nv],
+            site_jac_dot: vec![0.0; 3 * nv],
             phases: opts.disturbance.iter().map(|d| d.phase).collect(),
             disturbance: opts.disturbance.clone(),
             task,
@@ -400,6 +405,44 @@ impl ArmDynamics for MujocoPlant {
         let b = self.probe.qfrc_bias();
         for (j, cj) in self.joints.iter().enumerate() {
             bias[j] = b[cj.dof_adr];
+        }
+    }
+
+    fn tracked_layout(&self) -> StateLayout {
+        self.state_layout()
+    }
+
+    /// In task space the site's tracked rows of `mj_jacSite` over the controlled joints, and
+    /// `J̇ q̇` from `mj_jacDot` at the site (the other joints at `qpos0` and at rest); in joint space `J = I`.
+    /// Allocation-free.
+    fn tracked_jacobian(&mut self, q: &[f64], qd: &[f64], jac: &mut [f64], drift: &mut [f64]) {
+        let Some((site, axes)) = &self.task else {
+            let m = self.joints.len();
+            jac.fill(0.0);
+            (0..m).for_each(|j| jac[j * m + j] = 1.0);
+            drift.fill(0.0);
+            return;
+        };
+        probe_at(&mut self.probe, &self.joints, q, Some(qd));
+        let nv = self.model.ffi().nv as usize;
+        let body = self.model.site_bodyid()[*site];
+        let point = self.probe.site_xpos()[*site];
+        // SAFETY: the buffers hold 3·nv entries each, as mj_jacSite and mj_jacDot write; the site and its
+        // body are ids of this model; the probe's positions and velocities were computed by probe_at.
+        unsafe {
+            use mujoco_rs::mujoco_c::{mj_jacDot, mj_jacSite};
+            let (m, d) = (self.model.ffi() as *const _, self.probe.ffi() as *const _);
+            mj_jacSite(m, d, self.site_jac.as_mut_ptr(), std::ptr::null_mut(), *site as i32);
+            mj_jacDot(m, d, self.site_jac_dot.as_mut_ptr(), std::ptr::null_mut(), &point, body);
+        }
+        let m = self.joints.len();
+        for (r, a) in axes.iter().enumerate() {
+            let mut d = 0.0;
+            for (c, cj) in self.joints.iter().enumerate() {
+                jac[r * m + c] = self.site_jac[a * nv + cj.dof_adr];
+                d += self.site_jac_dot[a * nv + cj.dof_adr] * qd[c];
+            }
+            drift[r] = d;
         }
     }
 

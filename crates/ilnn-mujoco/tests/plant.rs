@@ -90,6 +90,52 @@ fn in_task_space_the_state_is_the_sites_position_then_the_joints_and_the_input_m
 }
 
 #[test]
+fn the_tracked_jacobian_and_its_drift_are_the_sites_by_finite_differences() {
+    // The 7-joint arm's flange in x, y, z: J against central differences of the site's position, and
+    // J̇ q̇ against the change of J q̇ along q̇ (d/dt (J q̇) at fixed q̇ = J̇ q̇).
+    let opts = MujocoPlantOptions { task: Some(TaskSpace::at_site("tip", &["x", "y", "z"])), ..Default::default() };
+    let mut plant = MujocoPlant::load(&model("seven_dof_arm.xml"), &opts).unwrap();
+    assert_eq!(plant.tracked_layout(), StateLayout::task_space(3, 7));
+    let q = [0.3, -0.5, 0.2, -1.6, 0.4, 1.2, -0.3];
+    let qd = [0.7, -0.4, 0.9, 0.5, -1.1, 0.6, 0.8];
+    let (mut jac, mut drift) = (vec![0.0; 21], vec![0.0; 3]);
+    plant.tracked_jacobian(&q, &qd, &mut jac, &mut drift);
+    let h = 1e-6;
+    let at = |plant: &mut MujocoPlant, q: &[f64]| plant.state_at_posture(q)[..3].to_vec();
+    for c in 0..7 {
+        let (mut up, mut down) = (q, q);
+        up[c] += h;
+        down[c] -= h;
+        let (pu, pd) = (at(&mut plant, &up), at(&mut plant, &down));
+        for r in 0..3 {
+            let fd = (pu[r] - pd[r]) / (2.0 * h);
+            assert!((jac[r * 7 + c] - fd).abs() < 1e-7, "J[{r},{c}] {} vs {fd}", jac[r * 7 + c]);
+        }
+    }
+    let jq = |plant: &mut MujocoPlant, q: &[f64]| {
+        let (mut j, mut d) = (vec![0.0; 21], vec![0.0; 3]);
+        plant.tracked_jacobian(q, &qd, &mut j, &mut d);
+        (0..3).map(|r| (0..7).map(|c| j[r * 7 + c] * qd[c]).sum::<f64>()).collect::<Vec<f64>>()
+    };
+    let (mut up, mut down) = (q, q);
+    for c in 0..7 {
+        up[c] += h * qd[c];
+        down[c] -= h * qd[c];
+    }
+    let (vu, vd) = (jq(&mut plant, &up), jq(&mut plant, &down));
+    for r in 0..3 {
+        let fd = (vu[r] - vd[r]) / (2.0 * h);
+        assert!((drift[r] - fd).abs() < 1e-6 * (1.0 + fd.abs()), "J̇q̇[{r}] {} vs {fd}", drift[r]);
+    }
+    assert!(drift.iter().map(|d| d.abs()).sum::<f64>() > 0.1, "a moving arm has a drift: {drift:?}");
+    // In joint space the tracked coordinates are the joints: J = I, no drift.
+    let mut joints = MujocoPlant::load(&model("seven_dof_arm.xml"), &MujocoPlantOptions::default()).unwrap();
+    let mut eye = vec![0.0; 49];
+    joints.tracked_jacobian(&q, &qd, &mut eye, &mut [0.0; 7]);
+    assert!((0..49).all(|i| eye[i] == if i % 8 == 0 { 1.0 } else { 0.0 }));
+}
+
+#[test]
 fn a_joint_the_model_lacks_is_refused_by_name() {
     let opts = MujocoPlantOptions { joints: Some(vec!["shoulder".into(), "wrist".into()]), ..Default::default() };
     let e = MujocoPlant::load(&model("two_link_arm.xml"), &opts).err().expect("refused").to_string();

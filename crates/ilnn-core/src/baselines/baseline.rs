@@ -24,6 +24,9 @@ pub struct FeedbackScale {
     pub omega_exact: f64,
     /// `M̄_j = M_jj(q_0)`, the diagonal of the mass matrix at the initial posture, per joint `j`, kg·m².
     pub inertia: Vec<f64>,
+    /// `Λ̄_r = [(J M⁻¹ Jᵀ)⁻¹]_rr` at the initial posture, per tracked coordinate `r`: the inertia the task
+    /// frame presents, kg (in joint space, where `J = I`, it is `M̄`).
+    pub task_inertia: Vec<f64>,
 }
 
 impl FeedbackScale {
@@ -47,6 +50,10 @@ pub trait Baseline: Controller + Learner + Send + Sized + 'static {
     const NAME: &'static str;
     /// One line on what it is, for help texts.
     const SUMMARY: &'static str;
+    /// Whether it also tracks a task frame (`[task]`), through the exact model's
+    /// [`ArmDynamics::tracked_jacobian`](crate::ArmDynamics::tracked_jacobian); `false` (the default): it
+    /// reads the state as `[q; q̇]` and tracks joints only.
+    const TASK_SPACE: bool = false;
     /// Its settings as plain serde data, `[baselines.<section>]` of an experiment file.
     type Config: Debug + Clone + PartialEq + Default + Serialize + DeserializeOwned + Send + Sync;
     /// Its checked settings.

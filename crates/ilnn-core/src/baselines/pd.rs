@@ -141,7 +141,7 @@ mod tests {
 
     #[test]
     fn derived_gains_keep_the_given_ones() {
-        let s = FeedbackScale { omega: 10.0, omega_exact: 20.0, inertia: vec![2.0, 0.5] };
+        let s = FeedbackScale { omega: 10.0, omega_exact: 20.0, inertia: vec![2.0, 0.5], task_inertia: vec![2.0, 0.5] };
         let mut c = PdConfig { kp: vec![7.0], kd: vec![40.0] };
         let set = Pd::derive_feedback(&mut c, &s, &|k| k == "kp");
         assert_eq!(set, ["kd"]);
