@@ -70,7 +70,7 @@ pub fn render(args: &RenderArgs) -> anyhow::Result<()> {
     // first columns are the joints' `q`.
     let column = |j: usize| match le.tracked() {
         ilnn_experiment::Tracked::Joints => format!("q{j}"),
-        ilnn_experiment::Tracked::Task => format!("state{j}"),
+        ilnn_experiment::Tracked::Task | ilnn_experiment::Tracked::Pose => format!("state{j}"),
     };
     let cols: Vec<usize> = (0..joints.len())
         .map(|j| {

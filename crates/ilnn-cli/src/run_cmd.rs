@@ -67,9 +67,12 @@ fn report(outcome: &Outcome, shown: &Path) -> Result<(), Failure> {
     let dir = outcome.saved_to().expect("a saved run").to_path_buf();
     let fmt = |v: Option<usize>| v.map_or("never".to_string(), |i| i.to_string());
     let unit = s.run.unit;
+    let last = match s.final_error_text() {
+        Some(pose) => format!("{} {unit} ({pose})", s.final_max_abs_error.map_or("n/a".into(), |v| format!("{v:.4e}"))),
+        None => format!("{} {unit}", s.final_max_abs_error.map_or("n/a".into(), |v| format!("{v:.4e}"))),
+    };
     println!(
-        "final max error {} {unit}, peak {:.4e} {unit}, below 1e-4 from trial {}; {:.2} s ({:.0} ns/sample) -> {}",
-        s.final_max_abs_error.map_or("n/a".into(), |v| format!("{v:.4e}")),
+        "final max error {last}, peak {:.4e} {unit}, below 1e-4 from trial {}; {:.2} s ({:.0} ns/sample) -> {}",
         s.peak_error,
         fmt(s.first_trial_below["1e-4"]),
         outcome.timing().elapsed_seconds,

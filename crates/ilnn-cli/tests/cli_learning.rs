@@ -563,3 +563,87 @@ fn compare_runs_operational_space_control_beside_the_ilnn_on_the_seven_joint_arm
     assert!(within(ilnn_errors[0], 4.2e-4) && within(ilnn_errors[29], 9.7e-7), "ilnn {ilnn_errors:?}");
     assert!(within(osc, 6.6e-4) && within(pd, 2.2e-3), "osc {osc:e}, task-pd {pd:e}");
 }
+
+/// Issue 27's pose task (`examples/seven_dof_pose.toml`): the 7-joint arm's flange follows the 10 cm loop
+/// while turning 0.3 rad about z and 0.2 rad about x, from defaults. docs/task-space.md's figures (2x):
+/// trial 0 6.9e-5 m and 2.2e-4 rad, both below 1e-4 from trial 1, 3.5e-7 m and 3.9e-7 rad at trial 99,
+/// the measured contraction 0.171 against 0.168 predicted, and the joints on trial 0's path (3.6e-4 rad);
+/// operational-space control holds 1.05e-4 m and 9.3e-4 rad, PD through `Jᵀ` 1.4e-2 m and 9.3e-2 rad.
+#[test]
+fn a_seven_joint_arm_tracks_its_flange_pose_with_defaults() {
+    let dir = tempfile::tempdir().unwrap();
+    let exp = root().join("examples/seven_dof_pose.toml");
+    let out = dir.path().join("pose");
+    let o = ilnn(&["run", exp.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet", "--trials", "100"]);
+    assert!(o.status.success() && !stderr(&o).contains("warning"), "{}", stderr(&o));
+    let within = |v: f64, want: f64| v > want / 2.0 && v < want * 2.0;
+    let ((p0, r0), (p1, r1), (p99, r99)) = (pose_errors(&out, 0), pose_errors(&out, 1), pose_errors(&out, 99));
+    assert!(within(p0, 6.9e-5) && within(r0, 2.2e-4), "trial 0: {p0:e} m, {r0:e} rad");
+    assert!(p1 < 1e-4 && r1 < 1e-4, "trial 1: {p1:e} m, {r1:e} rad");
+    assert!(within(p99, 3.5e-7) && within(r99, 3.9e-7), "trial 99: {p99:e} m, {r99:e} rad");
+    let s = summary(&out);
+    assert_eq!((s["unit"].as_str(), s["tracked"].as_str()), (Some("m/rad"), Some("pose")));
+    assert_eq!(s["final_error_by_unit"]["m"].as_f64(), Some(p99));
+    assert_eq!(s["final_error_by_unit"]["rad"].as_f64(), Some(r99));
+    let (measured, predicted) =
+        (s["measured_contraction"].as_f64().unwrap(), s["predicted_contraction"].as_f64().unwrap());
+    assert!((measured / predicted - 1.0).abs() < 0.25, "measured {measured}, predicted {predicted}");
+    let drift = path_drift(&out, 7);
+    assert!(drift < 1e-3, "trial 99's joints are {drift:e} rad from trial 0's");
+    // The reference turns along geodesics: at t = 1 s the flange is 0.3 rad about z from the start.
+    let trace = std::fs::read_to_string(out.join("trace_last.csv")).unwrap();
+    let row: Vec<f64> = trace.lines().nth(1001).unwrap().split(',').map(|v| v.parse().unwrap()).collect();
+    assert!((row[4] - 0.0).abs() < 1e-12 && (row[5] - 0.0).abs() < 1e-12 && (row[6] - 0.3).abs() < 1e-12, "{row:?}");
+    let cmp = dir.path().join("osc");
+    let args = ["compare", exp.to_str().unwrap(), "--out", cmp.to_str().unwrap(), "--trials", "1", "--quiet"];
+    let o = ilnn(&[&args[..], &["--controllers", "osc,task-pd"]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    for (c, want_m, want_rad) in [("osc", 1.05e-4, 9.3e-4), ("task-pd", 1.4e-2, 9.3e-2)] {
+        let s = summary(&cmp.join(c));
+        let (m, rad) =
+            (s["final_error_by_unit"]["m"].as_f64().unwrap(), s["final_error_by_unit"]["rad"].as_f64().unwrap());
+        assert!(within(m, want_m) && within(rad, want_rad), "{c}: {m:e} m, {rad:e} rad");
+    }
+}
+
+/// `nominal.f = "model"` (docs/algorithm.md's departures): each network's `f̂` starts at the model's drift,
+/// so trial 0 starts closer, 1.3e-5 instead of 1.0e-4 rad on the demo and 4.3e-5 instead of 7.2e-5 m on the
+/// 7-joint arm's tip (2x), and both end at the floor they reach without it (within 5 %); the literal
+/// formulation, whose rows are not an arm's acceleration, is refused naming the key (exit 2).
+#[test]
+fn nominal_f_model_starts_closer_and_ends_at_the_same_floor() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |file: &str, name: &str, extra: &[&str]| {
+        let out = dir.path().join(name);
+        let exp = root().join(file);
+        let mut args = vec!["run", exp.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet", "--trials", "20"];
+        args.extend_from_slice(extra);
+        let o = ilnn(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        errors(&out)
+    };
+    let seeded = ["--set", "controller.nominal.kind=model", "--set", "controller.nominal.f=model"];
+    let within = |v: f64, want: f64| v > want / 2.0 && v < want * 2.0;
+    for (file, along, want0) in
+        [("examples/two_link.toml", "true", 1.3e-5), ("examples/seven_dof_task_space.toml", "false", 4.3e-5)]
+    {
+        let name = file.trim_start_matches("examples/").trim_end_matches(".toml");
+        let plain = run(file, &format!("{name}_plain"), &[]);
+        let along = format!("controller.nominal.along_path={along}");
+        let f = run(file, &format!("{name}_seeded"), &[&seeded[..], &["--set", &along]].concat());
+        assert!(within(f[0], want0) && f[0] < plain[0] / 1.5, "{file}: trial 0 {:e} vs {:e}", f[0], plain[0]);
+        assert!((f[19] / plain[19] - 1.0).abs() < 0.05, "{file}: {:e} vs {:e}", f[19], plain[19]);
+    }
+    let exp = root().join("examples/two_link.toml");
+    let out = dir.path().join("literal");
+    let o = ilnn(
+        &[
+            &["run", exp.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"][..],
+            &seeded[..],
+            &["--set", "controller.formulation.kind=literal"],
+        ]
+        .concat(),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("controller.nominal.f"), "{}", stderr(&o));
+}

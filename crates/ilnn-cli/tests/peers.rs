@@ -245,3 +245,85 @@ fn kinova_jaco_tracks_its_wrist_site_in_task_space_with_defaults() {
     let (osc, pd) = (common::errors(&cmp.join("osc"))[1], common::errors(&cmp.join("task-pd"))[1]);
     assert!(osc > 4.6e-5 && osc < 1.9e-4 && pd > 4.2e-4 && pd < 1.7e-3, "osc {osc:e}, task-pd {pd:e}");
 }
+
+/// Issue 27's 6-coordinate task on a 6-joint arm (`examples/peers/jaco_pose.toml`): the Jaco's wrist site
+/// follows the loop while turning 0.3 rad about z and 0.2 rad about x, from a posture away from its wrist
+/// singularity (the position task's posture, with joints 4 to 6 at zero, has `σ_min(J) = 0` for the pose,
+/// which `validate` reports). From defaults: below 1e-4 m and 1e-3 rad from trial 0 (3.3e-5 m, 5.6e-5 rad),
+/// holding 8.7e-6 m and 2.5e-5 rad (its joints' friction loss), joints on trial 0's path over 100 trials.
+#[test]
+fn kinova_jaco_tracks_its_wrist_pose_with_defaults() {
+    let file = root().join("examples/peers/jaco_pose.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    let o = ilnn(&["run", file.to_str().unwrap(), "--out", run.to_str().unwrap(), "--trials", "100", "-q"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success() && !err.contains("warning"), "{err}");
+    let within = |v: f64, want: f64| v > want / 2.0 && v < want * 2.0;
+    let ((p0, r0), (p99, r99)) = (common::pose_errors(&run, 0), common::pose_errors(&run, 99));
+    assert!(within(p0, 3.3e-5) && within(r0, 5.6e-5), "trial 0: {p0:e} m, {r0:e} rad");
+    assert!(within(p99, 8.7e-6) && within(r99, 2.5e-5), "trial 99: {p99:e} m, {r99:e} rad");
+    let drift = common::path_drift(&run, 6);
+    assert!(drift < 1e-3, "trial 99's joints are {drift:e} rad from trial 0's");
+    // docs/task-space.md's comparison (2x): osc 6.6e-5 m, 2.3e-4 rad; task-pd 4.8e-3 m, 1.6e-2 rad.
+    let cmp = dir.path().join("compare");
+    let args = ["compare", file.to_str().unwrap(), "--out", cmp.to_str().unwrap(), "--controllers", "osc,task-pd"];
+    let o = ilnn(&[&args[..], &["--trials", "1", "-q"]].concat());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for (c, want_m, want_rad) in [("osc", 6.6e-5, 2.3e-4), ("task-pd", 4.8e-3, 1.6e-2)] {
+        let s: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(cmp.join(c).join("summary.json")).unwrap()).unwrap();
+        let (m, rad) =
+            (s["final_error_by_unit"]["m"].as_f64().unwrap(), s["final_error_by_unit"]["rad"].as_f64().unwrap());
+        assert!(within(m, want_m) && within(rad, want_rad), "{c}: {m:e} m, {rad:e} rad");
+    }
+    // At the position task's posture the 6 × 6 Jacobian is singular, and validate says where.
+    let text = std::fs::read_to_string(&file)
+        .unwrap()
+        .replace("q = [0.0, 3.5, 2.0, 0.5, 1.5, 0.0]", "q = [0.0, 3.5, 2.0, 0.0, 0.0, 0.0]");
+    let singular = file.with_file_name("jaco_pose_singular.toml");
+    std::fs::write(&singular, text).unwrap();
+    let o = ilnn(&["validate", singular.to_str().unwrap()]);
+    std::fs::remove_file(&singular).unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("near a singularity: at sample 0"), "{err}");
+}
+
+/// Issue 27's open case (`examples/peers/panda_task_space.toml`, docs/task-space.md): Franka's Panda does not
+/// track its tip from defaults; the run says so ("the error did not fall", above 0.1 m) instead of ending
+/// quietly. Weighted by `M_jj(q_0)` (from the saved null-space gains `ω_ns² M_jj`) the law fails the same;
+/// by `M_jj(q_0)²` it reaches 1.3e-5 m by trial 3 and grows back to 1.5e-3 m by trial 99 (2x), which the
+/// run's end also warns of.
+#[test]
+fn franka_pandas_tip_in_task_space_is_still_open() {
+    let file = root().join("examples/peers/panda_task_space.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let run = |name: &str, extra: &[&str]| {
+        let out = dir.path().join(name);
+        let args = ["run", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "-q"];
+        let o = ilnn(&[&args[..], extra].concat());
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        (out, String::from_utf8_lossy(&o.stderr).into_owned())
+    };
+    let (plain, err) = run("defaults", &["--trials", "6"]);
+    assert!(err.contains("the error did not fall") && common::errors(&plain)[5] > 0.1, "{err}");
+    let saved: toml::Table = std::fs::read_to_string(plain.join("experiment.toml")).unwrap().parse().unwrap();
+    let s: serde_json::Value = serde_json::from_slice(&std::fs::read(plain.join("summary.json")).unwrap()).unwrap();
+    let omega_ns = s["gains"]["omega"].as_f64().unwrap() / 10.0;
+    let inertia = |power: i32| -> String {
+        let w: Vec<String> = saved["controller"]["null_space"]["kp"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|k| format!("{:e}", (k.as_float().unwrap() / (omega_ns * omega_ns)).powi(power)))
+            .collect();
+        format!("controller.input_weight=[{}]", w.join(", "))
+    };
+    // The dynamically consistent metric, w = M_jj, fails as the least norm does.
+    let (consistent, _) = run("consistent", &["--trials", "6", "--set", &inertia(1)]);
+    assert!(common::errors(&consistent)[5] > 0.1, "{:?}", common::errors(&consistent));
+    let (weighted, err) = run("weighted", &["--trials", "100", "--set", &inertia(2)]);
+    let e = common::errors(&weighted);
+    assert!(e[3] < 2.6e-5 && e[99] > 7.5e-4 && e[99] < 3e-3, "trial 3 {:e}, trial 99 {:e}", e[3], e[99]);
+    assert!(err.contains("grew back"), "{err}");
+}

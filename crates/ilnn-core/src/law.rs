@@ -126,6 +126,26 @@ pub fn clamp_singular_values(g: &mut DMatrix<f64>, lo: f64, hi: f64, zero_rows: 
     changed
 }
 
+/// `S (Ĝ S)⁺` (`m × n`) for `S = diag(scale)` (`scale` empty: `Ĝ⁺`): among the inputs with `Ĝ u = v` the one of
+/// least `Σ u_j² / s_j²` (`controller.input_weight`, `w = s²`), with [`pseudo_inverse`]'s threshold.
+///
+/// ```
+/// use ilnn_core::law::weighted_pseudo_inverse;
+/// use ilnn_core::nalgebra::DMatrix;
+/// let g = DMatrix::from_row_slice(1, 2, &[1.0, 1.0]); // one coordinate, two equal inputs
+/// let even = weighted_pseudo_inverse(&g, &[], 1e-12);
+/// assert!((even[(0, 0)] - 0.5).abs() < 1e-12 && (even[(1, 0)] - 0.5).abs() < 1e-12);
+/// let heavy_first = weighted_pseudo_inverse(&g, &[3.0, 1.0], 1e-12); // w = [9, 1]: u ∝ w
+/// assert!((heavy_first[(0, 0)] - 0.9).abs() < 1e-12 && (heavy_first[(1, 0)] - 0.1).abs() < 1e-12);
+/// ```
+pub fn weighted_pseudo_inverse(g: &DMatrix<f64>, scale: &[f64], threshold: f64) -> DMatrix<f64> {
+    if scale.is_empty() {
+        return pseudo_inverse(g, threshold);
+    }
+    let s = DMatrix::from_diagonal(&DVector::from_column_slice(scale));
+    &s * pseudo_inverse(&(g * &s), threshold)
+}
+
 /// Damped least-norm solver with preallocated storage: `u = Ĝᵀ(ĜĜᵀ + λ²I)⁻¹ v` when `m ≥ n`,
 /// `u = (ĜᵀĜ + λ²I)⁻¹Ĝᵀ v` when `n > m`. Both tend to `Ĝ⁺ v` as `λ → 0`.
 #[derive(Debug, Clone)]
@@ -186,6 +206,28 @@ impl DampedSolver {
             None => u.fill(f64::NAN),
         }
     }
+}
+
+/// `u = S (Ĝ S)⁺ v` by the damped solver (`S = diag(scale)`, empty: `u = Ĝ⁺ v`), with `scratch` (`n × m`) for
+/// `Ĝ S`; allocation-free.
+pub fn damped_weighted(
+    damped: &mut DampedSolver,
+    g: &[f64],
+    scale: &[f64],
+    scratch: &mut [f64],
+    v: &[f64],
+    u: &mut [f64],
+) {
+    if scale.is_empty() {
+        damped.solve(g, v, u);
+        return;
+    }
+    let m = scale.len();
+    for (i, (s, g)) in scratch.iter_mut().zip(g).enumerate() {
+        *s = g * scale[i % m];
+    }
+    damped.solve(scratch, v, u);
+    u.iter_mut().zip(scale).for_each(|(u, s)| *u *= s);
 }
 
 #[cfg(test)]

@@ -70,6 +70,7 @@ pub mod reference_spec;
 pub mod runner;
 pub mod scenario;
 pub mod schedule;
+pub mod so3;
 pub mod state_layout;
 pub mod testing;
 pub mod trial_stats;
@@ -80,7 +81,7 @@ pub use baselines::{
     Baseline, ComputedTorque, ComputedTorqueConfig, ComputedTorqueSettings, ExactModel, FeedbackScale,
     NULL_SPACE_SEPARATION, Osc, OscConfig, OscSettings, PROJECTION_DAMPING, Pd, PdConfig, PdIlc, PdIlcConfig,
     PdIlcSettings, PdIlcState, PdSettings, Rbf, RbfCentres, RbfConfig, RbfInput, RbfModification, RbfRobust,
-    RbfSettings, RbfState, TaskPd, TaskPdConfig, TaskPdSettings,
+    RbfSettings, RbfState, TaskPd, TaskPdConfig, TaskPdSettings, TaskSettings,
 };
 pub use basis::{Basis, BasisSpec, ConstantBasis, GaussianBasis, TaylorBasis};
 pub use controller::{Controller, Learner};
@@ -88,10 +89,11 @@ pub use deadzone::{deadzone, deadzone_scalar};
 pub use error::{ConfigError, CoreError, KernelError, PlantError};
 pub use gains::{GAIN_KEYS, GainOverrides, Gains};
 pub use ilnn::{
-    Formulation, Ilnn, IlnnConfig, IlnnSettings, IlnnState, NominalG, NominalModel, NullSpaceConfig, SV_BAND_FACTOR,
+    Formulation, Ilnn, IlnnConfig, IlnnSettings, IlnnState, NominalF, NominalG, NominalModel, NullSpaceConfig,
+    SV_BAND_FACTOR,
 };
 pub use kernel::{Kernel, KernelSpec};
-pub use law::{DampedSolver, K2Mode, clamp_singular_values, pseudo_inverse};
+pub use law::{DampedSolver, K2Mode, clamp_singular_values, pseudo_inverse, weighted_pseudo_inverse};
 pub use log::{EndReason, ErrorsBy, Trace, TrialLog, TrialNotes, TrialSummary};
 pub use margin::{
     LoopGains, LoopModel, SampleRateMargin, SampledLoop, loop_margin, margin_on_grid, sample_rate_margin,

@@ -32,17 +32,45 @@ pub struct StateLayout {
     joints: usize,
     /// Index of `q` in `x` (`q̇` follows it).
     joints_at: usize,
+    /// Bit `j` set: tracked coordinate `j` is an orientation (a rotation vector's component, rad).
+    rotations: u16,
 }
 
 impl StateLayout {
     /// An arm of `joints` joints tracked in joint space: `x = [q; q̇]`.
     pub fn joint_space(joints: usize) -> Self {
-        Self { state_dim: 2 * joints, tracked: joints, joints, joints_at: 0 }
+        Self { state_dim: 2 * joints, tracked: joints, joints, joints_at: 0, rotations: 0 }
     }
 
     /// An arm of `joints` joints tracking `tracked` coordinates of a frame: `x = [p; ṗ; q; q̇]`.
     pub fn task_space(tracked: usize, joints: usize) -> Self {
-        Self { state_dim: 2 * tracked + 2 * joints, tracked, joints, joints_at: 2 * tracked }
+        Self { state_dim: 2 * tracked + 2 * joints, tracked, joints, joints_at: 2 * tracked, rotations: 0 }
+    }
+
+    /// This layout with the tracked coordinates `rotations` (indices) marked as orientations: components
+    /// of a rotation vector, in rad, beside positions in m (a pose task).
+    ///
+    /// ```
+    /// use ilnn_core::StateLayout;
+    /// let pose = StateLayout::task_space(6, 7).with_rotations(&[3, 4, 5]);
+    /// assert_eq!((pose.coordinate_unit(0), pose.coordinate_unit(4), pose.unit()), ("m", "rad", "m/rad"));
+    /// assert!(pose.is_rotation(5) && !pose.is_rotation(2));
+    /// ```
+    pub fn with_rotations(mut self, rotations: &[usize]) -> Self {
+        for &j in rotations.iter().filter(|j| **j < self.tracked.min(16)) {
+            self.rotations |= 1 << j;
+        }
+        self
+    }
+
+    /// Whether tracked coordinate `j` is an orientation.
+    pub fn is_rotation(&self, j: usize) -> bool {
+        j < 16 && self.rotations & (1 << j) != 0
+    }
+
+    /// The unit of tracked coordinate `j`: `"rad"` for joints and orientations, `"m"` for a position.
+    pub fn coordinate_unit(&self, j: usize) -> &'static str {
+        if self.is_task_space() && !self.is_rotation(j) { "m" } else { "rad" }
     }
 
     /// A plant of `state_dim` states whose first `2·tracked` are `[y; ẏ]` and whose rest is its own (no
@@ -54,7 +82,7 @@ impl StateLayout {
                  their rates"
             )));
         }
-        Ok(Self { state_dim, tracked, joints: 0, joints_at: 2 * tracked })
+        Ok(Self { state_dim, tracked, joints: 0, joints_at: 2 * tracked, rotations: 0 })
     }
 
     /// The arm layout of a plant with `tracked` coordinates, `joints` joints and `state_dim` states:
@@ -93,8 +121,9 @@ impl StateLayout {
         self.joints_at > 0 && self.joints > 0
     }
 
-    /// The unit of the tracked positions in messages: `"m"` in task space (a point's coordinates), `"rad"`
-    /// for joints (a prismatic joint's metres are not told apart).
+    /// The unit of the tracked positions in messages: `"m"` in task space (a point's coordinates), `"m/rad"`
+    /// for a pose (positions in m, orientations in rad, [`StateLayout::coordinate_unit`]), `"rad"` for
+    /// joints (a prismatic joint's metres are not told apart) and for orientations alone.
     ///
     /// ```
     /// use ilnn_core::StateLayout;
@@ -102,7 +131,13 @@ impl StateLayout {
     /// assert_eq!(StateLayout::joint_space(2).unit(), "rad");
     /// ```
     pub fn unit(&self) -> &'static str {
-        if self.is_task_space() { "m" } else { "rad" }
+        let rotations = (0..self.tracked).filter(|j| self.is_rotation(*j)).count();
+        match (self.is_task_space(), rotations) {
+            (false, _) => "rad",
+            (true, 0) => "m",
+            (true, r) if r == self.tracked => "rad",
+            _ => "m/rad",
+        }
     }
 
     /// `y`: the tracked coordinates' positions.

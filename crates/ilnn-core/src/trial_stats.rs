@@ -47,6 +47,10 @@ pub struct TrialStats {
     pub peak_torque: f64,
     /// `max_abs_error` of the last completed whole-trajectory trial, rad.
     pub final_max_abs_error: Option<f64>,
+    /// Its `max_abs_error_by`: the last completed whole-trajectory trial's largest error of each tracked
+    /// coordinate (empty before the first), rad or m.
+    #[serde(default)]
+    pub final_error_by: ErrorsBy,
     /// The lowest `max_abs_error` of a completed whole-trajectory trial (the settled level
     /// [`crate::metrics::ContractionPairs`] measures from), rad.
     pub lowest_error: Option<f64>,
@@ -72,6 +76,7 @@ impl TrialStats {
             peak_error: 0.0,
             peak_torque: 0.0,
             final_max_abs_error: None,
+            final_error_by: ErrorsBy::new(),
             lowest_error: None,
             lowest_error_by: ErrorsBy::new(),
             first_below: [None; 3],
@@ -105,6 +110,8 @@ impl TrialStats {
         if self.is_whole(t) {
             self.full_trials += 1;
             self.final_max_abs_error = Some(t.max_abs_error);
+            self.final_error_by.clear();
+            self.final_error_by.extend_from_slice(&t.max_abs_error_by);
             self.lowest_error = Some(self.lowest_error.map_or(t.max_abs_error, |e| e.min(t.max_abs_error)));
             if self.lowest_error_by.is_empty() {
                 self.lowest_error_by.extend_from_slice(&t.max_abs_error_by);

@@ -119,10 +119,13 @@ pub struct TaskConfig {
     /// With `body`: the point tracked, in the body's frame, m. Default `[0, 0, 0]`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub offset: Option<[f64; 3]>,
-    /// Tracked world axes of its position: `["x", "z"]` for an arm in the x-z plane, `["x", "y", "z"]`.
+    /// The tracked coordinates: world axes of its position, `["x", "z"]` for an arm in the x-z plane,
+    /// `["x", "y", "z"]`; and of its orientation, `"rx"`, `"ry"`, `"rz"`: the components (world axes, rad) of
+    /// the rotation vector `φ` that turns the frame from its orientation at `[initial] q` to its orientation
+    /// now, `R = exp(φ^) R_0` (`["x", "y", "z", "rx", "ry", "rz"]` is the whole pose).
     pub axes: Vec<String>,
     /// The reference gives displacements from the site's initial position (so every trial starts on the
-    /// path). Default true.
+    /// path). Default true. (Orientations are always rotation vectors from the initial orientation.)
     #[serde(default = "yes")]
     pub relative: bool,
 }

@@ -1,7 +1,7 @@
 //! The ILNN's settings for an experiment's plant: the nominal from the model, the gains not given chosen
 //! from the model and the sample period, the projection band, the checks against the margin; and its build.
 
-use ilnn_core::{Formulation, GainOverrides, Gains, Ilnn, IlnnSettings, NominalG, Safety, choose_gains};
+use ilnn_core::{Formulation, GainOverrides, Gains, Ilnn, IlnnSettings, NominalF, NominalG, Safety, choose_gains};
 
 use crate::error::Result;
 use crate::loaded::LoadedExperiment;
@@ -26,6 +26,17 @@ pub fn build_ilnn(le: &LoadedExperiment, setup: &mut Setup) -> Result<(Ilnn, Set
     } else if let Some((diagonal, scale)) = along {
         // Task space: the posture is known only once measured, at the first visit of each network.
         ilnn.set_nominal_model(Box::new(ModelNominal { plant: le.plant()?, layout: setup.layout, diagonal }), scale);
+    }
+    if let NominalG::Model { f: NominalF::Model, diagonal, .. } = le.exp.controller.nominal {
+        // f̂_0 from the model's drift where each network first acts (not in the paper).
+        if matches!(le.exp.controller.formulation, Formulation::Literal { .. }) {
+            return Err(in_file(
+                le,
+                "invalid `controller.nominal.f`: `\"model\"` needs the composite formulation (the literal one \
+                 tracks [q; q̇], whose drift rows are not an arm model's); remove it or use `formulation.kind = \"composite\"`",
+            ));
+        }
+        ilnn.set_drift_model(Box::new(ModelNominal { plant: le.plant()?, layout: setup.layout, diagonal }));
     }
     Ok((ilnn, report))
 }
@@ -55,7 +66,7 @@ pub fn ilnn_settings(le: &LoadedExperiment, setup: &mut Setup) -> Result<IlnnDer
     let mut report = SetupReport::default();
     let q0 = setup.q0();
     let along = match le.exp.controller.nominal {
-        NominalG::Model { along_path: true, diagonal, scale } => Some((diagonal, scale)),
+        NominalG::Model { along_path: true, diagonal, scale, .. } => Some((diagonal, scale)),
         _ => None,
     };
     if setup.layout.is_task_space() {

@@ -108,9 +108,13 @@ impl LoadedExperiment {
         let mut exp = exp;
         if !given.nominal {
             // MuJoCo plants know their model: the default nominal is the full M⁻¹ at each reference posture
-            // q_d(t_k) in joint space; J M⁻¹ at the start posture in task space (whose path is not in joints).
-            let along_path = exp.task.is_none();
-            exp.controller.nominal = NominalG::Model { scale: 1.0, diagonal: false, along_path };
+            // q_d(t_k) in joint space; J M⁻¹ at the start posture in task space (whose path is not in joints);
+            // for a pose, J M⁻¹ where each network first acts, since the orientation rows J_l(φ)⁻¹ J_ω turn
+            // with the frame (docs/task-space.md measures both).
+            let pose = exp.task.as_ref().is_some_and(|t| crate::Tracked::of_axes(&t.axes) == crate::Tracked::Pose);
+            let along_path = exp.task.is_none() || pose;
+            exp.controller.nominal =
+                NominalG::Model { scale: 1.0, diagonal: false, along_path, f: ilnn_core::NominalF::Zero };
         }
         Ok(Self {
             path: path.to_path_buf(),
@@ -149,9 +153,12 @@ impl LoadedExperiment {
         Ok(())
     }
 
-    /// What the experiment tracks: a site's position when it has a `[task]`, else the joints.
+    /// What the experiment tracks: a site's position (or pose) when it has a `[task]`, else the joints.
     pub fn tracked(&self) -> crate::Tracked {
-        crate::Tracked::of(self.exp.task.is_some())
+        match &self.exp.task {
+            None => crate::Tracked::Joints,
+            Some(t) => crate::Tracked::of_axes(&t.axes),
+        }
     }
 
     /// The model path resolved against the experiment's folder.
@@ -170,6 +177,8 @@ impl LoadedExperiment {
             body: t.body.clone(),
             offset: t.offset,
             axes: t.axes.clone(),
+            // The orientation coordinates are rotation vectors from the frame's initial orientation.
+            origin: self.exp.initial.as_ref().map(|i| i.q.clone()),
         });
         options
     }

@@ -50,4 +50,25 @@ impl NominalModel for ModelNominal {
         }
         Ok(())
     }
+
+    /// `J̇ q̇ − J M⁻¹ b(q, q̇)` at the measured joints (`−M⁻¹ b` in joint space, `J = I`), from the model's
+    /// `M`, `b`, `J` and `J̇ q̇` (`diagonal` does not apply: the drift is the model's own).
+    fn drift(&mut self, x: &[f64], out: &mut [f64]) -> Result<(), ilnn_core::CoreError> {
+        use ilnn_core::nalgebra::{DMatrix, DVector};
+        let (q, qd) = (self.layout.joint_positions(x), self.layout.joint_rates(x));
+        let (m, n) = (q.len(), out.len());
+        let (mut mass, mut bias) = (vec![0.0; m * m], vec![0.0; m]);
+        self.plant.dynamics(q, qd, &mut mass, &mut bias);
+        let (mut jac, mut jdqd) = (vec![0.0; n * m], vec![0.0; n]);
+        self.plant.tracked_jacobian(q, qd, &mut jac, &mut jdqd);
+        let minv_b =
+            DMatrix::from_row_slice(m, m, &mass).lu().solve(&DVector::from_column_slice(&bias)).ok_or_else(|| {
+                ilnn_core::CoreError::PlantSetup(ilnn_core::PlantError::Simulator(format!(
+                    "the mass matrix is singular at q = {q:.4?} (nominal.f = \"model\")"
+                )))
+            })?;
+        let drift = DVector::from_column_slice(&jdqd) - DMatrix::from_row_slice(n, m, &jac) * minv_b;
+        out.copy_from_slice(drift.as_slice());
+        Ok(())
+    }
 }

@@ -135,6 +135,7 @@ pub fn setup_with(
             }
             let x0 = plant.state_at_posture(&init.q);
             let n = plant.tracked();
+            orientation_geodesics(le, task, &mut reference);
             let p0 = plant.state_layout().map_err(|e| in_file(le, e))?.tracked_positions(&x0).to_vec();
             if task.relative {
                 for k in 0..=reference.intervals() {
@@ -152,6 +153,19 @@ pub fn setup_with(
         }
     };
     Setup::new(plant, reference, x0).map_err(|e| in_file(le, e))
+}
+
+/// With all three orientation coordinates tracked (`rx`, `ry`, `rz`) and a minimum-jerk reference, its
+/// rotation columns follow the geodesics between the waypoints' orientations ([`ilnn_core::so3`]) instead
+/// of straight lines between their rotation vectors: each segment turns about one axis, at the same
+/// minimum-jerk profile. (Other reference kinds give the rotation vectors as they are.)
+fn orientation_geodesics(le: &LoadedExperiment, task: &crate::file::TaskConfig, reference: &mut Reference) {
+    let col = |a: &str| task.axes.iter().position(|x| x == a);
+    if let (Some(x), Some(y), Some(z)) = (col("rx"), col("ry"), col("rz"))
+        && let ilnn_core::ReferenceSpec::MinimumJerk { waypoints, durations } = &le.exp.reference
+    {
+        ilnn_core::so3::minimum_jerk_on_so3(reference, waypoints, durations, [x, y, z]);
+    }
 }
 
 impl Setup {

@@ -78,8 +78,13 @@ pub struct Summary {
     pub peak_error: f64,
     /// Max of `max_abs_torque` over all trials, N·m.
     pub peak_torque: f64,
-    /// `max_abs_error` of the last completed trial, rad.
+    /// `max_abs_error` of the last completed trial, rad (m in task space; a pose's is the largest of its
+    /// positions' m and orientations' rad, which `final_error_by_unit` tells apart).
     pub final_max_abs_error: Option<f64>,
+    /// In a pose task: the last completed trial's largest position error (`"m"`) and orientation error
+    /// (`"rad"`); empty otherwise.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub final_error_by_unit: BTreeMap<String, f64>,
     /// First completed whole-trajectory trial below 1e-3, 1e-4, 1e-5 rad.
     pub first_trial_below: BTreeMap<String, Option<usize>>,
     /// Whether the experiment diverged.
@@ -285,12 +290,14 @@ impl Summary {
         let measured = measured.all;
         // Keyed "1e-3", "1e-4", "1e-5".
         let first = BELOW_THRESHOLDS.iter().map(|t| format!("{t:e}")).zip(stats.first_below).collect();
+        let final_error_by_unit = by_unit(&ctx.run, &stats.final_error_by);
         let mut s = Self {
             run: ctx.run,
             trials_run: stats.trials,
             peak_error: stats.peak_error,
             peak_torque: stats.peak_torque,
             final_max_abs_error: stats.final_max_abs_error,
+            final_error_by_unit,
             first_trial_below: first,
             diverged: failure.is_some(),
             failure: failure.map(FailureInfo::from),
@@ -315,8 +322,15 @@ impl Summary {
         };
         s.setup_warnings = s.warnings.len();
         s.warnings.extend(s.contraction_warning());
-        s.warnings.extend(s.not_learning_warning(ctx.error_floor, stats.full_trials));
+        s.warnings.extend(s.not_learning_warning(ctx.error_floor, stats.lowest_error, stats.full_trials));
         s
+    }
+
+    /// In a pose task, the last trial's position (m) and orientation (rad) errors: the largest of each
+    /// unit's coordinates.
+    pub fn final_error_text(&self) -> Option<String> {
+        let (m, rad) = (self.final_error_by_unit.get("m")?, self.final_error_by_unit.get("rad")?);
+        Some(format!("position {m:.4e} m, orientation {rad:.4e} rad"))
     }
 
     /// The warnings of the run's end (after the set-up's): what the console prints after the last trial.
@@ -327,24 +341,48 @@ impl Summary {
     /// The warning when a learning controller's error did not fall: after at least [`NOT_LEARNING_TRIALS`]
     /// whole trials the last one's error is above half the largest of any trial and more than
     /// [`NOT_LEARNING_ABOVE_FLOOR`] times the deadzone's floor `floor` (a run that starts at its floor has
-    /// nothing to learn). No contraction can be measured then, so without it such a run would end quietly.
-    pub fn not_learning_warning(&self, floor: Option<f64>, whole_trials: usize) -> Option<String> {
-        let (floor, last) = (floor?, self.final_max_abs_error?);
-        let stuck = whole_trials >= NOT_LEARNING_TRIALS
+    /// nothing to learn), and either no whole trial (`lowest`, the lowest whole-trial error) ever came below
+    /// half the largest, or the last is more than [`NOT_LEARNING_ABOVE_FLOOR`] times that lowest (it fell and
+    /// grew back). A run that fell and holds a level of the plant's own (friction) above the deadzone's floor
+    /// is not warned. No contraction can be measured then, so without it such a run would end quietly.
+    pub fn not_learning_warning(&self, floor: Option<f64>, lowest: Option<f64>, whole_trials: usize) -> Option<String> {
+        let (floor, last, lowest) = (floor?, self.final_max_abs_error?, lowest?);
+        let high = whole_trials >= NOT_LEARNING_TRIALS
             && last > 0.5 * self.peak_error
             && last > NOT_LEARNING_ABOVE_FLOOR * floor;
-        stuck.then(|| {
-            format!(
-                "the error did not fall: {last:.3e} {unit} in the last trial against {:.3e} {unit} at its largest, over \
-                 {whole_trials} trials, where the deadzone lets it settle at {floor:.1e} {unit}: this run is not \
-                 learning; check `ilnn validate`'s warnings, an initial state off the reference (`[initial]`: the \
-                 error a trial starts with is not learnable), the torque limits (`peak_torque`, \
-                 `saturated_fraction` in trials.csv), and in task space the arm's posture (docs/task-space.md)",
-                self.peak_error,
-                unit = self.run.unit
-            )
-        })
+        let what = if !high {
+            return None;
+        } else if lowest > 0.5 * self.peak_error {
+            "the error did not fall".to_string()
+        } else if last > NOT_LEARNING_ABOVE_FLOOR * lowest {
+            format!("the error fell to {lowest:.3e} {unit} and grew back", unit = self.run.unit)
+        } else {
+            return None;
+        };
+        Some(format!(
+            "{what}: {last:.3e} {unit} in the last trial against {:.3e} {unit} at its largest, over \
+             {whole_trials} trials, where the deadzone lets it settle at {floor:.1e} {unit}: this run is not \
+             learning; check `ilnn validate`'s warnings, an initial state off the reference (`[initial]`: the \
+             error a trial starts with is not learnable), the torque limits (`peak_torque`, \
+             `saturated_fraction` in trials.csv), and in task space the arm's posture (docs/task-space.md)",
+            self.peak_error,
+            unit = self.run.unit
+        ))
     }
+}
+
+/// A pose task's largest error of each unit over the coordinates of `by` (the run's coordinate names give
+/// the units, [`crate::Tracked::axis_unit`]); empty unless `run` tracks a pose.
+fn by_unit(run: &RunInfo, by: &[f64]) -> BTreeMap<String, f64> {
+    let mut out = BTreeMap::new();
+    if run.tracked != crate::Tracked::Pose {
+        return out;
+    }
+    for (axis, e) in run.coordinates.iter().zip(by) {
+        let slot = out.entry(crate::Tracked::axis_unit(axis).to_string()).or_insert(0.0f64);
+        *slot = slot.max(*e);
+    }
+    out
 }
 
 #[cfg(test)]

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-/// The tracked coordinates: the controlled joints, or the position of a site (`[task]`).
+/// The tracked coordinates: the controlled joints, the position of a site (`[task]`), or its pose.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Tracked {
@@ -11,12 +11,31 @@ pub enum Tracked {
     Joints,
     /// The world position `p` of a site, in m.
     Task,
+    /// Its pose: position in m and orientation (`rx`, `ry`, `rz`: a rotation vector from the initial
+    /// orientation) in rad; one error figure is the largest of either, `m/rad`.
+    Pose,
 }
 
 impl Tracked {
     /// Task space when the experiment has a `[task]`, else the joints.
     pub fn of(task_space: bool) -> Self {
         if task_space { Tracked::Task } else { Tracked::Joints }
+    }
+
+    /// What a `[task]` with these `axes` tracks: a pose when any is an orientation (`rx`, `ry`, `rz`).
+    ///
+    /// ```
+    /// use ilnn_experiment::Tracked;
+    /// assert_eq!(Tracked::of_axes(&["x".into(), "rz".into()]), Tracked::Pose);
+    /// assert_eq!(Tracked::Pose.unit(), "m/rad");
+    /// ```
+    pub fn of_axes(axes: &[String]) -> Self {
+        if axes.iter().any(|a| a.starts_with('r')) { Tracked::Pose } else { Tracked::Task }
+    }
+
+    /// The unit of tracked coordinate `axis` (`x` … `rz`) of a task.
+    pub fn axis_unit(axis: &str) -> &'static str {
+        if axis.starts_with('r') { "rad" } else { "m" }
     }
 
     /// The unit of a tracked position and of its error: `rad` or `m`.
@@ -30,6 +49,7 @@ impl Tracked {
         match self {
             Tracked::Joints => "rad",
             Tracked::Task => "m",
+            Tracked::Pose => "m/rad",
         }
     }
 
@@ -38,7 +58,7 @@ impl Tracked {
     pub fn symbol(self) -> &'static str {
         match self {
             Tracked::Joints => "q",
-            Tracked::Task => "p",
+            Tracked::Task | Tracked::Pose => "p",
         }
     }
 
@@ -46,7 +66,7 @@ impl Tracked {
     pub fn coordinate(self, j: usize) -> String {
         match self {
             Tracked::Joints => format!("joint {j}"),
-            Tracked::Task => format!("axis {j}"),
+            Tracked::Task | Tracked::Pose => format!("axis {j}"),
         }
     }
 }

@@ -15,7 +15,13 @@ pub mod options;
 #[cfg(feature = "sim")]
 pub mod plant;
 #[cfg(feature = "sim")]
+mod plant_setup;
+#[cfg(feature = "sim")]
+mod probe;
+#[cfg(feature = "sim")]
 pub mod ros_packages;
+#[cfg(feature = "sim")]
+mod task_coordinates;
 #[cfg(feature = "sim")]
 pub mod urdf_import;
 

@@ -116,8 +116,14 @@ pub struct TaskSpace {
     /// With `body`: the point tracked, in the body's frame, m. Default `[0, 0, 0]` (the body's origin).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub offset: Option<[f64; 3]>,
-    /// World axes of its position that are tracked: `x`, `y`, `z`.
+    /// The tracked coordinates: world axes of its position, `x`, `y`, `z`, and components of its orientation
+    /// `rx`, `ry`, `rz`: the rotation vector `φ` (world axes, rad) with `R = exp(φ^) R_0`, `R_0` the frame's
+    /// orientation at `origin`.
     pub axes: Vec<String>,
+    /// The joint posture (rad per controlled joint) whose frame orientation `R_0` is the origin of the
+    /// rotation coordinates. Default: the model's `qpos0`. (An experiment sets it to `[initial] q`.)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub origin: Option<Vec<f64>>,
 }
 
 /// The name of the site added at `[task] body` + `offset` when the model loads.
@@ -126,7 +132,13 @@ pub const TASK_SITE: &str = "ilnn_task_frame";
 impl TaskSpace {
     /// Track site `site` along `axes`.
     pub fn at_site(site: &str, axes: &[&str]) -> Self {
-        Self { site: Some(site.into()), body: None, offset: None, axes: axes.iter().map(|a| a.to_string()).collect() }
+        Self {
+            site: Some(site.into()),
+            body: None,
+            offset: None,
+            axes: axes.iter().map(|a| a.to_string()).collect(),
+            origin: None,
+        }
     }
 
     /// Track the point `offset` (m, in the body's frame) of body `body` along `axes`.
@@ -136,6 +148,7 @@ impl TaskSpace {
             body: Some(body.into()),
             offset: Some(offset),
             axes: axes.iter().map(|a| a.to_string()).collect(),
+            origin: None,
         }
     }
 

@@ -15,18 +15,13 @@ use mujoco_rs::prelude::*;
 
 use crate::error::MujocoError;
 use crate::model::{ControlledJoint, ModelSource, controlled_joints, load_model_for};
-use crate::options::{Integrator, MujocoPlantOptions, SinusoidalTorque};
-
-impl Integrator {
-    fn mj(self) -> MjtIntegrator {
-        match self {
-            Integrator::Euler => MjtIntegrator::mjINT_EULER,
-            Integrator::Rk4 => MjtIntegrator::mjINT_RK4,
-            Integrator::Implicit => MjtIntegrator::mjINT_IMPLICIT,
-            Integrator::Implicitfast => MjtIntegrator::mjINT_IMPLICITFAST,
-        }
-    }
-}
+use crate::options::{MujocoPlantOptions, SinusoidalTorque};
+use crate::plant_setup::{
+    apply_simulation_options, apply_torque_limits, check_disturbances, control_period, payload_of, task_origin,
+    task_site,
+};
+use crate::probe::probe_at;
+use crate::task_coordinates::TaskCoordinates;
 
 const WARNING_NAMES: [&str; 8] = [
     "inertia matrix too close to singular",
@@ -63,12 +58,20 @@ pub struct MujocoPlant {
     substeps: usize,
     period: f64,
     full_m: Vec<f64>,
-    /// The task site's translational Jacobian and its time derivative over every dof, `3 × nv` each.
+    /// The task site's translational and rotational Jacobians and the translational one's time derivative
+    /// over every dof, `3 × nv` each; the tracked rows at two postures and a shifted posture, for the
+    /// rotation rows' drift.
     site_jac: Vec<f64>,
+    site_jac_r: Vec<f64>,
     site_jac_dot: Vec<f64>,
+    rows_ahead: Vec<f64>,
+    rows_behind: Vec<f64>,
+    q_shift: Vec<f64>,
     disturbance: Vec<SinusoidalTorque>,
-    /// Task space: site id and axis indices.
-    task: Option<(usize, Vec<usize>)>,
+    /// Task space: the site's tracked coordinates.
+    task: Option<TaskCoordinates>,
+    /// The state's layout (its orientation coordinates marked).
+    layout: StateLayout,
     /// Per-trial phases of the disturbances.
     phases: Vec<f64>,
     /// Payload: (body id, mass, from trial), and whether it is applied.
@@ -79,11 +82,7 @@ pub struct MujocoPlant {
 impl MujocoPlant {
     /// The state's layout: `[q; q̇]` in joint space, `[p; ṗ; q; q̇]` in task space.
     pub fn state_layout(&self) -> StateLayout {
-        let m = self.joints.len();
-        match &self.task {
-            None => StateLayout::joint_space(m),
-            Some((_, axes)) => StateLayout::task_space(axes.len(), m),
-        }
+        self.layout
     }
 
     /// Load a model and configure the plant.
@@ -113,7 +112,19 @@ impl MujocoPlant {
         let nv = model.ffi().nv as usize;
         let model = Arc::new(model);
         let data = MjData::new(model.clone());
-        let probe = MjData::new(model.clone());
+        let mut probe = MjData::new(model.clone());
+        let task = match (task, &opts.task) {
+            (Some((site, axes)), Some(t)) => Some(task_origin(&mut probe, &joints, site, axes, t.origin.as_deref())?),
+            _ => None,
+        };
+        let (m, n) = (joints.len(), task.as_ref().map_or(0, |t| t.axes.len()));
+        let layout = match &task {
+            None => StateLayout::joint_space(m),
+            Some(t) => {
+                let rotations: Vec<usize> = (0..n).filter(|i| t.axes[*i] >= 3).collect();
+                StateLayout::task_space(n, m).with_rotations(&rotations)
+            }
+        };
         Ok(Self {
             model,
             data,
@@ -123,10 +134,15 @@ impl MujocoPlant {
             period,
             full_m: vec![0.0; nv * nv],
             site_jac: vec![0.0; 3 * nv],
+            site_jac_r: vec![0.0; 3 * nv],
             site_jac_dot: vec![0.0; 3 * nv],
+            rows_ahead: vec![0.0; n * m],
+            rows_behind: vec![0.0; n * m],
+            q_shift: vec![0.0; m],
             phases: opts.disturbance.iter().map(|d| d.phase).collect(),
             disturbance: opts.disturbance.clone(),
             task,
+            layout,
             payload,
             payload_applied: false,
         })
@@ -149,7 +165,7 @@ impl MujocoPlant {
 
     /// Tracked coordinates: the task axes, or the joints.
     pub fn tracked(&self) -> usize {
-        self.task.as_ref().map_or(self.joints.len(), |(_, a)| a.len())
+        self.task.as_ref().map_or(self.joints.len(), |t| t.axes.len())
     }
 
     /// The state `x` of the plant at rest at posture `q` (joint space `[q; 0]`, task space `[p(q); 0; q; 0]`).
@@ -157,15 +173,11 @@ impl MujocoPlant {
         let m = self.joints.len();
         match &self.task {
             None => [q, &vec![0.0; m][..]].concat(),
-            Some((site, axes)) => {
+            Some(t) => {
                 probe_at(&mut self.probe, &self.joints, q, None);
-                let p = self.probe.site_xpos()[*site];
-                let n = axes.len();
-                let layout = StateLayout::task_space(n, m);
+                let layout = self.layout;
                 let mut x = vec![0.0; layout.state_dim()];
-                for (i, a) in axes.iter().enumerate() {
-                    x[i] = p[*a];
-                }
+                t.read(&self.probe, &mut x, None);
                 layout.joint_positions_mut(&mut x).copy_from_slice(q);
                 x
             }
@@ -173,7 +185,8 @@ impl MujocoPlant {
     }
 
     /// The model's input matrix at posture `q`, row-major: `M⁻¹` (`m × m`) in joint space, `J M⁻¹`
-    /// (`n × m`, `J` the site Jacobian's tracked rows over the controlled joints) in task space. With
+    /// (`n × m`, `J` the tracked coordinates' Jacobian over the controlled joints: the site Jacobian's
+    /// position rows, `J_l(φ)⁻¹ J_ω` for orientation) in task space. With
     /// `diagonal`, `M` is replaced by its diagonal.
     ///
     /// # Errors
@@ -195,11 +208,12 @@ impl MujocoPlant {
         let minv = mm.try_inverse().filter(|i| i.iter().all(|v| v.is_finite())).ok_or_else(singular)?;
         let g = match &self.task {
             None => minv,
-            Some((site, axes)) => {
+            Some(t) => {
                 let nv = self.model.ffi().nv as usize;
-                let (jacp, _) = self.probe.jac_site(true, false, *site);
-                let j = DMatrix::from_fn(axes.len(), m, |r, c| jacp[axes[r] * nv + self.joints[c].dof_adr]);
-                j * minv
+                let (jacp, jacr) = self.probe.jac_site(true, true, t.site);
+                let mut rows = vec![0.0; t.axes.len() * m];
+                t.rows(&self.probe, (&jacp, &jacr, nv), &self.joints, &mut rows);
+                DMatrix::from_row_slice(t.axes.len(), m, &rows) * minv
             }
         };
         Ok((0..g.nrows()).map(|r| g.row(r).iter().copied().collect()).collect())
@@ -222,6 +236,26 @@ impl MujocoPlant {
 }
 
 impl MujocoPlant {
+    /// The tracked rows `J` of task `t` at posture `q` into `jac` (and, with `qd`, the site's `J̇_p` into
+    /// `site_jac_dot`), through the probe; allocation-free.
+    fn site_rows(&mut self, t: &TaskCoordinates, q: &[f64], qd: Option<&[f64]>, jac: &mut [f64]) {
+        probe_at(&mut self.probe, &self.joints, q, qd);
+        let nv = self.model.ffi().nv as usize;
+        // SAFETY: the buffers hold 3·nv entries each, as mj_jacSite and mj_jacDot write; the site and its
+        // body are ids of this model; the probe's positions (and velocities) were computed by probe_at.
+        unsafe {
+            use mujoco_rs::mujoco_c::{mj_jacDot, mj_jacSite};
+            let (m, d) = (self.model.ffi() as *const _, self.probe.ffi() as *const _);
+            mj_jacSite(m, d, self.site_jac.as_mut_ptr(), self.site_jac_r.as_mut_ptr(), t.site as i32);
+            if qd.is_some() {
+                let point = self.probe.site_xpos()[t.site];
+                let body = self.model.site_bodyid()[t.site];
+                mj_jacDot(m, d, self.site_jac_dot.as_mut_ptr(), std::ptr::null_mut(), &point, body);
+            }
+        }
+        t.rows(&self.probe, (&self.site_jac, &self.site_jac_r, nv), &self.joints, jac);
+    }
+
     /// The controlled joints' block of `mj_fullM` of the probe data into `out`.
     fn copy_mass(&mut self, out: &mut [f64]) {
         let n = self.joints.len();
@@ -233,21 +267,6 @@ impl MujocoPlant {
             }
         }
     }
-}
-
-/// Put `q` and `q̇` (zero when `None`) of the controlled joints into `probe`, the others at `qpos0` and at
-/// rest, and compute the position- and velocity-dependent quantities (`mj_fwdPosition`, `mj_fwdVelocity`:
-/// mass matrix and bias forces, no actuation or constraint solve).
-fn probe_at(probe: &mut MjData<Arc<MjModel>>, joints: &[ControlledJoint], q: &[f64], qd: Option<&[f64]>) {
-    let model = probe.model_clone();
-    probe.qpos_mut().copy_from_slice(model.qpos0());
-    probe.qvel_mut().fill(0.0);
-    for (j, cj) in joints.iter().enumerate() {
-        probe.qpos_mut()[cj.qpos_adr] = q[j];
-        probe.qvel_mut()[cj.dof_adr] = qd.map_or(0.0, |v| v[j]);
-    }
-    probe.fwd_position();
-    probe.fwd_velocity();
 }
 
 impl Plant for MujocoPlant {
@@ -285,14 +304,9 @@ impl Plant for MujocoPlant {
 
     fn state(&self, x: &mut [f64]) {
         let layout = self.state_layout();
-        if let Some((site, axes)) = &self.task {
-            let p = self.data.site_xpos()[*site];
-            let v = self.data.object_velocity(MjtObjBase::mjOBJ_SITE, *site, false);
-            let t = axes.len();
-            for (i, a) in axes.iter().enumerate() {
-                x[i] = p[*a];
-                x[t + i] = v[3 + *a];
-            }
+        if let Some(t) = &self.task {
+            let (y, rest) = x.split_at_mut(t.axes.len());
+            t.read(&self.data, y, Some(rest));
         }
         let (qpos, qvel) = (self.data.qpos(), self.data.qvel());
         for (j, cj) in self.joints.iter().enumerate() {
@@ -412,38 +426,44 @@ impl ArmDynamics for MujocoPlant {
         self.state_layout()
     }
 
-    /// In task space the site's tracked rows of `mj_jacSite` over the controlled joints, and
-    /// `J̇ q̇` from `mj_jacDot` at the site (the other joints at `qpos0` and at rest); in joint space `J = I`.
-    /// Allocation-free.
+    /// In task space the tracked rows of the site's Jacobian over the controlled joints (`mj_jacSite`;
+    /// `J_l(φ)⁻¹ J_ω` for orientation) and the drift `J̇ q̇`: `mj_jacDot` for position, central differences
+    /// of `J q̇` along `q̇` (a step of at most 1e-5 rad) for orientation; the other joints at `qpos0` and at
+    /// rest. In joint space `J = I`. Allocation-free.
     fn tracked_jacobian(&mut self, q: &[f64], qd: &[f64], jac: &mut [f64], drift: &mut [f64]) {
-        let Some((site, axes)) = &self.task else {
-            let m = self.joints.len();
+        let m = self.joints.len();
+        let Some(t) = self.task.take() else {
             jac.fill(0.0);
             (0..m).for_each(|j| jac[j * m + j] = 1.0);
             drift.fill(0.0);
             return;
         };
-        probe_at(&mut self.probe, &self.joints, q, Some(qd));
+        self.site_rows(&t, q, Some(qd), jac);
         let nv = self.model.ffi().nv as usize;
-        let body = self.model.site_bodyid()[*site];
-        let point = self.probe.site_xpos()[*site];
-        // SAFETY: the buffers hold 3·nv entries each, as mj_jacSite and mj_jacDot write; the site and its
-        // body are ids of this model; the probe's positions and velocities were computed by probe_at.
-        unsafe {
-            use mujoco_rs::mujoco_c::{mj_jacDot, mj_jacSite};
-            let (m, d) = (self.model.ffi() as *const _, self.probe.ffi() as *const _);
-            mj_jacSite(m, d, self.site_jac.as_mut_ptr(), std::ptr::null_mut(), *site as i32);
-            mj_jacDot(m, d, self.site_jac_dot.as_mut_ptr(), std::ptr::null_mut(), &point, body);
+        for (r, a) in t.axes.iter().enumerate() {
+            drift[r] = if *a < 3 {
+                self.joints.iter().zip(qd).map(|(cj, v)| self.site_jac_dot[a * nv + cj.dof_adr] * v).sum()
+            } else {
+                0.0
+            };
         }
-        let m = self.joints.len();
-        for (r, a) in axes.iter().enumerate() {
-            let mut d = 0.0;
-            for (c, cj) in self.joints.iter().enumerate() {
-                jac[r * m + c] = self.site_jac[a * nv + cj.dof_adr];
-                d += self.site_jac_dot[a * nv + cj.dof_adr] * qd[c];
+        let speed = qd.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        if t.has_rotation() && speed > 0.0 {
+            let h = 1e-5 / speed;
+            let (mut ahead, mut behind) = (std::mem::take(&mut self.rows_ahead), std::mem::take(&mut self.rows_behind));
+            let mut shifted = std::mem::take(&mut self.q_shift);
+            for (sign, rows) in [(1.0, &mut ahead), (-1.0, &mut behind)] {
+                shifted.iter_mut().zip(q.iter().zip(qd)).for_each(|(s, (q, v))| *s = q + sign * h * v);
+                self.site_rows(&t, &shifted, None, rows);
             }
-            drift[r] = d;
+            for (r, a) in t.axes.iter().enumerate() {
+                if *a >= 3 {
+                    drift[r] = (0..m).map(|c| (ahead[r * m + c] - behind[r * m + c]) * qd[c]).sum::<f64>() / (2.0 * h);
+                }
+            }
+            (self.rows_ahead, self.rows_behind, self.q_shift) = (ahead, behind, shifted);
         }
+        self.task = Some(t);
     }
 
     /// MuJoCo's `qfrc_bias` (Coriolis, centrifugal, gravity) of the controlled joints at `(q, q̇)`.
@@ -454,151 +474,4 @@ impl ArmDynamics for MujocoPlant {
             out[j] = bias[cj.dof_adr];
         }
     }
-}
-
-/// `plant.gravity`, `timestep`, `integrator` and `disable_contacts` into the model's options.
-fn apply_simulation_options(model: &mut MjModel, opts: &MujocoPlantOptions) -> Result<(), MujocoError> {
-    if let Some(g) = opts.gravity {
-        if g.iter().any(|v| !v.is_finite()) {
-            return Err(MujocoError::Invalid { key: "plant.gravity".into(), reason: "must be finite".into() });
-        }
-        model.opt_mut().gravity = g;
-    }
-    if let Some(dt) = opts.timestep {
-        if !(dt.is_finite() && dt > 0.0) {
-            return Err(MujocoError::Invalid { key: "plant.timestep".into(), reason: "must be positive".into() });
-        }
-        model.opt_mut().timestep = dt;
-    }
-    if let Some(i) = opts.integrator {
-        model.opt_mut().integrator = i.mj() as i32;
-    }
-    if opts.disable_contacts {
-        model.opt_mut().disableflags |= MjtDisableBit::mjDSBL_CONTACT as i32;
-    }
-    Ok(())
-}
-
-/// `plant.torque_limits` (one value, or one per controlled joint, N·m) as the actuators' control ranges.
-fn apply_torque_limits(model: &mut MjModel, joints: &[ControlledJoint], lim: &[f64]) -> Result<(), MujocoError> {
-    let lim = match lim.len() {
-        1 => vec![lim[0]; joints.len()],
-        n if n == joints.len() => lim.to_vec(),
-        n => {
-            return Err(MujocoError::Invalid {
-                key: "plant.torque_limits".into(),
-                reason: format!("has {n} values, expected 1 or {} (one per controlled joint)", joints.len()),
-            });
-        }
-    };
-    if lim.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
-        return Err(MujocoError::Invalid { key: "plant.torque_limits".into(), reason: "must be positive N·m".into() });
-    }
-    for (cj, l) in joints.iter().zip(&lim) {
-        model.actuator_ctrlrange_mut()[cj.actuator] = [-l / cj.torque_per_ctrl.abs(), l / cj.torque_per_ctrl.abs()];
-        model.actuator_ctrllimited_mut()[cj.actuator] = true;
-    }
-    Ok(())
-}
-
-/// `plant.payload` as (body id, added mass, from trial).
-fn payload_of(model: &MjModel, opts: &MujocoPlantOptions) -> Result<Option<(usize, f64, usize)>, MujocoError> {
-    let Some(p) = &opts.payload else { return Ok(None) };
-    let id = model
-        .name_to_id(MjtObjBase::mjOBJ_BODY, &p.body)
-        .ok_or_else(|| MujocoError::UnknownBody { body: p.body.clone() })?;
-    if !p.mass.is_finite() || model.body_mass()[id] + p.mass <= 0.0 {
-        return Err(MujocoError::Invalid {
-            key: "plant.payload.mass".into(),
-            reason: format!("must be finite and leave body `{}` a positive mass", p.body),
-        });
-    }
-    Ok(Some((id, p.mass, p.from_trial)))
-}
-
-/// Every `plant.disturbance` has one finite amplitude per controlled joint and a finite frequency and phase.
-fn check_disturbances(opts: &MujocoPlantOptions, joints: usize) -> Result<(), MujocoError> {
-    for (i, d) in opts.disturbance.iter().enumerate() {
-        let ok =
-            d.amplitude.len() == joints && d.amplitude.iter().chain([&d.frequency, &d.phase]).all(|v| v.is_finite());
-        if !ok {
-            return Err(MujocoError::Invalid {
-                key: format!("plant.disturbance[{i}]"),
-                reason: format!("needs one finite amplitude per controlled joint ({joints}) and a finite frequency"),
-            });
-        }
-    }
-    Ok(())
-}
-
-/// The control period `T` (`plant.control_period`, default the model's timestep), s, and the MuJoCo steps
-/// per period (`T` must be a whole number of timesteps).
-fn control_period(model: &MjModel, opts: &MujocoPlantOptions) -> Result<(f64, usize), MujocoError> {
-    let timestep = model.opt().timestep;
-    let period = opts.control_period.unwrap_or(timestep);
-    if !(period.is_finite() && period > 0.0) {
-        return Err(MujocoError::Invalid {
-            key: "plant.control_period".into(),
-            reason: format!("{period} is not a positive number of seconds"),
-        });
-    }
-    let ratio = period / timestep;
-    let substeps = ratio.round();
-    if substeps < 1.0 || (ratio - substeps).abs() > 1e-9 * ratio.max(1.0) {
-        return Err(MujocoError::ControlPeriod { period, timestep });
-    }
-    Ok((period, substeps as usize))
-}
-
-/// `[task]`: the site's id and the indices of its tracked axes (1 to 3, no more than the controlled joints).
-fn task_site(
-    model: &MjModel,
-    t: &crate::options::TaskSpace,
-    controlled: &[usize],
-) -> Result<(usize, Vec<usize>), MujocoError> {
-    let joints = controlled.len();
-    let name = t.site_name()?;
-    let site = model.name_to_id(MjtObjBase::mjOBJ_SITE, name).ok_or_else(|| match &t.body {
-        Some(body) => MujocoError::Invalid {
-            key: "task.body".into(),
-            reason: format!("the model was not loaded for `[task] body = \"{body}\"` (load it with `load_model_for`)"),
-        },
-        None => MujocoError::Invalid {
-            key: "task.site".into(),
-            reason: format!("site `{name}` is not in the model (`ilnn inspect` lists its sites)"),
-        },
-    })?;
-    let moving = crate::kinematic_tree::joints_moving_site(model, site);
-    if !controlled.iter().any(|j| moving.contains(j)) {
-        let (key, what) = match &t.body {
-            Some(body) => ("task.body", format!("body `{body}`")),
-            None => ("task.site", format!("`{name}`")),
-        };
-        return Err(MujocoError::Invalid {
-            key: key.into(),
-            reason: format!(
-                "{what} does not move with any of the controlled joints; name a frame on the arm's last link \
-                 (`ilnn inspect` lists each site and body with the joints that move it)"
-            ),
-        });
-    }
-    let axes = t
-        .axes
-        .iter()
-        .map(|a| match a.as_str() {
-            "x" => Ok(0),
-            "y" => Ok(1),
-            "z" => Ok(2),
-            other => {
-                Err(MujocoError::Invalid { key: "task.axes".into(), reason: format!("`{other}` is not x, y or z") })
-            }
-        })
-        .collect::<Result<Vec<usize>, _>>()?;
-    if axes.is_empty() || axes.len() > joints {
-        return Err(MujocoError::Invalid {
-            key: "task.axes".into(),
-            reason: format!("needs 1 to {} axes (no more than the controlled joints)", joints.min(3)),
-        });
-    }
-    Ok((site, axes))
 }

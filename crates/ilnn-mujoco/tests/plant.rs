@@ -135,6 +135,73 @@ fn the_tracked_jacobian_and_its_drift_are_the_sites_by_finite_differences() {
     assert!((0..49).all(|i| eye[i] == if i % 8 == 0 { 1.0 } else { 0.0 }));
 }
 
+/// The 7-joint arm's flange pose: the orientation coordinates are the rotation vector of `R R_0ᵀ` (against
+/// nalgebra's quaternion of it), their rates the derivative of that along the joints' motion, their
+/// Jacobian rows and drift those of the rotation vector by central and second differences of positions
+/// alone, and the input matrix's rows `J M⁻¹`.
+#[test]
+fn orientation_coordinates_are_the_rotation_vector_from_the_initial_orientation() {
+    use ilnn_core::nalgebra::{Matrix3, Rotation3, UnitQuaternion};
+    let q0 = [0.0, 0.3, 0.0, -1.2, 0.0, 1.0, 0.0];
+    let axes = ["x", "y", "z", "rx", "ry", "rz"];
+    let task = TaskSpace { origin: Some(q0.to_vec()), ..TaskSpace::at_site("tip", &axes) };
+    let opts = MujocoPlantOptions { task: Some(task), ..Default::default() };
+    let mut plant = MujocoPlant::load(&model("seven_dof_arm.xml"), &opts).unwrap();
+    let layout = plant.state_layout();
+    assert!((0..6).all(|j| layout.is_rotation(j) == (j >= 3)) && layout.unit() == "m/rad");
+    let x0 = plant.state_at_posture(&q0);
+    assert!(x0[3..6].iter().all(|v| v.abs() < 1e-12), "zero at the origin: {:?}", &x0[3..6]);
+    let orientation = |plant: &mut MujocoPlant, q: &[f64]| {
+        let x = plant.state_at_posture(q);
+        plant.reset(&x).unwrap();
+        let site = plant.model().name_to_id(mujoco_rs::prelude::MjtObjBase::mjOBJ_SITE, "tip").unwrap();
+        Matrix3::from_row_slice(&plant.data().site_xmat()[site])
+    };
+    let r0 = orientation(&mut plant, &q0);
+    let q1 = [0.2, 0.2, 0.3, -1.0, -0.4, 1.1, 0.5];
+    let r1 = orientation(&mut plant, &q1);
+    let want =
+        UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r1 * r0.transpose())).scaled_axis();
+    let chart = |plant: &mut MujocoPlant, q: &[f64]| plant.state_at_posture(q)[..6].to_vec();
+    let y1 = chart(&mut plant, &q1);
+    assert!((0..3).all(|i| (y1[3 + i] - want[i]).abs() < 1e-12), "{:?} vs {want}", &y1[3..]);
+    // The rates at q̇: the measured state against differences of the chart along q̇.
+    let qd = [0.7, -0.4, 0.9, 0.5, -1.1, 0.6, 0.8];
+    let mut x = plant.state_at_posture(&q1);
+    x[19..26].copy_from_slice(&qd);
+    plant.reset(&x).unwrap();
+    plant.state(&mut x);
+    let h = 1e-6;
+    let along = |s: f64| -> Vec<f64> { q1.iter().zip(&qd).map(|(q, v)| q + s * v).collect() };
+    let (ahead, behind) = (chart(&mut plant, &along(h)), chart(&mut plant, &along(-h)));
+    for i in 0..6 {
+        let fd = (ahead[i] - behind[i]) / (2.0 * h);
+        assert!((x[6 + i] - fd).abs() < 1e-7, "rate {i}: {} vs {fd}", x[6 + i]);
+    }
+    // J by central differences per joint; J̇ q̇ by the second difference along q̇ (q̈ = 0 there).
+    let (mut jac, mut drift) = (vec![0.0; 42], vec![0.0; 6]);
+    plant.tracked_jacobian(&q1, &qd, &mut jac, &mut drift);
+    for c in 0..7 {
+        let (mut up, mut down) = (q1, q1);
+        up[c] += h;
+        down[c] -= h;
+        let (pu, pd) = (chart(&mut plant, &up), chart(&mut plant, &down));
+        for r in 0..6 {
+            let fd = (pu[r] - pd[r]) / (2.0 * h);
+            assert!((jac[r * 7 + c] - fd).abs() < 1e-7, "J[{r},{c}] {} vs {fd}", jac[r * 7 + c]);
+        }
+    }
+    let g = 1e-4;
+    let (ahead, behind) = (chart(&mut plant, &along(g)), chart(&mut plant, &along(-g)));
+    for r in 0..6 {
+        let fd = (ahead[r] - 2.0 * y1[r] + behind[r]) / (g * g);
+        assert!((drift[r] - fd).abs() < 1e-5 * (1.0 + fd.abs()), "J̇q̇[{r}] {} vs {fd}", drift[r]);
+    }
+    let jm = rows(plant.input_matrix(&q1, false).unwrap()) * mass(&mut plant, &q1);
+    let j = DMatrix::from_row_slice(6, 7, &jac);
+    assert!((&jm - &j).amax() < 1e-9, "J M⁻¹ M − J = {:e}", (&jm - &j).amax());
+}
+
 #[test]
 fn a_joint_the_model_lacks_is_refused_by_name() {
     let opts = MujocoPlantOptions { joints: Some(vec!["shoulder".into(), "wrist".into()]), ..Default::default() };

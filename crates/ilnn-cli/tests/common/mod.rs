@@ -211,6 +211,24 @@ pub fn errors(dir: &Path) -> Vec<f64> {
     trials(dir).iter().map(|t| t["max_abs_error"].as_f64().unwrap()).collect()
 }
 
+/// A pose task's trial `t` of a run folder: its largest position error (the first three coordinates, m)
+/// and orientation error (the last three, rad), from `trials.csv`'s `max_abs_error_by`.
+#[allow(dead_code)]
+pub fn pose_errors(dir: &Path, t: usize) -> (f64, f64) {
+    let rows = trials(dir);
+    let v: Vec<f64> = rows[t]["max_abs_error_by"].as_str().unwrap().split(';').map(|x| x.parse().unwrap()).collect();
+    (v[..3].iter().copied().fold(0.0, f64::max), v[3..].iter().copied().fold(0.0, f64::max))
+}
+
+/// How far, rad, the last kept trial's joints (`trace_last.csv`) come from the first's (`trace_first.csv`)
+/// at any sample, over the first `joints` joints of the state.
+#[allow(dead_code)]
+pub fn path_drift(dir: &Path, joints: usize) -> f64 {
+    let (first, last) =
+        (joint_paths(&dir.join("trace_first.csv"), joints), joint_paths(&dir.join("trace_last.csv"), joints));
+    first.iter().zip(&last).flat_map(|(a, b)| a.iter().zip(b).map(|(x, y)| (x - y).abs())).fold(0.0, f64::max)
+}
+
 /// The joint columns (`state0 ..`) of a trace CSV, one vector per joint.
 pub fn joint_paths(path: &Path, joints: usize) -> Vec<Vec<f64>> {
     let mut rdr = csv::Reader::from_path(path).unwrap();

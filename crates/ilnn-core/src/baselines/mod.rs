@@ -18,5 +18,5 @@ pub use osc::{Osc, OscConfig, OscSettings};
 pub use pd::{Pd, PdConfig, PdSettings};
 pub use pd_ilc::{PdIlc, PdIlcConfig, PdIlcSettings, PdIlcState};
 pub use rbf::{Rbf, RbfCentres, RbfConfig, RbfInput, RbfModification, RbfRobust, RbfSettings, RbfState};
-pub use task_frame::NULL_SPACE_SEPARATION;
+pub use task_frame::{NULL_SPACE_SEPARATION, TaskSettings};
 pub use task_pd::{PROJECTION_DAMPING, TaskPd, TaskPdConfig, TaskPdSettings};

@@ -16,9 +16,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::baseline::{Baseline, ExactModel, FeedbackScale, derive, gains_text};
-use super::task_frame::{NULL_SPACE_SEPARATION, TaskFrame};
+use super::task_frame::{NULL_SPACE_SEPARATION, TaskFrame, TaskSettings};
 use crate::controller::{Controller, Learner};
-use crate::coordinates::{Sign, per_coordinate};
 use crate::error::{ConfigError, CoreError};
 use crate::reference::Reference;
 
@@ -51,33 +50,14 @@ impl Default for OscConfig {
     }
 }
 
-/// Checked operational-space settings: one task gain pair per tracked coordinate; the posture's gains as
-/// given (one, or one per joint, checked against the model when built).
-#[derive(Debug, Clone, PartialEq)]
-pub struct OscSettings {
-    /// `K_p`, 1/s².
-    pub kp: Vec<f64>,
-    /// `K_d`, 1/s.
-    pub kd: Vec<f64>,
-    /// `K_p⁰`, 1/s².
-    pub null_kp: Vec<f64>,
-    /// `K_d⁰`, 1/s.
-    pub null_kd: Vec<f64>,
-    /// `q_p`, rad (empty: the trial's start).
-    pub posture: Vec<f64>,
-}
+/// Checked settings: [`TaskSettings`] in this baseline's units.
+pub type OscSettings = TaskSettings;
 
 impl OscConfig {
     /// Config → checked settings for `tracked` coordinates.
     pub fn check(&self, tracked: usize) -> Result<OscSettings, ConfigError> {
-        let joints = |key: &str, v: &[f64]| per_coordinate(key, v, v.len().max(1), Sign::NonNegative);
-        Ok(OscSettings {
-            kp: per_coordinate("baselines.osc.kp", &self.kp, tracked, Sign::NonNegative)?,
-            kd: per_coordinate("baselines.osc.kd", &self.kd, tracked, Sign::NonNegative)?,
-            null_kp: joints("baselines.osc.null_kp", &self.null_kp)?,
-            null_kd: joints("baselines.osc.null_kd", &self.null_kd)?,
-            posture: self.posture.clone(),
-        })
+        let gains = [&self.kp[..], &self.kd, &self.null_kp, &self.null_kd];
+        TaskSettings::check("osc", gains, &self.posture, tracked)
     }
 }
 
@@ -117,14 +97,13 @@ impl Osc {
     /// Build from checked settings around a dynamics model of the plant that tracks the reference's
     /// coordinates.
     pub fn from_settings(
-        mut settings: OscSettings,
+        settings: OscSettings,
         reference: &Reference,
         model: Box<dyn crate::ArmDynamics + Send>,
     ) -> Result<Self, CoreError> {
         let frame = TaskFrame::new(model, reference, &settings.posture, "baselines.osc.posture")?;
         let (n, m) = (frame.n, frame.m);
-        settings.null_kp = per_coordinate("baselines.osc.null_kp", &settings.null_kp, m, Sign::NonNegative)?;
-        settings.null_kd = per_coordinate("baselines.osc.null_kd", &settings.null_kd, m, Sign::NonNegative)?;
+        let settings = settings.for_joints("osc", m)?;
         Ok(Self {
             frame,
             s: settings,
@@ -233,32 +212,8 @@ mod tests {
     use super::*;
     use crate::analytic::{TwoLinkArm, TwoLinkParams};
     use crate::baselines::computed_torque::{ComputedTorque, ComputedTorqueConfig};
+    use crate::baselines::task_frame::tests::TipX;
     use crate::plant::ArmDynamics;
-    use crate::state_layout::StateLayout;
-
-    /// A planar arm of two unit links tracked at its tip's `x` only (`n = 1 < m = 2`), with the analytic
-    /// arm's dynamics: `y = cos q1 + cos(q1 + q2)`.
-    struct TipX(TwoLinkArm);
-    impl ArmDynamics for TipX {
-        fn dof(&self) -> usize {
-            2
-        }
-        fn mass_matrix(&mut self, q: &[f64], out: &mut [f64]) {
-            self.0.mass_matrix(q, out)
-        }
-        fn bias_forces(&mut self, q: &[f64], qd: &[f64], out: &mut [f64]) {
-            self.0.bias_forces(q, qd, out)
-        }
-        fn tracked_layout(&self) -> StateLayout {
-            StateLayout::task_space(1, 2)
-        }
-        fn tracked_jacobian(&mut self, q: &[f64], qd: &[f64], jac: &mut [f64], drift: &mut [f64]) {
-            let (s1, s12, c1, c12) = (q[0].sin(), (q[0] + q[1]).sin(), q[0].cos(), (q[0] + q[1]).cos());
-            jac.copy_from_slice(&[-s1 - s12, -s12]);
-            let w12 = qd[0] + qd[1];
-            drift[0] = -c1 * qd[0] * qd[0] - c12 * w12 * w12;
-        }
-    }
 
     #[test]
     fn in_joint_space_it_is_computed_torque() {

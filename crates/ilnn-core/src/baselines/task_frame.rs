@@ -8,6 +8,7 @@
 use nalgebra::linalg::Cholesky;
 use nalgebra::{DMatrix, DVector};
 
+use crate::coordinates::{Sign, per_coordinate};
 use crate::error::{ConfigError, CoreError};
 use crate::plant::ArmDynamics;
 use crate::reference::Reference;
@@ -17,6 +18,51 @@ use crate::state_layout::StateLayout;
 /// `ω_ns = ω / NULL_SPACE_SEPARATION`, a decade, so that it settles the redundant joints on a slower time
 /// scale than the task's feedback (the ILNN's default null-space term uses the same separation).
 pub const NULL_SPACE_SEPARATION: f64 = 10.0;
+
+/// Checked settings of a task-space baseline ([`crate::Osc`], [`crate::TaskPd`]): one task gain pair per
+/// tracked coordinate, the posture's gains one per joint (as given until the baseline is built on a model,
+/// whose joints they are then checked against), in the units of the baseline's config.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TaskSettings {
+    /// `K_p` per tracked coordinate.
+    pub kp: Vec<f64>,
+    /// `K_d` per tracked coordinate.
+    pub kd: Vec<f64>,
+    /// `K_p⁰` of the posture, one or one per joint.
+    pub null_kp: Vec<f64>,
+    /// `K_d⁰` of the posture, one or one per joint.
+    pub null_kd: Vec<f64>,
+    /// `q_p`, rad (empty: the trial's start).
+    pub posture: Vec<f64>,
+}
+
+impl TaskSettings {
+    /// Check the gains of section `baselines.<section>` for `tracked` coordinates (every gain ≥ 0).
+    pub(crate) fn check(
+        section: &str,
+        [kp, kd, null_kp, null_kd]: [&[f64]; 4],
+        posture: &[f64],
+        tracked: usize,
+    ) -> Result<Self, ConfigError> {
+        let key = |k: &str| format!("baselines.{section}.{k}");
+        let joints = |k: &str, v: &[f64]| per_coordinate(&key(k), v, v.len().max(1), Sign::NonNegative);
+        Ok(Self {
+            kp: per_coordinate(&key("kp"), kp, tracked, Sign::NonNegative)?,
+            kd: per_coordinate(&key("kd"), kd, tracked, Sign::NonNegative)?,
+            null_kp: joints("null_kp", null_kp)?,
+            null_kd: joints("null_kd", null_kd)?,
+            posture: posture.to_vec(),
+        })
+    }
+
+    /// The posture's gains as one per joint of a model of `m` joints.
+    pub(crate) fn for_joints(mut self, section: &str, m: usize) -> Result<Self, ConfigError> {
+        let key = |k: &str| format!("baselines.{section}.{k}");
+        self.null_kp = per_coordinate(&key("null_kp"), &self.null_kp, m, Sign::NonNegative)?;
+        self.null_kd = per_coordinate(&key("null_kd"), &self.null_kd, m, Sign::NonNegative)?;
+        Ok(self)
+    }
+}
 
 /// The exact model's tracked frame at the measured state, with its storage.
 pub(crate) struct TaskFrame {
@@ -155,6 +201,38 @@ impl TaskFrame {
     pub fn add_jt(&self, f: &[f64], tau: &mut [f64]) {
         for (c, t) in tau.iter_mut().enumerate() {
             *t += (0..self.n).map(|r| self.jac[r * self.m + c] * f[r]).sum::<f64>();
+        }
+    }
+}
+
+/// The task-space baselines' hand-worked test arm.
+#[cfg(test)]
+pub(crate) mod tests {
+    use crate::analytic::TwoLinkArm;
+    use crate::plant::ArmDynamics;
+    use crate::state_layout::StateLayout;
+
+    /// A planar arm of two unit links tracked at its tip's `x` only (`n = 1 < m = 2`), with the analytic
+    /// arm's dynamics: `y = cos q1 + cos(q1 + q2)`.
+    pub(crate) struct TipX(pub(crate) TwoLinkArm);
+    impl ArmDynamics for TipX {
+        fn dof(&self) -> usize {
+            2
+        }
+        fn mass_matrix(&mut self, q: &[f64], out: &mut [f64]) {
+            self.0.mass_matrix(q, out)
+        }
+        fn bias_forces(&mut self, q: &[f64], qd: &[f64], out: &mut [f64]) {
+            self.0.bias_forces(q, qd, out)
+        }
+        fn tracked_layout(&self) -> StateLayout {
+            StateLayout::task_space(1, 2)
+        }
+        fn tracked_jacobian(&mut self, q: &[f64], qd: &[f64], jac: &mut [f64], drift: &mut [f64]) {
+            let (s1, s12, c1, c12) = (q[0].sin(), (q[0] + q[1]).sin(), q[0].cos(), (q[0] + q[1]).cos());
+            jac.copy_from_slice(&[-s1 - s12, -s12]);
+            let w12 = qd[0] + qd[1];
+            drift[0] = -c1 * qd[0] * qd[0] - c12 * w12 * w12;
         }
     }
 }

@@ -15,9 +15,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::baseline::{Baseline, ExactModel, FeedbackScale, derive, gains_text};
-use super::task_frame::{NULL_SPACE_SEPARATION, TaskFrame};
+use super::task_frame::{NULL_SPACE_SEPARATION, TaskFrame, TaskSettings};
 use crate::controller::{Controller, Learner};
-use crate::coordinates::{Sign, per_coordinate};
 use crate::error::{ConfigError, CoreError};
 use crate::law::DampedSolver;
 use crate::reference::Reference;
@@ -54,32 +53,14 @@ impl Default for TaskPdConfig {
     }
 }
 
-/// Checked task-space PD settings: as [`OscSettings`](crate::OscSettings), in force units.
-#[derive(Debug, Clone, PartialEq)]
-pub struct TaskPdSettings {
-    /// `K_p`, N/m.
-    pub kp: Vec<f64>,
-    /// `K_d`, N·s/m.
-    pub kd: Vec<f64>,
-    /// `K_p⁰`, N·m/rad.
-    pub null_kp: Vec<f64>,
-    /// `K_d⁰`, N·m·s/rad.
-    pub null_kd: Vec<f64>,
-    /// `q_p`, rad (empty: the trial's start).
-    pub posture: Vec<f64>,
-}
+/// Checked settings: [`TaskSettings`] in this baseline's units.
+pub type TaskPdSettings = TaskSettings;
 
 impl TaskPdConfig {
     /// Config → checked settings for `tracked` coordinates.
     pub fn check(&self, tracked: usize) -> Result<TaskPdSettings, ConfigError> {
-        let joints = |key: &str, v: &[f64]| per_coordinate(key, v, v.len().max(1), Sign::NonNegative);
-        Ok(TaskPdSettings {
-            kp: per_coordinate("baselines.task_pd.kp", &self.kp, tracked, Sign::NonNegative)?,
-            kd: per_coordinate("baselines.task_pd.kd", &self.kd, tracked, Sign::NonNegative)?,
-            null_kp: joints("baselines.task_pd.null_kp", &self.null_kp)?,
-            null_kd: joints("baselines.task_pd.null_kd", &self.null_kd)?,
-            posture: self.posture.clone(),
-        })
+        let gains = [&self.kp[..], &self.kd, &self.null_kp, &self.null_kd];
+        TaskSettings::check("task_pd", gains, &self.posture, tracked)
     }
 }
 
@@ -118,14 +99,13 @@ impl TaskPd {
 
     /// Build from checked settings around a model of the plant that tracks the reference's coordinates.
     pub fn from_settings(
-        mut settings: TaskPdSettings,
+        settings: TaskPdSettings,
         reference: &Reference,
         model: Box<dyn crate::ArmDynamics + Send>,
     ) -> Result<Self, CoreError> {
         let frame = TaskFrame::new(model, reference, &settings.posture, "baselines.task_pd.posture")?;
         let (n, m) = (frame.n, frame.m);
-        settings.null_kp = per_coordinate("baselines.task_pd.null_kp", &settings.null_kp, m, Sign::NonNegative)?;
-        settings.null_kd = per_coordinate("baselines.task_pd.null_kd", &settings.null_kd, m, Sign::NonNegative)?;
+        let settings = settings.for_joints("task_pd", m)?;
         Ok(Self {
             frame,
             s: settings,
@@ -223,30 +203,7 @@ impl Baseline for TaskPd {
 mod tests {
     use super::*;
     use crate::analytic::{TwoLinkArm, TwoLinkParams};
-    use crate::plant::ArmDynamics;
-    use crate::state_layout::StateLayout;
-
-    /// Two unit links tracked at the tip's `x`: `J = [−s1 − s12, −s12]`.
-    struct TipX(TwoLinkArm);
-    impl ArmDynamics for TipX {
-        fn dof(&self) -> usize {
-            2
-        }
-        fn mass_matrix(&mut self, q: &[f64], out: &mut [f64]) {
-            self.0.mass_matrix(q, out)
-        }
-        fn bias_forces(&mut self, q: &[f64], qd: &[f64], out: &mut [f64]) {
-            self.0.bias_forces(q, qd, out)
-        }
-        fn tracked_layout(&self) -> StateLayout {
-            StateLayout::task_space(1, 2)
-        }
-        fn tracked_jacobian(&mut self, q: &[f64], _: &[f64], jac: &mut [f64], drift: &mut [f64]) {
-            let (s1, s12) = (q[0].sin(), (q[0] + q[1]).sin());
-            jac.copy_from_slice(&[-s1 - s12, -s12]);
-            drift[0] = 0.0;
-        }
-    }
+    use crate::baselines::task_frame::tests::TipX;
 
     #[test]
     fn one_step_by_hand_with_the_posture_projected_out_of_the_task() {

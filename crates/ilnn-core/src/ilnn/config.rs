@@ -87,7 +87,30 @@ pub enum NominalG {
         /// one matrix at the initial posture for every sample.
         #[serde(default)]
         along_path: bool,
+        /// Where each network's `f̂` starts: `zero` (default, the paper) or `model`, the model's drift
+        /// `f = J̇ q̇ − J M⁻¹ b(q, q̇)` (joint space `−M⁻¹ b`) at the state measured when the network first
+        /// acts (a departure from the paper: `f̂` then learns only the model's error). Composite only.
+        #[serde(default, skip_serializing_if = "NominalF::is_zero")]
+        f: NominalF,
     },
+}
+
+/// Where the networks' `f̂` starts (`controller.nominal.f`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NominalF {
+    /// `f̂_0 = 0`, as the paper.
+    #[default]
+    Zero,
+    /// `f̂_0[k] = f(x)`, the model's drift at the state `x` measured at sample `k` when network `k` first acts.
+    Model,
+}
+
+impl NominalF {
+    /// Whether it is the paper's zero start.
+    pub fn is_zero(&self) -> bool {
+        *self == NominalF::Zero
+    }
 }
 
 /// A plant model that gives the nominal input matrix at a measured state, for `nominal.along_path`.
@@ -95,6 +118,9 @@ pub trait NominalModel: Send {
     /// `Ĝ_0` (row-major `n × m`) at the plant state `x` into `out`; an error (a singular model at `x`) ends the
     /// trial with it.
     fn input_matrix(&mut self, x: &[f64], out: &mut [f64]) -> Result<(), CoreError>;
+    /// The drift `f(x)` (length `n`) of the tracked coordinates' acceleration, `ÿ = f(x) + G(x) u`, into
+    /// `out`, for `nominal.f = "model"`: `J̇ q̇ − J M⁻¹ b(q, q̇)` for an arm.
+    fn drift(&mut self, x: &[f64], out: &mut [f64]) -> Result<(), CoreError>;
 }
 
 fn unit_scale() -> f64 {
@@ -168,6 +194,15 @@ pub struct IlnnConfig {
     pub lead: usize,
     /// Null-space posture term (task space with redundant joints). Default none.
     pub null_space: Option<NullSpaceConfig>,
+    /// Weights `w_j > 0` of the inputs in the law's metric (one per input, or one broadcast): the law takes,
+    /// among the inputs with `Ĝ u = v`, the one of least `Σ u_j² / w_j`, `u = S (Ĝ S)⁺ v` with
+    /// `S = diag(√w)`, and the null-space term projects with `I − S (Ĝ S)⁺ Ĝ`. Default `[]`: every weight 1,
+    /// the paper's least-norm `u = Ĝ⁺ v`. Only a redundant task (`m > n`) has a choice to weigh (not in
+    /// the paper): with `Ĝ = J M⁻¹`, `w_j = M_jj` approaches the dynamically consistent `u = Jᵀ Λ v` of
+    /// operational-space control and `w_j = M_jj²` the least joint acceleration, which keep light wrist
+    /// joints from taking the motion (docs/task-space.md measures both on Franka's Panda).
+    #[serde(default, deserialize_with = "crate::coordinates::one_or_many", skip_serializing_if = "Vec::is_empty")]
+    pub input_weight: Vec<f64>,
 }
 
 impl Default for IlnnConfig {
@@ -189,6 +224,7 @@ impl Default for IlnnConfig {
             k2: K2Mode::default(),
             lead: 1,
             null_space: None,
+            input_weight: Vec::new(),
         }
     }
 }

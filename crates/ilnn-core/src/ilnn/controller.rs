@@ -63,6 +63,8 @@ pub struct Ilnn {
     pub(super) w: Vec<f64>,
     pub(super) du: Vec<f64>,
     pub(super) nominal_model: Option<(Box<dyn NominalModel>, f64)>,
+    /// The model behind `nominal.f = "model"`.
+    pub(super) drift_model: Option<Box<dyn NominalModel>>,
     pub(super) g_scratch: Vec<f64>,
 }
 
@@ -110,6 +112,8 @@ impl Ilnn {
             g_offset: vec![0.0; samples * n * l * m],
             updates: vec![0; samples],
             nominal_set: vec![false; samples],
+            f_offset: Vec::new(),
+            f_set: Vec::new(),
         };
         // Ŵ_l(init): weights with φ_k(x_d)ᵀ Ŵ_l = row l of Ĝ_0, along g_direction.
         let mut xr = vec![0.0; 2 * settings.tracked];
@@ -186,6 +190,7 @@ impl Ilnn {
             w: vec![0.0; n],
             du: vec![0.0; m],
             nominal_model: None,
+            drift_model: None,
             g_scratch: vec![0.0; n * m],
             s: settings,
         })
@@ -198,6 +203,47 @@ impl Ilnn {
             self.state.nominal_set = vec![false; self.state.samples];
         }
         self.nominal_model = Some((model, scale));
+    }
+
+    /// Start each network's `f̂` from `model`'s drift at the state measured when it first acts
+    /// (`nominal.f = "model"`): `f̂_k(x) = f̂_0[k] + (the learned part)`, so that the networks learn only the
+    /// model's error. A departure from the paper, whose `f̂` starts at zero.
+    ///
+    /// ```
+    /// use ilnn_core::{Controller, CoreError, Ilnn, IlnnConfig, NominalModel, Reference};
+    /// struct Gravity; // ÿ = −9.81 + u
+    /// impl NominalModel for Gravity {
+    ///     fn input_matrix(&mut self, _: &[f64], out: &mut [f64]) -> Result<(), CoreError> { out[0] = 1.0; Ok(()) }
+    ///     fn drift(&mut self, _: &[f64], out: &mut [f64]) -> Result<(), CoreError> { out[0] = -9.81; Ok(()) }
+    /// }
+    /// let r = Reference::from_positions(0.01, 1, vec![0.0; 3]).unwrap();
+    /// let settings = IlnnConfig::default().validate(1, 1).unwrap();
+    /// let (mut plain, mut seeded) = (Ilnn::new(settings.clone(), &r).unwrap(), Ilnn::new(settings, &r).unwrap());
+    /// seeded.set_drift_model(Box::new(Gravity));
+    /// let (mut a, mut b) = ([0.0], [0.0]);
+    /// plain.control(0, &[0.0, 0.0], &mut a).unwrap();
+    /// seeded.control(0, &[0.0, 0.0], &mut b).unwrap();
+    /// assert!((b[0] - a[0] - 9.81).abs() < 1e-12); // Ĝ_0 = 1: the torque that holds the drift
+    /// ```
+    pub fn set_drift_model(&mut self, model: Box<dyn NominalModel>) {
+        let (samples, n) = (self.state.samples, self.s.n);
+        if self.state.f_offset.len() != samples * n {
+            self.state.f_offset = vec![0.0; samples * n];
+            self.state.f_set = vec![false; samples];
+        }
+        self.drift_model = Some(model);
+    }
+
+    /// `f̂_0[k]` from the drift model at `x` (first visit of network `k`).
+    fn drift_from_model(&mut self, k: usize, x: &[f64]) -> Result<(), CoreError> {
+        let Some(model) = self.drift_model.as_mut() else { return Ok(()) };
+        if self.state.f_set[k] {
+            return Ok(());
+        }
+        let n = self.s.n;
+        model.drift(x, &mut self.state.f_offset[k * n..(k + 1) * n])?;
+        self.state.f_set[k] = true;
+        Ok(())
     }
 
     /// `Ĝ_0[k]` from the plant model at `x`, along the weight direction (first visit of network `k`).
@@ -252,6 +298,26 @@ impl Ilnn {
         }
     }
 
+    /// `u = S (Ĝ_k S)⁺ v` of eq. (5) (`S` of `input_weight`, the identity by default): the cached
+    /// pseudo-inverse for a state-independent basis, the damped solve otherwise.
+    fn solve_law(&mut self, k: usize, u: &mut [f64]) {
+        let (n, m) = (self.s.n, self.s.m);
+        if self.cache.is_some() {
+            if !self.cache.as_ref().is_some_and(|c| c.valid[k]) {
+                self.refresh_pinv(k);
+            }
+            let c = self.cache.as_ref().expect("cache present");
+            let p = &c.pinv[k * m * n..(k + 1) * m * n];
+            for (b, ub) in u.iter_mut().enumerate() {
+                *ub = (0..n).map(|r| p[b * n + r] * self.v[r]).sum();
+            }
+        } else {
+            self.eval_g(k);
+            let scale = &self.s.input_scale;
+            crate::law::damped_weighted(&mut self.damped, &self.gmat, scale, &mut self.g_scratch, &self.v, u);
+        }
+    }
+
     /// The learned state (plain data).
     pub fn state(&self) -> &IlnnState {
         &self.state
@@ -287,7 +353,7 @@ impl Controller for Ilnn {
     }
 
     fn control(&mut self, k: usize, x: &[f64], u: &mut [f64]) -> Result<(), CoreError> {
-        let (n, m, l) = (self.s.n, self.s.m, self.state.basis_len);
+        let (n, l) = (self.s.n, self.state.basis_len);
         let modes = self.state.modes;
         // Error at k.
         self.reference.state_at(k, &mut self.xr);
@@ -306,6 +372,9 @@ impl Controller for Ilnn {
         if self.nominal_model.is_some() {
             self.nominal_from_model(k, x)?;
         }
+        if self.drift_model.is_some() {
+            self.drift_from_model(k, x)?;
+        }
         self.basis.eval(x, &self.xr, &mut self.phi);
         // x̂̇_d (eq. 7), with the current trial's term.
         let gamma = &self.s.gamma;
@@ -323,7 +392,7 @@ impl Controller for Ilnn {
         for r in 0..n {
             let dot: f64 = (0..l).map(|a| w[r * l + a] * self.phi[a]).sum();
             let fhat = -self.s.gamma_f[r] * (dot + f0 * self.etd[r] * p2);
-            self.acc[r] -= fhat;
+            self.acc[r] -= fhat + self.state.f_offset.get(k * n + r).copied().unwrap_or(0.0);
         }
         // + K_fb e: u' = x̂̇_d − f̂ + K_fb e.
         let dof = self.s.tracked;
@@ -346,20 +415,7 @@ impl Controller for Ilnn {
         for r in 0..n {
             self.v[r] = self.acc[r] + k2 * self.et[r];
         }
-        // u = Ĝ⁺ v (eq. 5).
-        if self.cache.is_some() {
-            if !self.cache.as_ref().is_some_and(|c| c.valid[k]) {
-                self.refresh_pinv(k);
-            }
-            let c = self.cache.as_ref().expect("cache present");
-            let p = &c.pinv[k * m * n..(k + 1) * m * n];
-            for (b, ub) in u.iter_mut().enumerate() {
-                *ub = (0..n).map(|r| p[b * n + r] * self.v[r]).sum();
-            }
-        } else {
-            self.eval_g(k);
-            self.damped.solve(&self.gmat, &self.v, u);
-        }
+        self.solve_law(k, u);
         if self.s.null_space.is_some() {
             self.null_space_term(k, x, u)?;
         }
@@ -407,9 +463,10 @@ impl Learner for Ilnn {
         check_shape(&self.s, &self.reference, self.basis.len(), &st)?;
         // The shape matches, so `from_parts` cannot fail and the basis is moved, not lost.
         let basis = std::mem::replace(&mut self.basis, Box::new(crate::basis::ConstantBasis));
-        let nominal_model = self.nominal_model.take();
+        let (nominal_model, drift_model) = (self.nominal_model.take(), self.drift_model.take());
         let mut restored = Ilnn::from_parts(self.s.clone(), &self.reference, st, basis)?;
         restored.nominal_model = nominal_model;
+        restored.drift_model = drift_model;
         *self = restored;
         Ok(())
     }

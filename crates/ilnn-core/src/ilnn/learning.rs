@@ -3,7 +3,7 @@
 use nalgebra::DMatrix;
 
 use crate::error::CoreError;
-use crate::law::{clamp_singular_values, pseudo_inverse};
+use crate::law::{clamp_singular_values, weighted_pseudo_inverse};
 
 use super::controller::Ilnn;
 use super::state::g_direction;
@@ -51,7 +51,7 @@ impl Ilnn {
         let (n, m) = (self.s.n, self.s.m);
         self.eval_g(k);
         let g = DMatrix::from_row_slice(n, m, &self.gmat);
-        let p = pseudo_inverse(&g, self.s.config.pinv_threshold);
+        let p = weighted_pseudo_inverse(&g, &self.s.input_scale, self.s.config.pinv_threshold);
         if let Some(c) = &mut self.cache {
             for b in 0..m {
                 for r in 0..n {
@@ -122,7 +122,10 @@ impl Ilnn {
                     self.du[b] = (0..n).map(|r| p[b * n + r] * self.w[r]).sum();
                 }
             }
-            None => self.damped.solve(&self.gmat, &self.w, &mut self.du),
+            None => {
+                let (gmat, w, du) = (&self.gmat, &self.w, &mut self.du);
+                crate::law::damped_weighted(&mut self.damped, gmat, &self.s.input_scale, &mut self.g_scratch, w, du);
+            }
         }
         for j in 0..m {
             u[j] += self.u0[j] - self.du[j];

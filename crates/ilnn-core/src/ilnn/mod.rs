@@ -36,7 +36,7 @@ mod plant_checks;
 mod settings;
 mod state;
 
-pub use config::{Formulation, IlnnConfig, NominalG, NominalModel, NullSpaceConfig};
+pub use config::{Formulation, IlnnConfig, NominalF, NominalG, NominalModel, NullSpaceConfig};
 pub use controller::Ilnn;
 pub use plant_checks::SV_BAND_FACTOR;
 pub use settings::IlnnSettings;

@@ -6,7 +6,7 @@ use nalgebra::DMatrix;
 
 use crate::error::{ConfigError, CoreError};
 use crate::ilnn::{IlnnSettings, g_direction};
-use crate::law::{clamp_singular_values, pseudo_inverse};
+use crate::law::{clamp_singular_values, weighted_pseudo_inverse};
 use crate::margin::{GRID, LoopGains, SampleRateMargin, SampledLoop, loop_margin, sample_rate_margin};
 use crate::reference::Reference;
 
@@ -94,7 +94,7 @@ impl IlnnSettings {
         let mut ghat = DMatrix::from_row_slice(n, m, g0);
         let [lo, hi] = self.config.sv_band;
         clamp_singular_values(&mut ghat, lo, hi, &self.zero_rows);
-        Some(pseudo_inverse(&ghat, self.config.pinv_threshold))
+        Some(weighted_pseudo_inverse(&ghat, &self.input_scale, self.config.pinv_threshold))
     }
 
     /// Whether the linearised margin applies: the composite formulation with kernels that keep every past

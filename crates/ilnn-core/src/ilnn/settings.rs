@@ -27,6 +27,8 @@ pub struct IlnnSettings {
     pub(crate) gamma_g: Vec<f64>,
     pub(crate) g0: Vec<f64>,
     pub(crate) zero_rows: Vec<bool>,
+    /// `S = diag(√w)` of `input_weight` (empty: the identity, the paper's least norm).
+    pub(crate) input_scale: Vec<f64>,
     pub(crate) kernel: Kernel,
     pub(crate) kernel_f: Kernel,
     pub(crate) kernel_g: Kernel,
@@ -131,27 +133,14 @@ impl IlnnConfig {
             problems.push(ConfigError::new("controller.lead", "must be 0 or 1").into());
         }
         keep(self.basis.build(n_x), problems);
-        let null_space = match &self.null_space {
-            None => Some(None),
-            Some(ns) => {
-                let posture = if ns.posture.is_empty() {
-                    Ok(vec![])
-                } else {
-                    per_coordinate("controller.null_space.posture", &ns.posture, m, Sign::Any)
-                };
-                let kp = per_coordinate("controller.null_space.kp", &ns.kp, m, Sign::NonNegative);
-                let kd = per_coordinate("controller.null_space.kd", &ns.kd, m, Sign::NonNegative);
-                match (keep(posture, problems), keep(kp, problems), keep(kd, problems)) {
-                    (Some(p), Some(kp), Some(kd)) => Some(Some((p, kp, kd))),
-                    _ => None,
-                }
-            }
-        };
+        let (null_space, input_scale) = self.redundancy_terms(m, problems);
         let (composite, n, lambda, fb) = formulation?;
         let g0 = g0?;
+        let (null_space, input_scale) = (null_space?, input_scale?);
         let zero_rows: Vec<bool> = (0..n).map(|r| g0[r * m..(r + 1) * m].iter().all(|v| *v == 0.0)).collect();
         Some(IlnnSettings {
-            null_space: null_space?,
+            input_scale,
+            null_space,
             config: self.clone(),
             tracked,
             m,
@@ -169,6 +158,40 @@ impl IlnnConfig {
             kernel_f: kf?,
             kernel_g: kg?,
         })
+    }
+
+    /// The redundant task's terms for `m` inputs: the null-space posture `(q_0, K_p, K_d)` and `S = diag(√w)`
+    /// of `input_weight` (empty: the identity); `None` in a slot with a problem (pushed to `problems`).
+    #[allow(clippy::type_complexity)]
+    fn redundancy_terms(
+        &self,
+        m: usize,
+        problems: &mut Vec<CoreError>,
+    ) -> (Option<Option<(Vec<f64>, Vec<f64>, Vec<f64>)>>, Option<Vec<f64>>) {
+        let mut keep = |r: Result<Vec<f64>, ConfigError>| r.map_err(|e| problems.push(e.into())).ok();
+        let null_space = match &self.null_space {
+            None => Some(None),
+            Some(ns) => {
+                let posture = if ns.posture.is_empty() {
+                    Ok(vec![])
+                } else {
+                    per_coordinate("controller.null_space.posture", &ns.posture, m, Sign::Any)
+                };
+                let kp = per_coordinate("controller.null_space.kp", &ns.kp, m, Sign::NonNegative);
+                let kd = per_coordinate("controller.null_space.kd", &ns.kd, m, Sign::NonNegative);
+                match (keep(posture), keep(kp), keep(kd)) {
+                    (Some(p), Some(kp), Some(kd)) => Some(Some((p, kp, kd))),
+                    _ => None,
+                }
+            }
+        };
+        let input_scale = if self.input_weight.is_empty() {
+            Some(Vec::new())
+        } else {
+            keep(per_coordinate("controller.input_weight", &self.input_weight, m, Sign::Positive))
+                .map(|w| w.iter().map(|w| w.sqrt()).collect())
+        };
+        (null_space, input_scale)
     }
 
     /// `Ĝ_0` as a row-major `n × m` matrix.

@@ -39,6 +39,12 @@ pub struct IlnnState {
     /// Networks whose `Ĝ_0` was set from the plant model along the path (`nominal.along_path`).
     #[serde(default)]
     pub nominal_set: Vec<bool>,
+    /// `f̂_0[k]` of each network from the plant model (`nominal.f = "model"`), `N × n`; empty otherwise.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub f_offset: Vec<f64>,
+    /// Networks whose `f̂_0` was set from the model; empty unless `nominal.f = "model"`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub f_set: Vec<bool>,
 }
 
 impl IlnnState {
@@ -107,6 +113,8 @@ pub(super) fn check_shape(
         || state.g_offset.len() != samples * d
         || state.updates.len() != samples
         || (state.nominal_set.len() != samples && !state.nominal_set.is_empty())
+        || (state.f_offset.len() != samples * n && !state.f_offset.is_empty())
+        || state.f_set.len() != if state.f_offset.is_empty() { 0 } else { samples }
     {
         return Err(CoreError::State("saved state arrays have the wrong lengths".into()));
     }
