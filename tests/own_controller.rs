@@ -148,7 +148,10 @@ fn bits(o: &ilnn_experiment::Outcome) -> Vec<u64> {
 #[test]
 fn a_controller_of_the_users_crate_runs_beside_the_builtin_ones() -> ilnn_experiment::Result<()> {
     let exp = experiment("")?.with_controller(BaselineEntry::<Pid>::new())?;
-    assert_eq!(exp.registry().names(), "ilnn, rbf, pd, pd-ilc, ct, osc, task-pd, pid");
+    assert_eq!(
+        exp.registry().names(),
+        "ilnn, rbf, pd, pd-ilc, ct, osc, task-pd, noilc, gradient-ilc, inversion-ilc, pid"
+    );
     let pid = exp.registry().parse("pid").unwrap();
     assert_eq!(pid, ControllerKind::of::<Pid>());
     let cmp = exp.compare(&[ControllerKind::PD, pid], &mut Silent)?;

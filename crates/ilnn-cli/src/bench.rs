@@ -3,7 +3,8 @@
 //!
 //! 1. a 100-trial ILNN experiment on `models/two_link_arm.xml` (2000 samples per trial) against 200,000 raw
 //!    `mj_step` calls of the same model (`overhead_ratio`);
-//! 2. the per-sample cost of each controller against one raw `mj_step` (`per_sample_ratio`);
+//! 2. the per-sample cost of each controller against one raw `mj_step` (`per_sample_ratio`), and its
+//!    between-trial update (`between_trial_seconds`: the lifted ILC baselines linearise and sweep there);
 //! 3. peak memory for references of 2,000, 20,000 and 200,000 samples, and the learned state's bytes per
 //!    sample against the formula (`peak_rss_bytes`, `state_bytes_per_sample`);
 //! 4. peak memory after 10 and after 1,000 trials (`peak_rss_after_trials`);
@@ -99,19 +100,30 @@ fn experiment_seconds(model: &Path, samples: usize, trials: usize) -> anyhow::Re
 }
 
 /// Seconds per `control` call of `ctrl` over `trials` trials of recorded states (no physics in the loop).
-fn controller_seconds(ctrl: &mut dyn Controller, states: &[Vec<f64>], trials: usize, m: usize) -> anyhow::Result<f64> {
+/// Seconds per sample of `ctrl`'s control over `trials` trials of `states`, and seconds per between-trial
+/// update (`end_trial`).
+fn controller_seconds(
+    ctrl: &mut dyn Controller,
+    states: &[Vec<f64>],
+    trials: usize,
+    m: usize,
+) -> anyhow::Result<(f64, f64)> {
     let mut u = vec![0.0; m];
     let n = states.len() - 1;
-    let start = Instant::now();
+    let (mut per_sample, mut between) = (0.0, 0.0);
     for trial in 0..trials {
         ctrl.begin_trial(trial)?;
+        let start = Instant::now();
         for (k, x) in states.iter().enumerate().take(n) {
             ctrl.control(k, x, &mut u)?;
             black_box(&u);
         }
+        per_sample += start.elapsed().as_secs_f64();
+        let start = Instant::now();
         ctrl.end_trial(n, &states[n])?;
+        between += start.elapsed().as_secs_f64();
     }
-    Ok(start.elapsed().as_secs_f64() / (trials * n) as f64)
+    Ok((per_sample / (trials * n) as f64, between / trials as f64))
 }
 
 /// States of one trial of PD tracking on the plant, to feed controllers without physics.
@@ -227,6 +239,8 @@ pub struct BenchReport {
     pub per_sample_ratio: BTreeMap<String, f64>,
     /// Seconds per sample, by controller.
     pub per_sample_seconds: BTreeMap<String, f64>,
+    /// Seconds per between-trial update (`end_trial`) of a 2000-sample trial, by controller.
+    pub between_trial_seconds: BTreeMap<String, f64>,
     /// RBF neurons per network (its cost grows with them).
     pub rbf_neurons: usize,
     /// Item 3: peak RSS by reference length (samples), bytes.
@@ -263,12 +277,17 @@ fn machine() -> String {
     format!("{cpu}, {} logical cores", std::thread::available_parallelism().map_or(1, |n| n.get()))
 }
 
-/// Per-sample costs of every controller on `model` with an `N`-sample reference.
-fn controller_costs(model: &Path, samples: usize, trials: usize) -> anyhow::Result<(BTreeMap<String, f64>, usize)> {
+/// Per-sample and between-trial costs of every controller on `model` with an `N`-sample reference.
+#[allow(clippy::type_complexity)]
+fn controller_costs(
+    model: &Path,
+    samples: usize,
+    trials: usize,
+) -> anyhow::Result<(BTreeMap<String, f64>, BTreeMap<String, f64>, usize)> {
     let dof = plant(model)?.input_dim();
     let r = reference(samples, dof)?;
     let states = recorded_states(model, &r)?;
-    let mut out = BTreeMap::new();
+    let (mut out, mut between) = (BTreeMap::new(), BTreeMap::new());
     // Every controller of the registry, from its default settings.
     for entry in Registry::builtin().entries() {
         let mut exact = || -> Result<Box<dyn ArmDynamics + Send>, CoreError> {
@@ -277,10 +296,12 @@ fn controller_costs(model: &Path, samples: usize, trials: usize) -> anyhow::Resu
                 .map_err(|e| CoreError::PlantSetup(ilnn_core::PlantError::Simulator(e.to_string())))
         };
         let mut ctrl = entry.build_default(&r, &mut exact)?;
-        out.insert(entry.kind().name().to_string(), controller_seconds(ctrl.as_mut(), &states, trials, dof)?);
+        let (s, b) = controller_seconds(ctrl.as_mut(), &states, trials, dof)?;
+        out.insert(entry.kind().name().to_string(), s);
+        between.insert(entry.kind().name().to_string(), b);
     }
     let neurons = Rbf::new(&RbfConfig::default(), &r)?.nodes();
-    Ok((out, neurons))
+    Ok((out, between, neurons))
 }
 
 /// Run the benchmark.
@@ -300,7 +321,7 @@ pub fn bench(quick: bool, out: Option<&Path>) -> anyhow::Result<()> {
     let step = raw / (trials * samples) as f64;
     let overhead_ratio = exp / raw;
     // Item 2.
-    let (secs, rbf_neurons) = controller_costs(&model, samples, if quick { 3 } else { 20 })?;
+    let (secs, between, rbf_neurons) = controller_costs(&model, samples, if quick { 3 } else { 20 })?;
     let ratios: BTreeMap<String, f64> = secs.iter().map(|(k, v)| (k.clone(), v / step)).collect();
     // Item 3.
     let sizes: &[usize] = if quick { &[2_000, 20_000] } else { &[2_000, 20_000, 200_000] };
@@ -340,7 +361,7 @@ pub fn bench(quick: bool, out: Option<&Path>) -> anyhow::Result<()> {
     let seven_dof = match model_path("seven_dof_arm.xml") {
         Ok(m7) => {
             let step7 = raw_mj_step(&m7, 50_000)?;
-            let (c7, _) = controller_costs(&m7, samples, 3)?;
+            let (c7, _, _) = controller_costs(&m7, samples, 3)?;
             let mut map = BTreeMap::from([("mj_step_seconds".to_string(), step7)]);
             map.insert("ilnn_seconds".to_string(), c7["ilnn"]);
             map.insert("ilnn_ratio".to_string(), c7["ilnn"] / step7);
@@ -365,6 +386,7 @@ pub fn bench(quick: bool, out: Option<&Path>) -> anyhow::Result<()> {
         overhead_trials: trials,
         per_sample_ratio: ratios,
         per_sample_seconds: secs,
+        between_trial_seconds: between,
         rbf_neurons,
         peak_rss_bytes: rss,
         state_bytes_per_sample: state_bytes,
@@ -397,10 +419,16 @@ fn print_report(r: &BenchReport) {
         r.overhead_trials * 2000,
         r.overhead_ratio
     );
-    println!("2. per-sample controller cost / raw mj_step:");
+    println!("2. per-sample controller cost / raw mj_step, and the between-trial update of a 2000-sample trial:");
     for (k, v) in &r.per_sample_ratio {
         let extra = if k == "rbf" { format!("  ({} neurons per joint)", r.rbf_neurons) } else { String::new() };
-        println!("   {k:<7} {:>8.3}  ({:.0} ns){extra}", v, r.per_sample_seconds[k] * 1e9);
+        let between = r.between_trial_seconds[k];
+        println!(
+            "   {k:<13} {:>8.3}  ({:.0} ns)  between trials {:>9.3} ms{extra}",
+            v,
+            r.per_sample_seconds[k] * 1e9,
+            between * 1e3
+        );
     }
     println!("3. peak RSS by reference length:");
     for (k, v) in &r.peak_rss_bytes {

@@ -47,8 +47,10 @@ pub fn compare(args: &CompareArgs) -> Result<(), Failure> {
     install_interrupt_handler();
     let cmp = exp.compare(&kinds, &mut Console::new(args.run.quiet))?;
     let dir = cmp.write_into(out)?;
+    // The first column as wide as the longest controller's name (8 at least).
+    let w = cmp.outcomes().iter().map(|o| o.summary().run.controller.len()).fold(8, usize::max);
     println!(
-        "{:<8} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>9} {:>11}",
+        "{:<w$} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>9} {:>11}",
         "control", "trial 0", "1", "5", "10", "20", "last", "<1e-3", "<1e-4", "params", "peak τ", "µs/sample"
     );
     let fmt = |v: Option<usize>| v.map_or("never".to_string(), |i| i.to_string());
@@ -57,7 +59,7 @@ pub fn compare(args: &CompareArgs) -> Result<(), Failure> {
         let t = o.trials()?;
         let last = s.trials_run.saturating_sub(1);
         println!(
-            "{:<8} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>9.2} {:>11.3}{}",
+            "{:<w$} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>9.2} {:>11.3}{}",
             s.run.controller,
             at(&t, 0),
             at(&t, 1),

@@ -647,3 +647,27 @@ fn nominal_f_model_starts_closer_and_ends_at_the_same_floor() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("controller.nominal.f"), "{}", stderr(&o));
 }
+
+/// The ILC field's model-based baselines on the demo, 20 trials, defaults (docs/baselines.md's table, 2x):
+/// trial 0 is their PD loop alone (1.47e-3 rad); Q-filtered inversion is at 1.1e-6 rad from trial 1,
+/// norm-optimal ILC falls to 8.6e-5 at trial 1 and 1.0e-5 by trial 19, gradient ILC to 6.2e-4 by trial 19;
+/// the ILNN (3.6e-7) ends below all three.
+#[test]
+fn the_lifted_ilc_baselines_learn_on_the_demo_as_documented() {
+    let dir = tempfile::tempdir().unwrap();
+    let exp = root().join("examples/two_link.toml");
+    let out = dir.path().join("ilc");
+    let args = ["compare", exp.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet", "--trials", "20"];
+    let o = ilnn(&[&args[..], &["--controllers", "noilc,gradient-ilc,inversion-ilc"]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let within = |v: f64, want: f64| v > want / 2.0 && v < want * 2.0;
+    let (noilc, gradient, inversion) =
+        (errors(&out.join("noilc")), errors(&out.join("gradient-ilc")), errors(&out.join("inversion-ilc")));
+    for e in [&noilc, &gradient, &inversion] {
+        assert!(within(e[0], 1.47e-3), "trial 0 is the PD loop: {e:?}");
+    }
+    assert!(within(inversion[1], 1.13e-6) && within(inversion[19], 1.13e-6), "{inversion:?}");
+    assert!(within(noilc[1], 8.6e-5) && within(noilc[19], 1.03e-5), "{noilc:?}");
+    assert!(within(gradient[1], 8.9e-4) && within(gradient[19], 6.2e-4), "{gradient:?}");
+    assert!(noilc.windows(2).all(|w| w[1] <= w[0] * 1.01), "norm-optimal ILC descends: {noilc:?}");
+}

@@ -195,6 +195,9 @@ impl ArmDynamics for TwoLinkArm {
     fn bias_forces(&mut self, q: &[f64], qd: &[f64], out: &mut [f64]) {
         out.copy_from_slice(&self.bias(q, qd));
     }
+    fn as_plant(&mut self) -> Option<&mut dyn Plant> {
+        Some(self)
+    }
 }
 
 #[cfg(test)]

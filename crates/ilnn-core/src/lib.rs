@@ -73,15 +73,18 @@ pub mod schedule;
 pub mod so3;
 pub mod state_layout;
 pub mod testing;
+pub mod trial_model;
 pub mod trial_stats;
 
 pub use analytic::{TwoLinkArm, TwoLinkParams};
 pub use auto_gains::{GainChoice, Safety, choose_gains, feedback_bandwidth};
 pub use baselines::{
     Baseline, ComputedTorque, ComputedTorqueConfig, ComputedTorqueSettings, ExactModel, FeedbackScale,
-    NULL_SPACE_SEPARATION, Osc, OscConfig, OscSettings, PROJECTION_DAMPING, Pd, PdConfig, PdIlc, PdIlcConfig,
-    PdIlcSettings, PdIlcState, PdSettings, Rbf, RbfCentres, RbfConfig, RbfInput, RbfModification, RbfRobust,
-    RbfSettings, RbfState, TaskPd, TaskPdConfig, TaskPdSettings, TaskSettings,
+    FeedforwardState, GRADIENT_POWER_ITERATIONS, GradientIlc, GradientIlcConfig, GradientIlcSettings, InversionIlc,
+    InversionIlcConfig, InversionIlcSettings, NORM_OPTIMAL_RHO, NULL_SPACE_SEPARATION, NormOptimalConfig,
+    NormOptimalIlc, NormOptimalSettings, Osc, OscConfig, OscSettings, PROJECTION_DAMPING, Pd, PdConfig, PdIlc,
+    PdIlcConfig, PdIlcSettings, PdIlcState, PdSettings, Rbf, RbfCentres, RbfConfig, RbfInput, RbfModification,
+    RbfRobust, RbfSettings, RbfState, TaskPd, TaskPdConfig, TaskPdSettings, TaskSettings,
 };
 pub use basis::{Basis, BasisSpec, ConstantBasis, GaussianBasis, TaylorBasis};
 pub use controller::{Controller, Learner};

@@ -67,6 +67,11 @@ pub trait ArmDynamics {
         self.mass_matrix(q, mass);
         self.bias_forces(q, qd, bias);
     }
+    /// The model as a plant that steps, for the baselines that linearise it along a trial
+    /// ([`crate::trial_model::TrialModel::along`]); `None` (the default) when it only gives dynamics.
+    fn as_plant(&mut self) -> Option<&mut dyn Plant> {
+        None
+    }
     /// The layout of the plant state this model describes: `[q; q̇]` (the default, the joints are tracked),
     /// or `[y; ẏ; q; q̇]` when it tracks `n` coordinates `y(q)` of a frame (task space).
     fn tracked_layout(&self) -> StateLayout {

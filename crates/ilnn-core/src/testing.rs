@@ -45,6 +45,15 @@ pub fn count_allocations<T>(f: impl FnOnce() -> T) -> (T, usize) {
     (out, ALLOCS.with(|a| a.get()))
 }
 
+/// Run `f` without counting its allocations (inside [`count_allocations`]): for what is not per sample, as
+/// a model-based ILC's between-trial step.
+pub fn uncounted<T>(f: impl FnOnce() -> T) -> T {
+    let was = WATCH.with(|w| w.replace(false));
+    let out = f();
+    WATCH.with(|w| w.set(was));
+    out
+}
+
 /// Check the [`Plant`] contract on `plant`, starting from `x0`, with a deterministic input sequence whose
 /// amplitude is `amplitude` (per input):
 /// - dimensions and sample period are positive;

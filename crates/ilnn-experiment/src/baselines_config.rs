@@ -26,6 +26,12 @@ macro_rules! builtin_baselines {
             OSC, osc: ilnn_core::Osc;
             /// PD feedback through the transposed Jacobian (joints or a task frame).
             TASK_PD, task_pd: ilnn_core::TaskPd;
+            /// Norm-optimal ILC on the lifted trial.
+            NOILC, noilc: ilnn_core::NormOptimalIlc;
+            /// Gradient ILC on the lifted trial.
+            GRADIENT_ILC, gradient_ilc: ilnn_core::GradientIlc;
+            /// Q-filtered model-inversion ILC.
+            INVERSION_ILC, inversion_ilc: ilnn_core::InversionIlc;
         }
     };
 }

@@ -1,12 +1,15 @@
 //! Every controller of the registry, from its default settings, on the analytic two-link arm: named as its
-//! entry, allocation-free per sample in a steady trial, and resumable (its learned state, saved and
+//! entry, allocation-free per sample in a steady trial (its between-trial step aside), and resumable (its learned state, saved and
 //! restored into a new instance, continues bit-identically). A controller added to the registry is held to
 //! all of it without touching this file.
 
 use std::path::Path;
 
-use ilnn_core::testing::{CountingAllocator, count_allocations};
-use ilnn_core::{ArmDynamics, CoreError, Reference, ReferenceSpec, Runner, TrialOptions, TwoLinkArm, TwoLinkParams};
+use ilnn_core::testing::{CountingAllocator, count_allocations, uncounted};
+use ilnn_core::{
+    ArmDynamics, Controller, CoreError, Reference, ReferenceSpec, Runner, TrialNotes, TrialOptions, TwoLinkArm,
+    TwoLinkParams,
+};
 use ilnn_experiment::{BaselinesConfig, ControllerEntry, Registry, Runnable};
 
 #[global_allocator]
@@ -27,6 +30,28 @@ fn build(entry: &dyn ControllerEntry, r: &Reference) -> Box<dyn Runnable> {
     entry.build_default(r, &mut exact).unwrap_or_else(|e| panic!("{}: {e}", entry.kind()))
 }
 
+/// What the per-sample loop allocates: a controller's between-trial step (a lifted ILC's linearisation and
+/// sweep allocate by design; `ilnn bench` times them) is left out of the count.
+struct PerSample<'a>(&'a mut dyn Runnable);
+
+impl Controller for PerSample<'_> {
+    fn name(&self) -> &str {
+        self.0.name()
+    }
+    fn begin_trial(&mut self, trial: usize) -> Result<(), CoreError> {
+        self.0.begin_trial(trial)
+    }
+    fn control(&mut self, k: usize, x: &[f64], u: &mut [f64]) -> Result<(), CoreError> {
+        self.0.control(k, x, u)
+    }
+    fn end_trial(&mut self, k_end: usize, x_end: &[f64]) -> Result<TrialNotes, CoreError> {
+        uncounted(|| self.0.end_trial(k_end, x_end))
+    }
+    fn parameter_count(&self) -> usize {
+        self.0.parameter_count()
+    }
+}
+
 fn opts(trial: usize) -> TrialOptions {
     TrialOptions { trial, horizon: 1000, bound: None, divergence_limit: 10.0, trace: false }
 }
@@ -41,7 +66,7 @@ fn x0(r: &Reference) -> Vec<f64> {
 fn every_controller_of_the_registry_is_named_allocation_free_and_resumable() {
     let r = reference();
     let registry = Registry::builtin();
-    assert_eq!(registry.kinds().count(), 7);
+    assert_eq!(registry.kinds().count(), 10);
     for entry in registry.entries() {
         let kind = entry.kind();
         let mut ctrl = build(entry, &r);
@@ -52,7 +77,8 @@ fn every_controller_of_the_registry_is_named_allocation_free_and_resumable() {
             runner.run_trial(&mut plant, ctrl.as_mut(), &r, &x0, opts(t)).unwrap();
         }
         let saved = ctrl.save_state();
-        let (log, allocations) = count_allocations(|| runner.run_trial(&mut plant, ctrl.as_mut(), &r, &x0, opts(2)));
+        let (log, allocations) =
+            count_allocations(|| runner.run_trial(&mut plant, &mut PerSample(ctrl.as_mut()), &r, &x0, opts(2)));
         let continued = log.unwrap().summary;
         assert!(continued.max_abs_error.is_finite(), "{kind}");
         assert_eq!(allocations, 0, "{kind}: {allocations} allocations in one 1000-sample steady trial");

@@ -426,6 +426,10 @@ impl ArmDynamics for MujocoPlant {
         self.state_layout()
     }
 
+    fn as_plant(&mut self) -> Option<&mut dyn Plant> {
+        Some(self)
+    }
+
     /// In task space the tracked rows of the site's Jacobian over the controlled joints (`mj_jacSite`;
     /// `J_l(φ)⁻¹ J_ω` for orientation) and the drift `J̇ q̇`: `mj_jacDot` for position, central differences
     /// of `J q̇` along `q̇` (a step of at most 1e-5 rad) for orientation; the other joints at `qpos0` and at

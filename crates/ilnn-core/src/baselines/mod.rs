@@ -5,6 +5,10 @@
 
 mod baseline;
 mod computed_torque;
+mod gradient_ilc;
+mod inversion_ilc;
+mod lifted_ilc;
+mod norm_optimal;
 mod osc;
 mod pd;
 mod pd_ilc;
@@ -14,6 +18,10 @@ mod task_pd;
 
 pub use baseline::{Baseline, ExactModel, FeedbackScale};
 pub use computed_torque::{ComputedTorque, ComputedTorqueConfig, ComputedTorqueSettings};
+pub use gradient_ilc::{GRADIENT_POWER_ITERATIONS, GradientIlc, GradientIlcConfig, GradientIlcSettings};
+pub use inversion_ilc::{InversionIlc, InversionIlcConfig, InversionIlcSettings};
+pub use lifted_ilc::{FeedforwardState, LiftedIlc, LiftedStep};
+pub use norm_optimal::{NORM_OPTIMAL_RHO, NormOptimalConfig, NormOptimalIlc, NormOptimalSettings};
 pub use osc::{Osc, OscConfig, OscSettings};
 pub use pd::{Pd, PdConfig, PdSettings};
 pub use pd_ilc::{PdIlc, PdIlcConfig, PdIlcSettings, PdIlcState};

@@ -140,7 +140,7 @@ impl PdIlc {
 }
 
 /// Zero-phase first-order low-pass over the sample axis of `v` (`len × dof`, row-major), samples `0..len`.
-fn filtfilt(v: &mut [f64], dof: usize, len: usize, alpha: f64) {
+pub(crate) fn filtfilt(v: &mut [f64], dof: usize, len: usize, alpha: f64) {
     for j in 0..dof {
         for k in 1..len {
             v[k * dof + j] = alpha * v[(k - 1) * dof + j] + (1.0 - alpha) * v[k * dof + j];
