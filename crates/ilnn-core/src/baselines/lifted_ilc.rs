@@ -128,7 +128,7 @@ pub trait LiftedStep: Send + 'static {
     fn update(&self, uff: &mut [f64], e: &[f64], model: &TrialModel) -> Result<(), CoreError>;
 }
 
-/// A lifted ILC baseline: the PD loop around a feedforward ([`LiftedLoop`]) and its method `S`
+/// A lifted ILC baseline: the PD loop around a learned feedforward and its method `S`
 /// ([`crate::NormOptimalIlc`], [`crate::GradientIlc`], [`crate::InversionIlc`]).
 pub struct LiftedIlc<S> {
     inner: LiftedLoop,
