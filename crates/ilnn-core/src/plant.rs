@@ -81,13 +81,16 @@ pub trait ArmDynamics {
     /// [`ArmDynamics::tracked_layout`]), into `jac`, and the drift `J̇(q, q̇) q̇` (length `n`) into `drift`, so
     /// that `ÿ = J q̈ + J̇ q̇`. The default (joint space): `J = I`, `J̇ q̇ = 0`.
     fn tracked_jacobian(&mut self, _q: &[f64], _qd: &[f64], jac: &mut [f64], drift: &mut [f64]) {
-        let m = self.dof();
-        jac.fill(0.0);
-        for j in 0..m {
-            jac[j * m + j] = 1.0;
-        }
-        drift.fill(0.0);
+        joint_jacobian(self.dof(), jac, drift);
     }
+}
+
+/// The tracked Jacobian of joint space for `m` joints: `J = I` (row-major `m × m`) into `jac`, `J̇ q̇ = 0` into
+/// `drift` ([`ArmDynamics::tracked_jacobian`]'s default).
+pub fn joint_jacobian(m: usize, jac: &mut [f64], drift: &mut [f64]) {
+    jac.fill(0.0);
+    (0..m).for_each(|j| jac[j * m + j] = 1.0);
+    drift.fill(0.0);
 }
 
 /// Check a state for NaN and infinity, naming the first offending component.

@@ -62,11 +62,8 @@ pub fn derive_baselines(cx: &BuildContext<'_>, setup: &mut Setup) -> Result<Base
 /// `q0`.
 fn task_loops(setup: &mut Setup, q0: &[f64], period: f64) -> Result<(Vec<DMatrix<f64>>, Vec<f64>), PlantQueryError> {
     let mut postures = vec![q0.to_vec()];
-    if let Ok(path) = crate::task_path::check_path(setup.plant.as_mut(), setup.layout, &setup.reference, &setup.x0)
-        && path.postures.len() > 1
-    {
-        let last = path.postures.len() - 1;
-        postures.extend((1..GAIN_POSTURES).map(|p| path.postures[p * last / (GAIN_POSTURES - 1)].1.clone()));
+    if let Ok(path) = crate::task_path::check_path(setup.plant.as_mut(), setup.layout, &setup.reference, &setup.x0) {
+        postures.extend(path.postures_along(GAIN_POSTURES));
     }
     // J M⁻¹ Jᵀ at a posture, from the input matrix G = J M⁻¹ and J = G M.
     let mut task_mobility = |q: &[f64]| -> Result<DMatrix<f64>, PlantQueryError> {

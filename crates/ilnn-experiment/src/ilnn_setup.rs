@@ -158,11 +158,8 @@ fn hand_model_gains(
         for p in 1..GAIN_POSTURES {
             postures.push(r.q_at(p * last / (GAIN_POSTURES - 1)).to_vec());
         }
-    } else if let Some(path) = path.filter(|p| p.postures.len() > 1) {
-        let last = path.postures.len() - 1;
-        for p in 1..GAIN_POSTURES {
-            postures.push(path.postures[p * last / (GAIN_POSTURES - 1)].1.clone());
-        }
+    } else if let Some(path) = path {
+        postures.extend(path.postures_along(GAIN_POSTURES));
     }
     let mut a_list = Vec::new();
     for q in &postures {

@@ -44,6 +44,19 @@ pub struct PathCheck {
     pub postures: Vec<(usize, Vec<f64>)>,
 }
 
+impl PathCheck {
+    /// `count − 1` of the IK's postures evenly spaced along the path, its last included (its first, the
+    /// initial posture, left out): where the automatic gains are checked besides the start. Empty when the
+    /// IK solved fewer than two samples.
+    pub fn postures_along(&self, count: usize) -> Vec<Vec<f64>> {
+        if self.postures.len() < 2 || count < 2 {
+            return Vec::new();
+        }
+        let last = self.postures.len() - 1;
+        (1..count).map(|p| self.postures[p * last / (count - 1)].1.clone()).collect()
+    }
+}
+
 /// The damped least-squares IK on `plant` (its state laid out as `layout`) of `reference` (tracked
 /// positions) from the initial state `x0`'s posture.
 pub fn check_path(

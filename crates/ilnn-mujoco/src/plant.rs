@@ -437,9 +437,7 @@ impl ArmDynamics for MujocoPlant {
     fn tracked_jacobian(&mut self, q: &[f64], qd: &[f64], jac: &mut [f64], drift: &mut [f64]) {
         let m = self.joints.len();
         let Some(t) = self.task.take() else {
-            jac.fill(0.0);
-            (0..m).for_each(|j| jac[j * m + j] = 1.0);
-            drift.fill(0.0);
+            ilnn_core::plant::joint_jacobian(m, jac, drift);
             return;
         };
         self.site_rows(&t, q, Some(qd), jac);
