@@ -5,7 +5,7 @@ PY ?= python3
 CARGO ?= cargo
 DEMO_OUT ?= out/two_link
 
-.PHONY: demo test mujoco peers lint bench ci dist test-slurm python render soak
+.PHONY: demo test mujoco peers lint bench ci dist test-slurm python render soak suite
 
 mujoco:
 	@command -v $(PY) >/dev/null 2>&1 || { echo "error: python3 is needed to provision MuJoCo; install it (Debian: apt-get install python3 python3-pip)" >&2; exit 2; }
@@ -51,6 +51,13 @@ test-slurm: mujoco
 soak: mujoco
 	$(CARGO) build --release -p ilnn-cli
 	$(PY) scripts/soak.py
+
+# Every controller on every arm of examples/suite.toml with defaults (docs/baselines.md's table; about 2.5
+# minutes on 2 cores): out/suite/suite.csv, suite.svg and one run folder per cell. `make test` runs it too
+# (crates/ilnn-cli/tests/suite.rs), against the table.
+SUITE_OUT ?= out/suite
+suite: mujoco peers
+	$(CARGO) run --release -p ilnn-cli -- suite examples/suite.toml --out $(SUITE_OUT) --force
 
 lint: mujoco
 	$(CARGO) fmt --all -- --check

@@ -150,7 +150,7 @@ fn a_controller_of_the_users_crate_runs_beside_the_builtin_ones() -> ilnn_experi
     let exp = experiment("")?.with_controller(BaselineEntry::<Pid>::new())?;
     assert_eq!(
         exp.registry().names(),
-        "ilnn, rbf, pd, pd-ilc, ct, osc, task-pd, noilc, gradient-ilc, inversion-ilc, pid"
+        "ilnn, rbf, pd, pd-ilc, ct, osc, task-pd, noilc, gradient-ilc, inversion-ilc, model-free-ilc, pid"
     );
     let pid = exp.registry().parse("pid").unwrap();
     assert_eq!(pid, ControllerKind::of::<Pid>());

@@ -85,10 +85,12 @@ def test_learning_baselines_and_computed_torque():
 def test_every_registered_controller_is_built_by_name_as_its_typed_class_acts():
     q, qd = reference(4, 2)
     names = [c["name"] for c in ilnn.controllers()]
-    assert names == ["ilnn", "rbf", "pd", "pd-ilc", "ct", "osc", "task-pd", "noilc", "gradient-ilc", "inversion-ilc"]
+    assert names == ["ilnn", "rbf", "pd", "pd-ilc", "ct", "osc", "task-pd", "noilc", "gradient-ilc", "inversion-ilc",
+                     "model-free-ilc"]
     assert {c["section"] for c in ilnn.controllers()} == {
         "controller", "baselines.rbf", "baselines.pd", "baselines.pd_ilc", "baselines.ct", "baselines.osc",
-        "baselines.task_pd", "baselines.noilc", "baselines.gradient_ilc", "baselines.inversion_ilc"}
+        "baselines.task_pd", "baselines.noilc", "baselines.gradient_ilc", "baselines.inversion_ilc",
+        "baselines.model_free_ilc"}
     assert [c["name"] for c in ilnn.controllers() if c["task_space"]] == ["ilnn", "osc", "task-pd"]
     model = "models/two_link_arm.xml"
     settings = {"ilnn": {"nominal": {"kind": "diagonal_inertia", "inertia": [1.0]}}, "pd": {"kp": [50.0]}}
@@ -105,7 +107,7 @@ def test_every_registered_controller_is_built_by_name_as_its_typed_class_acts():
     rng = np.random.default_rng(1)
     states = [rng.normal(0.0, 0.01, 4) for _ in range(3)]
     # The lifted ILC baselines have no typed class: two instances by name act alike.
-    untyped = {"noilc", "gradient-ilc", "inversion-ilc"}
+    untyped = {"noilc", "gradient-ilc", "inversion-ilc", "model-free-ilc"}
     for name in names:
         s = settings.get(name)
         a = ilnn.Controller(name, s, q, qd, 0.001, model=model)

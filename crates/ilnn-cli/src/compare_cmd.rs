@@ -50,8 +50,20 @@ pub fn compare(args: &CompareArgs) -> Result<(), Failure> {
     // The first column as wide as the longest controller's name (8 at least).
     let w = cmp.outcomes().iter().map(|o| o.summary().run.controller.len()).fold(8, usize::max);
     println!(
-        "{:<w$} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>9} {:>11}",
-        "control", "trial 0", "1", "5", "10", "20", "last", "<1e-3", "<1e-4", "params", "peak τ", "µs/sample"
+        "{:<w$} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>9} {:>11} {:>10}",
+        "control",
+        "trial 0",
+        "1",
+        "5",
+        "10",
+        "20",
+        "last",
+        "<1e-3",
+        "<1e-4",
+        "params",
+        "peak τ",
+        "µs/sample",
+        "update ms"
     );
     let fmt = |v: Option<usize>| v.map_or("never".to_string(), |i| i.to_string());
     for o in cmp.outcomes() {
@@ -59,7 +71,7 @@ pub fn compare(args: &CompareArgs) -> Result<(), Failure> {
         let t = o.trials()?;
         let last = s.trials_run.saturating_sub(1);
         println!(
-            "{:<w$} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>9.2} {:>11.3}{}",
+            "{:<w$} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>9.2} {:>11.3} {:>10.3}{}",
             s.run.controller,
             at(&t, 0),
             at(&t, 1),
@@ -72,6 +84,7 @@ pub fn compare(args: &CompareArgs) -> Result<(), Failure> {
             s.run.parameter_count,
             o.summary().peak_torque,
             o.control_seconds_per_sample() * 1e6,
+            o.between_trial_seconds() * 1e3,
             s.failure.as_ref().map(|f| format!("  diverged: {}", f.message)).unwrap_or_default()
         );
     }

@@ -7,9 +7,11 @@ mod bench;
 mod compare_cmd;
 mod console;
 mod inspect;
+mod parallel;
 #[cfg(feature = "render")]
 mod render;
 mod run_cmd;
+mod suite_cmd;
 mod sweep;
 mod validate_cmd;
 
@@ -37,6 +39,9 @@ enum Command {
     Run(run_cmd::RunArgs),
     /// Run a grid of settings in parallel: one output folder per point, a table sorted by final error.
     Sweep(sweep::SweepArgs),
+    /// Run every chosen controller on every experiment of a suite file, with defaults, in parallel: one
+    /// output folder per cell, suite.csv and suite.svg.
+    Suite(suite_cmd::SuiteArgs),
     /// Check an experiment file as `run` would (files, joints, ranges, kernels, control period) without
     /// simulating; lists every problem.
     Validate {
@@ -171,6 +176,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Inspect { model } => inspect::inspect(&model).map_err(Failure::Input),
         Command::Sweep(args) => sweep::sweep(&args),
+        Command::Suite(args) => suite_cmd::suite(&args),
         Command::Validate { experiment, set, allow_unstable } => {
             validate_cmd::validate(&experiment, &set, allow_unstable)
         }

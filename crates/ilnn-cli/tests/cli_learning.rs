@@ -413,6 +413,9 @@ fn every_shipped_example_learns_at_the_rate_its_loop_model_predicts() {
             continue;
         }
         let name = path.file_stem().unwrap().to_string_lossy().to_string();
+        if name == "suite" {
+            continue; // a suite file (`ilnn suite`), not an experiment
+        }
         let out = dir.path().join(&name);
         let o = ilnn(&["run", path.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet", "--set", "trials=30"]);
         assert!(o.status.success(), "{name}: {}", stderr(&o));
@@ -516,9 +519,8 @@ fn a_run_that_does_not_learn_says_so() {
 
 /// Issue 27's comparison: `ilnn compare` on the 7-joint arm's task-space loop runs, by default, the
 /// controllers that track a task frame (docs/task-space.md's table, 2x): operational-space control with
-/// the exact model holds 1.75e-4 m in every trial, PD through `Jᵀ` 5.1e-4 m, the ILNN ends at 3.7e-7 m.
-/// OSC's error is the sampling's alone: through the exact model its loop is exact in continuous time, so a
-/// 5x shorter period shrinks it about 25x (7.0e-6 m), as a zero-order hold's `O(T²)` error does.
+/// the exact model (joint damping included) holds 3.4e-7 m in every trial, PD through `Jᵀ` 5.1e-4 m, the
+/// ILNN ends at 3.7e-7 m. OSC's error is the sampling's: a 5x shorter period shrinks it 131x (2.6e-9 m).
 #[test]
 fn compare_runs_operational_space_control_beside_the_ilnn_on_the_seven_joint_arms_tip() {
     let dir = tempfile::tempdir().unwrap();
@@ -539,9 +541,9 @@ fn compare_runs_operational_space_control_beside_the_ilnn_on_the_seven_joint_arm
     assert_eq!(rows.len(), 30);
     let last = &rows[29];
     let within = |v: f64, want: f64| v > want / 2.0 && v < want * 2.0;
-    assert!(within(last[1], 1.75e-4) && within(last[2], 5.1e-4), "osc {:e}, task-pd {:e}", last[1], last[2]);
+    assert!(within(last[1], 3.4e-7) && within(last[2], 5.1e-4), "osc {:e}, task-pd {:e}", last[1], last[2]);
     assert!(rows.iter().all(|r| r[1] == last[1] && r[2] == last[2]), "the baselines do not learn");
-    assert!(last[0] < 1e-6 && last[0] < last[1] / 100.0, "ilnn {:e}", last[0]);
+    assert!(within(last[0], 3.7e-7), "ilnn {:e}", last[0]);
     // Every joint of every controller stays within 1 rad of its start: the null space is held.
     for c in ["ilnn", "osc", "task-pd"] {
         for (j, path) in joint_paths(&out.join(c).join("trace_last.csv"), 7).iter().enumerate() {
@@ -552,8 +554,8 @@ fn compare_runs_operational_space_control_beside_the_ilnn_on_the_seven_joint_arm
     let fine = compare("fine", &["--controllers", "osc", "--trials", "1", "--set", "plant.timestep=0.0002"]);
     let fine_error = errors(&fine.join("osc"))[0];
     let ratio = last[1] / fine_error;
-    assert!(ratio > 12.0 && ratio < 50.0, "1 ms {:e} / 0.2 ms {fine_error:e} = {ratio}", last[1]);
-    // The planar 3-link arm's row: ILNN 4.2e-4 → 9.7e-7 m, osc 6.6e-4 m, task-pd 2.2e-3 m.
+    assert!(ratio > 65.0 && ratio < 260.0, "1 ms {:e} / 0.2 ms {fine_error:e} = {ratio}", last[1]);
+    // The planar 3-link arm's row: ILNN 4.2e-4 → 9.7e-7 m, osc 3.1e-6 m, task-pd 2.2e-3 m.
     let three = root().join("examples/three_link_task_space.toml");
     let out = dir.path().join("three");
     let o = ilnn(&["compare", three.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
@@ -561,14 +563,14 @@ fn compare_runs_operational_space_control_beside_the_ilnn_on_the_seven_joint_arm
     let e = |c: &str| errors(&out.join(c));
     let (ilnn_errors, osc, pd) = (e("ilnn"), e("osc")[29], e("task-pd")[29]);
     assert!(within(ilnn_errors[0], 4.2e-4) && within(ilnn_errors[29], 9.7e-7), "ilnn {ilnn_errors:?}");
-    assert!(within(osc, 6.6e-4) && within(pd, 2.2e-3), "osc {osc:e}, task-pd {pd:e}");
+    assert!(within(osc, 3.1e-6) && within(pd, 2.2e-3), "osc {osc:e}, task-pd {pd:e}");
 }
 
 /// Issue 27's pose task (`examples/seven_dof_pose.toml`): the 7-joint arm's flange follows the 10 cm loop
 /// while turning 0.3 rad about z and 0.2 rad about x, from defaults. docs/task-space.md's figures (2x):
 /// trial 0 6.9e-5 m and 2.2e-4 rad, both below 1e-4 from trial 1, 3.5e-7 m and 3.9e-7 rad at trial 99,
 /// the measured contraction 0.171 against 0.168 predicted, and the joints on trial 0's path (3.6e-4 rad);
-/// operational-space control holds 1.05e-4 m and 9.3e-4 rad, PD through `Jᵀ` 1.4e-2 m and 9.3e-2 rad.
+/// operational-space control holds 2.0e-7 m and 1.6e-6 rad, PD through `Jᵀ` 1.4e-2 m and 9.3e-2 rad.
 #[test]
 fn a_seven_joint_arm_tracks_its_flange_pose_with_defaults() {
     let dir = tempfile::tempdir().unwrap();
@@ -598,7 +600,7 @@ fn a_seven_joint_arm_tracks_its_flange_pose_with_defaults() {
     let args = ["compare", exp.to_str().unwrap(), "--out", cmp.to_str().unwrap(), "--trials", "1", "--quiet"];
     let o = ilnn(&[&args[..], &["--controllers", "osc,task-pd"]].concat());
     assert!(o.status.success(), "{}", stderr(&o));
-    for (c, want_m, want_rad) in [("osc", 1.05e-4, 9.3e-4), ("task-pd", 1.4e-2, 9.3e-2)] {
+    for (c, want_m, want_rad) in [("osc", 2.0e-7, 1.6e-6), ("task-pd", 1.4e-2, 9.3e-2)] {
         let s = summary(&cmp.join(c));
         let (m, rad) =
             (s["final_error_by_unit"]["m"].as_f64().unwrap(), s["final_error_by_unit"]["rad"].as_f64().unwrap());
@@ -651,14 +653,15 @@ fn nominal_f_model_starts_closer_and_ends_at_the_same_floor() {
 /// The ILC field's model-based baselines on the demo, 20 trials, defaults (docs/baselines.md's table, 2x):
 /// trial 0 is their PD loop alone (1.47e-3 rad); Q-filtered inversion is at 1.1e-6 rad from trial 1,
 /// norm-optimal ILC falls to 8.6e-5 at trial 1 and 1.0e-5 by trial 19, gradient ILC to 6.2e-4 by trial 19;
-/// the ILNN (3.6e-7) ends below all three.
+/// the ILNN (3.6e-7) ends below all three. Model-free ILC, two trials per step (a main trial and its probe),
+/// reaches 7.6e-4 by trial 19, its main trials 2i within 1% of gradient ILC's trials i.
 #[test]
 fn the_lifted_ilc_baselines_learn_on_the_demo_as_documented() {
     let dir = tempfile::tempdir().unwrap();
     let exp = root().join("examples/two_link.toml");
     let out = dir.path().join("ilc");
     let args = ["compare", exp.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet", "--trials", "20"];
-    let o = ilnn(&[&args[..], &["--controllers", "noilc,gradient-ilc,inversion-ilc"]].concat());
+    let o = ilnn(&[&args[..], &["--controllers", "noilc,gradient-ilc,inversion-ilc,model-free-ilc"]].concat());
     assert!(o.status.success(), "{}", stderr(&o));
     let within = |v: f64, want: f64| v > want / 2.0 && v < want * 2.0;
     let (noilc, gradient, inversion) =
@@ -670,4 +673,16 @@ fn the_lifted_ilc_baselines_learn_on_the_demo_as_documented() {
     assert!(within(noilc[1], 8.6e-5) && within(noilc[19], 1.03e-5), "{noilc:?}");
     assert!(within(gradient[1], 8.9e-4) && within(gradient[19], 6.2e-4), "{gradient:?}");
     assert!(noilc.windows(2).all(|w| w[1] <= w[0] * 1.01), "norm-optimal ILC descends: {noilc:?}");
+    let model_free = errors(&out.join("model-free-ilc"));
+    assert!(within(model_free[0], 1.47e-3) && within(model_free[19], 7.6e-4), "{model_free:?}");
+    for i in 1..10 {
+        let ratio = model_free[2 * i] / gradient[i];
+        assert!(
+            (ratio - 1.0).abs() < 0.01,
+            "main trial {}: {} against gradient ILC's {}",
+            2 * i,
+            model_free[2 * i],
+            gradient[i]
+        );
+    }
 }

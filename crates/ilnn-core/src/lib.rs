@@ -81,10 +81,11 @@ pub use auto_gains::{GainChoice, Safety, choose_gains, feedback_bandwidth};
 pub use baselines::{
     Baseline, ComputedTorque, ComputedTorqueConfig, ComputedTorqueSettings, ExactModel, FeedbackScale,
     FeedforwardState, GRADIENT_POWER_ITERATIONS, GradientIlc, GradientIlcConfig, GradientIlcSettings, InversionIlc,
-    InversionIlcConfig, InversionIlcSettings, NORM_OPTIMAL_RHO, NULL_SPACE_SEPARATION, NormOptimalConfig,
-    NormOptimalIlc, NormOptimalSettings, Osc, OscConfig, OscSettings, PROJECTION_DAMPING, Pd, PdConfig, PdIlc,
-    PdIlcConfig, PdIlcSettings, PdIlcState, PdSettings, Rbf, RbfCentres, RbfConfig, RbfInput, RbfModification,
-    RbfRobust, RbfSettings, RbfState, TaskPd, TaskPdConfig, TaskPdSettings, TaskSettings,
+    InversionIlcConfig, InversionIlcSettings, ModelFreeIlc, ModelFreeIlcConfig, ModelFreeIlcSettings,
+    ModelFreeIlcState, NORM_OPTIMAL_RHO, NULL_SPACE_SEPARATION, NormOptimalConfig, NormOptimalIlc, NormOptimalSettings,
+    Osc, OscConfig, OscSettings, PROBE_SHRINK, PROJECTION_DAMPING, Pd, PdConfig, PdIlc, PdIlcConfig, PdIlcSettings,
+    PdIlcState, PdSettings, Rbf, RbfCentres, RbfConfig, RbfInput, RbfModification, RbfRobust, RbfSettings, RbfState,
+    TaskPd, TaskPdConfig, TaskPdSettings, TaskSettings,
 };
 pub use basis::{Basis, BasisSpec, ConstantBasis, GaussianBasis, TaylorBasis};
 pub use controller::{Controller, Learner};

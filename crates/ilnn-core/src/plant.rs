@@ -60,7 +60,8 @@ pub trait ArmDynamics {
     fn dof(&self) -> usize;
     /// Joint-space mass matrix `M(q)`, row-major `m × m` (`m` = [`ArmDynamics::dof`] joints), into `out`.
     fn mass_matrix(&mut self, q: &[f64], out: &mut [f64]);
-    /// Bias forces `b(q, q̇) = C(q, q̇) q̇ + g(q)` (Coriolis, centrifugal, gravity) into `out`.
+    /// Bias forces `b(q, q̇) = C(q, q̇) q̇ + g(q) − τ_passive(q, q̇)` (Coriolis, centrifugal, gravity, less
+    /// passive joint forces such as damping and springs) into `out`.
     fn bias_forces(&mut self, q: &[f64], qd: &[f64], out: &mut [f64]);
     /// `M(q)` and `b(q, q̇)` together (implementations may share the work).
     fn dynamics(&mut self, q: &[f64], qd: &[f64], mass: &mut [f64], bias: &mut [f64]) {

@@ -1,11 +1,12 @@
-//! The three lifted ILC baselines' between-trial steps, worked by hand on a small LTI plant: one joint whose
+//! The lifted ILC baselines' (and model-free ILC's) between-trial steps, worked by hand on a small LTI plant: one joint whose
 //! sampled model is exactly `x(k+1) = A x(k) + B u(k)`, one trial under each baseline, and the feedforward it
 //! learns against the dense lifted solution built from `A − B K` (`K` its PD gains) and `C = [1 0]`.
 
 use ilnn_core::nalgebra::{DMatrix, DVector};
 use ilnn_core::{
-    ArmDynamics, Controller, GradientIlc, GradientIlcConfig, InversionIlc, InversionIlcConfig, Learner,
-    NormOptimalConfig, NormOptimalIlc, Plant, PlantError, Reference, Runner, StepInfo, TrialOptions,
+    ArmDynamics, Controller, GradientIlc, GradientIlcConfig, InversionIlc, InversionIlcConfig, Learner, ModelFreeIlc,
+    ModelFreeIlcConfig, NormOptimalConfig, NormOptimalIlc, Plant, PlantError, Reference, Runner, StepInfo,
+    TrialOptions,
 };
 
 const T: f64 = 0.01;
@@ -137,4 +138,22 @@ fn inversion_ilc_filters_the_dense_inverse() {
         want[k] = alpha * want[k + 1] + (1.0 - alpha) * want[k];
     }
     close(&ilc.learned_state().unwrap().feedforward, &want, 1e-6);
+}
+
+/// Model-free ILC: a main trial, then its probe fed `α 𝒯(Q e)`; on one LTI joint `𝒯G𝒯 = Gᵀ` exactly, so the
+/// step is the dense gradient `β GᵀQ e`, `β = step · K_p² / Q`; and `σ_max(G) ≤ 1/K_p`, the static gain the
+/// step stands on.
+#[test]
+fn model_free_ilc_measures_the_dense_gradient_with_one_probe_trial() {
+    let cfg = ModelFreeIlcConfig { kp: vec![KP], kd: vec![KD], q: vec![1.5], step: 0.8, perturbation: 0.1 };
+    let mut ilc = ModelFreeIlc::new(&cfg, &reference()).unwrap();
+    let (g, e) = one_trial(&mut ilc);
+    assert!(ilc.probing() && ilc.feedforward().iter().all(|&u| u == 0.0), "the main trial only prepares the probe");
+    let (_, e_probe) = one_trial(&mut ilc);
+    assert!(!ilc.probing());
+    let extra = (&e_probe - &e).norm() / e.norm();
+    assert!(extra > 0.0 && extra <= 0.1, "the probe's extra error is within `perturbation`: {extra}");
+    let want = g.transpose() * &e * (1.5 * 0.8 * KP * KP / 1.5);
+    close(ilc.feedforward(), &want, 1e-8);
+    assert!(g.singular_values().max() <= 1.0 / KP, "σ_max(G) = {} > 1/K_p", g.singular_values().max());
 }

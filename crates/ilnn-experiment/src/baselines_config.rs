@@ -32,6 +32,8 @@ macro_rules! builtin_baselines {
             GRADIENT_ILC, gradient_ilc: ilnn_core::GradientIlc;
             /// Q-filtered model-inversion ILC.
             INVERSION_ILC, inversion_ilc: ilnn_core::InversionIlc;
+            /// Model-free gradient ILC (the adjoint measured by a probe trial).
+            MODEL_FREE_ILC, model_free_ilc: ilnn_core::ModelFreeIlc;
         }
     };
 }

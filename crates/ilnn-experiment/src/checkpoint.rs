@@ -48,6 +48,10 @@ pub struct Checkpoint {
     /// summary still reports how they were chosen).
     #[serde(default)]
     pub gains: Option<ilnn_core::GainChoice>,
+    /// A baseline's settings as run when its feedback was derived (`experiment.toml` gives them explicitly;
+    /// the summary still reports them as derived).
+    #[serde(default)]
+    pub baseline_settings: Option<serde_json::Value>,
 }
 
 /// Where and how often `execute` saves checkpoints.

@@ -89,6 +89,7 @@ struct CheckpointFrame {
     model_sha256: Option<String>,
     experiment: String,
     gains: Option<GainChoice>,
+    baseline_settings: Option<serde_json::Value>,
 }
 
 impl CheckpointFrame {
@@ -99,6 +100,7 @@ impl CheckpointFrame {
             model_sha256: sink.and_then(|s| s.model_sha256.clone()),
             experiment: le.path.display().to_string(),
             gains: report.gains.clone(),
+            baseline_settings: report.baseline_settings.clone(),
         }
     }
 
@@ -123,6 +125,7 @@ impl CheckpointFrame {
             first_trace: first_trace.clone(),
             experiment: Some(self.experiment.clone()),
             gains: self.gains.clone(),
+            baseline_settings: self.baseline_settings.clone(),
         }
     }
 }
@@ -285,7 +288,7 @@ impl<'a> TrialSink<'a> {
             Some(sink) => {
                 let cp =
                     |mark| begun.frame.at(&last_good.0, last_good.1.clone(), &start.stats, mark, &start.first_trace);
-                let timing = Timing::new(start.elapsed, start.stats.simulated_samples, 0.0);
+                let timing = Timing::new(start.elapsed, start.stats.simulated_samples, 0.0, 0.0);
                 Some(start_saving(sink, start.journal.as_ref(), &start.stats, le, cp, &timing)?)
             }
             None => None,
@@ -313,7 +316,14 @@ impl<'a> TrialSink<'a> {
         self.last_good = (p.clone(), c.save_state());
         if let Some(s) = self.saving.as_mut() {
             let (begun, stats, first_trace, state) = (self.begun, &self.stats, &self.first_trace, &self.last_good.1);
-            let timing = || Timing::new(begun.elapsed(), stats.simulated_samples, c.seconds_per_sample());
+            let timing = || {
+                Timing::new(
+                    begun.elapsed(),
+                    stats.simulated_samples,
+                    c.seconds_per_sample(),
+                    c.seconds_between_trials(),
+                )
+            };
             let cp = |mark| begun.frame.at(p, state.clone(), stats, mark, first_trace);
             if let Err(e) = s.after_trial(t, p.next_trial, cp, timing) {
                 self.sink_error = Some(e);
@@ -390,7 +400,12 @@ fn summarise(
     Ok(Executed {
         summary,
         state: checkpoint.state.clone(),
-        timing: Timing::new(elapsed, stats.simulated_samples, timed.seconds_per_sample()),
+        timing: Timing::new(
+            elapsed,
+            stats.simulated_samples,
+            timed.seconds_per_sample(),
+            timed.seconds_between_trials(),
+        ),
         mujoco_log,
         log,
         journal,

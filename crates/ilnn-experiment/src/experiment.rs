@@ -205,9 +205,21 @@ impl Experiment {
     /// checkpoint every `output.checkpoint_every` trials; every output is written into a temporary folder
     /// that replaces `out` only at the end.
     pub fn run_saving(&self, out: &Path, force: bool, observer: &mut dyn Observer) -> Result<Outcome> {
+        self.run_controller_saving(ControllerKind::ILNN, out, force, observer)
+    }
+
+    /// [`Experiment::run_saving`] of any controller of the registry: its run folder resumes as the ILNN's
+    /// does ([`resume`]), and a baseline's feedback is derived as in [`Experiment::compare`].
+    pub fn run_controller_saving(
+        &self,
+        kind: ControllerKind,
+        out: &Path,
+        force: bool,
+        observer: &mut dyn Observer,
+    ) -> Result<Outcome> {
         let mut le = self.le.clone();
         let mut s = setup(&le)?;
-        let mut built = build_for(ControllerKind::ILNN, &self.registry, &le, &mut s, &mut None)?;
+        let mut built = build_for(kind, &self.registry, &le, &mut s, &mut None)?;
         record_gains(&mut le, &built.report);
         let dir = OutDir::create(out, force)?;
         // The folder is resumable from its first checkpoint on: the experiment is in it before that.
@@ -277,6 +289,9 @@ pub fn resume_with(
     let mut built = build_for(kind, registry, &le, &mut s, &mut None)?;
     if cp.gains.is_some() {
         built.report.gains.clone_from(&cp.gains);
+    }
+    if cp.baseline_settings.is_some() {
+        built.report.baseline_settings.clone_from(&cp.baseline_settings);
     }
     let out = OutDir::open_live(dir)?;
     let sink = CheckpointSink {

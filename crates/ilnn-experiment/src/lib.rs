@@ -65,6 +65,8 @@ pub mod run_folder;
 mod runnable;
 mod saving;
 mod setup;
+mod spec_folder;
+mod suite;
 mod summary;
 mod sweep;
 mod table_edits;
@@ -92,6 +94,7 @@ pub use outcome::Outcome;
 pub use registry::{BuildContext, ControllerEntry, Registry};
 pub use runnable::{Runnable, Timed};
 pub use setup::{Built, Setup, SetupReport};
+pub use suite::{CellRecord, SUITE_COLUMNS, Suite, SuiteArm, SuiteCell, SuiteFile, SuiteSpec};
 pub use summary::{
     CONTRACTION_MIN_PAIRS, CONTRACTION_TOLERANCE, FailureInfo, MeasuredContraction, NOT_LEARNING_ABOVE_FLOOR,
     NOT_LEARNING_TRIALS, RunInfo, SegmentalInfo, Summary, Timing,
@@ -140,7 +143,7 @@ pub mod plumbing {
     pub use crate::output::{write_outputs, write_run};
     pub use crate::plain_terms::plain_terms;
     pub use crate::plant_loop::{HAND_MODEL_AGREES, LINEARISE_STEPS, LOOP_POSTURES};
-    pub use crate::plot::{learning_curves, path_plot, trace_plots};
+    pub use crate::plot::{Panel, learning_curve_grid, learning_curves, path_plot, trace_plots};
     pub use crate::setup::{BaselineDerivation, RunLoopModel, in_file, setup, setup_with};
     pub use crate::summary::SummaryContext;
     pub use crate::sweep::{shard_points, sorted, split_values};

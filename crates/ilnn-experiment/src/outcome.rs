@@ -101,6 +101,11 @@ impl Outcome {
         self.ex.timing.control_seconds_per_sample
     }
 
+    /// Controller compute time per between-trial update (`end_trial`), s.
+    pub fn between_trial_seconds(&self) -> f64 {
+        self.ex.timing.between_trial_seconds
+    }
+
     /// The experiment as it ran, with the derived gains written in (what `experiment.toml` saves).
     pub fn config(&self) -> &ExperimentConfig {
         &self.le.exp

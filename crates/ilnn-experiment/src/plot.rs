@@ -15,7 +15,7 @@ impl<E: std::error::Error + Send + Sync> From<DrawingAreaErrorKind<E>> for Exper
     }
 }
 
-const COLOURS: [RGBColor; 10] = [
+const COLOURS: [RGBColor; 12] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
@@ -26,6 +26,8 @@ const COLOURS: [RGBColor; 10] = [
     RGBColor(227, 119, 194),
     RGBColor(127, 127, 127),
     RGBColor(188, 189, 34),
+    RGBColor(0, 0, 0),
+    RGBColor(255, 187, 120),
 ];
 
 /// Draw a labelled line series on a chart, with its legend swatch.
@@ -111,6 +113,64 @@ pub fn learning_curves(curves: &[Curve], with_horizon: bool, title: &str, out: &
             line!(h, c.horizon.iter().copied(), colour, 2, c.label.clone());
         }
         legend!(h);
+    }
+    root.present().map_err(|e| ExperimentError::Output(format!("cannot write `{}`: {e}", out.display())))?;
+    Ok(())
+}
+
+/// One panel of [`learning_curve_grid`]: a title and its curves, each with its colour's index (so that one
+/// controller has one colour on every panel).
+pub struct Panel {
+    /// The panel's title (an arm).
+    pub title: String,
+    /// `(colour index, curve)`.
+    pub curves: Vec<(usize, Curve)>,
+}
+
+/// A grid of learning-curve panels (max error against trial, log scale, each in its curves' unit), three
+/// across.
+pub fn learning_curve_grid(panels: &[Panel], out: &Path) -> Result<()> {
+    let cols = panels.len().clamp(1, 3);
+    let rows = panels.len().div_ceil(cols).max(1);
+    let root = SVGBackend::new(out, (480 * cols as u32, 380 * rows as u32)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let positive = |v: f64| v.is_finite() && v > 0.0;
+    for (panel, area) in panels.iter().zip(root.split_evenly((rows, cols))) {
+        let values = || panel.curves.iter().flat_map(|(_, c)| c.error.iter().map(|p| p.1)).filter(|v| positive(*v));
+        let (lo, hi) = (values().fold(f64::INFINITY, f64::min), values().fold(0.0, f64::max));
+        let (lo, hi) = if lo.is_finite() && hi > 0.0 { (lo / 2.0, hi * 2.0) } else { (1e-6, 1.0) };
+        let trials = panel.curves.iter().flat_map(|(_, c)| c.error.iter().map(|p| p.0)).max().unwrap_or(1).max(1);
+        let tracked = panel.curves.first().map_or(Tracked::Joints, |(_, c)| c.tracked);
+        let mut chart = ChartBuilder::on(&area)
+            .caption(&panel.title, ("sans-serif", 18))
+            .margin(8)
+            .x_label_area_size(30)
+            .y_label_area_size(56)
+            .build_cartesian_2d(0usize..trials, (lo..hi).log_scale())?;
+        chart
+            .configure_mesh()
+            .x_desc("trial")
+            .y_desc(format!("max error ({})", tracked.unit()))
+            .axis_desc_style(("sans-serif", 13))
+            .label_style(("sans-serif", 11))
+            .y_label_formatter(&|v| format!("{v:.0e}"))
+            .draw()?;
+        for (colour, c) in &panel.curves {
+            let colour = COLOURS[colour % COLOURS.len()];
+            chart
+                .draw_series(LineSeries::new(
+                    c.error.iter().filter(|p| positive(p.1)).copied(),
+                    colour.stroke_width(2),
+                ))?
+                .label(c.label.clone())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], colour.stroke_width(2)));
+        }
+        chart
+            .configure_series_labels()
+            .label_font(("sans-serif", 10))
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()?;
     }
     root.present().map_err(|e| ExperimentError::Output(format!("cannot write `{}`: {e}", out.display())))?;
     Ok(())

@@ -169,7 +169,7 @@ impl Registry {
     /// let r = Registry::builtin();
     /// assert_eq!(r.parse("pd-ilc"), Ok(ControllerKind::PD_ILC));
     /// assert_eq!(r.parse("pd_ilc"), Ok(ControllerKind::PD_ILC));
-    /// assert!(r.parse("pid").unwrap_err().contains("choose from ilnn, rbf, pd, pd-ilc, ct, osc, task-pd, noilc, gradient-ilc, inversion-ilc"));
+    /// assert!(r.parse("pid").unwrap_err().contains("choose from ilnn, rbf, pd, pd-ilc, ct, osc, task-pd, noilc, gradient-ilc, inversion-ilc, model-free-ilc"));
     /// ```
     pub fn parse(&self, name: &str) -> std::result::Result<ControllerKind, String> {
         let name = name.trim();
@@ -230,7 +230,10 @@ mod tests {
     #[test]
     fn names_round_trip_and_sections_match_the_config() {
         let r = Registry::builtin();
-        assert_eq!(r.names(), "ilnn, rbf, pd, pd-ilc, ct, osc, task-pd, noilc, gradient-ilc, inversion-ilc");
+        assert_eq!(
+            r.names(),
+            "ilnn, rbf, pd, pd-ilc, ct, osc, task-pd, noilc, gradient-ilc, inversion-ilc, model-free-ilc"
+        );
         let v = serde_json::to_value(BaselinesConfig::default()).unwrap();
         for e in r.entries() {
             assert_eq!(r.parse(e.kind().name()), Ok(e.kind()));

@@ -15,7 +15,8 @@
 //! folder's temporary twin, which then replaces the folder ([`crate::plumbing::OutDir::commit`]). A comparison writes one such set per controller
 //! under `<controller>/`, beside [`COMPARISON_CSV`], [`CONTROLLERS_CSV`], [`COMPARISON_SVG`] and its
 //! [`EXPERIMENT`]; a sweep writes [`SWEEP_SPEC`], one run folder per point with its [`POINT`] record, and
-//! [`SWEEP_CSV`].
+//! [`SWEEP_CSV`]; a suite writes [`SUITE_SPEC`], one run folder per cell (`<arm>/<controller>/`) with its
+//! [`CELL`] record, [`SUITE_CSV`] and [`SUITE_SVG`].
 
 /// The experiment as run (TOML).
 pub const EXPERIMENT: &str = "experiment.toml";
@@ -57,6 +58,14 @@ pub const SWEEP_SPEC: &str = "sweep.json";
 pub const SWEEP_CSV: &str = "sweep.csv";
 /// A sweep point's record (JSON).
 pub const POINT: &str = "point.json";
+/// A suite's arms and cells (JSON).
+pub const SUITE_SPEC: &str = "suite.json";
+/// A suite's table, one row per cell (CSV).
+pub const SUITE_CSV: &str = "suite.csv";
+/// A suite's learning curves, one panel per arm (SVG).
+pub const SUITE_SVG: &str = "suite.svg";
+/// A suite cell's record (JSON).
+pub const CELL: &str = "cell.json";
 
 /// The samples of trial `trial` (`traces = "all"`, `"every:K"`).
 pub fn trace(trial: usize) -> String {

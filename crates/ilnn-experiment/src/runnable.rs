@@ -30,21 +30,28 @@ impl<T: Controller + Learner + Send> Runnable for T {
     }
 }
 
-/// A controller wrapper that measures the time spent computing controls.
+/// A controller wrapper that measures the time spent computing controls, and apart from it the time spent
+/// between trials (`end_trial`: a learning controller's update).
 pub struct Timed<'a> {
     inner: &'a mut dyn Runnable,
     spent: Duration,
     calls: u64,
+    between: Duration,
+    trials: u64,
 }
 
 impl<'a> Timed<'a> {
     /// Wrap a controller.
     pub fn new(inner: &'a mut dyn Runnable) -> Self {
-        Self { inner, spent: Duration::ZERO, calls: 0 }
+        Self { inner, spent: Duration::ZERO, calls: 0, between: Duration::ZERO, trials: 0 }
     }
     /// Mean seconds per `control` call.
     pub fn seconds_per_sample(&self) -> f64 {
         if self.calls == 0 { 0.0 } else { self.spent.as_secs_f64() / self.calls as f64 }
+    }
+    /// Mean seconds per `end_trial` call (the between-trial update).
+    pub fn seconds_between_trials(&self) -> f64 {
+        if self.trials == 0 { 0.0 } else { self.between.as_secs_f64() / self.trials as f64 }
     }
 }
 
@@ -65,7 +72,8 @@ impl Controller for Timed<'_> {
     fn end_trial(&mut self, k_end: usize, x_end: &[f64]) -> Result<TrialNotes, CoreError> {
         let t = Instant::now();
         let r = self.inner.end_trial(k_end, x_end);
-        self.spent += t.elapsed();
+        self.between += t.elapsed();
+        self.trials += 1;
         r
     }
     fn parameter_count(&self) -> usize {

@@ -141,8 +141,11 @@ pub struct Timing {
     pub elapsed_seconds: f64,
     /// Wall-clock time per simulated sample (physics + controller + bookkeeping), s.
     pub seconds_per_sample: f64,
-    /// Controller compute time per sample, s.
+    /// Controller compute time per sample (`control`), s.
     pub control_seconds_per_sample: f64,
+    /// Controller compute time per trial between trials (`end_trial`: a learning controller's update), s.
+    #[serde(default)]
+    pub between_trial_seconds: f64,
 }
 
 /// Everything [`Summary::new`] needs besides the trials.
@@ -173,12 +176,19 @@ pub struct SummaryContext<'a> {
 }
 
 impl Timing {
-    /// The figures of `elapsed_seconds` over `simulated` samples, with the controller's share.
-    pub fn new(elapsed_seconds: f64, simulated: usize, control_seconds_per_sample: f64) -> Self {
+    /// The figures of `elapsed_seconds` over `simulated` samples, with the controller's share per sample and
+    /// per between-trial update.
+    pub fn new(
+        elapsed_seconds: f64,
+        simulated: usize,
+        control_seconds_per_sample: f64,
+        between_trial_seconds: f64,
+    ) -> Self {
         Self {
             elapsed_seconds,
             seconds_per_sample: if simulated > 0 { elapsed_seconds / simulated as f64 } else { 0.0 },
             control_seconds_per_sample,
+            between_trial_seconds,
         }
     }
 }

@@ -18,6 +18,7 @@ use crate::observer::Silent;
 use crate::out_dir::write_atomic;
 use crate::outcome::Outcome;
 use crate::run_folder;
+use crate::spec_folder::prepare_folder;
 
 /// Split `v1,v2,...` at the commas that are not inside brackets, braces or quotes.
 ///
@@ -158,33 +159,7 @@ impl Sweep {
     /// continued (finished points are kept); a folder of another sweep, or any other non-empty folder, needs
     /// `force`, which empties it.
     pub fn prepare(spec: SweepSpec, out: &Path, force: bool) -> Result<Self> {
-        let spec_path = out.join(run_folder::SWEEP_SPEC);
-        let other = |what: &str| input!(Folder; "output folder `{}` {what}; pass --force to replace it or choose another --out", out.display());
-        match read_spec(&spec_path) {
-            Some(existing) if existing == spec => return Ok(Self { spec, out: out.to_path_buf(), stop: None }),
-            Some(_) if !force => return Err(other("holds another sweep")),
-            None if !force && has_visible_entries(out) => return Err(other("exists and is not empty")),
-            _ => {}
-        }
-        if force && out.exists() {
-            std::fs::remove_dir_all(out).map_err(|e| input!(Folder; "cannot remove `{}`: {e}", out.display()))?;
-        }
-        std::fs::create_dir_all(out).map_err(|e| input!(Folder; "cannot create `{}`: {e}", out.display()))?;
-        // Created once, complete: written under a temporary name, then linked (which fails if another shard
-        // of the same sweep linked its own first; then that one must be the same sweep).
-        let tmp = out.join(format!(".sweep.json.tmp-{}", std::process::id()));
-        std::fs::write(&tmp, serde_json::to_vec_pretty(&spec)?)?;
-        let linked = std::fs::hard_link(&tmp, &spec_path);
-        let _ = std::fs::remove_file(&tmp);
-        match linked {
-            Ok(()) => {}
-            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
-                if read_spec(&spec_path).as_ref() != Some(&spec) {
-                    return Err(other("holds another sweep"));
-                }
-            }
-            Err(e) => return Err(e.into()),
-        }
+        prepare_folder(out, run_folder::SWEEP_SPEC, &spec, force, "sweep")?;
         Ok(Self { spec, out: out.to_path_buf(), stop: None })
     }
 
@@ -327,16 +302,6 @@ impl Sweep {
         write_atomic(&self.out.join(run_folder::SWEEP_CSV), &self.csv(&records)?)?;
         Ok(self.out.join(run_folder::SWEEP_CSV))
     }
-}
-
-/// `sweep.json` if it exists and parses.
-fn read_spec(path: &Path) -> Option<SweepSpec> {
-    serde_json::from_slice(&std::fs::read(path).ok()?).ok()
-}
-
-/// Whether `dir` holds anything but hidden (temporary) entries.
-fn has_visible_entries(dir: &Path) -> bool {
-    std::fs::read_dir(dir).is_ok_and(|d| d.flatten().any(|e| !e.file_name().to_string_lossy().starts_with('.')))
 }
 
 /// Records sorted by final error, those without one (failed, diverged, interrupted) last; ties by name.

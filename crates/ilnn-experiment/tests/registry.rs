@@ -66,7 +66,7 @@ fn x0(r: &Reference) -> Vec<f64> {
 fn every_controller_of_the_registry_is_named_allocation_free_and_resumable() {
     let r = reference();
     let registry = Registry::builtin();
-    assert_eq!(registry.kinds().count(), 10);
+    assert_eq!(registry.kinds().count(), 11);
     for entry in registry.entries() {
         let kind = entry.kind();
         let mut ctrl = build(entry, &r);

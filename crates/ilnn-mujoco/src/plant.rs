@@ -267,6 +267,14 @@ impl MujocoPlant {
             }
         }
     }
+
+    /// The probe's `qfrc_bias − qfrc_passive` of the controlled joints into `out`.
+    fn copy_bias(&self, out: &mut [f64]) {
+        let (bias, passive) = (self.probe.qfrc_bias(), self.probe.qfrc_passive());
+        for (j, cj) in self.joints.iter().enumerate() {
+            out[j] = bias[cj.dof_adr] - passive[cj.dof_adr];
+        }
+    }
 }
 
 impl Plant for MujocoPlant {
@@ -416,10 +424,7 @@ impl ArmDynamics for MujocoPlant {
     fn dynamics(&mut self, q: &[f64], qd: &[f64], mass: &mut [f64], bias: &mut [f64]) {
         probe_at(&mut self.probe, &self.joints, q, Some(qd));
         self.copy_mass(mass);
-        let b = self.probe.qfrc_bias();
-        for (j, cj) in self.joints.iter().enumerate() {
-            bias[j] = b[cj.dof_adr];
-        }
+        self.copy_bias(bias);
     }
 
     fn tracked_layout(&self) -> StateLayout {
@@ -468,12 +473,12 @@ impl ArmDynamics for MujocoPlant {
         self.task = Some(t);
     }
 
-    /// MuJoCo's `qfrc_bias` (Coriolis, centrifugal, gravity) of the controlled joints at `(q, q̇)`.
+    /// `qfrc_bias − qfrc_passive` of the controlled joints at `(q, q̇)`: Coriolis, centrifugal and gravity
+    /// forces less MuJoCo's passive forces (joint damping and springs, gravity compensation, fluid forces),
+    /// so that `M q̈ + b = τ` away from contacts, joint limits and dry friction (`frictionloss`, a constraint
+    /// force, which no model of this form holds).
     fn bias_forces(&mut self, q: &[f64], qd: &[f64], out: &mut [f64]) {
         probe_at(&mut self.probe, &self.joints, q, Some(qd));
-        let bias = self.probe.qfrc_bias();
-        for (j, cj) in self.joints.iter().enumerate() {
-            out[j] = bias[cj.dof_adr];
-        }
+        self.copy_bias(out);
     }
 }

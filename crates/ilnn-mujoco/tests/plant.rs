@@ -343,3 +343,40 @@ fn the_loop_linearisation_is_mujocos_own_transition_derivative() {
     // Not the hand model: the damping slows the velocities within the period.
     assert!(f[(2, 2)] < 1.0 - 1e-3 && f[(3, 3)] < 1.0 - 1e-3, "{f}");
 }
+
+/// The exact model the model-based baselines use is MuJoCo's equation of motion: at a moving posture of a
+/// two-joint arm under gravity with joint damping, a joint spring and armature, `M q̈ + b = τ` holds for the
+/// `q̈` of MuJoCo's own `mj_forward` (so `b` includes the passive forces, `qfrc_bias − qfrc_passive`).
+#[test]
+fn the_mass_matrix_and_bias_forces_give_mujocos_own_acceleration_with_damping_and_springs() {
+    use ilnn_core::ArmDynamics;
+    use mujoco_rs::mujoco_c::mj_forward;
+    use mujoco_rs::prelude::MjModel;
+    let xml = r#"<mujoco><option timestep="0.002" gravity="0 0 -9.81"><flag contact="disable"/></option>
+      <worldbody><body><joint name="a" axis="0 1 0" damping="3" stiffness="2" armature="0.02"/>
+        <geom type="capsule" fromto="0 0 0 0.4 0 0" size="0.03" mass="1.5"/>
+        <body pos="0.4 0 0"><joint name="b" axis="0 1 0" damping="0.5" armature="0.01"/>
+          <geom type="capsule" fromto="0 0 0 0.3 0 0" size="0.02" mass="0.4"/></body></body></worldbody>
+      <actuator><motor joint="a" gear="2"/><motor joint="b" gear="2"/></actuator></mujoco>"#;
+    let (q, qd, tau) = ([0.4, -0.7], [1.2, -0.8], [0.3, -0.2]);
+    let mut plant = MujocoPlant::load(&ModelSource::Xml(xml.into()), &MujocoPlantOptions::default()).unwrap();
+    let (mut m, mut b) = ([0.0; 4], [0.0; 2]);
+    plant.dynamics(&q, &qd, &mut m, &mut b);
+    let mut alone = [0.0; 2];
+    plant.bias_forces(&q, &qd, &mut alone);
+    assert_eq!(alone, b, "bias_forces is dynamics' b");
+
+    let model = MjModel::from_xml_string(xml).unwrap();
+    let mut data = model.make_data();
+    data.qpos_mut().copy_from_slice(&q);
+    data.qvel_mut().copy_from_slice(&qd);
+    data.ctrl_mut().copy_from_slice(&[tau[0] / 2.0, tau[1] / 2.0]);
+    // SAFETY: the model and data are alive and consistent.
+    unsafe { mj_forward(model.ffi() as *const _, data.ffi_mut() as *mut _) };
+    let qacc = data.qacc();
+    assert!(data.qfrc_passive().iter().all(|f| f.abs() > 0.1), "the passive forces matter here");
+    for j in 0..2 {
+        let lhs = m[j * 2] * qacc[0] + m[j * 2 + 1] * qacc[1] + b[j];
+        assert!((lhs - tau[j]).abs() < 1e-9, "joint {j}: M q̈ + b = {lhs}, τ = {}", tau[j]);
+    }
+}

@@ -8,6 +8,7 @@ mod computed_torque;
 mod gradient_ilc;
 mod inversion_ilc;
 mod lifted_ilc;
+mod model_free_ilc;
 mod norm_optimal;
 mod osc;
 mod pd;
@@ -21,6 +22,7 @@ pub use computed_torque::{ComputedTorque, ComputedTorqueConfig, ComputedTorqueSe
 pub use gradient_ilc::{GRADIENT_POWER_ITERATIONS, GradientIlc, GradientIlcConfig, GradientIlcSettings};
 pub use inversion_ilc::{InversionIlc, InversionIlcConfig, InversionIlcSettings};
 pub use lifted_ilc::{FeedforwardState, LiftedIlc, LiftedStep};
+pub use model_free_ilc::{ModelFreeIlc, ModelFreeIlcConfig, ModelFreeIlcSettings, ModelFreeIlcState, PROBE_SHRINK};
 pub use norm_optimal::{NORM_OPTIMAL_RHO, NormOptimalConfig, NormOptimalIlc, NormOptimalSettings};
 pub use osc::{Osc, OscConfig, OscSettings};
 pub use pd::{Pd, PdConfig, PdSettings};
