@@ -189,6 +189,20 @@ impl ReferenceSpec {
                 format!("gives {:.3e} samples at {period} s; at most {MAX_SAMPLES}", total / period),
             )));
         }
+        if !matches!(self, ReferenceSpec::Csv { .. }) && (total / period).round() < 2.0 {
+            let key = if matches!(self, ReferenceSpec::MinimumJerk { .. }) {
+                "reference.durations"
+            } else {
+                "reference.duration"
+            };
+            return Err(CoreError::Config(ConfigError::new(
+                key,
+                format!(
+                    "{total:?} s gives fewer than 2 samples at `plant.control_period` = {period:?} s; give a longer \
+                     duration or a shorter period"
+                ),
+            )));
+        }
         let steps = |duration: f64| (duration / period).round() as usize;
         let r = match self {
             ReferenceSpec::Sinusoids { duration, offset, components } => {
@@ -342,6 +356,18 @@ mod tests {
         // Acceleration ≈ 0 at the ends: the first velocity step is O(T²).
         assert!(r.qd_at(1)[0].abs() < 1e-4);
         numeric_velocity_matches(&r);
+    }
+
+    /// A period as long as the reference (or a reference as short as a period) is refused naming both keys,
+    /// before anything is sampled: the fuzzed `control_period = 4.6e191` and `duration = 3.4e-260`.
+    #[test]
+    fn a_reference_of_fewer_than_two_samples_names_its_duration_and_the_period() {
+        let spec = |duration| ReferenceSpec::RestToRest { duration, start: vec![0.0], goal: vec![1.0] };
+        for (duration, period) in [(2.0, 4.649623701091098e191), (3.42870021341527e-260, 1e-3), (2.0, 1.5)] {
+            let e = spec(duration).build(period, Path::new(".")).unwrap_err().to_string();
+            assert!(e.contains("reference.duration") && e.contains("plant.control_period"), "{e}");
+        }
+        assert_eq!(spec(2.0).build(1.0, Path::new(".")).unwrap().intervals(), 2);
     }
 
     #[test]
