@@ -420,11 +420,12 @@ fn print_report(r: &BenchReport) {
         r.overhead_ratio
     );
     println!("2. per-sample controller cost / raw mj_step, and the between-trial update of a 2000-sample trial:");
+    let w = r.per_sample_ratio.keys().map(String::len).fold(13, usize::max);
     for (k, v) in &r.per_sample_ratio {
         let extra = if k == "rbf" { format!("  ({} neurons per joint)", r.rbf_neurons) } else { String::new() };
         let between = r.between_trial_seconds[k];
         println!(
-            "   {k:<13} {:>8.3}  ({:.0} ns)  between trials {:>9.3} ms{extra}",
+            "   {k:<w$} {:>8.3}  ({:.0} ns)  between trials {:>9.3} ms{extra}",
             v,
             r.per_sample_seconds[k] * 1e9,
             between * 1e3

@@ -127,6 +127,9 @@ fn bad_suite_files_fail_cleanly_naming_the_key() {
             "none of the suite's controllers fits it",
         ),
     ];
+    // The suite file run as an experiment says what it is.
+    let suite = root().join("examples/suite.toml");
+    assert_clean_failure(&ilnn(&["run", suite.to_str().unwrap(), "--out", out.to_str().unwrap()]), 2, &["ilnn suite"]);
     for (file, needle) in cases {
         let o = ilnn(&["suite", file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
         assert_clean_failure(&o, 2, &[needle]);

@@ -55,6 +55,13 @@ impl LoadedExperiment {
     /// resolve against `base`, with `key=value` overrides.
     pub fn from_text(path: &Path, base: &Path, text: &str, overrides: &[String]) -> Result<Self> {
         let table: toml::Table = toml::from_str(text).map_err(|e| ExperimentError::from(toml_error(path, text, &e)))?;
+        if table.contains_key("experiments") && !table.contains_key("plant") {
+            return Err(input!(Config;
+                "{}: a suite file (`experiments = [...]`), not an experiment; run it with `ilnn suite {} --out <dir>`",
+                path.display(),
+                path.display()
+            ));
+        }
         Self::from_table(path, base, Some(text), table, overrides)
     }
 
