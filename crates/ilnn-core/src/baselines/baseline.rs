@@ -79,6 +79,25 @@ pub(crate) fn gains_text(key: &str, v: &[f64]) -> String {
     format!("{key}=[{}]", v.iter().map(|g| format!("{g:.4}")).collect::<Vec<_>>().join(" "))
 }
 
+/// PD feedback derived from `s` into `kp`, `kd` (`K_p = ω² M̄`, `K_d = 2ω M̄`), each unless given; returns the
+/// keys set.
+pub(crate) fn derive_pd(
+    kp: &mut Vec<f64>,
+    kd: &mut Vec<f64>,
+    s: &FeedbackScale,
+    given: &dyn Fn(&str) -> bool,
+) -> Vec<&'static str> {
+    let mut set = Vec::new();
+    derive("kp", kp, s.stiffness(), given, &mut set);
+    derive("kd", kd, s.damping(), given, &mut set);
+    set
+}
+
+/// `kp=[..] kd=[..] (N·m/rad, N·m·s/rad)`: joint-space PD gains for comparison tables.
+pub(crate) fn pd_text(kp: &[f64], kd: &[f64]) -> String {
+    format!("{} {} (N·m/rad, N·m·s/rad)", gains_text("kp", kp), gains_text("kd", kd))
+}
+
 /// Set `slot` to `value` unless `key` is given, recording the key.
 pub(crate) fn derive(
     key: &'static str,

@@ -11,7 +11,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::baseline::{Baseline, ExactModel, FeedbackScale, derive, gains_text};
+use super::baseline::{Baseline, ExactModel, FeedbackScale, derive_pd, pd_text};
 use super::lifted_ilc::{LiftedIlc, LiftedStep};
 use crate::coordinates::{Sign, per_coordinate};
 use crate::error::{ConfigError, CoreError};
@@ -126,12 +126,9 @@ impl Baseline for GradientIlc {
         s: &FeedbackScale,
         given: &dyn Fn(&str) -> bool,
     ) -> Vec<&'static str> {
-        let mut set = Vec::new();
-        derive("kp", &mut c.kp, s.stiffness(), given, &mut set);
-        derive("kd", &mut c.kd, s.damping(), given, &mut set);
-        set
+        derive_pd(&mut c.kp, &mut c.kd, s, given)
     }
     fn describe_feedback(c: &GradientIlcConfig) -> String {
-        format!("{} {} (N·m/rad, N·m·s/rad)", gains_text("kp", &c.kp), gains_text("kd", &c.kd))
+        pd_text(&c.kp, &c.kd)
     }
 }

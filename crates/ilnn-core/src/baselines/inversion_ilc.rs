@@ -12,7 +12,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::baseline::{Baseline, ExactModel, FeedbackScale, derive, gains_text};
+use super::baseline::{Baseline, ExactModel, FeedbackScale, derive_pd, pd_text};
 use super::lifted_ilc::{LiftedIlc, LiftedStep};
 use super::pd_ilc::filtfilt;
 use crate::coordinates::{Sign, per_coordinate};
@@ -124,9 +124,7 @@ impl Baseline for InversionIlc {
         s: &FeedbackScale,
         given: &dyn Fn(&str) -> bool,
     ) -> Vec<&'static str> {
-        let mut set = Vec::new();
-        derive("kp", &mut c.kp, s.stiffness(), given, &mut set);
-        derive("kd", &mut c.kd, s.damping(), given, &mut set);
+        let mut set = derive_pd(&mut c.kp, &mut c.kd, s, given);
         if !given("q_cutoff") {
             c.q_cutoff = s.omega / (2.0 * std::f64::consts::PI);
             set.push("q_cutoff");
@@ -134,6 +132,6 @@ impl Baseline for InversionIlc {
         set
     }
     fn describe_feedback(c: &InversionIlcConfig) -> String {
-        format!("{} {} (N·m/rad, N·m·s/rad)", gains_text("kp", &c.kp), gains_text("kd", &c.kd))
+        pd_text(&c.kp, &c.kd)
     }
 }

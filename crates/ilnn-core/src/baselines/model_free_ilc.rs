@@ -22,7 +22,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::baseline::{Baseline, ExactModel, FeedbackScale, derive, gains_text, joint_errors};
+use super::baseline::{Baseline, ExactModel, FeedbackScale, derive_pd, joint_errors, pd_text};
 use crate::controller::{Controller, Learner, restore_vector};
 use crate::coordinates::{Sign, per_coordinate};
 use crate::error::{ConfigError, CoreError};
@@ -290,13 +290,10 @@ impl Baseline for ModelFreeIlc {
         s: &FeedbackScale,
         given: &dyn Fn(&str) -> bool,
     ) -> Vec<&'static str> {
-        let mut set = Vec::new();
-        derive("kp", &mut c.kp, s.stiffness(), given, &mut set);
-        derive("kd", &mut c.kd, s.damping(), given, &mut set);
-        set
+        derive_pd(&mut c.kp, &mut c.kd, s, given)
     }
     fn describe_feedback(c: &ModelFreeIlcConfig) -> String {
-        format!("{} {} (N·m/rad, N·m·s/rad)", gains_text("kp", &c.kp), gains_text("kd", &c.kd))
+        pd_text(&c.kp, &c.kd)
     }
 }
 

@@ -12,7 +12,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::baseline::{Baseline, ExactModel, FeedbackScale, derive, gains_text};
+use super::baseline::{Baseline, ExactModel, FeedbackScale, derive, derive_pd, pd_text};
 use super::lifted_ilc::{LiftedIlc, LiftedStep};
 use crate::coordinates::{Sign, per_coordinate};
 use crate::error::{ConfigError, CoreError};
@@ -134,9 +134,7 @@ impl Baseline for NormOptimalIlc {
         s: &FeedbackScale,
         given: &dyn Fn(&str) -> bool,
     ) -> Vec<&'static str> {
-        let mut set = Vec::new();
-        derive("kp", &mut c.kp, s.stiffness(), given, &mut set);
-        derive("kd", &mut c.kd, s.damping(), given, &mut set);
+        let mut set = derive_pd(&mut c.kp, &mut c.kd, s, given);
         let q = per_coordinate("", &c.q, s.inertia.len(), Sign::Any).unwrap_or_else(|_| vec![1.0; s.inertia.len()]);
         let kp = per_coordinate("", &c.kp, s.inertia.len(), Sign::Any).unwrap_or_else(|_| s.stiffness());
         let r = q.iter().zip(&kp).map(|(q, k)| NORM_OPTIMAL_RHO * q / (k * k).max(f64::MIN_POSITIVE)).collect();
@@ -144,7 +142,7 @@ impl Baseline for NormOptimalIlc {
         set
     }
     fn describe_feedback(c: &NormOptimalConfig) -> String {
-        format!("{} {} (N·m/rad, N·m·s/rad)", gains_text("kp", &c.kp), gains_text("kd", &c.kd))
+        pd_text(&c.kp, &c.kd)
     }
 }
 

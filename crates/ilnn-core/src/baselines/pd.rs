@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::baseline::{Baseline, ExactModel, FeedbackScale, derive, gains_text, joint_errors};
+use super::baseline::{Baseline, ExactModel, FeedbackScale, derive_pd, joint_errors, pd_text};
 use crate::controller::{Controller, Learner};
 use crate::coordinates::{Sign, per_coordinate};
 use crate::error::{ConfigError, CoreError};
@@ -115,13 +115,10 @@ impl Baseline for Pd {
     }
     /// `K_p = ω² M̄`, `K_d = 2ω M̄`.
     fn derive_feedback(c: &mut PdConfig, s: &FeedbackScale, given: &dyn Fn(&str) -> bool) -> Vec<&'static str> {
-        let mut set = Vec::new();
-        derive("kp", &mut c.kp, s.stiffness(), given, &mut set);
-        derive("kd", &mut c.kd, s.damping(), given, &mut set);
-        set
+        derive_pd(&mut c.kp, &mut c.kd, s, given)
     }
     fn describe_feedback(c: &PdConfig) -> String {
-        format!("{} {} (N·m/rad, N·m·s/rad)", gains_text("kp", &c.kp), gains_text("kd", &c.kd))
+        pd_text(&c.kp, &c.kd)
     }
 }
 

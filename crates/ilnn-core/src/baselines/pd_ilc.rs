@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::baseline::{Baseline, ExactModel, FeedbackScale, derive, gains_text, joint_errors};
+use super::baseline::{Baseline, ExactModel, FeedbackScale, derive, derive_pd, joint_errors, pd_text};
 use crate::controller::{Controller, Learner, restore_vector};
 use crate::coordinates::{Sign, per_coordinate};
 use crate::error::{ConfigError, CoreError};
@@ -207,15 +207,13 @@ impl Baseline for PdIlc {
     /// `K_p = Γ_p = ω² M̄`, `K_d = Γ_d = 2ω M̄` (the learning gains equal to the feedback, the old defaults'
     /// ratio).
     fn derive_feedback(c: &mut PdIlcConfig, s: &FeedbackScale, given: &dyn Fn(&str) -> bool) -> Vec<&'static str> {
-        let mut set = Vec::new();
-        derive("kp", &mut c.kp, s.stiffness(), given, &mut set);
-        derive("kd", &mut c.kd, s.damping(), given, &mut set);
+        let mut set = derive_pd(&mut c.kp, &mut c.kd, s, given);
         derive("learn_p", &mut c.learn_p, s.stiffness(), given, &mut set);
         derive("learn_d", &mut c.learn_d, s.damping(), given, &mut set);
         set
     }
     fn describe_feedback(c: &PdIlcConfig) -> String {
-        format!("{} {} (N·m/rad, N·m·s/rad)", gains_text("kp", &c.kp), gains_text("kd", &c.kd))
+        pd_text(&c.kp, &c.kd)
     }
 }
 
