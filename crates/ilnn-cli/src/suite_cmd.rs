@@ -46,7 +46,7 @@ pub fn suite(args: &SuiteArgs) -> Result<(), Failure> {
     if let Some(dir) = &args.collect {
         let suite = Suite::open(dir)?;
         let records = suite.write_outputs()?;
-        print_table(&suite, &records, args.markdown);
+        print_table(&suite, &(0..records.len()).collect::<Vec<_>>(), &records, args.markdown);
         println!("-> {}", dir.join(ilnn_experiment::run_folder::SUITE_CSV).display());
         return exit_for_cells(&records);
     }
@@ -65,10 +65,10 @@ pub fn suite(args: &SuiteArgs) -> Result<(), Failure> {
     let interrupted = records.iter().any(|r| r.status == PointStatus::Interrupted);
     if shard.is_none() && !interrupted {
         let records = suite.write_outputs()?;
-        print_table(&suite, &records, args.markdown);
+        print_table(&suite, &(0..all).collect::<Vec<_>>(), &records, args.markdown);
         println!("-> {}", out.join(ilnn_experiment::run_folder::SUITE_CSV).display());
     } else {
-        print_table(&suite, &records, args.markdown);
+        print_table(&suite, &plan.mine, &records, args.markdown);
         if shard.is_some() {
             println!("-> {} (merge the shards with `ilnn suite --collect {}`)", out.display(), out.display());
         }
@@ -96,8 +96,9 @@ fn error(r: &CellRecord) -> String {
     }
 }
 
-/// The table of `records` (every cell's, or a shard's): wall-clock figures from each cell's `timing.json`.
-fn print_table(suite: &Suite, records: &[CellRecord], markdown: bool) {
+/// The table of `records`, those of the suite's cells `cells` (every cell, or a shard's): wall-clock figures
+/// from each cell's `timing.json`.
+fn print_table(suite: &Suite, cells: &[usize], records: &[CellRecord], markdown: bool) {
     let opt = |v: Option<f64>, digits: usize| v.map_or("-".to_string(), |v| format!("{v:.digits$}"));
     if markdown {
         println!("| arm | controller | first trial < 1e-3 | first trial < 1e-4 | final error | peak τ (N·m) |");
@@ -121,13 +122,8 @@ fn print_table(suite: &Suite, records: &[CellRecord], markdown: bool) {
         "{:<w$} {:<c$} {:>7} {:>7} {:>16} {:>10} {:>10} {:>10}",
         "arm", "controller", "<1e-3", "<1e-4", "final", "peak τ", "µs/sample", "update ms"
     );
-    for r in records {
-        let cell = suite
-            .spec()
-            .cells
-            .iter()
-            .position(|c| c.controller == r.controller && suite.spec().arms[c.arm].name == r.arm);
-        let timing = cell.and_then(|c| suite.timing(c)).filter(|_| r.status != PointStatus::Failed);
+    for (&cell, r) in cells.iter().zip(records) {
+        let timing = suite.timing(cell).filter(|_| r.status != PointStatus::Failed);
         println!(
             "{:<w$} {:<c$} {:>7} {:>7} {:>16} {:>10} {:>10} {:>10}{}",
             r.arm,

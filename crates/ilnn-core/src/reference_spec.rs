@@ -170,9 +170,9 @@ impl ReferenceSpec {
         Ok(())
     }
 
-    /// Sample the reference at period `period`. `base_dir` resolves relative CSV paths.
-    pub fn build(&self, period: f64, base_dir: &Path) -> Result<Reference, CoreError> {
-        self.validate("reference")?;
+    /// The number of samples the reference gives at `period` (a generated one; a CSV's are its rows): at
+    /// least 2, at most [`MAX_SAMPLES`]; the error names the duration and the period.
+    fn check_samples(&self, period: f64) -> Result<(), CoreError> {
         if !(period.is_finite() && period > 0.0) {
             return Err(CoreError::Reference("the sample period must be positive".into()));
         }
@@ -181,7 +181,7 @@ impl ReferenceSpec {
             | ReferenceSpec::RestToRest { duration, .. }
             | ReferenceSpec::Sin4 { duration, .. } => *duration,
             ReferenceSpec::MinimumJerk { durations, .. } => durations.iter().sum(),
-            ReferenceSpec::Csv { .. } => 0.0,
+            ReferenceSpec::Csv { .. } => return Ok(()),
         };
         if total / period > MAX_SAMPLES as f64 {
             return Err(CoreError::Config(ConfigError::new(
@@ -189,7 +189,7 @@ impl ReferenceSpec {
                 format!("gives {:.3e} samples at {period} s; at most {MAX_SAMPLES}", total / period),
             )));
         }
-        if !matches!(self, ReferenceSpec::Csv { .. }) && (total / period).round() < 2.0 {
+        if (total / period).round() < 2.0 {
             let key = if matches!(self, ReferenceSpec::MinimumJerk { .. }) {
                 "reference.durations"
             } else {
@@ -203,6 +203,13 @@ impl ReferenceSpec {
                 ),
             )));
         }
+        Ok(())
+    }
+
+    /// Sample the reference at period `period`. `base_dir` resolves relative CSV paths.
+    pub fn build(&self, period: f64, base_dir: &Path) -> Result<Reference, CoreError> {
+        self.validate("reference")?;
+        self.check_samples(period)?;
         let steps = |duration: f64| (duration / period).round() as usize;
         let r = match self {
             ReferenceSpec::Sinusoids { duration, offset, components } => {

@@ -62,12 +62,7 @@ pub fn learning_curves(curves: &[Curve], with_horizon: bool, title: &str, out: &
     let root = SVGBackend::new(out, (820, height)).into_drawing_area();
     root.fill(&WHITE)?;
     let (top, bottom) = if with_horizon { root.split_vertically(460) } else { (root.clone(), root.clone()) };
-    let trials = curves.iter().flat_map(|c| c.error.iter().map(|p| p.0)).max().unwrap_or(1).max(1);
-    let positive = |v: f64| v.is_finite() && v > 0.0;
-    let lo =
-        curves.iter().flat_map(|c| c.error.iter().map(|p| p.1)).filter(|v| positive(*v)).fold(f64::INFINITY, f64::min);
-    let hi = curves.iter().flat_map(|c| c.error.iter().map(|p| p.1)).filter(|v| positive(*v)).fold(0.0, f64::max);
-    let (lo, hi) = if lo.is_finite() && hi > 0.0 { (lo / 2.0, hi * 2.0) } else { (1e-6, 1.0) };
+    let (trials, lo, hi) = error_axes(curves.iter());
     let mut chart = ChartBuilder::on(&top)
         .caption(title, ("sans-serif", 22))
         .margin(12)
@@ -118,6 +113,24 @@ pub fn learning_curves(curves: &[Curve], with_horizon: bool, title: &str, out: &
     Ok(())
 }
 
+/// Whether `v` can be drawn on a log axis.
+fn positive(v: f64) -> bool {
+    v.is_finite() && v > 0.0
+}
+
+/// The axes of learning curves: the last trial (at least 1), and the log-scale error range from half the
+/// lowest drawable error to twice the highest (1e-6 to 1 when none is drawable).
+fn error_axes<'a>(curves: impl Iterator<Item = &'a Curve>) -> (usize, f64, f64) {
+    let (mut trials, mut lo, mut hi) = (1, f64::INFINITY, 0.0f64);
+    for &(trial, e) in curves.flat_map(|c| c.error.iter()) {
+        trials = trials.max(trial);
+        if positive(e) {
+            (lo, hi) = (lo.min(e), hi.max(e));
+        }
+    }
+    if lo.is_finite() && hi > 0.0 { (trials, lo / 2.0, hi * 2.0) } else { (trials, 1e-6, 1.0) }
+}
+
 /// One panel of [`learning_curve_grid`]: a title and its curves, each with its colour's index (so that one
 /// controller has one colour on every panel).
 pub struct Panel {
@@ -134,12 +147,8 @@ pub fn learning_curve_grid(panels: &[Panel], out: &Path) -> Result<()> {
     let rows = panels.len().div_ceil(cols).max(1);
     let root = SVGBackend::new(out, (480 * cols as u32, 380 * rows as u32)).into_drawing_area();
     root.fill(&WHITE)?;
-    let positive = |v: f64| v.is_finite() && v > 0.0;
     for (panel, area) in panels.iter().zip(root.split_evenly((rows, cols))) {
-        let values = || panel.curves.iter().flat_map(|(_, c)| c.error.iter().map(|p| p.1)).filter(|v| positive(*v));
-        let (lo, hi) = (values().fold(f64::INFINITY, f64::min), values().fold(0.0, f64::max));
-        let (lo, hi) = if lo.is_finite() && hi > 0.0 { (lo / 2.0, hi * 2.0) } else { (1e-6, 1.0) };
-        let trials = panel.curves.iter().flat_map(|(_, c)| c.error.iter().map(|p| p.0)).max().unwrap_or(1).max(1);
+        let (trials, lo, hi) = error_axes(panel.curves.iter().map(|(_, c)| c));
         let tracked = panel.curves.first().map_or(Tracked::Joints, |(_, c)| c.tracked);
         let mut chart = ChartBuilder::on(&area)
             .caption(&panel.title, ("sans-serif", 18))
