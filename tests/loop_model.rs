@@ -1,10 +1,10 @@
-//! The plant's own loop model (a linearisation of one control period, `ilnn_core::linearise`) against the
+//! The plant's own loop model (a linearisation of one control period, `ilnn_core::analysis::linearise`) against the
 //! hand model (`A = T G Ĝ⁺` held over the period): they agree on the demo arm, which has no damping, and part
 //! on dm_control's reacher, whose joint damping is 0.5–1.1 times `M/T` at its 20 ms step.
 
 use std::path::Path;
 
-use ilnn::core::linearise::linearise_period;
+use ilnn::core::analysis::linearise::linearise_period;
 use ilnn::core::{IlnnConfig, NominalG, Plant, Reference, ReferenceSpec};
 use ilnn::mujoco::{ActuatorMode, ModelSource, MujocoPlant, MujocoPlantOptions};
 

@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use ilnn::core::testing::check_plant;
+use ilnn::core::plants::testing::check_plant;
 use ilnn::core::{ArmDynamics, Plant, PlantError, TwoLinkArm, TwoLinkParams};
 use ilnn::mujoco::{ModelSource, MujocoError, MujocoPlant, MujocoPlantOptions};
 use rand::{RngExt, SeedableRng};

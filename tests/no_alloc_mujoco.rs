@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-use ilnn::core::testing::{CountingAllocator, count_allocations};
+use ilnn::core::plants::testing::{CountingAllocator, count_allocations};
 use ilnn::core::{Ilnn, IlnnConfig, ReferenceSpec, Runner, TrialOptions};
 use ilnn::mujoco::{ModelSource, MujocoPlant, MujocoPlantOptions};
 

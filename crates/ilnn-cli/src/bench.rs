@@ -24,10 +24,11 @@ use std::time::Instant;
 
 use anyhow::{Context, bail};
 use ilnn_core::{
-    ArmDynamics, Controller, CoreError, ExperimentOptions, Ilnn, IlnnConfig, IlnnState, Pd, PdConfig, Plant, Progress,
-    Rbf, RbfConfig, Reference, ReferenceSpec, Schedule, TraceSelect, run_experiment,
+    ArmDynamics, Controller, CoreError, ExperimentOptions, Ilnn, IlnnConfig, IlnnState, Plant, Progress, Reference,
+    ReferenceSpec, Schedule, TraceSelect, run_experiment,
 };
 use ilnn_experiment::Registry;
+use ilnn_experiment::baselines::{Pd, PdConfig, Rbf, RbfConfig};
 use ilnn_mujoco::{ModelSource, MujocoPlant, MujocoPlantOptions};
 use serde::Serialize;
 

@@ -1,5 +1,5 @@
-//! Per-sample costs of the core: one control-and-learn step of the ILNN for each basis, one step of the
-//! adaptive RBF baseline, and one kernel update. `cargo bench -p ilnn-core`.
+//! Per-sample costs of the core: one control-and-learn step of the ILNN for each basis and one kernel
+//! update. `cargo bench -p ilnn-core` (the baselines' steps: `cargo bench -p ilnn-baselines`).
 
 use std::hint::black_box;
 use std::path::Path;
@@ -13,10 +13,10 @@ fn reference() -> Reference {
         .unwrap()
 }
 
-/// States of one trial of the learning controller on the analytic arm (so benchmarked steps see real data).
+/// States of one trial of the analytic arm under PD feedback (`K_p = 400`, `K_d = 40`), so benchmarked steps
+/// see real data.
 fn states(r: &Reference) -> Vec<[f64; 4]> {
     let mut arm = TwoLinkArm::new(TwoLinkParams::default()).unwrap();
-    let mut pd = Pd::new(&PdConfig::default(), r).unwrap();
     let mut x = [0.0; 4];
     r.state_at(0, &mut x);
     arm.reset(&x).unwrap();
@@ -24,7 +24,9 @@ fn states(r: &Reference) -> Vec<[f64; 4]> {
     (0..r.intervals())
         .map(|k| {
             arm.state(&mut x);
-            pd.control(k, &x, &mut u).unwrap();
+            for j in 0..2 {
+                u[j] = 400.0 * (r.q_at(k)[j] - x[j]) + 40.0 * (r.qd_at(k)[j] - x[2 + j]);
+            }
             arm.step(&u).unwrap();
             x
         })
@@ -66,8 +68,6 @@ fn benches(c: &mut Criterion) {
         let mut ilnn = Ilnn::new(cfg.validate(2, 2).unwrap(), &r).unwrap();
         step(c, name, &mut ilnn, &xs);
     }
-    let mut rbf = Rbf::new(&RbfConfig::default(), &r).unwrap();
-    step(c, "rbf_step/7_nodes_per_joint", &mut rbf, &xs);
     let kernel = Kernel::new(&KernelSpec::Pi { proportional: 0.5 }).unwrap();
     let mut memory = vec![0.0; 16];
     c.bench_function("kernel_update/16_values", |b| {

@@ -3,10 +3,23 @@
 //! The iterative learning neural network (ILNN) controller of "Iterative Learning Neural Network Control for
 //! Nonlinear System Trajectory Tracking": one small linear-in-parameters network per trajectory sample,
 //! trained across repeated trials by accumulation with positive-real kernels, a deadzone on the error, and
-//! a least-norm pseudo-inverse control law; plus segmental training, the trial runner, an analytic
-//! two-link arm, and the baselines it is compared with ([`baselines`]: adaptive RBF, PD, PD-type ILC,
-//! computed torque). No simulator: plants implement [`Plant`]. `docs/algorithm.md` maps the paper's
-//! symbols to the names here.
+//! a least-norm pseudo-inverse control law; plus segmental training, the trial runner, the linear analysis
+//! of the learning loop and an analytic two-link arm. No simulator: plants implement [`Plant`]. The
+//! baselines the ILNN is compared with are the crate `ilnn-baselines`; the [`Baseline`] trait they (and a
+//! user's own) implement is here. `docs/algorithm.md` maps the paper's symbols to the names here.
+//!
+//! ## Layers
+//!
+//! One folder a layer; a layer imports only those before it (`scripts/check_layers.py`, in CI):
+//!
+//! | module | holds |
+//! |---|---|
+//! | [`error`], [`coordinates`], [`bounded`] | errors, per-coordinate settings, bounded eigenvalue/SVD routines |
+//! | [`problem`] | the plant interface, state layout, references, perturbations |
+//! | [`plants`] | the analytic two-link arm and the plant conformance check |
+//! | [`trial`] | the controller and baseline interfaces, the runner, the segmental schedule, logs |
+//! | [`ilnn`] | the paper's method: kernels, bases, deadzone, least-norm law, gains, the controller |
+//! | [`analysis`] | the sample-rate margin, automatic gains, linearisation, the loop model's trials |
 //!
 //! ## Index and naming convention
 //!
@@ -44,72 +57,43 @@
 //! assert!(log.trials[19].max_abs_error < 1e-4, "{:e}", log.trials[19].max_abs_error);
 //! ```
 
-pub mod analytic;
-pub mod auto_gains;
-pub mod baselines;
-pub mod basis;
+pub mod analysis;
 pub mod bounded;
-pub mod controller;
 pub mod coordinates;
-pub mod deadzone;
 pub mod error;
-pub mod gains;
 pub mod ilnn;
-pub mod kernel;
-pub mod law;
-pub mod lifted;
-pub mod linearise;
-pub mod log;
-pub mod margin;
-pub mod metrics;
-pub mod motion_band;
-pub mod plant;
-pub mod plant_gains;
-pub mod reference;
-pub mod reference_spec;
-pub mod runner;
-pub mod scenario;
-pub mod schedule;
-pub mod so3;
-pub mod state_layout;
-pub mod testing;
-pub mod trial_model;
-pub mod trial_stats;
+pub mod plants;
+pub mod problem;
+pub mod trial;
 
-pub use analytic::{TwoLinkArm, TwoLinkParams};
-pub use auto_gains::{GainChoice, Safety, choose_gains, feedback_bandwidth};
-pub use baselines::{
-    Baseline, ComputedTorque, ComputedTorqueConfig, ComputedTorqueSettings, ExactModel, FeedbackScale,
-    FeedforwardState, GRADIENT_POWER_ITERATIONS, GradientIlc, GradientIlcConfig, GradientIlcSettings, InversionIlc,
-    InversionIlcConfig, InversionIlcSettings, ModelFreeIlc, ModelFreeIlcConfig, ModelFreeIlcSettings,
-    ModelFreeIlcState, NORM_OPTIMAL_RHO, NULL_SPACE_SEPARATION, NormOptimalConfig, NormOptimalIlc, NormOptimalSettings,
-    Osc, OscConfig, OscSettings, PROBE_SHRINK, PROJECTION_DAMPING, Pd, PdConfig, PdIlc, PdIlcConfig, PdIlcSettings,
-    PdIlcState, PdSettings, Rbf, RbfCentres, RbfConfig, RbfInput, RbfModification, RbfRobust, RbfSettings, RbfState,
-    TaskPd, TaskPdConfig, TaskPdSettings, TaskSettings,
+pub use analysis::auto_gains::{GainChoice, Safety, choose_gains, feedback_bandwidth};
+pub use analysis::margin::{
+    LoopGains, LoopModel, SampleRateMargin, SampledLoop, loop_margin, margin_on_grid, sample_rate_margin,
 };
-pub use basis::{Basis, BasisSpec, ConstantBasis, GaussianBasis, TaylorBasis};
-pub use controller::{Controller, Learner};
-pub use deadzone::{deadzone, deadzone_scalar};
 pub use error::{ConfigError, CoreError, KernelError, PlantError};
-pub use gains::{GAIN_KEYS, GainOverrides, Gains};
+pub use ilnn::basis::{Basis, BasisSpec, ConstantBasis, GaussianBasis, TaylorBasis};
+pub use ilnn::deadzone::{deadzone, deadzone_scalar};
+pub use ilnn::gains::{GAIN_KEYS, GainOverrides, Gains};
+pub use ilnn::kernel::{Kernel, KernelSpec};
+pub use ilnn::law::{DampedSolver, K2Mode, clamp_singular_values, pseudo_inverse, weighted_pseudo_inverse};
 pub use ilnn::{
     Formulation, Ilnn, IlnnConfig, IlnnSettings, IlnnState, NominalF, NominalG, NominalModel, NullSpaceConfig,
     SV_BAND_FACTOR,
 };
-pub use kernel::{Kernel, KernelSpec};
-pub use law::{DampedSolver, K2Mode, clamp_singular_values, pseudo_inverse, weighted_pseudo_inverse};
-pub use log::{EndReason, ErrorsBy, Trace, TrialLog, TrialNotes, TrialSummary};
-pub use margin::{
-    LoopGains, LoopModel, SampleRateMargin, SampledLoop, loop_margin, margin_on_grid, sample_rate_margin,
+pub use plants::analytic::{TwoLinkArm, TwoLinkParams};
+pub use problem::plant::{ArmDynamics, Plant, StepInfo};
+pub use problem::reference::Reference;
+pub use problem::reference_spec::{ReferenceSpec, Sinusoid};
+pub use problem::scenario::Scenario;
+pub use problem::state_layout::StateLayout;
+pub use trial::baseline::{Baseline, ExactModel, FeedbackScale};
+pub use trial::controller::{Controller, Learner};
+pub use trial::log::{EndReason, ErrorsBy, Trace, TrialLog, TrialNotes, TrialSummary};
+pub use trial::runner::{
+    ExperimentLog, ExperimentOptions, Progress, Runner, TraceSelect, TrialOptions, run_experiment,
 };
-pub use plant::{ArmDynamics, Plant, StepInfo};
-pub use reference::Reference;
-pub use reference_spec::{ReferenceSpec, Sinusoid};
-pub use runner::{ExperimentLog, ExperimentOptions, Progress, Runner, TraceSelect, TrialOptions, run_experiment};
-pub use scenario::Scenario;
-pub use schedule::{Extension, Growth, Schedule, SegmentalConfig};
-pub use state_layout::StateLayout;
-pub use trial_stats::{BELOW_THRESHOLDS, TrialStats};
+pub use trial::schedule::{Extension, Growth, Schedule, SegmentalConfig};
+pub use trial::trial_stats::{BELOW_THRESHOLDS, TrialStats};
 
 /// nalgebra, re-exported so that users never mix versions.
 pub use nalgebra;

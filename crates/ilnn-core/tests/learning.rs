@@ -202,8 +202,8 @@ impl Plant for TwoThrusters {
         x.copy_from_slice(&self.x);
     }
     fn step(&mut self, u: &[f64]) -> Result<StepInfo, PlantError> {
-        plant::check_len("input", u.len(), 2)?;
-        plant::check_finite_input(u)?;
+        problem::plant::check_len("input", u.len(), 2)?;
+        problem::plant::check_finite_input(u)?;
         let a = u[0] + 2.0 * u[1] - 3.0 * self.x[0].sin();
         self.x[0] += 1e-3 * self.x[1] + 0.5e-6 * a;
         self.x[1] += 1e-3 * a;
@@ -219,7 +219,7 @@ fn more_inputs_than_tracked_coordinates_gives_the_least_norm_input() {
     let cfg = IlnnConfig { nominal: NominalG::Matrix { rows: vec![vec![0.8, 1.5]] }, ..Default::default() };
     let mut c = Ilnn::new(cfg.validate(1, 2).unwrap(), &r).unwrap();
     let mut plant = TwoThrusters { x: [0.0; 2] };
-    testing::check_plant(&mut plant, &[0.1, 0.0], 1.0, 100).unwrap();
+    plants::testing::check_plant(&mut plant, &[0.1, 0.0], 1.0, 100).unwrap();
     let mut runner = Runner::new(2, 2);
     let mut last = f64::INFINITY;
     for trial in 0..40 {
@@ -306,34 +306,6 @@ fn problems_lists_every_bad_setting() {
     }
     assert_eq!(keys.len(), 4);
     assert!(IlnnConfig::default().problems(2, 2).is_empty());
-}
-
-#[test]
-fn baseline_learned_state_round_trips_exactly() {
-    let r = reference();
-    let mut runner = Runner::new(4, 2);
-    let opts = |trial| TrialOptions { trial, horizon: 2000, bound: None, divergence_limit: 10.0, trace: false };
-    let mut a = PdIlc::new(&PdIlcConfig { q_cutoff: Some(20.0), ..Default::default() }, &r).unwrap();
-    for t in 0..3 {
-        runner.run_trial(&mut arm(), &mut a, &r, &x0(&r), opts(t)).unwrap();
-    }
-    let saved = serde_json::to_string(&a.learned_state().unwrap()).unwrap();
-    let mut b = PdIlc::new(&PdIlcConfig { q_cutoff: Some(20.0), ..Default::default() }, &r).unwrap();
-    b.restore_state(serde_json::from_str(&saved).unwrap()).unwrap();
-    let (ta, tb) = (
-        runner.run_trial(&mut arm(), &mut a, &r, &x0(&r), opts(3)).unwrap(),
-        runner.run_trial(&mut arm(), &mut b, &r, &x0(&r), opts(3)).unwrap(),
-    );
-    assert_eq!(ta.summary, tb.summary);
-    let mut short = PdIlc::new(
-        &PdIlcConfig::default(),
-        &ReferenceSpec::Sin4 { duration: 0.5, start: vec![0.0, 0.0], amplitude: vec![0.1, 0.1] }
-            .build(1e-3, Path::new("."))
-            .unwrap(),
-    )
-    .unwrap();
-    let e = short.restore_state(serde_json::from_str(&saved).unwrap()).unwrap_err().to_string();
-    assert!(e.contains("feedforward") && e.contains("expected"), "{e}");
 }
 
 /// `Ĝ_0 = 0.2 M(q_0)⁻¹` (torques five times too strong), as rows for `nominal.kind = "matrix"`.

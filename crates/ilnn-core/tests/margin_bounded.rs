@@ -1,7 +1,7 @@
 //! Property: the sample-rate margin returns a finite answer or an error for any loop matrix and gains, never
 //! loops (every eigenvalue computation is bounded, `ilnn_core::bounded`), and never panics.
 
-use ilnn_core::margin::{LoopGains, margin_on_grid, sample_rate_margin};
+use ilnn_core::analysis::margin::{LoopGains, margin_on_grid, sample_rate_margin};
 use ilnn_core::nalgebra::DMatrix;
 use proptest::prelude::*;
 

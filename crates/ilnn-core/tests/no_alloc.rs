@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use ilnn_core::testing::{CountingAllocator, count_allocations};
+use ilnn_core::plants::testing::{CountingAllocator, count_allocations};
 use ilnn_core::*;
 
 #[global_allocator]

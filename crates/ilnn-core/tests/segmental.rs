@@ -86,7 +86,7 @@ fn whole_trajectory_ends_within_the_precision_and_peak_stays_near_the_bound() {
     let seg = SegmentalConfig { enabled: true, bound: b, precision: p, growth: Growth::ToEnd, init_from_last: true };
     let log = run(&r, seg, 40);
     check_bounded(&log, b, 1e-3).unwrap();
-    assert!(metrics::peak_error(&log.trials) <= 1.05 * b);
+    assert!(trial::metrics::peak_error(&log.trials) <= 1.05 * b);
     let last = log.trials.last().unwrap();
     assert!(last.completed && last.horizon == 2000 && last.max_abs_error < p, "{last:?}");
     // The horizon only shrinks to a stop sample or grows to the end.

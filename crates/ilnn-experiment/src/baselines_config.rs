@@ -15,25 +15,25 @@ macro_rules! builtin_baselines {
     ($callback:ident) => {
         $callback! {
             /// Adaptive RBF neural-network control.
-            RBF, rbf: ilnn_core::Rbf;
+            RBF, rbf: ilnn_baselines::Rbf;
             /// PD feedback.
-            PD, pd: ilnn_core::Pd;
+            PD, pd: ilnn_baselines::Pd;
             /// PD-type iterative learning control.
-            PD_ILC, pd_ilc: ilnn_core::PdIlc;
+            PD_ILC, pd_ilc: ilnn_baselines::PdIlc;
             /// Computed torque with the simulator's exact model.
-            CT, ct: ilnn_core::ComputedTorque;
+            CT, ct: ilnn_baselines::ComputedTorque;
             /// Operational-space control with the simulator's exact model (joints or a task frame).
-            OSC, osc: ilnn_core::Osc;
+            OSC, osc: ilnn_baselines::Osc;
             /// PD feedback through the transposed Jacobian (joints or a task frame).
-            TASK_PD, task_pd: ilnn_core::TaskPd;
+            TASK_PD, task_pd: ilnn_baselines::TaskPd;
             /// Norm-optimal ILC on the lifted trial.
-            NOILC, noilc: ilnn_core::NormOptimalIlc;
+            NOILC, noilc: ilnn_baselines::NormOptimalIlc;
             /// Gradient ILC on the lifted trial.
-            GRADIENT_ILC, gradient_ilc: ilnn_core::GradientIlc;
+            GRADIENT_ILC, gradient_ilc: ilnn_baselines::GradientIlc;
             /// Q-filtered model-inversion ILC.
-            INVERSION_ILC, inversion_ilc: ilnn_core::InversionIlc;
+            INVERSION_ILC, inversion_ilc: ilnn_baselines::InversionIlc;
             /// Model-free gradient ILC (the adjoint measured by a probe trial).
-            MODEL_FREE_ILC, model_free_ilc: ilnn_core::ModelFreeIlc;
+            MODEL_FREE_ILC, model_free_ilc: ilnn_baselines::ModelFreeIlc;
         }
     };
 }

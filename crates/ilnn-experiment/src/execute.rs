@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use ilnn_core::metrics::{measured_contraction, measured_contraction_by};
+use ilnn_core::trial::metrics::{measured_contraction, measured_contraction_by};
 use ilnn_core::{
     Controller, ExperimentLog, ExperimentOptions, GainChoice, Progress, Schedule, Trace, TrialLog, TrialStats,
     run_experiment,

@@ -13,7 +13,7 @@ pub enum PlantBackend {
     /// MuJoCo, on the MJCF or URDF file `model` (the default).
     #[default]
     Mujoco,
-    /// The analytic two-link arm of `ilnn_core::analytic` (joints `shoulder`, `elbow`), with the parameters
+    /// The analytic two-link arm of `ilnn_core::plants::analytic` (joints `shoulder`, `elbow`), with the parameters
     /// of `[plant.analytic]`; no model file, no MuJoCo.
     Analytic,
     /// A plant given in code ([`crate::Experiment::with_plant`]): no model file.

@@ -12,7 +12,7 @@ use crate::error::{Result, input};
 /// What an experiment gives.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Given {
-    /// The ILNN gains given (`Some`, as written); the others are chosen (`ilnn_core::auto_gains`).
+    /// The ILNN gains given (`Some`, as written); the others are chosen (`ilnn_core::analysis::auto_gains`).
     pub gains: GainOverrides,
     /// Whether `controller.nominal` is given (otherwise the model's input matrix along the path).
     pub nominal: bool,

@@ -181,7 +181,7 @@ fn hand_model_gains(
 /// baselines' posture terms use the same separation): `ω_ns = ω / NULL_SPACE_SEPARATION`, a decade, so it
 /// settles the redundant joints on a slower time scale than the task's feedback, which it would otherwise
 /// fight through the inexact projection, and stays far inside the sample-rate bound `ωT`.
-pub use ilnn_core::NULL_SPACE_SEPARATION;
+pub use ilnn_baselines::NULL_SPACE_SEPARATION;
 
 /// The null-space posture term for a task with more joints `m` than tracked coordinates `n`, when the file
 /// gives none (`controller.null_space`): at the rest posture `q_0` (the initial one),

@@ -151,8 +151,11 @@ pub mod plumbing {
     pub use crate::trace_csv::trace_csv;
 }
 
+/// ilnn-baselines, re-exported: every built-in baseline, its config and its learned state.
+pub use ilnn_baselines as baselines;
+pub use ilnn_baselines::{PdIlcState, RbfState};
 /// ilnn-core, re-exported: one dependency gives the whole API.
 pub use ilnn_core as core;
-pub use ilnn_core::{GainOverrides, Gains, IlnnConfig, IlnnState, PdIlcState, RbfState, ReferenceSpec};
+pub use ilnn_core::{GainOverrides, Gains, IlnnConfig, IlnnState, ReferenceSpec};
 /// ilnn-mujoco, re-exported.
 pub use ilnn_mujoco as mujoco;

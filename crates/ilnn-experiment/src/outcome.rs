@@ -61,7 +61,7 @@ impl Outcome {
 
     /// The first whole-trajectory trial whose error is below `threshold` rad ([`Outcome::trials`]).
     pub fn first_trial_below(&self, threshold: f64) -> Result<Option<usize>> {
-        Ok(ilnn_core::metrics::first_trial_below(&self.trials()?, self.ex.summary.run.samples, threshold))
+        Ok(ilnn_core::trial::metrics::first_trial_below(&self.trials()?, self.ex.summary.run.samples, threshold))
     }
 
     /// Whether the experiment diverged (see [`Outcome::log`]'s `failure` for the trial and sample).
@@ -84,8 +84,8 @@ impl Outcome {
         self.ex.state.as_ref()
     }
 
-    /// The learned state, typed: [`ilnn_core::IlnnState`] for the ILNN, [`ilnn_core::RbfState`],
-    /// [`ilnn_core::PdIlcState`].
+    /// The learned state, typed: [`ilnn_core::IlnnState`] for the ILNN, [`ilnn_baselines::RbfState`],
+    /// [`ilnn_baselines::PdIlcState`].
     pub fn learned_state<S: DeserializeOwned>(&self) -> Result<S> {
         let v = self.ex.state.clone().ok_or_else(|| input!("`{}` learns nothing", self.ex.summary.run.controller))?;
         serde_json::from_value(v).map_err(|e| input!("the learned state is not of that type: {e}"))

@@ -1,10 +1,10 @@
 //! The ILNN's loop on the plant's own model: its one-period linearisation at postures along the reference
-//! ([`ilnn_core::linearise`]), the gains chosen again on it where the hand model's are too slow
-//! ([`ilnn_core::plant_gains`]), and the figures a run reports from it (margins, predicted contraction, the
+//! ([`ilnn_core::analysis::linearise`]), the gains chosen again on it where the hand model's are too slow
+//! ([`ilnn_core::analysis::plant_gains`]), and the figures a run reports from it (margins, predicted contraction, the
 //! loop model for the modelled trials). docs/algorithm.md, "The plant's own loop model".
 
-use ilnn_core::linearise::linearise_period;
-use ilnn_core::plant_gains::{band_contraction, choose_gains_on_plant};
+use ilnn_core::analysis::linearise::linearise_period;
+use ilnn_core::analysis::plant_gains::{band_contraction, choose_gains_on_plant};
 use ilnn_core::{IlnnSettings, Safety};
 
 use crate::error::Result;
@@ -34,7 +34,8 @@ pub(crate) fn loop_figures(
             let margins = if plant_margins.len() == plant_loops.len() {
                 plant_margins
             } else {
-                let margin = |lp| ilnn_core::loop_margin(lp, g, ilnn_core::margin::GRID).map_err(|e| in_file(le, e));
+                let margin =
+                    |lp| ilnn_core::loop_margin(lp, g, ilnn_core::analysis::margin::GRID).map_err(|e| in_file(le, e));
                 plant_loops.iter().map(margin).collect::<Result<Vec<_>>>()?
             };
             if margins.len() > 1 {
@@ -63,7 +64,7 @@ pub(crate) fn loop_figures(
 }
 
 /// The slowest contraction over the motion's band among `loops` with `gains`
-/// ([`ilnn_core::plant_gains::band_contraction`]); `None` when one is not finite.
+/// ([`ilnn_core::analysis::plant_gains::band_contraction`]); `None` when one is not finite.
 fn slowest_band(
     loops: &[ilnn_core::SampledLoop],
     gains: &ilnn_core::LoopGains,
@@ -80,7 +81,7 @@ pub const LINEARISE_STEPS: usize = 200_000;
 pub const LOOP_POSTURES: usize = 4;
 
 /// The plant's own loops for joint-space tracking: its sampled model `(F, B)` of one control period
-/// ([`ilnn_core::linearise::linearise_period`], with zero input) at [`LOOP_POSTURES`] postures along the
+/// ([`ilnn_core::analysis::linearise::linearise_period`], with zero input) at [`LOOP_POSTURES`] postures along the
 /// reference (the first the initial state's, where the nominal is taken), each moving at the reference's peak
 /// velocity, closed through the nominal the networks there start from (`along` = `nominal.along_path`'s
 /// `(diagonal, scale)`: the model at that posture; else the one nominal). Empty in task space or where the
@@ -143,7 +144,7 @@ pub const HAND_MODEL_AGREES: f64 = 1.25;
 
 /// Where gains were chosen on the hand model and the plant's own loops `loops` (at [`plant_loops`]'
 /// postures) find them more than [`HAND_MODEL_AGREES`] times slower at the slowest posture, choose them again
-/// on the plant's model at every posture ([`ilnn_core::plant_gains::choose_gains_on_plant`]) and keep that
+/// on the plant's model at every posture ([`ilnn_core::analysis::plant_gains::choose_gains_on_plant`]) and keep that
 /// choice where it contracts faster over the motion's band at the slowest posture (replacing `chosen`). Where
 /// the two models agree the hand model's choice stands (its fast path). The settings to run with, and their
 /// margins at every posture when they were computed here (the gains kept; empty otherwise).
@@ -161,7 +162,7 @@ pub(crate) fn gains_on_the_plant(
     let Some(hand_gains) = settings.loop_gains(reference).map_err(err)? else { return Ok((settings, Vec::new())) };
     let mut on_plant = Vec::with_capacity(loops.len());
     for lp in loops {
-        on_plant.push(ilnn_core::loop_margin(lp, &hand_gains, ilnn_core::margin::GRID).map_err(err)?);
+        on_plant.push(ilnn_core::loop_margin(lp, &hand_gains, ilnn_core::analysis::margin::GRID).map_err(err)?);
     }
     let slowest = on_plant.iter().map(|m| m.contraction).fold(0.0, f64::max);
     let kept = |settings| Ok((settings, on_plant.clone()));

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use ilnn_core::metrics::ContractionPairs;
+use ilnn_core::trial::metrics::ContractionPairs;
 use ilnn_core::{TraceSelect, TrialLog, TrialStats};
 
 use crate::checkpoint::{Checkpoint, CheckpointSink, write_checkpoint};

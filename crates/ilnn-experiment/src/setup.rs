@@ -36,7 +36,7 @@ pub struct SetupReport {
     /// ([`crate::plumbing::LOOP_POSTURES`]; `None` on the hand model's loop).
     pub margin_along_path: Option<SampleRateMargin>,
     /// The ILNN's predicted per-trial contraction of a run's error: that of its loop over the motion's own
-    /// frequencies ([`ilnn_core::plant_gains::band_contraction`]) at the slowest of those postures (with
+    /// frequencies ([`ilnn_core::analysis::plant_gains::band_contraction`]) at the slowest of those postures (with
     /// `margin`).
     pub predicted_contraction: Option<f64>,
     /// The ILNN's linear loop model as run, kept to model the trials after trial 0 (joint space; with
@@ -78,7 +78,7 @@ pub struct Built {
 #[derive(Debug, Clone)]
 pub struct RunLoopModel {
     /// The plant's own loops at evenly spaced postures along the reference, the first at the start
-    /// ([`ilnn_core::lifted::posture_of`]), or the hand model's one loop where it could not be linearised.
+    /// ([`ilnn_core::analysis::lifted::posture_of`]), or the hand model's one loop where it could not be linearised.
     pub loops: Vec<ilnn_core::SampledLoop>,
     /// The loop gains of the settings as run.
     pub gains: ilnn_core::LoopGains,
@@ -88,17 +88,18 @@ pub struct RunLoopModel {
 
 impl RunLoopModel {
     /// The modelled per-trial contraction of a run of `trials` trials from its trial 0 (`first`, a whole
-    /// trial of the tracked joints; [`ilnn_core::lifted`]), with its number of pairs.
+    /// trial of the tracked joints; [`ilnn_core::analysis::lifted`]), with its number of pairs.
     pub fn modelled_contraction(&self, first: &ilnn_core::Trace, trials: usize) -> Option<(f64, usize)> {
-        let e = ilnn_core::lifted::TrialError::from_states(
+        let e = ilnn_core::analysis::lifted::TrialError::from_states(
             first.tracked,
             &first.q_des,
             &first.qd_des,
             &first.q,
             &first.qd,
         )?;
-        let errors = ilnn_core::lifted::modelled_errors(&self.loops, &self.gains, &self.deadzone, &e, trials)?;
-        ilnn_core::lifted::modelled_contraction(&errors)
+        let errors =
+            ilnn_core::analysis::lifted::modelled_errors(&self.loops, &self.gains, &self.deadzone, &e, trials)?;
+        ilnn_core::analysis::lifted::modelled_contraction(&errors)
     }
 }
 
@@ -156,7 +157,7 @@ pub fn setup_with(
 }
 
 /// With all three orientation coordinates tracked (`rx`, `ry`, `rz`) and a minimum-jerk reference, its
-/// rotation columns follow the geodesics between the waypoints' orientations ([`ilnn_core::so3`]) instead
+/// rotation columns follow the geodesics between the waypoints' orientations ([`ilnn_core::problem::so3`]) instead
 /// of straight lines between their rotation vectors: each segment turns about one axis, at the same
 /// minimum-jerk profile. (Other reference kinds give the rotation vectors as they are.)
 fn orientation_geodesics(le: &LoadedExperiment, task: &crate::file::TaskConfig, reference: &mut Reference) {
@@ -164,7 +165,7 @@ fn orientation_geodesics(le: &LoadedExperiment, task: &crate::file::TaskConfig, 
     if let (Some(x), Some(y), Some(z)) = (col("rx"), col("ry"), col("rz"))
         && let ilnn_core::ReferenceSpec::MinimumJerk { waypoints, durations } = &le.exp.reference
     {
-        ilnn_core::so3::minimum_jerk_on_so3(reference, waypoints, durations, [x, y, z]);
+        ilnn_core::problem::so3::minimum_jerk_on_so3(reference, waypoints, durations, [x, y, z]);
     }
 }
 

@@ -104,17 +104,17 @@ pub struct Summary {
     #[serde(default)]
     pub margin_along_path: Option<SampleRateMargin>,
     /// The predicted per-trial contraction of the error: the loop's contraction over the motion's own
-    /// frequencies, `0 < θ ≤ H · 2π/N` ([`ilnn_core::plant_gains::band_contraction`]), at the slowest of those
+    /// frequencies, `0 < θ ≤ H · 2π/N` ([`ilnn_core::analysis::plant_gains::band_contraction`]), at the slowest of those
     /// postures, or null.
     pub predicted_contraction: Option<f64>,
     /// The measured per-trial contraction beside it: the median ratio of successive whole trials' errors
-    /// while above 10 times the run's lowest error (`ilnn_core::metrics::measured_contraction`), or null.
+    /// while above 10 times the run's lowest error (`ilnn_core::trial::metrics::measured_contraction`), or null.
     pub measured_contraction: Option<f64>,
     /// How many pairs of trials [`Summary::measured_contraction`] is the median of.
     pub measured_contraction_pairs: usize,
     /// The modelled per-trial contraction beside it: the loop model's own trials run over the trial's `N`
     /// samples from trial 0's measured error, with the deadzone, and their median ratio taken as the
-    /// measured one is ([`ilnn_core::lifted`]), or null (task space, no whole trial 0, or no loop model).
+    /// measured one is ([`ilnn_core::analysis::lifted`]), or null (task space, no whole trial 0, or no loop model).
     pub modelled_contraction: Option<f64>,
     /// The measured contraction of each tracked coordinate alone (in the order of `coordinates`; null where
     /// no pair of its trials is above ten times its settled error).
@@ -209,8 +209,8 @@ pub const NOT_LEARNING_TRIALS: usize = 4;
 /// error, for a run to count as not learning.
 pub const NOT_LEARNING_ABOVE_FLOOR: f64 = 10.0;
 
-/// The measured per-trial contraction of a run ([`ilnn_core::metrics::measured_contraction`]) with its number
-/// of pairs, and that of each tracked coordinate ([`ilnn_core::metrics::measured_contraction_by`]).
+/// The measured per-trial contraction of a run ([`ilnn_core::trial::metrics::measured_contraction`]) with its number
+/// of pairs, and that of each tracked coordinate ([`ilnn_core::trial::metrics::measured_contraction_by`]).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct MeasuredContraction {
     /// Of the max error over every coordinate.

@@ -2,8 +2,8 @@
 //! "analytic"`), and a plant of the user's own given to `Experiment::with_plant` (a pendulum written in this
 //! file). None of it needs MuJoCo: CI runs this file with `--no-default-features`.
 
-use ilnn_core::plant::{check_finite_input, check_finite_state, check_len};
-use ilnn_core::testing::check_plant;
+use ilnn_core::plants::testing::check_plant;
+use ilnn_core::problem::plant::{check_finite_input, check_finite_state, check_len};
 use ilnn_core::{ArmDynamics, Plant, PlantError, StepInfo, TwoLinkArm, TwoLinkParams};
 use ilnn_experiment::{ControllerKind, Experiment, ExperimentPlant, PlantQueryError, Silent, inverse_mass};
 

@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use ilnn_core::testing::{CountingAllocator, count_allocations, uncounted};
+use ilnn_core::plants::testing::{CountingAllocator, count_allocations, uncounted};
 use ilnn_core::{
     ArmDynamics, Controller, CoreError, Reference, ReferenceSpec, Runner, TrialNotes, TrialOptions, TwoLinkArm,
     TwoLinkParams,

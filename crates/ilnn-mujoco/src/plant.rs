@@ -9,7 +9,7 @@
 
 use std::sync::Arc;
 
-use ilnn_core::plant::{check_finite_input, check_len};
+use ilnn_core::problem::plant::{check_finite_input, check_len};
 use ilnn_core::{ArmDynamics, Plant, PlantError, StateLayout, StepInfo};
 use mujoco_rs::prelude::*;
 
@@ -298,7 +298,7 @@ impl Plant for MujocoPlant {
     /// [`MujocoPlant::state_at_posture`] for a consistent `x0`).
     fn reset(&mut self, x0: &[f64]) -> Result<(), PlantError> {
         check_len("initial state", x0.len(), self.state_dim())?;
-        ilnn_core::plant::check_finite_state(x0)?;
+        ilnn_core::problem::plant::check_finite_state(x0)?;
         let layout = self.state_layout();
         let (q, qd) = (layout.joint_positions(x0), layout.joint_rates(x0));
         self.data.reset();
@@ -372,7 +372,7 @@ impl Plant for MujocoPlant {
     fn begin_trial(&mut self, trial: usize) -> Result<(), PlantError> {
         for (d, ph) in self.disturbance.iter().zip(self.phases.iter_mut()) {
             if d.random_phase {
-                *ph = ilnn_core::scenario::trial_phase(d.seed, trial);
+                *ph = ilnn_core::problem::scenario::trial_phase(d.seed, trial);
             }
         }
         if let Some((body, mass, from)) = self.payload
@@ -442,7 +442,7 @@ impl ArmDynamics for MujocoPlant {
     fn tracked_jacobian(&mut self, q: &[f64], qd: &[f64], jac: &mut [f64], drift: &mut [f64]) {
         let m = self.joints.len();
         let Some(t) = self.task.take() else {
-            ilnn_core::plant::joint_jacobian(m, jac, drift);
+            ilnn_core::problem::plant::joint_jacobian(m, jac, drift);
             return;
         };
         self.site_rows(&t, q, Some(qd), jac);

@@ -6,12 +6,12 @@
 //! ```
 //!
 //! (`R` the site's orientation, `R_0` its orientation at the origin posture, `ω` its angular velocity and
-//! `J_ω` its rotational Jacobian, both in world axes; [`ilnn_core::so3`]).
+//! `J_ω` its rotational Jacobian, both in world axes; [`ilnn_core::problem::so3`]).
 
 use std::sync::Arc;
 
 use ilnn_core::nalgebra::{Matrix3, Vector3};
-use ilnn_core::so3;
+use ilnn_core::problem::so3;
 use mujoco_rs::prelude::*;
 
 use crate::error::MujocoError;

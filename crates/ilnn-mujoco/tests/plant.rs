@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 
 use ilnn_core::nalgebra::DMatrix;
-use ilnn_core::testing::check_plant;
+use ilnn_core::plants::testing::check_plant;
 use ilnn_core::{ArmDynamics, Plant, StateLayout};
 use ilnn_mujoco::{ModelSource, MujocoPlant, MujocoPlantOptions, TaskSpace};
 
@@ -301,13 +301,13 @@ fn a_fixed_gain_actuator_gets_the_torque_asked_for_through_its_gear_and_gain() {
     assert!((a[0] - b[0]).abs() < 1e-12 && (a[1] - b[1]).abs() < 1e-12, "{a:?} against {b:?}");
 }
 
-/// The loop model's linearisation of one control period (`ilnn_core::linearise::linearise_period`: central
+/// The loop model's linearisation of one control period (`ilnn_core::analysis::linearise::linearise_period`: central
 /// differences through `Plant::reset` and `Plant::step` alone) is MuJoCo's own `mjd_transitionFD` where a
 /// control period is one time step: a two-joint arm under gravity with joint damping (which MuJoCo's Euler
 /// integrates implicitly), armature and motors of gear 2, moving, linearised about a posture away from zero.
 #[test]
 fn the_loop_linearisation_is_mujocos_own_transition_derivative() {
-    use ilnn_core::linearise::linearise_period;
+    use ilnn_core::analysis::linearise::linearise_period;
     use mujoco_rs::mujoco_c::{mj_forward, mjd_transitionFD};
     use mujoco_rs::prelude::MjModel;
     let xml = r#"<mujoco><option timestep="0.002" gravity="0 0 -9.81"><flag contact="disable"/></option>

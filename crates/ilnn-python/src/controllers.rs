@@ -1,11 +1,9 @@
 //! The controllers, stepped by the user's own loop: `ctl.begin_trial(i)`, `u = ctl.control(k, x)` for every
 //! sample, `ctl.end_trial(k_end, x_end)`; `ctl.state()` gives the learned state as plain data.
 
-use ilnn_core::ComputedTorque as CoreCt;
-use ilnn_core::{
-    Baseline, ComputedTorqueConfig, Controller, Ilnn as CoreIlnn, IlnnConfig, IlnnState, Learner, Pd as CorePd,
-    PdConfig, PdIlc as CorePdIlc, PdIlcConfig, Rbf, RbfConfig, Reference,
-};
+use ilnn_baselines::ComputedTorque as CoreCt;
+use ilnn_baselines::{ComputedTorqueConfig, Pd as CorePd, PdConfig, PdIlc as CorePdIlc, PdIlcConfig, Rbf, RbfConfig};
+use ilnn_core::{Baseline, Controller, Ilnn as CoreIlnn, IlnnConfig, IlnnState, Learner, Reference};
 use ilnn_mujoco::{ModelSource, MujocoPlant, MujocoPlantOptions};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::{PyFloatingPointError, PyRuntimeError, PyValueError};

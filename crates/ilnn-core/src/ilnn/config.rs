@@ -2,10 +2,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::basis::BasisSpec;
 use crate::error::CoreError;
-use crate::kernel::KernelSpec;
-use crate::law::K2Mode;
+use crate::ilnn::basis::BasisSpec;
+use crate::ilnn::kernel::KernelSpec;
+use crate::ilnn::law::K2Mode;
 
 /// How the arm's state is mapped to the coordinates the networks learn (`controller.formulation`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

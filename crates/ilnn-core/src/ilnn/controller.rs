@@ -1,13 +1,13 @@
 //! The ILNN controller: construction, the nominal `Ĝ_0`, and the per-sample law (5) as a [`Controller`].
 
-use crate::basis::Basis;
-use crate::controller::{Controller, Learner};
-use crate::deadzone::deadzone;
 use crate::error::{ConfigError, CoreError};
-use crate::law::DampedSolver;
-use crate::log::TrialNotes;
-use crate::reference::Reference;
-use crate::schedule::Extension;
+use crate::ilnn::basis::Basis;
+use crate::ilnn::deadzone::deadzone;
+use crate::ilnn::law::DampedSolver;
+use crate::problem::reference::Reference;
+use crate::trial::controller::{Controller, Learner};
+use crate::trial::log::TrialNotes;
+use crate::trial::schedule::Extension;
 
 use super::config::NominalModel;
 use super::settings::IlnnSettings;
@@ -314,7 +314,7 @@ impl Ilnn {
         } else {
             self.eval_g(k);
             let scale = &self.s.input_scale;
-            crate::law::damped_weighted(&mut self.damped, &self.gmat, scale, &mut self.g_scratch, &self.v, u);
+            crate::ilnn::law::damped_weighted(&mut self.damped, &self.gmat, scale, &mut self.g_scratch, &self.v, u);
         }
     }
 
@@ -462,7 +462,7 @@ impl Learner for Ilnn {
         // the networks not visited before the checkpoint.
         check_shape(&self.s, &self.reference, self.basis.len(), &st)?;
         // The shape matches, so `from_parts` cannot fail and the basis is moved, not lost.
-        let basis = std::mem::replace(&mut self.basis, Box::new(crate::basis::ConstantBasis));
+        let basis = std::mem::replace(&mut self.basis, Box::new(crate::ilnn::basis::ConstantBasis));
         let (nominal_model, drift_model) = (self.nominal_model.take(), self.drift_model.take());
         let mut restored = Ilnn::from_parts(self.s.clone(), &self.reference, st, basis)?;
         restored.nominal_model = nominal_model;

@@ -3,7 +3,7 @@
 use nalgebra::DMatrix;
 
 use crate::error::CoreError;
-use crate::law::{clamp_singular_values, weighted_pseudo_inverse};
+use crate::ilnn::law::{clamp_singular_values, weighted_pseudo_inverse};
 
 use super::controller::Ilnn;
 use super::state::g_direction;
@@ -124,7 +124,14 @@ impl Ilnn {
             }
             None => {
                 let (gmat, w, du) = (&self.gmat, &self.w, &mut self.du);
-                crate::law::damped_weighted(&mut self.damped, gmat, &self.s.input_scale, &mut self.g_scratch, w, du);
+                crate::ilnn::law::damped_weighted(
+                    &mut self.damped,
+                    gmat,
+                    &self.s.input_scale,
+                    &mut self.g_scratch,
+                    w,
+                    du,
+                );
             }
         }
         for j in 0..m {

@@ -27,10 +27,19 @@
 //! trial. `K_fb e` is `K1 ⊙ e` (literal) or `Kp ⊙ e_q + Kd ⊙ e_v` (composite).
 //!
 //! `settings` turns the config into checked [`IlnnSettings`]; `plant_checks` holds what those settings imply
-//! for a plant and a reference before anything runs (margin inputs, error floor, projection band).
+//! for a plant and a reference before anything runs (error floor, projection band, the basis' reach); their
+//! sample-rate margin is analysis ([`crate::analysis::ilnn_margin`]).
+//!
+//! The method's building blocks, one file each: the positive-real [`kernel`]s, the [`basis`] functions of the
+//! local networks, the [`deadzone`] of (3), the least-norm [`law`] of (5) and the five [`gains`].
 
+pub mod basis;
 mod config;
 mod controller;
+pub mod deadzone;
+pub mod gains;
+pub mod kernel;
+pub mod law;
 mod learning;
 mod plant_checks;
 mod settings;

@@ -2,7 +2,7 @@
 
 use crate::coordinates::{Sign, per_coordinate};
 use crate::error::{ConfigError, CoreError};
-use crate::kernel::{Kernel, KernelSpec};
+use crate::ilnn::kernel::{Kernel, KernelSpec};
 
 use super::config::{Formulation, IlnnConfig, NominalG};
 

@@ -2,9 +2,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::basis::Basis;
 use crate::error::CoreError;
-use crate::reference::Reference;
+use crate::ilnn::basis::Basis;
+use crate::problem::reference::Reference;
 
 use super::settings::IlnnSettings;
 
