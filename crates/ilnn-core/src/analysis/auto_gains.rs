@@ -255,7 +255,7 @@ fn worst(
 /// [`crate::Plant::velocity_weight`] (1/2 for exact integration).
 ///
 /// ```
-/// use ilnn_core::auto_gains::{GainOverrides, Safety, choose_gains};
+/// use ilnn_core::analysis::auto_gains::{GainOverrides, Safety, choose_gains};
 /// use ilnn_core::{IlnnConfig, Reference, ReferenceSpec};
 /// use ilnn_core::nalgebra::DMatrix;
 /// let settings = IlnnConfig::default().validate(1, 1).unwrap();
@@ -391,7 +391,7 @@ pub fn choose_gains(
 /// ratio from `omega_max`, at most [`OMEGA_STEPS`] times; the smallest grid value if none is stable.
 ///
 /// ```
-/// use ilnn_core::auto_gains::feedback_bandwidth;
+/// use ilnn_core::analysis::auto_gains::feedback_bandwidth;
 /// use ilnn_core::nalgebra::DMatrix;
 /// let t = 0.01;
 /// // An exact model (computed torque: A = T): the requested bandwidth is kept when it is stable...

@@ -68,7 +68,7 @@ impl TrialError {
 /// `p · intervals / (postures − 1)`: the nearest one (the only one when `postures = 1`).
 ///
 /// ```
-/// use ilnn_core::lifted::posture_of;
+/// use ilnn_core::analysis::lifted::posture_of;
 /// assert_eq!(posture_of(0, 100, 4), 0);
 /// assert_eq!(posture_of(16, 100, 4), 0);
 /// assert_eq!(posture_of(17, 100, 4), 1);
@@ -90,7 +90,7 @@ pub fn posture_of(k: usize, intervals: usize, postures: usize) -> usize {
 /// [`MODEL_BUDGET`]; at most [`MAX_MODELLED_TRIALS`] trials.
 ///
 /// ```
-/// use ilnn_core::lifted::{TrialError, modelled_errors};
+/// use ilnn_core::analysis::lifted::{TrialError, modelled_errors};
 /// use ilnn_core::{LoopGains, SampledLoop};
 /// use nalgebra::DMatrix;
 /// // One joint, the hand model at T = 1 ms with A = T: no feedback, learning L = 100 with lead 1.

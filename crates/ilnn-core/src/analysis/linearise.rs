@@ -20,7 +20,8 @@ pub const DELTA: f64 = 1e-6;
 /// The plant is left reset to `x`. Errors: the plant's (a state it refuses, a step that fails).
 ///
 /// ```
-/// use ilnn_core::{Plant, TwoLinkArm, TwoLinkParams, linearise::linearise_period};
+/// use ilnn_core::analysis::linearise::linearise_period;
+/// use ilnn_core::{Plant, TwoLinkArm, TwoLinkParams};
 /// let mut arm = TwoLinkArm::new(TwoLinkParams::default()).unwrap();
 /// let (f, b) = linearise_period(&mut arm, &[0.3, -0.2, 0.0, 0.0], &[0.0, 0.0]).unwrap();
 /// // Positions integrate velocities over the period T.

@@ -129,7 +129,7 @@ pub const GRID: usize = 2048;
 /// in `a`, `period` or the gains.
 ///
 /// ```
-/// use ilnn_core::margin::{LoopGains, sample_rate_margin};
+/// use ilnn_core::analysis::margin::{LoopGains, sample_rate_margin};
 /// use ilnn_core::nalgebra::DMatrix;
 /// // One joint at 1 ms with an exact nominal (A = T): the default gains of the demo contract well.
 /// let g = LoopGains { lambda: vec![20.0], kp: vec![400.0], kd: vec![40.0], current: vec![300.0],

@@ -13,7 +13,7 @@ use crate::ilnn::{Formulation, IlnnConfig};
 /// The ILNN's five gains (`T` = `Vec<f64>`, one value per tracked coordinate, unless said otherwise).
 ///
 /// ```
-/// use ilnn_core::gains::{GAIN_KEYS, GainOverrides, Gains};
+/// use ilnn_core::ilnn::gains::{GAIN_KEYS, GainOverrides, Gains};
 /// use ilnn_core::IlnnConfig;
 /// // The config's defaults, the composite formulation's Λ = 20, K_p = 400, K_d = 40 and Γ = Γ_f = 150.
 /// let g = Gains::of_config(&IlnnConfig::default()).unwrap();

@@ -130,7 +130,7 @@ pub fn clamp_singular_values(g: &mut DMatrix<f64>, lo: f64, hi: f64, zero_rows: 
 /// least `Σ u_j² / s_j²` (`controller.input_weight`, `w = s²`), with [`pseudo_inverse`]'s threshold.
 ///
 /// ```
-/// use ilnn_core::law::weighted_pseudo_inverse;
+/// use ilnn_core::ilnn::law::weighted_pseudo_inverse;
 /// use ilnn_core::nalgebra::DMatrix;
 /// let g = DMatrix::from_row_slice(1, 2, &[1.0, 1.0]); // one coordinate, two equal inputs
 /// let even = weighted_pseudo_inverse(&g, &[], 1e-12);
