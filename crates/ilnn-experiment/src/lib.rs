@@ -28,80 +28,48 @@
 #[doc = include_str!("../../../README.md")]
 pub struct ReadmeDoctests;
 
-mod baseline_entry;
-mod baseline_setup;
-mod baselines_config;
-mod builtin;
-mod checkpoint;
-mod comparison;
+mod api;
+mod batch;
+mod config;
 mod controllers;
-mod curve;
 mod error;
-mod execute;
-mod experiment;
-mod experiment_plant;
-mod file;
-mod folder_lock;
-mod given;
-mod ilnn_entry;
-mod ilnn_setup;
-mod input_detail;
-mod journal;
 mod kind;
-mod loaded;
-#[cfg(feature = "mujoco")]
-mod model_cache;
-mod model_nominal;
-mod observer;
-mod out_dir;
-mod outcome;
-mod output;
 mod paths;
-mod plain_terms;
-mod plant_loop;
-mod plot;
-mod registry;
-pub mod run_folder;
-mod runnable;
-mod saving;
+mod plant;
+mod record;
+mod run;
 mod setup;
-mod spec_folder;
-mod suite;
-mod summary;
-mod sweep;
-mod table_edits;
-pub mod task_path;
-mod toml_keys;
-mod trace_csv;
-mod tracked;
-mod validate;
 
 // The experiment API: what a user's test, tool or controller crate needs. The building blocks the `ilnn`
 // command and the Python package assemble it from are in [`plumbing`]; the common few in [`prelude`].
-pub use baseline_entry::BaselineEntry;
-pub use baselines_config::BaselinesConfig;
-pub use comparison::Comparison;
-pub use curve::{Curve, read_curve};
+pub use api::comparison::Comparison;
+pub use api::experiment::{Experiment, resume, resume_with};
+pub use api::validate::{validate, validate_with};
+pub use batch::suite::{CellRecord, SUITE_COLUMNS, Suite, SuiteArm, SuiteCell, SuiteFile, SuiteSpec};
+pub use batch::sweep::{Grid, PointRecord, PointStatus, Sweep, SweepSpec};
+pub use config::baselines_config::BaselinesConfig;
+pub use config::file::{ExperimentConfig, InitialState, OutputConfig, PlantBackend, PlantConfig, TaskConfig};
+pub use config::given::Given;
+pub use config::loaded::LoadedExperiment;
+pub use controllers::baseline_entry::BaselineEntry;
+pub use controllers::built::Built;
+pub use controllers::registry::{BuildContext, ControllerEntry, Registry};
+pub use controllers::runnable::{Runnable, Timed};
 pub use error::{ExperimentError, InputError, InputKind, Result};
-pub use experiment::{Experiment, resume, resume_with};
-pub use experiment_plant::{ExperimentPlant, PlantFactory, PlantQueryError, PlantSource, inverse_mass};
-pub use file::{ExperimentConfig, InitialState, OutputConfig, PlantBackend, PlantConfig, TaskConfig};
-pub use given::Given;
 pub use kind::ControllerKind;
-pub use loaded::LoadedExperiment;
-pub use observer::{Observer, Silent, Started};
-pub use outcome::Outcome;
-pub use registry::{BuildContext, ControllerEntry, Registry};
-pub use runnable::{Runnable, Timed};
-pub use setup::{Built, Setup, SetupReport};
-pub use suite::{CellRecord, SUITE_COLUMNS, Suite, SuiteArm, SuiteCell, SuiteFile, SuiteSpec};
-pub use summary::{
+pub use plant::experiment_plant::{ExperimentPlant, PlantFactory, PlantQueryError, PlantSource, inverse_mass};
+pub use plant::task_path;
+pub use record::curve::{Curve, read_curve};
+pub use record::run_folder;
+pub use record::summary::{
     CONTRACTION_MIN_PAIRS, CONTRACTION_TOLERANCE, FailureInfo, MeasuredContraction, NOT_LEARNING_ABOVE_FLOOR,
     NOT_LEARNING_TRIALS, RunInfo, SegmentalInfo, Summary, Timing,
 };
-pub use sweep::{Grid, PointRecord, PointStatus, Sweep, SweepSpec};
-pub use tracked::Tracked;
-pub use validate::{validate, validate_with};
+pub use record::tracked::Tracked;
+pub use run::observer::{Observer, Silent, Started};
+pub use run::outcome::Outcome;
+pub use setup::experiment_setup::Setup;
+pub use setup::report::SetupReport;
 
 /// The few names most uses need: `use ilnn_experiment::prelude::*;`.
 ///
@@ -123,32 +91,32 @@ pub mod prelude {
 /// the run loop, checkpoints, the trial journal, output writers and plots. Stable enough to build tools on,
 /// but most uses need only the crate root.
 pub mod plumbing {
-    pub use crate::baseline_setup::{derive_baselines, ilnn_gain_choice};
-    pub use crate::checkpoint::{
+    pub use crate::batch::sweep::{shard_points, sorted, split_values};
+    pub use crate::config::input_detail::InputDetail;
+    pub use crate::config::plain_terms::plain_terms;
+    pub use crate::config::table_edits::apply_override;
+    pub use crate::controllers::baseline_setup::{derive_baselines, ilnn_gain_choice};
+    pub use crate::controllers::build::build;
+    #[cfg(feature = "mujoco")]
+    pub use crate::plant::model_cache::ModelCache;
+    pub use crate::record::checkpoint::{
         Checkpoint, CheckpointSink, check_against, checkpoint_bytes, file_sha256, parse_checkpoint, read_checkpoint,
         relative_base, write_checkpoint,
     };
-    pub use crate::controllers::build;
-    pub use crate::curve::{CURVE_POINTS, CurveBuilder};
-    pub use crate::execute::{Executed, Execution, execute};
-    pub use crate::folder_lock::FolderLock;
-    pub use crate::ilnn_setup::{
+    pub use crate::record::curve::{CURVE_POINTS, CurveBuilder};
+    pub use crate::record::folder_lock::FolderLock;
+    pub use crate::record::journal::{JournalMark, TrialJournal, for_each_trial, read_trials, trials_csv};
+    pub use crate::record::out_dir::{OutDir, write_atomic};
+    pub use crate::record::plot::{Panel, learning_curve_grid, learning_curves, path_plot, trace_plots};
+    pub use crate::record::summary::SummaryContext;
+    pub use crate::record::trace_csv::trace_csv;
+    pub use crate::run::execute::{Executed, Execution, execute};
+    pub use crate::run::output::{write_outputs, write_run};
+    pub use crate::setup::experiment_setup::{BaselineDerivation, RunLoopModel, in_file, setup, setup_with};
+    pub use crate::setup::ilnn_setup::{
         GAIN_POSTURES, IlnnDerived, NULL_SPACE_SEPARATION, build_ilnn, ilnn_settings, record_gains,
     };
-    pub use crate::input_detail::InputDetail;
-    pub use crate::journal::{JournalMark, TrialJournal, for_each_trial, read_trials, trials_csv};
-    #[cfg(feature = "mujoco")]
-    pub use crate::model_cache::ModelCache;
-    pub use crate::out_dir::{OutDir, write_atomic};
-    pub use crate::output::{write_outputs, write_run};
-    pub use crate::plain_terms::plain_terms;
-    pub use crate::plant_loop::{HAND_MODEL_AGREES, LINEARISE_STEPS, LOOP_POSTURES};
-    pub use crate::plot::{Panel, learning_curve_grid, learning_curves, path_plot, trace_plots};
-    pub use crate::setup::{BaselineDerivation, RunLoopModel, in_file, setup, setup_with};
-    pub use crate::summary::SummaryContext;
-    pub use crate::sweep::{shard_points, sorted, split_values};
-    pub use crate::table_edits::apply_override;
-    pub use crate::trace_csv::trace_csv;
+    pub use crate::setup::plant_loop::{HAND_MODEL_AGREES, LINEARISE_STEPS, LOOP_POSTURES};
 }
 
 /// ilnn-baselines, re-exported: every built-in baseline, its config and its learned state.

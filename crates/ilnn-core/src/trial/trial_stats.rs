@@ -157,7 +157,7 @@ mod tests {
             assert_eq!(s.trials, i + 1);
             assert_eq!(s.peak_error, metrics::peak_error(so_far));
             assert_eq!(s.peak_torque, so_far.iter().map(|t| t.max_abs_torque).fold(0.0, f64::max));
-            assert_eq!(s.final_max_abs_error, trial::metrics::final_max_abs_error(so_far, 20));
+            assert_eq!(s.final_max_abs_error, metrics::final_max_abs_error(so_far, 20));
             let whole = so_far.iter().filter(|t| t.completed && t.horizon == 20).map(|t| t.max_abs_error);
             assert_eq!(s.lowest_error, whole.reduce(f64::min));
             assert_eq!((s.horizon_reached, s.full_trials), metrics::progress(so_far, 20));

@@ -1,0 +1,15 @@
+//! The run folder's formats, read and written: its file names (`run_folder`), the checkpoint, the trial
+//! journal, `summary.json`, traces, learning curves and plots, and the output folder itself (`out_dir`,
+//! `folder_lock`), with the sink that saves a run as it goes (`saving`).
+
+pub mod checkpoint;
+pub mod curve;
+pub mod folder_lock;
+pub mod journal;
+pub mod out_dir;
+pub mod plot;
+pub mod run_folder;
+pub mod saving;
+pub mod summary;
+pub mod trace_csv;
+pub mod tracked;
