@@ -91,7 +91,7 @@ fn along_the_path_the_time_varying_loop_model_sees_what_the_start_posture_misses
     let le = exp.loaded();
     let mut s = setup(le).unwrap();
     let report = ilnn_settings(le, &mut s).unwrap().report;
-    let lm = report.loop_model.expect("a loop model");
+    let lm = report.ilnn.and_then(|i| i.loop_model).expect("a loop model");
     assert_eq!(lm.loops.len(), LOOP_POSTURES);
     // The postures' loops differ (the feedback's gains are the same; the plant is not).
     assert!((&lm.loops[0].phi - &lm.loops[2].phi).norm() > 1e-6 * lm.loops[0].phi.norm());

@@ -40,13 +40,14 @@ fn print_ok(path: &Path, s: &Setup, report: &SetupReport, trials: usize) {
     if let Some(g) = &report.gains {
         println!("{}", g.report(s.reference.period));
     }
-    if let Some(m) = report.margin {
+    let ilnn = report.ilnn.clone().unwrap_or_default();
+    if let Some(m) = ilnn.margin {
         println!(
             "sample-rate margin: contraction {:.3}, pole radius {:.3}, T·|eig(G Ĝ⁺)| up to {:.3e}",
             m.contraction, m.pole_radius, m.input_gain
         );
     }
-    if let Some(m) = report.margin_along_path {
+    if let Some(m) = ilnn.margin_along_path {
         println!(
             "along the reference (the slowest of {} postures): contraction {:.3}, pole radius {:.3}",
             ilnn_experiment::plumbing::LOOP_POSTURES,
@@ -54,7 +55,7 @@ fn print_ok(path: &Path, s: &Setup, report: &SetupReport, trials: usize) {
             m.pole_radius
         );
     }
-    if let Some(ns) = &report.null_space {
+    if let Some(ns) = &ilnn.null_space {
         let list = |v: &[f64]| v.iter().map(|x| format!("{x:.4}")).collect::<Vec<_>>().join(", ");
         println!(
             "null-space posture term for {} joints, from diag M(q_0): kp = [{}] N·m/rad, kd = [{}] N·m·s/rad",
@@ -63,7 +64,7 @@ fn print_ok(path: &Path, s: &Setup, report: &SetupReport, trials: usize) {
             list(&ns.kd)
         );
     }
-    if let Some(p) = report.predicted_contraction {
+    if let Some(p) = ilnn.predicted_contraction {
         println!("predicted per-trial contraction over the motion's frequencies: {p:.3}");
     }
     for w in &report.warnings {

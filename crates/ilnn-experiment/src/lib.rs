@@ -69,7 +69,7 @@ pub use record::tracked::Tracked;
 pub use run::observer::{Observer, Silent, Started};
 pub use run::outcome::Outcome;
 pub use setup::experiment_setup::Setup;
-pub use setup::report::SetupReport;
+pub use setup::report::{BaselineReport, IlnnReport, SetupReport};
 
 /// The few names most uses need: `use ilnn_experiment::prelude::*;`.
 ///

@@ -291,8 +291,8 @@ pub fn resume_with(
     if cp.gains.is_some() {
         built.report.gains.clone_from(&cp.gains);
     }
-    if cp.baseline_settings.is_some() {
-        built.report.baseline_settings.clone_from(&cp.baseline_settings);
+    if let (Some(b), Some(saved)) = (built.report.baseline.as_mut(), &cp.baseline_settings) {
+        b.settings = Some(saved.clone());
     }
     let out = OutDir::open_live(dir)?;
     let sink = CheckpointSink {

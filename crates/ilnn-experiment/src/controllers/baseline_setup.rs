@@ -14,7 +14,7 @@ use crate::error::Result;
 use crate::kind::ControllerKind;
 use crate::setup::experiment_setup::{BaselineDerivation, Setup, in_file};
 use crate::setup::ilnn_setup::{GAIN_POSTURES, ilnn_settings};
-use crate::setup::report::SetupReport;
+use crate::setup::report::{BaselineReport, SetupReport};
 
 /// The baselines' settings as they run: the file's, with every feedback gain it does not give derived from
 /// the ILNN's chosen bandwidth `ω` (the same sample-rate limit), scaled into torque by the model's inertia
@@ -123,6 +123,10 @@ pub(crate) fn build_baseline(
             .map_err(|e| CoreError::PlantSetup(ilnn_core::PlantError::Simulator(e.to_string())))
     };
     let controller = build(&derived.config, &setup.reference, &mut model).map_err(|e| in_file(le, e))?;
-    let report = SetupReport { gains: cx.ilnn_gains.cloned(), baselines: Some(derived), ..SetupReport::default() };
+    let report = SetupReport {
+        gains: cx.ilnn_gains.cloned(),
+        baseline: Some(BaselineReport { derivation: derived, settings: None }),
+        ..SetupReport::default()
+    };
     Ok(Built { kind, controller, report })
 }

@@ -25,13 +25,16 @@ pub fn build(kind: ControllerKind, cx: &BuildContext<'_>, setup: &mut Setup) -> 
     }
     let mut built = entry.build(cx, setup)?;
     built.report.warnings = entry.warnings(le, &built.report);
-    built.report.baseline_settings = derived_section(entry, &built);
+    if let Some(settings) = derived_section(entry, &built) {
+        built.report.baseline.as_mut().expect("a derived section comes from a baseline's report").settings =
+            Some(settings);
+    }
     Ok(built)
 }
 
 /// The entry's own section of the derived `[baselines]`, when any of its keys was derived.
 fn derived_section(entry: &dyn ControllerEntry, built: &Built) -> Option<serde_json::Value> {
-    let b = built.report.baselines.as_ref()?;
+    let b = &built.report.baseline.as_ref()?.derivation;
     let prefix = format!("{}.", entry.section()?);
     if !b.derived.iter().any(|k| k.starts_with(&prefix)) {
         return None;

@@ -71,7 +71,7 @@ impl ControllerEntry for IlnnEntry {
     fn warnings(&self, le: &LoadedExperiment, report: &SetupReport) -> Vec<String> {
         let mut warnings = scenario_warnings(le);
         warnings.extend(le.plant_warnings());
-        warnings.extend(report.margin.and_then(|m| m.verdict()));
+        warnings.extend(report.ilnn_figure(|i| i.margin).and_then(|m| m.verdict()));
         warnings.extend(report.task_path.as_ref().map(crate::plant::task_path::path_warnings).unwrap_or_default());
         if let Some(g) = report.gains.as_ref().filter(|g| !g.within_safety) {
             warnings.push(format!(

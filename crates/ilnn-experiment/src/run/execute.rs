@@ -102,7 +102,7 @@ impl CheckpointFrame {
             model_sha256: sink.and_then(|s| s.model_sha256.clone()),
             experiment: le.path.display().to_string(),
             gains: report.gains.clone(),
-            baseline_settings: report.baseline_settings.clone(),
+            baseline_settings: report.baseline_settings().cloned(),
         }
     }
 
@@ -238,7 +238,7 @@ impl Begun {
             first_trial: self.first_trial,
             trials: le.exp.trials,
             gains: self.own_gains(report),
-            baseline_settings: report.baseline_settings.as_ref(),
+            baseline_settings: report.baseline_settings(),
             warnings: &report.warnings,
         }
     }
@@ -389,13 +389,13 @@ fn summarise(
         run,
         segmental: checkpoint.progress.schedule.segmental.as_ref(),
         warnings: report.warnings.clone(),
-        sample_rate_margin: report.margin,
-        error_floor: report.error_floor,
-        margin_along_path: report.margin_along_path,
-        predicted_contraction: report.predicted_contraction,
+        sample_rate_margin: report.ilnn_figure(|i| i.margin),
+        error_floor: report.ilnn_figure(|i| i.error_floor),
+        margin_along_path: report.ilnn_figure(|i| i.margin_along_path),
+        predicted_contraction: report.ilnn_figure(|i| i.predicted_contraction),
         modelled_contraction: modelled_contraction(report, &log, samples, stats.trials),
         gains: begun.own_gains(report).cloned(),
-        baseline_settings: report.baseline_settings.clone(),
+        baseline_settings: report.baseline_settings().cloned(),
         interrupted: log.interrupted,
     };
     let summary = Summary::new(ctx, &stats, &measured, log.failure.as_ref());
@@ -423,7 +423,7 @@ fn modelled_contraction(
     samples: usize,
     trials: usize,
 ) -> Option<(f64, usize)> {
-    let model = report.loop_model.as_ref()?;
+    let model = report.ilnn.as_ref()?.loop_model.as_ref()?;
     let (_, first) = log.traces.iter().find(|(i, _)| *i == 0)?;
     (first.q.len() == (samples + 1) * first.tracked && first.tracked == model.deadzone.len())
         .then(|| model.modelled_contraction(first, trials))?

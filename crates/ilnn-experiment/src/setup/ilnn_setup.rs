@@ -7,7 +7,7 @@ use crate::config::loaded::LoadedExperiment;
 use crate::error::Result;
 use crate::setup::experiment_setup::{Setup, in_file};
 use crate::setup::model_nominal::{ModelNominal, nominal_at, tracked_rows, with_position_rows};
-use crate::setup::report::SetupReport;
+use crate::setup::report::{IlnnReport, SetupReport};
 
 /// Build the ILNN for the experiment: its settings as [`ilnn_settings`] derives them, and, for a nominal
 /// along the path, each network's `Ĝ_0[k]` from the model; with what was derived.
@@ -65,6 +65,7 @@ pub struct IlnnDerived {
 pub fn ilnn_settings(le: &LoadedExperiment, setup: &mut Setup) -> Result<IlnnDerived> {
     let (n, m) = (setup.plant.tracked(), setup.plant.input_dim());
     let mut report = SetupReport::default();
+    let mut ilnn = IlnnReport::default();
     let q0 = setup.q0();
     let along = match le.exp.controller.nominal {
         NominalG::Model { along_path: true, diagonal, scale, .. } => Some((diagonal, scale)),
@@ -81,7 +82,7 @@ pub fn ilnn_settings(le: &LoadedExperiment, setup: &mut Setup) -> Result<IlnnDer
             c.gains.write_into(&mut cfg);
         }
     }
-    report.sv_band = (!le.given.sv_band).then_some(cfg.sv_band);
+    ilnn.sv_band = (!le.given.sv_band).then_some(cfg.sv_band);
     let mut settings = cfg.validate(n, m).map_err(|e| in_file(le, e))?;
     // The plant's own loop at postures along the reference (its `Ĝ_0⁺` does not depend on the gains, so it
     // serves every gain choice), and its margin once the gains are final.
@@ -99,15 +100,15 @@ pub fn ilnn_settings(le: &LoadedExperiment, setup: &mut Setup) -> Result<IlnnDer
     }
     if let Some(ns) = default_null_space(setup, &cfg, &q0) {
         cfg.null_space = Some(ns.clone());
-        report.null_space = Some(ns);
+        ilnn.null_space = Some(ns);
         settings = cfg.validate(n, m).map_err(|e| in_file(le, e))?;
     }
     settings.check_against(&setup.reference, setup.plant.state_dim()).map_err(|e| in_file(le, e))?;
     check_segmental_precision(le, &settings)?;
-    report.error_floor = settings.error_floor();
+    ilnn.error_floor = settings.error_floor();
     let g_true = setup.plant.input_matrix(&q0, false).map_err(|e| in_file(le, e))?;
-    crate::setup::plant_loop::loop_figures(le, setup, &settings, plant_loops, plant_margins, &g_true, &mut report)?;
-    if let Some(margin) = report.margin
+    crate::setup::plant_loop::loop_figures(le, setup, &settings, plant_loops, plant_margins, &g_true, &mut ilnn)?;
+    if let Some(margin) = ilnn.margin
         && margin.verdict().is_some()
         && !le.allow_unstable
         && le.given.gains.any_given()
@@ -115,6 +116,7 @@ pub fn ilnn_settings(le: &LoadedExperiment, setup: &mut Setup) -> Result<IlnnDer
         let period = (setup.plant.sample_period(), setup.plant.velocity_weight());
         return Err(in_file(le, refusal(&settings, &le.given.gains, &setup.reference, &g_true, period, &margin)));
     }
+    report.ilnn = Some(ilnn);
     Ok(IlnnDerived { settings, along, report })
 }
 
@@ -247,16 +249,16 @@ fn check_segmental_precision(le: &LoadedExperiment, settings: &IlnnSettings) -> 
 /// Write what a build derived (`report`) into the experiment, so that its saved `experiment.toml` gives it
 /// explicitly (a rerun or a resume uses the same numbers).
 pub fn record_gains(le: &mut LoadedExperiment, report: &SetupReport) {
-    if let Some(b) = &report.baselines {
-        le.exp.baselines = b.config.clone();
+    if let Some(b) = &report.baseline {
+        le.exp.baselines = b.derivation.config.clone();
     }
-    if let Some(band) = report.sv_band {
+    if let Some(band) = report.ilnn_figure(|i| i.sv_band) {
         le.exp.controller.sv_band = band;
     }
     if let Some(c) = &report.gains {
         c.gains.write_into(&mut le.exp.controller);
     }
-    if let Some(ns) = &report.null_space {
+    if let Some(ns) = report.ilnn.as_ref().and_then(|i| i.null_space.as_ref()) {
         le.exp.controller.null_space = Some(ns.clone());
     }
 }

@@ -11,7 +11,7 @@ use crate::config::loaded::LoadedExperiment;
 use crate::error::Result;
 use crate::setup::experiment_setup::{RunLoopModel, Setup, in_file};
 use crate::setup::model_nominal::{nominal_at, tracked_rows};
-use crate::setup::report::SetupReport;
+use crate::setup::report::IlnnReport;
 
 /// The figures of the loop as run, into `report`: of the plant's own loops `plant_loops` (at
 /// [`plant_loops`]' postures) where it could be linearised (with their margins `plant_margins`, one per loop,
@@ -25,7 +25,7 @@ pub(crate) fn loop_figures(
     plant_loops: Vec<ilnn_core::SampledLoop>,
     plant_margins: Vec<ilnn_core::SampleRateMargin>,
     g_true: &[Vec<f64>],
-    report: &mut SetupReport,
+    report: &mut IlnnReport,
 ) -> Result<()> {
     let period = setup.plant.sample_period();
     let vw = setup.plant.velocity_weight();
