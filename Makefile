@@ -61,7 +61,7 @@ suite: mujoco peers
 
 lint: mujoco
 	$(CARGO) fmt --all -- --check
-	$(PY) scripts/check_cycles.py
+	$(PY) scripts/check_layers.py --self-test
 	$(CARGO) clippy --workspace --all-targets --all-features --release -- -D warnings
 
 bench: mujoco
