@@ -10,8 +10,9 @@
 
 Every `crate::a::b` path in a file of `crates/<crate>/src` (in `use` items or in code) is an edge from that
 file's module to module `a` (or `a::b` when that is a file: `a/b.rs`); `super::x` in `a/b.rs` is an edge
-to `a::x`. A module's `mod.rs`/`lib.rs` only declares and re-exports, so edges into a folder's `mod.rs` are
-not followed through it, and its own edges are not checked. Prints each violation and exits 1 if any.
+to `a::x`. A module's `mod.rs`/`lib.rs` only declares and re-exports, so for the cycle check edges into a
+folder's `mod.rs` are not followed through it; for the layer rule an edge into a folder counts as one into its
+layer. The crate root's and a layer folder's own `mod.rs` are not checked. Prints each violation and exits 1 if any.
 `--self-test` first plants a back-import (the method importing its analysis) in a copy of the tree and
 fails unless that copy is refused. docs/architecture.md shows the same table as a picture.
 """
@@ -106,7 +107,7 @@ def target(mods: dict, path: list) -> tuple:
     return best
 
 
-def edges(mods: dict, tests: bool = True) -> dict:
+def edges(mods: dict, tests: bool = True, through_mod: bool = False) -> dict:
     out = {m: set() for m in mods}
     for m, f in mods.items():
         text = COMMENT.sub("", f.read_text())
@@ -126,7 +127,7 @@ def edges(mods: dict, tests: bool = True) -> dict:
             paths.append(parent[:-1] + [s] if f.name in ("mod.rs",) else parent + [s])
         for p in paths:
             t = target(mods, p)
-            if t is not None and t != m and mods[t].name not in ("mod.rs", "lib.rs"):
+            if t is not None and t != m and (through_mod or mods[t].name not in ("mod.rs", "lib.rs")):
                 out[m].add(t)
     return out
 
@@ -190,7 +191,7 @@ def layer_violations(crate: str, src: pathlib.Path) -> list:
             continue
         if layer_of(table, m) is None:
             out.append(f"{mods[m].relative_to(ROOT)}: module `{m[0]}` is in no layer of {crate}'s table")
-    for m, targets in edges(mods, tests=False).items():
+    for m, targets in edges(mods, tests=False, through_mod=True).items():
         if not m or mods[m].name in ("lib.rs", "main.rs") or (mods[m].name == "mod.rs" and len(m) == 1):
             continue
         own = layer_of(table, m)

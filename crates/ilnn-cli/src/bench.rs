@@ -312,15 +312,8 @@ pub fn bench(quick: bool, out: Option<&Path>) -> anyhow::Result<()> {
     let samples = 2000;
     // Warm up caches and the CPU clock.
     raw_mj_step(&model, 20_000)?;
-    // Item 1, interleaved so that both see the same machine state.
-    let mut raw = f64::INFINITY;
-    let mut exp = f64::INFINITY;
-    for _ in 0..3 {
-        raw = raw.min(raw_mj_step(&model, trials * samples)? * (trials * samples) as f64);
-        exp = exp.min(experiment_seconds(&model, samples, trials)?);
-    }
-    let step = raw / (trials * samples) as f64;
-    let overhead_ratio = exp / raw;
+    // Item 1.
+    let (step, overhead_ratio) = overhead(&model, samples, trials)?;
     // Item 2.
     let (secs, between, rbf_neurons) = controller_costs(&model, samples, if quick { 3 } else { 20 })?;
     let ratios: BTreeMap<String, f64> = secs.iter().map(|(k, v)| (k.clone(), v / step)).collect();
@@ -330,55 +323,17 @@ pub fn bench(quick: bool, out: Option<&Path>) -> anyhow::Result<()> {
     for &n in sizes {
         rss.insert(n.to_string(), child_rss(n, 2)?);
     }
-    let r = reference(samples, 2)?;
-    let c = ilnn_for(&r, 2)?;
-    let st = c.state();
-    let measured = 8 * (st.xdot.len() + st.wf.len() + st.wg.len() + st.g_offset.len()) / st.samples + 4;
-    let formula = IlnnState::bytes_per_sample(st.n, st.basis_len, st.m, st.modes);
-    let state_bytes = BTreeMap::from([("measured".to_string(), measured), ("formula".to_string(), formula)]);
+    let state_bytes = state_bytes_per_sample(samples)?;
     // Item 4.
     let mut after = BTreeMap::new();
     for t in if quick { [10, 100] } else { [10, 1000] } {
         after.insert(t.to_string(), child_rss(samples, t)?);
     }
-    // Item 5: a 4-point sweep, sequential against 2 threads.
-    let sweep_trials = if quick { 5 } else { 20 };
-    let t = Instant::now();
-    for _ in 0..4 {
-        experiment_seconds(&model, samples, sweep_trials)?;
-    }
-    let sequential = t.elapsed().as_secs_f64();
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build()?;
-    let t = Instant::now();
-    pool.install(|| {
-        use rayon::prelude::*;
-        (0..4)
-            .into_par_iter()
-            .map(|_| experiment_seconds(&model, samples, sweep_trials))
-            .collect::<anyhow::Result<Vec<_>>>()
-    })?;
-    let parallel = t.elapsed().as_secs_f64();
-    // The 7-joint arm, where present.
-    let seven_dof = match model_path("seven_dof_arm.xml") {
-        Ok(m7) => {
-            let step7 = raw_mj_step(&m7, 50_000)?;
-            let (c7, _, _) = controller_costs(&m7, samples, 3)?;
-            let mut map = BTreeMap::from([("mj_step_seconds".to_string(), step7)]);
-            map.insert("ilnn_seconds".to_string(), c7["ilnn"]);
-            map.insert("ilnn_ratio".to_string(), c7["ilnn"] / step7);
-            Some(map)
-        }
-        Err(_) => None,
-    };
-    // Item 6: a sweep's throughput per thread, and its memory against the number of points.
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let (small, large) = if quick { (50, 200) } else { (100, 1000) };
-    // Memory on one thread (more threads add their own allocator arenas, whatever the number of points).
-    let (_, rss_small) = sweep_child_run(small, 1)?;
-    let (rate_1, rss_large) = sweep_child_run(large, 1)?;
-    let (rate_n, _) = sweep_child_run(small * cores, cores)?;
-    let per_thread = BTreeMap::from([("1".to_string(), rate_1), (cores.to_string(), rate_n / cores as f64)]);
-    let sweep_rss = BTreeMap::from([(small.to_string(), rss_small), (large.to_string(), rss_large)]);
+    // Item 5.
+    let (sequential, parallel) = sweep_speedup(&model, samples, if quick { 5 } else { 20 })?;
+    let seven_dof = seven_dof_costs(samples)?;
+    // Item 6.
+    let (per_thread, sweep_rss) = sweep_scaling(quick)?;
     let report = BenchReport {
         quick,
         machine: machine(),
@@ -401,12 +356,84 @@ pub fn bench(quick: bool, out: Option<&Path>) -> anyhow::Result<()> {
     };
     print_report(&report);
     if let Some(dir) = out {
-        std::fs::create_dir_all(dir)?;
-        let tmp = dir.join(".bench.json.tmp");
-        std::fs::write(&tmp, serde_json::to_vec_pretty(&report)?)?;
-        std::fs::rename(&tmp, dir.join("bench.json"))?;
-        println!("-> {}", dir.join("bench.json").display());
+        write_report(dir, &report)?;
     }
+    Ok(())
+}
+
+/// Item 1: the seconds of one bare `mj_step` and the experiment's time over the bare physics' for `trials`
+/// trials of `samples`, interleaved (the best of 3) so that both see the same machine state.
+fn overhead(model: &Path, samples: usize, trials: usize) -> anyhow::Result<(f64, f64)> {
+    let mut raw = f64::INFINITY;
+    let mut exp = f64::INFINITY;
+    for _ in 0..3 {
+        raw = raw.min(raw_mj_step(model, trials * samples)? * (trials * samples) as f64);
+        exp = exp.min(experiment_seconds(model, samples, trials)?);
+    }
+    Ok((raw / (trials * samples) as f64, exp / raw))
+}
+
+/// The ILNN's learned state per sample, bytes: measured on a fresh controller and by the formula.
+fn state_bytes_per_sample(samples: usize) -> anyhow::Result<BTreeMap<String, usize>> {
+    let r = reference(samples, 2)?;
+    let c = ilnn_for(&r, 2)?;
+    let st = c.state();
+    let measured = 8 * (st.xdot.len() + st.wf.len() + st.wg.len() + st.g_offset.len()) / st.samples + 4;
+    let formula = IlnnState::bytes_per_sample(st.n, st.basis_len, st.m, st.modes);
+    Ok(BTreeMap::from([("measured".to_string(), measured), ("formula".to_string(), formula)]))
+}
+
+/// Item 5: a 4-point sweep of `trials` trials each, sequential and on 2 threads, seconds.
+fn sweep_speedup(model: &Path, samples: usize, trials: usize) -> anyhow::Result<(f64, f64)> {
+    let t = Instant::now();
+    for _ in 0..4 {
+        experiment_seconds(model, samples, trials)?;
+    }
+    let sequential = t.elapsed().as_secs_f64();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build()?;
+    let t = Instant::now();
+    pool.install(|| {
+        use rayon::prelude::*;
+        (0..4).into_par_iter().map(|_| experiment_seconds(model, samples, trials)).collect::<anyhow::Result<Vec<_>>>()
+    })?;
+    Ok((sequential, t.elapsed().as_secs_f64()))
+}
+
+/// The 7-joint arm's `mj_step` and the ILNN's per-sample cost on it, where the model is present.
+fn seven_dof_costs(samples: usize) -> anyhow::Result<Option<BTreeMap<String, f64>>> {
+    let Ok(m7) = model_path("seven_dof_arm.xml") else {
+        return Ok(None);
+    };
+    let step7 = raw_mj_step(&m7, 50_000)?;
+    let (c7, _, _) = controller_costs(&m7, samples, 3)?;
+    let mut map = BTreeMap::from([("mj_step_seconds".to_string(), step7)]);
+    map.insert("ilnn_seconds".to_string(), c7["ilnn"]);
+    map.insert("ilnn_ratio".to_string(), c7["ilnn"] / step7);
+    Ok(Some(map))
+}
+
+/// Item 6: a sweep's points per second per thread (on 1 and on every core), and its peak memory on one
+/// thread against the number of points (more threads add their own allocator arenas, whatever the number of
+/// points).
+#[allow(clippy::type_complexity)]
+fn sweep_scaling(quick: bool) -> anyhow::Result<(BTreeMap<String, f64>, BTreeMap<String, u64>)> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let (small, large) = if quick { (50, 200) } else { (100, 1000) };
+    let (_, rss_small) = sweep_child_run(small, 1)?;
+    let (rate_1, rss_large) = sweep_child_run(large, 1)?;
+    let (rate_n, _) = sweep_child_run(small * cores, cores)?;
+    let per_thread = BTreeMap::from([("1".to_string(), rate_1), (cores.to_string(), rate_n / cores as f64)]);
+    let sweep_rss = BTreeMap::from([(small.to_string(), rss_small), (large.to_string(), rss_large)]);
+    Ok((per_thread, sweep_rss))
+}
+
+/// `dir/bench.json`, written to a temporary name and renamed.
+fn write_report(dir: &Path, report: &BenchReport) -> anyhow::Result<()> {
+    std::fs::create_dir_all(dir)?;
+    let tmp = dir.join(".bench.json.tmp");
+    std::fs::write(&tmp, serde_json::to_vec_pretty(report)?)?;
+    std::fs::rename(&tmp, dir.join("bench.json"))?;
+    println!("-> {}", dir.join("bench.json").display());
     Ok(())
 }
 

@@ -64,60 +64,12 @@ pub fn render(args: &RenderArgs) -> anyhow::Result<()> {
         vis.global.offheight = vis.global.offheight.max(args.height as i32);
     }
     let mut data = model.make_data();
-    let mut rdr = csv::Reader::from_path(&trace)?;
-    let header = rdr.headers()?.clone();
-    // The joint positions: `q*` in joint space; in task space the state after the tracked `[p; ṗ]`, whose
-    // first columns are the joints' `q`.
-    let column = |j: usize| match le.tracked() {
-        ilnn_experiment::Tracked::Joints => format!("q{j}"),
-        ilnn_experiment::Tracked::Task | ilnn_experiment::Tracked::Pose => format!("state{j}"),
-    };
-    let cols: Vec<usize> = (0..joints.len())
-        .map(|j| {
-            header
-                .iter()
-                .position(|h| h == column(j))
-                .ok_or_else(|| anyhow!("`{}` has no column {}", trace.display(), column(j)))
-        })
-        .collect::<anyhow::Result<_>>()?;
-    let rows: Vec<csv::StringRecord> = rdr.records().collect::<Result<_, _>>()?;
-    if rows.is_empty() {
-        bail!("`{}` is empty", trace.display());
-    }
+    let poses = Poses::read(&trace, &le, joints.iter().map(|j| j.qpos_adr).collect())?;
     let period = le.exp.plant.options.control_period.unwrap_or(model.opt().timestep);
     let every = ((1.0 / args.fps) / period).round().max(1.0) as usize;
-    let pose = |data: &mut MjData<&MjModel>, k: usize, row: &csv::StringRecord| -> anyhow::Result<()> {
-        for (cj, &c) in joints.iter().zip(&cols) {
-            data.qpos_mut()[cj.qpos_adr] =
-                row[c].parse().with_context(|| format!("row {k} of `{}`", trace.display()))?;
-        }
-        data.forward();
-        Ok(())
-    };
     let camera = match model.name_to_id(MjtObjBase::mjOBJ_CAMERA, "side") {
         Some(id) => MjvCamera::new_fixed(id),
-        None => {
-            // Frame the bodies' positions over the rendered frames (not qpos0, which may be far from the
-            // motion): look at the centre of their box from 1.6 times its diagonal (at least the model extent).
-            let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-            for (k, row) in rows.iter().enumerate().step_by(every) {
-                pose(&mut data, k, row)?;
-                for b in 1..model.ffi().nbody as usize {
-                    let p = data.xpos()[b];
-                    for i in 0..3 {
-                        lo[i] = lo[i].min(p[i]);
-                        hi[i] = hi[i].max(p[i]);
-                    }
-                }
-            }
-            let mut c = MjvCamera::new_free(&model);
-            let diag = (0..3).map(|i| (hi[i] - lo[i]).powi(2)).sum::<f64>().sqrt();
-            c.lookat = std::array::from_fn(|i| 0.5 * (lo[i] + hi[i]));
-            c.distance = (1.6 * diag).max(0.5 * model.ffi().stat.extent);
-            c.azimuth = 135.0;
-            c.elevation = -20.0;
-            c
-        }
+        None => framing_camera(&model, &mut data, &poses, every)?,
     };
     let mut renderer =
         MjRenderer::builder().width(args.width).height(args.height).camera(camera).build(&model).map_err(|e| {
@@ -132,8 +84,8 @@ pub fn render(args: &RenderArgs) -> anyhow::Result<()> {
     let mut gif = gif::Encoder::new(std::fs::File::create(&gif_tmp)?, w, h, &[])?;
     gif.set_repeat(gif::Repeat::Infinite)?;
     let mut frames = 0;
-    for (k, row) in rows.iter().enumerate().step_by(every) {
-        pose(&mut data, k, row)?;
+    for k in (0..poses.rows.len()).step_by(every) {
+        poses.pose(&mut data, k)?;
         renderer.sync_data(&mut data)?;
         renderer.render()?;
         renderer.save_rgb(out.join(format!("frame_{frames:04}.png")))?;
@@ -147,4 +99,79 @@ pub fn render(args: &RenderArgs) -> anyhow::Result<()> {
     std::fs::rename(&gif_tmp, out.join("trial.gif"))?;
     println!("{frames} frames of trial {} -> {} (and trial.gif)", args.trial, out.display());
     Ok(())
+}
+
+/// The joint positions of a trace, one row per sample, and where they go in `qpos`.
+struct Poses {
+    trace: PathBuf,
+    rows: Vec<csv::StringRecord>,
+    /// The trace's column of each controlled joint.
+    cols: Vec<usize>,
+    /// Each controlled joint's `qpos` address.
+    qpos: Vec<usize>,
+}
+
+impl Poses {
+    /// Read `trace`: the joint positions are `q*` in joint space; in task space the state after the tracked
+    /// `[p; ṗ]`, whose first columns are the joints' `q`.
+    fn read(trace: &Path, le: &ilnn_experiment::LoadedExperiment, qpos: Vec<usize>) -> anyhow::Result<Self> {
+        let mut rdr = csv::Reader::from_path(trace)?;
+        let header = rdr.headers()?.clone();
+        let column = |j: usize| match le.tracked() {
+            ilnn_experiment::Tracked::Joints => format!("q{j}"),
+            ilnn_experiment::Tracked::Task | ilnn_experiment::Tracked::Pose => format!("state{j}"),
+        };
+        let cols: Vec<usize> = (0..qpos.len())
+            .map(|j| {
+                header
+                    .iter()
+                    .position(|h| h == column(j))
+                    .ok_or_else(|| anyhow!("`{}` has no column {}", trace.display(), column(j)))
+            })
+            .collect::<anyhow::Result<_>>()?;
+        let rows: Vec<csv::StringRecord> = rdr.records().collect::<Result<_, _>>()?;
+        if rows.is_empty() {
+            bail!("`{}` is empty", trace.display());
+        }
+        Ok(Self { trace: trace.to_path_buf(), rows, cols, qpos })
+    }
+
+    /// Pose `data` at row `k` (and run the forward kinematics).
+    fn pose(&self, data: &mut MjData<&MjModel>, k: usize) -> anyhow::Result<()> {
+        for (&adr, &c) in self.qpos.iter().zip(&self.cols) {
+            data.qpos_mut()[adr] =
+                self.rows[k][c].parse().with_context(|| format!("row {k} of `{}`", self.trace.display()))?;
+        }
+        data.forward();
+        Ok(())
+    }
+}
+
+/// A free camera framing the bodies' positions over the rendered frames (not qpos0, which may be far from
+/// the motion): it looks at the centre of their box from 1.6 times its diagonal (at least half the model's
+/// extent).
+fn framing_camera(
+    model: &MjModel,
+    data: &mut MjData<&MjModel>,
+    poses: &Poses,
+    every: usize,
+) -> anyhow::Result<MjvCamera> {
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for k in (0..poses.rows.len()).step_by(every) {
+        poses.pose(data, k)?;
+        for b in 1..model.ffi().nbody as usize {
+            let p = data.xpos()[b];
+            for i in 0..3 {
+                lo[i] = lo[i].min(p[i]);
+                hi[i] = hi[i].max(p[i]);
+            }
+        }
+    }
+    let mut c = MjvCamera::new_free(model);
+    let diag = (0..3).map(|i| (hi[i] - lo[i]).powi(2)).sum::<f64>().sqrt();
+    c.lookat = std::array::from_fn(|i| 0.5 * (lo[i] + hi[i]));
+    c.distance = (1.6 * diag).max(0.5 * model.ffi().stat.extent);
+    c.azimuth = 135.0;
+    c.elevation = -20.0;
+    Ok(c)
 }

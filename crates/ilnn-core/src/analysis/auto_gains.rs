@@ -290,9 +290,34 @@ pub fn choose_gains(
     if a_list.is_empty() {
         return Err(CoreError::Dimension("the automatic gains need at least one posture".into()));
     }
-    let postures = a_list.len();
-    // Postures with the same loop matrix (to 1e-9 relative; a nominal along the path makes every A_p = T·I)
-    // count once.
+    let distinct = distinct_postures(a_list);
+    let search = Search {
+        given,
+        n: settings.n,
+        kv: settings.kernel_values(),
+        p2: settings.basis_norm2(reference)?,
+        lead: settings.config.lead,
+        velocity_weight,
+        a_list: &distinct,
+        period,
+        safety,
+        ratio: (OMEGA_T_MAX / OMEGA_T_MIN).powf(1.0 / (OMEGA_STEPS - 1) as f64),
+    };
+    let (omega, confirmed) = match search.first_feasible()? {
+        Some(s) => search.refine(s)?,
+        None => (search.least_bad()?, None),
+    };
+    let (g, lg) = search.gains_at(omega)?;
+    let (within, margin) = match confirmed {
+        Some(m) => (true, m),
+        None => (false, worst(&distinct, period, &lg, GRID, safety.gain_margin)?.0),
+    };
+    Ok(Some(GainChoice::of(omega, g, given, margin, a_list.len(), within, safety)))
+}
+
+/// The loop matrices of `a_list` with those equal to an earlier one (to 1e-9 relative; a nominal along the
+/// path makes every `A_p = T·I`) left out.
+fn distinct_postures(a_list: &[DMatrix<f64>]) -> Vec<DMatrix<f64>> {
     let mut distinct: Vec<DMatrix<f64>> = Vec::new();
     for a in a_list {
         let scale = a.amax().max(f64::MIN_POSITIVE);
@@ -300,88 +325,103 @@ pub fn choose_gains(
             distinct.push(a.clone());
         }
     }
-    let a_list = &distinct[..];
-    let n = settings.n;
-    let kv = settings.kernel_values();
-    let p2 = settings.basis_norm2(reference)?;
-    let lead = settings.config.lead;
-    let gains_at = |omega: f64| -> Result<(Gains, LoopGains), CoreError> {
-        let g = family(omega, given, n)?;
-        let lg = loop_gains(&g, kv, p2, lead, velocity_weight);
+    distinct
+}
+
+/// The search of [`choose_gains`] over the family `Λ = ω, K_p = ω², K_d = 2ω` (the given gains kept): `ωT`
+/// on a log grid from [`OMEGA_T_MAX`] down, [`OMEGA_STEPS`] values `ratio` apart.
+struct Search<'a> {
+    given: &'a GainOverrides,
+    n: usize,
+    kv: [f64; 4],
+    p2: f64,
+    lead: usize,
+    velocity_weight: f64,
+    a_list: &'a [DMatrix<f64>],
+    period: f64,
+    safety: Safety,
+    ratio: f64,
+}
+
+impl Search<'_> {
+    /// The gains at `ω` and their loop gains.
+    fn gains_at(&self, omega: f64) -> Result<(Gains, LoopGains), CoreError> {
+        let g = family(omega, self.given, self.n)?;
+        let lg = loop_gains(&g, self.kv, self.p2, self.lead, self.velocity_weight);
         Ok((g, lg))
-    };
-    // Feasible at ω: every posture keeps the safety factor. The cheap pole test first, and the search stops at
-    // the first posture that fails (most ω above the answer fail at the first one).
-    let feasible = |omega: f64, grid: usize| -> Result<bool, CoreError> {
-        let (_, lg) = gains_at(omega)?;
-        for a in a_list {
-            if pole_radius(&(a * safety.gain_margin), period, &lg).is_none_or(|r| r >= 1.0) {
+    }
+
+    /// The grid's `s`-th `ω`, 1/s.
+    fn grid_omega(&self, s: usize) -> f64 {
+        OMEGA_T_MAX / self.ratio.powi(s as i32) / self.period
+    }
+
+    /// Feasible at `ω`: every posture keeps the safety factor. The cheap pole test first, and the test stops
+    /// at the first posture that fails (most `ω` above the answer fail at the first one).
+    fn feasible(&self, omega: f64, grid: usize) -> Result<bool, CoreError> {
+        let (_, lg) = self.gains_at(omega)?;
+        for a in self.a_list {
+            if pole_radius(&(a * self.safety.gain_margin), self.period, &lg).is_none_or(|r| r >= 1.0) {
                 return Ok(false);
             }
         }
-        for a in a_list {
-            if hand_contraction_exceeds(a, period, &lg, grid, safety.contraction)? {
+        for a in self.a_list {
+            if hand_contraction_exceeds(a, self.period, &lg, grid, self.safety.contraction)? {
                 return Ok(false);
             }
         }
         Ok(true)
-    };
-    // Scan ωT from the top down.
-    let ratio = (OMEGA_T_MAX / OMEGA_T_MIN).powf(1.0 / (OMEGA_STEPS - 1) as f64);
-    let grid_omega = |s: usize| OMEGA_T_MAX / ratio.powi(s as i32) / period;
-    let mut found = None;
-    for s in 0..OMEGA_STEPS {
-        if feasible(grid_omega(s), SEARCH_GRID)? {
-            found = Some(s);
-            break;
-        }
     }
-    let (omega, confirmed) = match found {
-        Some(s) => {
-            let mut lo = grid_omega(s);
-            // Bisect (in log ω) between the feasible point and the infeasible one above it.
-            if s > 0 {
-                let mut hi = grid_omega(s - 1);
-                for _ in 0..REFINE_STEPS {
-                    let mid = (lo * hi).sqrt();
-                    if feasible(mid, SEARCH_GRID)? { lo = mid } else { hi = mid }
-                }
+
+    /// The first grid index, from the top, that is feasible on the coarse grid.
+    fn first_feasible(&self) -> Result<Option<usize>, CoreError> {
+        for s in 0..OMEGA_STEPS {
+            if self.feasible(self.grid_omega(s), SEARCH_GRID)? {
+                return Ok(Some(s));
             }
-            // The coarse grid may miss a narrow peak: confirm on the full grid, stepping down if needed.
-            let mut confirmed = None;
+        }
+        Ok(None)
+    }
+
+    /// From the feasible grid index `s`: bisect (in log `ω`, [`REFINE_STEPS`] steps) towards the infeasible
+    /// one above it, then confirm on the full grid, stepping down by `ratio` where the coarse grid missed a
+    /// narrow peak. The `ω` and its confirmed margin (`None` when none was confirmed).
+    fn refine(&self, s: usize) -> Result<(f64, Option<SampleRateMargin>), CoreError> {
+        let mut lo = self.grid_omega(s);
+        if s > 0 {
+            let mut hi = self.grid_omega(s - 1);
             for _ in 0..REFINE_STEPS {
-                let (_, lg) = gains_at(lo)?;
-                if let Some(m) = confirmed_margin(a_list, period, &lg, safety)? {
-                    confirmed = Some(m);
-                    break;
-                }
-                lo /= ratio;
+                let mid = (lo * hi).sqrt();
+                if self.feasible(mid, SEARCH_GRID)? { lo = mid } else { hi = mid }
             }
-            (lo, confirmed)
         }
-        None => {
-            // Nothing keeps the safety factor: the least bad ω among those with a stable feedback (a posture
-            // whose contraction is already above the least bad so far ends that ω's sweep).
-            let mut least_bad: Option<(f64, f64)> = None;
-            for s in 0..OMEGA_STEPS {
-                let omega = grid_omega(s);
-                let (_, lg) = gains_at(omega)?;
-                let beat = least_bad.map_or(f64::INFINITY, |(c, _)| c);
-                if let Some(c) = least_bad_candidate(a_list, period, &lg, FALLBACK_GRID, beat)?
-                    && c < beat
-                {
-                    least_bad = Some((c, omega));
-                }
+        for _ in 0..REFINE_STEPS {
+            let (_, lg) = self.gains_at(lo)?;
+            if let Some(m) = confirmed_margin(self.a_list, self.period, &lg, self.safety)? {
+                return Ok((lo, Some(m)));
             }
-            (least_bad.map_or(OMEGA_T_MIN / period, |(_, o)| o), None)
+            lo /= self.ratio;
         }
-    };
-    let (g, lg) = gains_at(omega)?;
-    let (within, margin) = match confirmed {
-        Some(m) => (true, m),
-        None => (false, worst(a_list, period, &lg, GRID, safety.gain_margin)?.0),
-    };
-    Ok(Some(GainChoice::of(omega, g, given, margin, postures, within, safety)))
+        Ok((lo, None))
+    }
+
+    /// Where nothing keeps the safety factor: the least bad `ω` among those with a stable feedback (a
+    /// posture whose contraction is already above the least bad so far ends that `ω`'s sweep); the grid's
+    /// smallest when none is stable.
+    fn least_bad(&self) -> Result<f64, CoreError> {
+        let mut least_bad: Option<(f64, f64)> = None;
+        for s in 0..OMEGA_STEPS {
+            let omega = self.grid_omega(s);
+            let (_, lg) = self.gains_at(omega)?;
+            let beat = least_bad.map_or(f64::INFINITY, |(c, _)| c);
+            if let Some(c) = least_bad_candidate(self.a_list, self.period, &lg, FALLBACK_GRID, beat)?
+                && c < beat
+            {
+                least_bad = Some((c, omega));
+            }
+        }
+        Ok(least_bad.map_or(OMEGA_T_MIN / self.period, |(_, o)| o))
+    }
 }
 
 /// The largest feedback bandwidth `ω ≤ omega_max` (1/s) at which the PD loop `K_p = ω²`, `K_d = 2ω` (in

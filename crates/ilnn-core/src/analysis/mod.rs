@@ -1,5 +1,5 @@
 //! The linear analysis of the learning loop, before and beside a run: the sample-rate margin
-//! ([`margin`], the hand model in [`margin::hand`] and the plant's sampled loop in [`margin::sampled`]), the
+//! ([`margin`]: of the hand model, and of a general sampled loop such as the plant's own), the
 //! automatic gains ([`auto_gains`], [`plant_gains`]), the plant's own linearised period ([`linearise`]), the
 //! motion's frequency band ([`motion_band`]), the loop model's own trials ([`lifted`]) and what validated
 //! ILNN settings imply for a plant's margin ([`ilnn_margin`]). The method never imports this layer.

@@ -63,47 +63,14 @@ impl IlnnConfig {
 
     /// Check each setting independently, pushing every problem; the settings when all are valid.
     fn check(&self, tracked: usize, m: usize, problems: &mut Vec<CoreError>) -> Option<IlnnSettings> {
-        fn keep<T>(r: Result<T, impl Into<CoreError>>, problems: &mut Vec<CoreError>) -> Option<T> {
-            r.map_err(|e| problems.push(e.into())).ok()
-        }
         let n_x = 2 * tracked;
-        let formulation = match &self.formulation {
-            Formulation::Literal { k1 } => {
-                keep(per_coordinate("controller.formulation.k1", k1, n_x, Sign::NonNegative), problems)
-                    .map(|k1| (false, n_x, vec![], k1))
-            }
-            Formulation::Composite { lambda, kp, kd } => {
-                let l =
-                    keep(per_coordinate("controller.formulation.lambda", lambda, tracked, Sign::NonNegative), problems);
-                let p = keep(per_coordinate("controller.formulation.kp", kp, tracked, Sign::NonNegative), problems);
-                let d = keep(per_coordinate("controller.formulation.kd", kd, tracked, Sign::NonNegative), problems);
-                match (l, p, d) {
-                    (Some(l), Some(mut p), Some(d)) => {
-                        p.extend(d);
-                        Some((true, tracked, l, p))
-                    }
-                    _ => None,
-                }
-            }
-        };
+        let formulation = self.check_formulation(tracked, problems);
         // The number of tracked coordinates is known even when a gain above was bad.
         let n = match self.formulation {
             Formulation::Literal { .. } => n_x,
             Formulation::Composite { .. } => tracked,
         };
-        let eps = keep(
-            per_coordinate("controller.deadzone", &self.deadzone, n, Sign::NonNegative).map_err(|e| {
-                if e.reason.contains("negative") {
-                    ConfigError::new(
-                        "controller.deadzone",
-                        "widths must be ≥ 0 (the band |e| ≤ ε inside which learning stops); use 0 to disable it",
-                    )
-                } else {
-                    e
-                }
-            }),
-            problems,
-        );
+        let eps = self.check_deadzone(n, problems);
         let gain = |key: &str, v: &[f64], problems: &mut Vec<CoreError>| {
             keep(per_coordinate(key, v, n, Sign::NonNegative), problems)
         };
@@ -117,21 +84,7 @@ impl IlnnConfig {
         let kf = kernel("controller.kernel_f", &self.kernel_f, problems);
         let kg = kernel("controller.kernel_g", &self.kernel_g, problems);
         let g0 = keep(self.nominal_matrix(tracked, m, n), problems);
-        let [lo, hi] = self.sv_band;
-        if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi >= lo) {
-            problems
-                .push(ConfigError::new("controller.sv_band", "must be [σ_min, σ_max] with 0 < σ_min ≤ σ_max").into());
-        }
-        if !(self.pinv_threshold.is_finite() && self.pinv_threshold >= 0.0 && self.pinv_threshold < 1.0) {
-            problems.push(ConfigError::new("controller.pinv_threshold", "must be in [0, 1)").into());
-        }
-        if !(self.damping.is_finite() && self.damping >= 0.0) {
-            problems.push(ConfigError::new("controller.damping", "must be a finite number ≥ 0").into());
-        }
-        keep(self.k2.validate(), problems);
-        if self.lead > 1 {
-            problems.push(ConfigError::new("controller.lead", "must be 0 or 1").into());
-        }
+        self.check_law(problems);
         keep(self.basis.build(n_x), problems);
         let (null_space, input_scale) = self.redundancy_terms(m, problems);
         let (composite, n, lambda, fb) = formulation?;
@@ -158,6 +111,73 @@ impl IlnnConfig {
             kernel_f: kf?,
             kernel_g: kg?,
         })
+    }
+
+    /// The formulation's gains: `(composite, n, Λ, feedback)`, the feedback `K1` (literal, `2·tracked`) or
+    /// `[K_p; K_d]` (composite); `None` with a problem pushed.
+    #[allow(clippy::type_complexity)]
+    fn check_formulation(
+        &self,
+        tracked: usize,
+        problems: &mut Vec<CoreError>,
+    ) -> Option<(bool, usize, Vec<f64>, Vec<f64>)> {
+        let n_x = 2 * tracked;
+        match &self.formulation {
+            Formulation::Literal { k1 } => {
+                keep(per_coordinate("controller.formulation.k1", k1, n_x, Sign::NonNegative), problems)
+                    .map(|k1| (false, n_x, vec![], k1))
+            }
+            Formulation::Composite { lambda, kp, kd } => {
+                let l =
+                    keep(per_coordinate("controller.formulation.lambda", lambda, tracked, Sign::NonNegative), problems);
+                let p = keep(per_coordinate("controller.formulation.kp", kp, tracked, Sign::NonNegative), problems);
+                let d = keep(per_coordinate("controller.formulation.kd", kd, tracked, Sign::NonNegative), problems);
+                match (l, p, d) {
+                    (Some(l), Some(mut p), Some(d)) => {
+                        p.extend(d);
+                        Some((true, tracked, l, p))
+                    }
+                    _ => None,
+                }
+            }
+        }
+    }
+
+    /// The deadzone's widths `ε`, one per tracked coordinate of the learning error (`n`).
+    fn check_deadzone(&self, n: usize, problems: &mut Vec<CoreError>) -> Option<Vec<f64>> {
+        keep(
+            per_coordinate("controller.deadzone", &self.deadzone, n, Sign::NonNegative).map_err(|e| {
+                if e.reason.contains("negative") {
+                    ConfigError::new(
+                        "controller.deadzone",
+                        "widths must be ≥ 0 (the band |e| ≤ ε inside which learning stops); use 0 to disable it",
+                    )
+                } else {
+                    e
+                }
+            }),
+            problems,
+        )
+    }
+
+    /// The least-norm law's settings: the projection band, the pseudo-inverse threshold, the damping, `K2`
+    /// and the lead.
+    fn check_law(&self, problems: &mut Vec<CoreError>) {
+        let [lo, hi] = self.sv_band;
+        if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi >= lo) {
+            problems
+                .push(ConfigError::new("controller.sv_band", "must be [σ_min, σ_max] with 0 < σ_min ≤ σ_max").into());
+        }
+        if !(self.pinv_threshold.is_finite() && self.pinv_threshold >= 0.0 && self.pinv_threshold < 1.0) {
+            problems.push(ConfigError::new("controller.pinv_threshold", "must be in [0, 1)").into());
+        }
+        if !(self.damping.is_finite() && self.damping >= 0.0) {
+            problems.push(ConfigError::new("controller.damping", "must be a finite number ≥ 0").into());
+        }
+        keep(self.k2.validate(), problems);
+        if self.lead > 1 {
+            problems.push(ConfigError::new("controller.lead", "must be 0 or 1").into());
+        }
     }
 
     /// The redundant task's terms for `m` inputs: the null-space posture `(q_0, K_p, K_d)` and `S = diag(√w)`
@@ -240,4 +260,9 @@ impl IlnnConfig {
         }
         Ok(g0)
     }
+}
+
+/// `r`'s value, or `None` with its error pushed to `problems`.
+fn keep<T>(r: Result<T, impl Into<CoreError>>, problems: &mut Vec<CoreError>) -> Option<T> {
+    r.map_err(|e| problems.push(e.into())).ok()
 }

@@ -85,20 +85,6 @@ impl ReferenceSpec {
 
     /// Check shapes and values; `key` is the config key prefix for messages.
     pub fn validate(&self, key: &str) -> Result<(), ConfigError> {
-        let finite = |name: &str, v: &[f64]| {
-            if v.iter().all(|x| x.is_finite()) {
-                Ok(())
-            } else {
-                Err(ConfigError::new(format!("{key}.{name}"), "contains NaN or infinity"))
-            }
-        };
-        let dur = |d: f64| {
-            if d.is_finite() && d > 0.0 {
-                Ok(())
-            } else {
-                Err(ConfigError::new(format!("{key}.duration"), "must be a positive number of seconds"))
-            }
-        };
         let dof = self.dof();
         if dof == Some(0) {
             let field = match self {
@@ -108,43 +94,30 @@ impl ReferenceSpec {
             };
             return Err(ConfigError::new(format!("{key}.{field}"), "needs at least one value (one per joint)"));
         }
-        let same = |name: &str, v: &[f64]| {
-            if Some(v.len()) == dof {
-                Ok(())
-            } else {
-                Err(ConfigError::new(
-                    format!("{key}.{name}"),
-                    format!("has {} values, expected one per joint ({})", v.len(), dof.unwrap_or(0)),
-                ))
-            }
-        };
+        let c = KeyChecks { key, dof };
         match self {
             ReferenceSpec::Sinusoids { duration, offset, components } => {
-                dur(*duration)?;
-                finite("offset", offset)?;
-                for c in components {
-                    same("components.amplitude", &c.amplitude)?;
-                    finite("components.amplitude", &c.amplitude)?;
-                    if !c.phase.is_empty() {
-                        same("components.phase", &c.phase)?;
-                        finite("components.phase", &c.phase)?;
+                c.duration(*duration)?;
+                c.finite("offset", offset)?;
+                for s in components {
+                    c.joint_values("components.amplitude", &s.amplitude)?;
+                    if !s.phase.is_empty() {
+                        c.joint_values("components.phase", &s.phase)?;
                     }
-                    if !c.frequency.is_finite() {
+                    if !s.frequency.is_finite() {
                         return Err(ConfigError::new(format!("{key}.components.frequency"), "is not finite"));
                     }
                 }
             }
             ReferenceSpec::RestToRest { duration, start, goal } => {
-                dur(*duration)?;
-                finite("start", start)?;
-                same("goal", goal)?;
-                finite("goal", goal)?;
+                c.duration(*duration)?;
+                c.finite("start", start)?;
+                c.joint_values("goal", goal)?;
             }
             ReferenceSpec::Sin4 { duration, start, amplitude } => {
-                dur(*duration)?;
-                finite("start", start)?;
-                same("amplitude", amplitude)?;
-                finite("amplitude", amplitude)?;
+                c.duration(*duration)?;
+                c.finite("start", start)?;
+                c.joint_values("amplitude", amplitude)?;
             }
             ReferenceSpec::MinimumJerk { waypoints, durations } => {
                 if waypoints.len() < 2 || durations.len() + 1 != waypoints.len() {
@@ -154,11 +127,10 @@ impl ReferenceSpec {
                     ));
                 }
                 for w in waypoints {
-                    same("waypoints", w)?;
-                    finite("waypoints", w)?;
+                    c.joint_values("waypoints", w)?;
                 }
                 for d in durations {
-                    dur(*d)?;
+                    c.duration(*d)?;
                 }
             }
             ReferenceSpec::Csv { path } => {
@@ -337,6 +309,44 @@ pub(crate) fn minimum_jerk_phase(durations: &[f64], t: f64) -> (usize, f64, f64)
     let s = tau.powi(3) * (10.0 - 15.0 * tau + 6.0 * tau * tau);
     let ds = 30.0 * tau * tau * (1.0 - tau) * (1.0 - tau) / d;
     (seg, s, ds)
+}
+
+/// The value checks of [`ReferenceSpec::validate`], each error naming a key under `key`; `dof` values per
+/// joint.
+struct KeyChecks<'a> {
+    key: &'a str,
+    dof: Option<usize>,
+}
+
+impl KeyChecks<'_> {
+    /// Every value of `name` finite.
+    fn finite(&self, name: &str, v: &[f64]) -> Result<(), ConfigError> {
+        if v.iter().all(|x| x.is_finite()) {
+            Ok(())
+        } else {
+            Err(ConfigError::new(format!("{}.{name}", self.key), "contains NaN or infinity"))
+        }
+    }
+
+    /// A positive, finite duration (s).
+    fn duration(&self, d: f64) -> Result<(), ConfigError> {
+        if d.is_finite() && d > 0.0 {
+            Ok(())
+        } else {
+            Err(ConfigError::new(format!("{}.duration", self.key), "must be a positive number of seconds"))
+        }
+    }
+
+    /// One value of `name` per joint, each finite.
+    fn joint_values(&self, name: &str, v: &[f64]) -> Result<(), ConfigError> {
+        if Some(v.len()) != self.dof {
+            return Err(ConfigError::new(
+                format!("{}.{name}", self.key),
+                format!("has {} values, expected one per joint ({})", v.len(), self.dof.unwrap_or(0)),
+            ));
+        }
+        self.finite(name, v)
+    }
 }
 
 #[cfg(test)]

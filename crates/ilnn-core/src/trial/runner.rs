@@ -103,68 +103,24 @@ impl Runner {
         let m = plant.input_dim();
         let horizon = opts.horizon.min(reference.intervals());
         let trial = opts.trial;
-        plant.begin_trial(trial).map_err(|source| CoreError::Plant { trial, sample: 0, source })?;
-        self.x0.copy_from_slice(x0);
-        let mut rng = self.scenario.as_ref().map(|s| s.rng(trial));
-        if let (Some(s), Some(r)) = (&self.scenario, rng.as_mut()) {
-            s.perturb_initial(r, &layout, &mut self.x0);
-        }
-        plant.reset(&self.x0).map_err(CoreError::PlantSetup)?;
-        ctrl.begin_trial(trial)?;
-        let mut trace = opts.trace.then(|| Trace {
-            tracked: dof,
-            m,
-            period: reference.period,
-            q: Vec::with_capacity((horizon + 1) * dof),
-            qd: Vec::with_capacity((horizon + 1) * dof),
-            q_des: Vec::with_capacity((horizon + 1) * dof),
-            qd_des: Vec::with_capacity((horizon + 1) * dof),
-            u: Vec::with_capacity(horizon * m),
-            extra: Vec::with_capacity((horizon + 1) * layout.rest(&self.x).len()),
-            extra_dim: layout.rest(&self.x).len(),
-        });
-        let (mut max_e, mut max_k, mut sum_e2, mut max_u, mut saturated) = (0.0f64, 0, 0.0f64, 0.0f64, 0usize);
-        let mut max_by = ErrorsBy::from_elem(0.0, dof);
+        let mut rng = self.start(plant, ctrl, trial, x0, &layout)?;
+        let mut trace = opts.trace.then(|| new_trace(reference, &layout, m, horizon, layout.rest(&self.x).len()));
+        let mut acc = Accumulated::new(dof);
         let mut stopped_at = None;
         let mut k = 0;
         loop {
             plant.state(&mut self.x);
             if let Some(s) = self.x.iter().position(|v| !v.is_finite()) {
-                return Err(CoreError::Diverged {
-                    trial,
-                    sample: k,
-                    what: format!("state component {s} is not finite"),
-                });
+                return Err(diverged(trial, k, format!("state component {s} is not finite")));
             }
-            let q_des = reference.q_at(k);
-            let mut ek = 0.0f64;
-            for (j, y) in layout.tracked_positions(&self.x).iter().enumerate() {
-                let e = (q_des[j] - y).abs();
-                ek = ek.max(e);
-                max_by[j] = max_by[j].max(e);
-                sum_e2 += e * e;
-            }
-            if ek > max_e {
-                max_e = ek;
-                max_k = k;
-            }
+            let ek = acc.measure(k, reference.q_at(k), layout.tracked_positions(&self.x));
             if let Some(t) = trace.as_mut() {
-                t.q.extend_from_slice(layout.tracked_positions(&self.x));
-                t.qd.extend_from_slice(layout.tracked_rates(&self.x));
-                t.q_des.extend_from_slice(q_des);
-                t.qd_des.extend_from_slice(reference.qd_at(k));
-                t.extra.extend_from_slice(layout.rest(&self.x));
+                record_state(t, &layout, &self.x, reference, k);
             }
             if ek > opts.divergence_limit {
-                return Err(CoreError::Diverged {
-                    trial,
-                    sample: k,
-                    what: format!(
-                        "tracking error {ek:.3e} {unit} exceeds the divergence limit {:.3e} {unit}",
-                        opts.divergence_limit,
-                        unit = layout.unit()
-                    ),
-                });
+                let (limit, unit) = (opts.divergence_limit, layout.unit());
+                let what = format!("tracking error {ek:.3e} {unit} exceeds the divergence limit {limit:.3e} {unit}");
+                return Err(diverged(trial, k, what));
             }
             if let Some(b) = opts.bound
                 && k >= 1
@@ -178,39 +134,142 @@ impl Runner {
             }
             ctrl.control(k, measured(&self.scenario, &self.x, &mut self.xm, rng.as_mut(), &layout), &mut self.u)?;
             if let Some(b) = self.u.iter().position(|v| !v.is_finite()) {
-                return Err(CoreError::Diverged {
-                    trial,
-                    sample: k,
-                    what: format!("control component {b} is not finite"),
-                });
+                return Err(diverged(trial, k, format!("control component {b} is not finite")));
             }
-            for v in &self.u {
-                max_u = max_u.max(v.abs());
-            }
+            acc.torque(&self.u);
             if let Some(t) = trace.as_mut() {
                 t.u.extend_from_slice(&self.u);
             }
             let info = plant.step(&self.u).map_err(|source| CoreError::Plant { trial, sample: k, source })?;
-            saturated += info.saturated;
+            acc.saturated += info.saturated;
             k += 1;
         }
         let notes = ctrl.end_trial(k, measured(&self.scenario, &self.x, &mut self.xm, rng.as_mut(), &layout))?;
-        let measured = k + 1;
-        let summary = TrialSummary {
+        let summary = acc.summary(trial, horizon, stopped_at, k, m, notes);
+        Ok(TrialLog { summary, trace })
+    }
+
+    /// Begin trial `trial` from `x0` (perturbed by the scenario's initial-state error): the plant's and the
+    /// controller's `begin_trial`, the plant reset; the scenario's random stream of the trial.
+    fn start<P: Plant + ?Sized, C: Controller + ?Sized>(
+        &mut self,
+        plant: &mut P,
+        ctrl: &mut C,
+        trial: usize,
+        x0: &[f64],
+        layout: &StateLayout,
+    ) -> Result<Option<rand_chacha::ChaCha8Rng>, CoreError> {
+        plant.begin_trial(trial).map_err(|source| CoreError::Plant { trial, sample: 0, source })?;
+        self.x0.copy_from_slice(x0);
+        let mut rng = self.scenario.as_ref().map(|s| s.rng(trial));
+        if let (Some(s), Some(r)) = (&self.scenario, rng.as_mut()) {
+            s.perturb_initial(r, layout, &mut self.x0);
+        }
+        plant.reset(&self.x0).map_err(CoreError::PlantSetup)?;
+        ctrl.begin_trial(trial)?;
+        Ok(rng)
+    }
+}
+
+/// Divergence at sample `sample` of trial `trial`.
+fn diverged(trial: usize, sample: usize, what: String) -> CoreError {
+    CoreError::Diverged { trial, sample, what }
+}
+
+/// An empty trace of a trial of `horizon` samples, its storage reserved (`extra_dim` untracked states).
+fn new_trace(reference: &Reference, layout: &StateLayout, m: usize, horizon: usize, extra_dim: usize) -> Trace {
+    let dof = layout.tracked();
+    Trace {
+        tracked: dof,
+        m,
+        period: reference.period,
+        q: Vec::with_capacity((horizon + 1) * dof),
+        qd: Vec::with_capacity((horizon + 1) * dof),
+        q_des: Vec::with_capacity((horizon + 1) * dof),
+        qd_des: Vec::with_capacity((horizon + 1) * dof),
+        u: Vec::with_capacity(horizon * m),
+        extra: Vec::with_capacity((horizon + 1) * extra_dim),
+        extra_dim,
+    }
+}
+
+/// Append the state `x` at sample `k` (and the reference there) to the trace.
+fn record_state(t: &mut Trace, layout: &StateLayout, x: &[f64], reference: &Reference, k: usize) {
+    t.q.extend_from_slice(layout.tracked_positions(x));
+    t.qd.extend_from_slice(layout.tracked_rates(x));
+    t.q_des.extend_from_slice(reference.q_at(k));
+    t.qd_des.extend_from_slice(reference.qd_at(k));
+    t.extra.extend_from_slice(layout.rest(x));
+}
+
+/// The figures of a trial, accumulated sample by sample (nothing allocated per sample).
+struct Accumulated {
+    /// `max_k max_j |e_j(k)|` and the sample where it is.
+    max_e: f64,
+    max_k: usize,
+    /// `Σ_k Σ_j e_j(k)²`.
+    sum_e2: f64,
+    /// `max_k max_b |u_b(k)|`.
+    max_u: f64,
+    /// Input components that saturated, summed over the samples.
+    saturated: usize,
+    /// `max_k |e_j(k)|` per tracked coordinate `j`.
+    max_by: ErrorsBy,
+}
+
+impl Accumulated {
+    fn new(dof: usize) -> Self {
+        Self { max_e: 0.0, max_k: 0, sum_e2: 0.0, max_u: 0.0, saturated: 0, max_by: ErrorsBy::from_elem(0.0, dof) }
+    }
+
+    /// Take the tracking error at sample `k` (`q_des − y`); returns its largest magnitude.
+    fn measure(&mut self, k: usize, q_des: &[f64], y: &[f64]) -> f64 {
+        let mut ek = 0.0f64;
+        for (j, y) in y.iter().enumerate() {
+            let e = (q_des[j] - y).abs();
+            ek = ek.max(e);
+            self.max_by[j] = self.max_by[j].max(e);
+            self.sum_e2 += e * e;
+        }
+        if ek > self.max_e {
+            self.max_e = ek;
+            self.max_k = k;
+        }
+        ek
+    }
+
+    /// Take the control `u`'s largest magnitude.
+    fn torque(&mut self, u: &[f64]) {
+        for v in u {
+            self.max_u = self.max_u.max(v.abs());
+        }
+    }
+
+    /// The trial's summary after `k` steps of `m` inputs (`k + 1` measured samples).
+    fn summary(
+        self,
+        trial: usize,
+        horizon: usize,
+        stopped_at: Option<usize>,
+        k: usize,
+        m: usize,
+        notes: crate::trial::log::TrialNotes,
+    ) -> TrialSummary {
+        let (measured, dof) = (k + 1, self.max_by.len());
+        TrialSummary {
             trial,
             horizon,
             completed: stopped_at.is_none(),
             stopped_at,
             end: if stopped_at.is_some() { EndReason::BoundExceeded } else { EndReason::Completed },
-            max_abs_error: max_e,
-            max_abs_error_by: max_by,
-            max_error_sample: max_k,
-            rms_error: (sum_e2 / (measured * dof) as f64).sqrt(),
-            max_abs_torque: max_u,
-            saturated_fraction: if k == 0 { 0.0 } else { saturated as f64 / (k * m) as f64 },
+            max_abs_error: self.max_e,
+            max_abs_error_by: self.max_by,
+            max_error_sample: self.max_k,
+            rms_error: (self.sum_e2 / (measured * dof) as f64).sqrt(),
+            max_abs_torque: self.max_u,
+            saturated_fraction: if k == 0 { 0.0 } else { self.saturated as f64 / (k * m) as f64 },
             notes,
-        };
-        Ok(TrialLog { summary, trace })
+        }
     }
 }
 
