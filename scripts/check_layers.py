@@ -14,7 +14,8 @@ to `a::x`. A module's `mod.rs`/`lib.rs` only declares and re-exports, so for the
 folder's `mod.rs` are not followed through it; for the layer rule an edge into a folder counts as one into its
 layer. The crate root's and a layer folder's own `mod.rs` are not checked. Prints each violation and exits 1 if any.
 `--self-test` first plants a back-import (the method importing its analysis) in a copy of the tree and
-fails unless that copy is refused. docs/architecture.md shows the same table as a picture.
+fails unless that copy is refused. docs/architecture.md shows the same tables (checked to be these; written by
+`--write-docs`) and the picture.
 """
 import pathlib
 import re
@@ -225,8 +226,47 @@ def crate_violations(crate: str, manifest: pathlib.Path) -> list:
     return [f"{manifest.relative_to(ROOT)}: {crate} depends on {d}, which it may not" for d in deps if d not in allowed]
 
 
+DOC = "docs/architecture.md"
+BEGIN, END = "<!-- layers: begin (scripts/check_layers.py --write-docs) -->", "<!-- layers: end -->"
+
+
+def layer_table() -> str:
+    """The tables above as Markdown: one row per crate, then one per layer of each layered crate."""
+    rows = ["| crate | may depend on |", "|---|---|"]
+    rows += [f"| `{c}` | {', '.join(f'`{d}`' for d in deps) or 'no crate of the workspace'} |" for c, deps in CRATES.items()]
+    for crate, table in LAYERS.items():
+        if list(table) == ["all"]:
+            continue
+        rows += ["", f"`{crate}`, bottom first:", "", "| layer | modules | may import |", "|---|---|---|"]
+        for layer, (members, allowed) in table.items():
+            mods = ", ".join(f"`{m}/`" if (ROOT / "crates" / crate / "src" / m).is_dir() else f"`{m}.rs`" for m in members)
+            rows.append(f"| {layer} | {mods} | {', '.join(allowed) or 'nothing else'} |")
+    return "\n".join(rows)
+
+
+def doc_problems(root: pathlib.Path) -> list:
+    doc = root / DOC
+    if not doc.is_file():
+        return []
+    text = doc.read_text()
+    if BEGIN not in text or END not in text:
+        return [f"{DOC}: the layer table's markers are missing"]
+    shown = text.split(BEGIN, 1)[1].split(END, 1)[0].strip()
+    if shown != layer_table().strip():
+        return [f"{DOC}: the layer table differs from scripts/check_layers.py's; run `python3 scripts/check_layers.py --write-docs`"]
+    return []
+
+
+def write_docs() -> None:
+    doc = ROOT / DOC
+    text = doc.read_text()
+    head, rest = text.split(BEGIN, 1)
+    tail = rest.split(END, 1)[1]
+    doc.write_text(head + BEGIN + "\n" + layer_table() + "\n" + END + tail)
+
+
 def check(root: pathlib.Path) -> list:
-    problems = []
+    problems = doc_problems(root)
     for src in sorted(root.glob("crates/*/src")):
         crate = src.parent.name
         problems += crate_violations(crate, src.parent / "Cargo.toml")
@@ -265,6 +305,8 @@ def self_test() -> int:
 
 
 def main() -> int:
+    if "--write-docs" in sys.argv[1:]:
+        write_docs()
     if "--self-test" in sys.argv[1:] and self_test():
         return 1
     problems = check(ROOT)

@@ -1,6 +1,6 @@
 //! `[baselines.*]` of an experiment file: the built-in baselines' typed sections, and those of baselines
 //! registered from other crates as TOML. The one list of built-in baselines is here
-//! ([`builtin_baselines`]): a new one is its file in `ilnn_core::baselines` plus one line in it.
+//! ([`builtin_baselines`]): a new one is its file in `ilnn_baselines` plus one line in it.
 
 use std::collections::BTreeMap;
 

@@ -3,7 +3,7 @@
 //! `validate`, `bench`, the conformance tests) iterates it, and a user's crate adds its own with
 //! [`Registry::with`] (or [`crate::Experiment::with_controller`]).
 //!
-//! A built-in baseline is its file in `ilnn_core::baselines` plus one line in the list of
+//! A built-in baseline is its file in `ilnn_baselines` (`joint`, `task` or `lifted`) plus one line in the list of
 //! `baselines_config.rs`, which declares its typed `[baselines.<section>]` and its entry. A baseline of
 //! another crate is any [`ilnn_core::Baseline`] wrapped in [`crate::BaselineEntry::new`]; its section is
 //! read from the file's `[baselines.<section>]` when it is registered.
