@@ -8,7 +8,7 @@ use std::fmt;
 /// ```
 /// use ilnn_experiment::{ControllerKind, Registry};
 /// assert_eq!(Registry::builtin().parse("pd-ilc"), Ok(ControllerKind::PD_ILC));
-/// assert_eq!(ControllerKind::of::<ilnn_experiment::core::Pd>(), ControllerKind::PD);
+/// assert_eq!(ControllerKind::of::<ilnn_experiment::baselines::Pd>(), ControllerKind::PD);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct ControllerKind(&'static str);

@@ -30,7 +30,7 @@ enum Slot<C> {
 ///
 /// ```no_run
 /// use ilnn_experiment::{BaselineEntry, ControllerKind, Experiment, Silent};
-/// # type MyBaseline = ilnn_experiment::core::Pd;
+/// # type MyBaseline = ilnn_experiment::baselines::Pd;
 /// let exp = Experiment::from_file("arm.toml")?.with_controller(BaselineEntry::<MyBaseline>::new())?;
 /// let cmp = exp.compare(&[ControllerKind::ILNN, ControllerKind::of::<MyBaseline>()], &mut Silent)?;
 /// # Ok::<(), ilnn_experiment::ExperimentError>(())

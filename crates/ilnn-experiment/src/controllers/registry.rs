@@ -126,7 +126,7 @@ impl Registry {
     ///
     /// ```
     /// use ilnn_experiment::{BaselineEntry, Registry};
-    /// let err = Registry::builtin().with(BaselineEntry::<ilnn_experiment::core::Pd>::new()).unwrap_err();
+    /// let err = Registry::builtin().with(BaselineEntry::<ilnn_experiment::baselines::Pd>::new()).unwrap_err();
     /// assert!(err.to_string().contains("`pd` is registered already"));
     /// ```
     pub fn with(mut self, entry: impl ControllerEntry + 'static) -> Result<Self> {
