@@ -7,7 +7,7 @@
 //! τ   = Jᵀ F + (I − Jᵀ J̄ᵀ) τ_0 + b(q, q̇),            J̄ = M⁻¹ Jᵀ Λ
 //! ```
 //!
-//! with `M`, `b` and `J`, `J̇ q̇` of the tracked frame from an [`ArmDynamics`] (for MuJoCo arms the same
+//! with `M`, `b` and `J`, `J̇ q̇` of the tracked frame from an [`ArmDynamics`](ilnn_core::ArmDynamics) (for MuJoCo arms the same
 //! model's `mj_fullM`, `qfrc_bias`, `mj_jacSite`, `mj_jacDot`), and `ÿ_d` by central differences of the
 //! sampled `ẏ_d`. Through the exact model the task obeys `ë + K_d ė + K_p e = 0`, and the dynamically
 //! consistent projection keeps the posture torque out of the task. In joint space (`J = I`) it is

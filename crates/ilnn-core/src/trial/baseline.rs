@@ -52,7 +52,7 @@ pub trait Baseline: Controller + Learner + Send + Sized + 'static {
     /// One line on what it is, for help texts.
     const SUMMARY: &'static str;
     /// Whether it also tracks a task frame (`[task]`), through the exact model's
-    /// [`ArmDynamics::tracked_jacobian`](crate::ArmDynamics::tracked_jacobian); `false` (the default): it
+    /// [`ArmDynamics::tracked_jacobian`]; `false` (the default): it
     /// reads the state as `[q; q̇]` and tracks joints only.
     const TASK_SPACE: bool = false;
     /// Its settings as plain serde data, `[baselines.<section>]` of an experiment file.

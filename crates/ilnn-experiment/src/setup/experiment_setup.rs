@@ -12,7 +12,7 @@ use crate::plant::experiment_plant::ExperimentPlant;
 
 /// Everything one controller's experiment starts from: the plant, the reference and the initial state. The
 /// builders query the plant (which is why they borrow it mutably) but write nothing into it: what they
-/// derive comes back in their [`SetupReport`].
+/// derive comes back in their [`SetupReport`](crate::SetupReport).
 pub struct Setup {
     /// The plant.
     pub plant: Box<dyn ExperimentPlant>,

@@ -28,9 +28,9 @@ pub fn sample_rate_margin(a: &DMatrix<f64>, period: f64, gains: &LoopGains) -> R
     margin_on_grid(a, period, gains, GRID)
 }
 
-/// [`sample_rate_margin`] on `grid` uniform frequencies (plus the logarithmic set near 0): a coarser grid
+/// [`sample_rate_margin`](crate::analysis::margin::sample_rate_margin) on `grid` uniform frequencies (plus the logarithmic set near 0): a coarser grid
 /// for searches (the automatic gains), the full [`GRID`] for the reported figure. This is the fast path of
-/// the hand model ([`SampledLoop::double_integrator`] through [`loop_margin`] gives the same figures, a
+/// the hand model ([`SampledLoop::double_integrator`](crate::analysis::margin::SampledLoop::double_integrator) through [`loop_margin`](crate::analysis::margin::loop_margin) gives the same figures, a
 /// test holds them together): `n × n` solves instead of `2n × 2n`.
 pub fn margin_on_grid(
     a: &DMatrix<f64>,

@@ -25,7 +25,7 @@ pub struct LoopGains {
     pub velocity_weight: f64,
 }
 
-/// The result of [`sample_rate_margin`].
+/// The result of [`sample_rate_margin`](crate::analysis::margin::sample_rate_margin).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SampleRateMargin {
     /// `sup_θ ρ(Q(e^{jθ}))`: below 1 every mode of the trial-to-trial learning contracts at every frequency.
@@ -45,10 +45,10 @@ pub struct SampleRateMargin {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum LoopModel {
-    /// The hand model: an acceleration `G u` held over the period ([`SampledLoop::double_integrator`]).
+    /// The hand model: an acceleration `G u` held over the period ([`SampledLoop::double_integrator`](crate::analysis::margin::SampledLoop::double_integrator)).
     #[default]
     Hand,
-    /// The plant's own one-period map, linearised ([`SampledLoop::from_linearisation`]).
+    /// The plant's own one-period map, linearised ([`SampledLoop::from_linearisation`](crate::analysis::margin::SampledLoop::from_linearisation)).
     Plant,
 }
 

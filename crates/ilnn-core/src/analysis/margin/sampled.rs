@@ -56,12 +56,12 @@ impl SampledLoop {
 /// The margin of `plant` with `gains` on `grid` uniform frequencies plus a logarithmic set near 0:
 /// `Q(z) = I − [Λ I] (zI − Φ + Ψ K)⁻¹ Ψ L z^lead`, `K = [K_q K_v]`, its spectral radius over frequency, and the
 /// pole radius `ρ(Φ − Ψ K)` (the double integrator gives the module documentation's `Q`). The input gain is
-/// that of `Ψ`'s velocity rows (`A` of the hand model). Bounded like [`sample_rate_margin`].
+/// that of `Ψ`'s velocity rows (`A` of the hand model). Bounded like [`sample_rate_margin`](crate::analysis::margin::sample_rate_margin).
 pub fn loop_margin(plant: &SampledLoop, gains: &LoopGains, grid: usize) -> Result<SampleRateMargin, CoreError> {
     loop_margin_over(plant, gains, frequency_grid(grid), f64::INFINITY)
 }
 
-/// Whether [`loop_margin`]'s contraction is at least `bound`: the same decision, the frequencies taken from
+/// Whether [`loop_margin`](crate::analysis::margin::loop_margin)'s contraction is at least `bound`: the same decision, the frequencies taken from
 /// Nyquist down and stopping at the first above `bound`.
 pub(crate) fn loop_contraction_reaches(
     plant: &SampledLoop,
@@ -72,7 +72,7 @@ pub(crate) fn loop_contraction_reaches(
     Ok(loop_margin_over(plant, gains, frequency_grid_down(grid), bound)?.contraction >= bound)
 }
 
-/// [`loop_margin`] over `thetas`, the sweep stopping at the first contraction above `stop_above`.
+/// [`loop_margin`](crate::analysis::margin::loop_margin) over `thetas`, the sweep stopping at the first contraction above `stop_above`.
 fn loop_margin_over(
     plant: &SampledLoop,
     gains: &LoopGains,
