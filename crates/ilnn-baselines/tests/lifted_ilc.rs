@@ -4,7 +4,7 @@
 
 use ilnn_baselines::{
     GradientIlc, GradientIlcConfig, InversionIlc, InversionIlcConfig, ModelFreeIlc, ModelFreeIlcConfig,
-    NormOptimalConfig, NormOptimalIlc,
+    NORM_OPTIMAL_RHO, NormOptimalConfig, NormOptimalIlc,
 };
 use ilnn_core::nalgebra::{DMatrix, DVector};
 use ilnn_core::{ArmDynamics, Controller, Learner, Plant, PlantError, Reference, Runner, StepInfo, TrialOptions};
@@ -111,6 +111,43 @@ fn norm_optimal_ilc_learns_the_dense_normal_equations_solution() {
     let (g, e) = one_trial(&mut ilc);
     let want = (g.transpose() * &g * q + DMatrix::identity(N, N) * r).lu().solve(&(g.transpose() * &e * q)).unwrap();
     close(ilc.feedforward(), &want, 1e-6);
+}
+
+/// The dense `argmin |e − G Δu|²_Q + |Δu|²_R`, by an SVD of `[Q^½ G; R^½ I]` (accurate where the normal
+/// equations are too ill-conditioned to form).
+fn dense_norm_optimal(g: &DMatrix<f64>, q: f64, r: f64, e: &DVector<f64>) -> DVector<f64> {
+    let mut stacked = DMatrix::zeros(2 * N, N);
+    stacked.view_mut((0, 0), (N, N)).copy_from(&(g * q.sqrt()));
+    for i in 0..N {
+        stacked[(N + i, i)] = r.sqrt();
+    }
+    let mut rhs = DVector::zeros(2 * N);
+    rhs.rows_mut(0, N).copy_from(&(e * q.sqrt()));
+    stacked.svd(true, true).solve(&rhs, 0.0).unwrap()
+}
+
+#[test]
+fn norm_optimal_ilc_is_the_dense_solution_from_its_default_weight_to_1e8_of_it_and_tends_to_inversion() {
+    // The derived R = ρ Q / K_p² (ρ = 0.01), then each decade down to 1e-8 of it: one trial's step is the
+    // dense solution every time, and it approaches Newton's step on the lifted trial, G⁻¹e.
+    let q = 2.0;
+    let default = NORM_OPTIMAL_RHO * q / (KP * KP);
+    let (mut first, mut last) = (None, f64::INFINITY);
+    for decade in 0..=8 {
+        let r = default * 10f64.powi(-decade);
+        let cfg = NormOptimalConfig { kp: vec![KP], kd: vec![KD], q: vec![q], r: vec![r] };
+        let mut ilc = NormOptimalIlc::new(&cfg, &reference(), Box::new(LinearJoint { x: [0.0; 2] })).unwrap();
+        let (g, e) = one_trial(&mut ilc);
+        close(ilc.feedforward(), &dense_norm_optimal(&g, q, r, &e), 1e-7);
+        let inverse = g.lu().solve(&e).unwrap();
+        let to_inverse = (DVector::from_column_slice(ilc.feedforward()) - &inverse).amax() / inverse.amax();
+        assert!(to_inverse < last, "R = {r:e}: {to_inverse:e} from the inverse, after {last:e}");
+        first.get_or_insert(to_inverse);
+        last = to_inverse;
+    }
+    // Measured 2.1e-2 at 1e-8 of the default: the slowest mode of G still has q σ² of only about 50 R there.
+    let first = first.unwrap();
+    assert!(last < 0.05 && last < 0.05 * first, "from {first:e} to {last:e} of G⁻¹e");
 }
 
 #[test]

@@ -686,3 +686,37 @@ fn the_lifted_ilc_baselines_learn_on_the_demo_as_documented() {
         );
     }
 }
+
+/// Norm-optimal ILC at `R` = 1e-8 of its derived default (`ρ Q / K_p²`): the square-root Riccati sweep holds
+/// there (the plain sweep lost `R + BᵀPB`'s definiteness at `R = 1e-13` on the 7-joint arm), and the step,
+/// now near Newton's on the lifted trial, reaches inversion ILC's floor within 2 trials on the demo and the
+/// 7-joint arm.
+#[test]
+fn norm_optimal_ilc_at_a_small_weight_reaches_inversion_ilcs_floor_within_two_trials() {
+    let dir = tempfile::tempdir().unwrap();
+    // docs/baselines.md's table: inversion ILC's floor, and norm-optimal ILC's trials 1 and 2.
+    for (file, trials, want) in
+        [("two_link.toml", "3", [1.1e-6, 3.7e-9, 2.1e-11]), ("seven_dof.toml", "3", [2.0e-5, 7.2e-6, 1.0e-9])]
+    {
+        let exp = root().join("examples").join(file);
+        let base = dir.path().join(file);
+        let args = ["compare", exp.to_str().unwrap(), "--out", base.to_str().unwrap(), "--quiet", "--trials", trials];
+        let o = ilnn(&[&args[..], &["--controllers", "inversion-ilc"]].concat());
+        assert!(o.status.success(), "{}", stderr(&o));
+        let inversion = errors(&base.join("inversion-ilc"));
+        // The same derived K_p as norm-optimal ILC's; R = 1e-8 · ρ Q / K_p² per joint, Q = 1.
+        let kp = summary(&base.join("inversion-ilc"))["baseline_settings"]["kp"].clone();
+        let r: Vec<String> =
+            kp.as_array().unwrap().iter().map(|k| format!("{:e}", 1e-8 * 0.01 / k.as_f64().unwrap().powi(2))).collect();
+        let small = dir.path().join(format!("{file}-small"));
+        let set = format!("baselines.noilc.r=[{}]", r.join(","));
+        let args = ["compare", exp.to_str().unwrap(), "--out", small.to_str().unwrap(), "--quiet", "--trials", trials];
+        let o = ilnn(&[&args[..], &["--controllers", "noilc", "--set", &set]].concat());
+        assert!(o.status.success(), "{file}: {}", stderr(&o));
+        let noilc = errors(&small.join("noilc"));
+        let floor = inversion[1..].iter().copied().fold(f64::INFINITY, f64::min);
+        assert!(noilc[2] <= floor, "{file}: noilc {noilc:?} against inversion ILC's floor {floor:e} ({inversion:?})");
+        let within = |v: f64, w: f64| v > w / 2.0 && v < w * 2.0;
+        assert!(within(floor, want[0]) && within(noilc[1], want[1]) && within(noilc[2], want[2]), "{file}: {noilc:?}");
+    }
+}

@@ -6,7 +6,7 @@
 //!
 //! with `G` the lifted map from feedforward to joint positions of the PD loop linearised along trial `i`
 //! (the exact model's one-period linearisations, as `NonlinearILCProblem` of IterativeLearningControl2.jl
-//! linearises about the last trial), solved by a Riccati sweep in `O(N)` ([`TrialModel::norm_optimal`]).
+//! linearises about the last trial), solved by a square-root Riccati sweep in `O(N)` ([`TrialModel::norm_optimal`]), sound for any `R > 0`.
 //! Each trial minimises `|e_{i+1}|²_Q + |u_ff(i+1) − u_ff(i)|²_R` on that model: a mode of `G` with gain `σ`
 //! shrinks by `r / (q σ² + r)` per trial.
 

@@ -8,7 +8,7 @@
 //!
 //! a block lower-triangular `N p × N m` matrix that is never formed: [`TrialModel::apply`] (`G v`, a forward
 //! sweep), [`TrialModel::adjoint`] (`Gᵀ w`, a backward sweep), [`TrialModel::norm_optimal`]
-//! (`(GᵀQG + R)⁻¹ GᵀQ e` by a Riccati sweep) and [`TrialModel::invert`] (`G⁻¹ e` by forward substitution)
+//! (`(GᵀQG + R)⁻¹ GᵀQ e` by a square-root Riccati sweep) and [`TrialModel::invert`] (`G⁻¹ e` by forward substitution)
 //! each cost `O(N)` small-matrix operations.
 
 use nalgebra::{DMatrix, DVector};
@@ -102,41 +102,67 @@ impl TrialModel {
 
     /// Norm-optimal ILC's step `Δu = (GᵀQG + R)⁻¹ GᵀQ e` (`q` per output, `r` per input, diagonal; `e`:
     /// `N × p`), by the Riccati sweep of the equivalent finite-horizon tracking problem
-    /// `min Σ_k |e(k+1) − C δx(k+1)|²_Q + |Δu(k)|²_R`, `δx(0) = 0`: backward
-    /// `K_k = (R + B_kᵀP_{k+1}B_k)⁻¹B_kᵀP_{k+1}A_k`, `P_k = CᵀQC + A_kᵀP_{k+1}(A_k − B_kK_k)`,
+    /// `min Σ_k |e(k+1) − C δx(k+1)|²_Q + |Δu(k)|²_R`, `δx(0) = 0`, in square-root form: with
+    /// `P_{k+1} = S_{k+1}ᵀ S_{k+1}`, one QR factorisation per sample
+    ///
+    /// ```text
+    /// [ R^½      0     ]       [ T₁₁  T₁₂ ]     T₁₁ᵀT₁₁ = R + BᵀPB,   K_k = T₁₁⁻¹ T₁₂,
+    /// [ S B_k   S A_k  ] = Q₁  [  0   T₂₂ ]     T₂₂ᵀT₂₂ = A_kᵀP(A_k − B_kK_k),
+    /// [ T₂₂ ; Q^½ C ] = Q₂ S_k                  P_k = CᵀQC + T₂₂ᵀT₂₂,
+    /// ```
+    ///
     /// `s_k = CᵀQ e(k) + (A_k − B_kK_k)ᵀ s_{k+1}`, then forward `Δu(k) = −K_k δx(k) + (R + B_kᵀP_{k+1}B_k)⁻¹B_kᵀ s_{k+1}`.
+    /// `P` is never formed, so it stays symmetric and positive semi-definite to rounding, and `R + BᵀPB` is
+    /// never factored from a difference: the step holds for `R` many decades below `BᵀPB` (where the
+    /// plain sweep `P_k = AᵀP(A − BK)` loses definiteness), tending to [`TrialModel::invert`]'s `G⁻¹ e` as
+    /// `R → 0`.
     ///
     /// # Errors
-    /// [`CoreError::State`] when `R + BᵀPB` is not positive definite (a weight of zero on an input the
-    /// model cannot move).
+    /// [`CoreError::State`] when `R + BᵀPB` is singular to working precision (a weight of zero on an input
+    /// the model cannot move) or the step is not finite.
     pub fn norm_optimal(&self, q: &[f64], r: &[f64], e: &[f64]) -> Result<Vec<f64>, CoreError> {
         let (nx, m) = self.dims();
         let (p, n) = (self.p, self.samples());
-        let qc = |s: &mut DMatrix<f64>| (0..p).for_each(|i| s[(i, i)] += q[i]);
-        let mut big_p = DMatrix::zeros(nx, nx);
-        qc(&mut big_p);
+        // S_N = [Q^½ C; 0] (padded to n_x rows), s_N = CᵀQ e(N).
+        let mut sq = DMatrix::zeros(nx, nx);
+        (0..p).for_each(|i| sq[(i, i)] = q[i].sqrt());
         let mut s = DVector::zeros(nx);
         (0..p).for_each(|i| s[i] = q[i] * e[(n - 1) * p + i]);
-        let r_mat = DMatrix::from_diagonal(&DVector::from_column_slice(r));
+        let mut stack = DMatrix::zeros(m + nx, m + nx);
         let mut gains = Vec::with_capacity(n);
         for k in (0..n).rev() {
             let (a, b) = (&self.a[k], &self.b[k]);
-            let h = &r_mat + b.transpose() * &big_p * b;
-            let chol = h.cholesky().ok_or_else(|| {
-                CoreError::State(format!("norm-optimal ILC: R + BᵀPB is not positive definite at sample {k}"))
-            })?;
-            let gain = chol.solve(&(b.transpose() * &big_p * a));
-            let feed = chol.solve(&(b.transpose() * &s));
+            stack.fill(0.0);
+            (0..m).for_each(|i| stack[(i, i)] = r[i].sqrt());
+            stack.view_mut((m, 0), (nx, m)).copy_from(&(&sq * b));
+            stack.view_mut((m, m), (nx, nx)).copy_from(&(&sq * a));
+            let t = stack.clone().qr().r();
+            let t11 = t.view((0, 0), (m, m)).clone_owned();
+            let singular = || CoreError::State(format!("norm-optimal ILC: R + BᵀPB is singular at sample {k}"));
+            if (0..m).any(|i| !(t11[(i, i)].abs() > 0.0 && t11[(i, i)].is_finite())) {
+                return Err(singular());
+            }
+            let gain = t11.solve_upper_triangular(&t.view((0, m), (m, nx)).clone_owned()).ok_or_else(singular)?;
+            let bts = b.transpose() * &s;
+            let feed = t11
+                .tr_solve_upper_triangular(&bts)
+                .and_then(|y| t11.solve_upper_triangular(&y))
+                .ok_or_else(singular)?;
+            if gain.iter().chain(feed.iter()).any(|v| !v.is_finite()) {
+                return Err(CoreError::State(format!("norm-optimal ILC: the step is not finite at sample {k}")));
+            }
             let closed = a - b * &gain;
-            // The stage cost on δx(k) (its output e(k)) exists for k ≥ 1.
-            let mut next_p = a.transpose() * &big_p * &closed;
             let mut next_s = closed.transpose() * &s;
+            // The stage cost on δx(k) (its output e(k)) exists for k ≥ 1.
             if k >= 1 {
-                qc(&mut next_p);
                 (0..p).for_each(|i| next_s[i] += q[i] * e[(k - 1) * p + i]);
+                let mut tall = DMatrix::zeros(nx + p, nx);
+                tall.view_mut((0, 0), (nx, nx)).copy_from(&t.view((m, m), (nx, nx)));
+                (0..p).for_each(|i| tall[(nx + i, i)] = q[i].sqrt());
+                sq = tall.qr().r();
             }
             gains.push((gain, feed));
-            (big_p, s) = (next_p, next_s);
+            s = next_s;
         }
         gains.reverse();
         let mut x = DVector::zeros(nx);
@@ -245,5 +271,41 @@ mod tests {
             let rhs = g.transpose() * DVector::from_column_slice(&e) * q;
             assert!((&lhs - &rhs).amax() < 1e-12 * (1.0 + rhs.amax()), "q {q}, r {r}: {lhs} vs {rhs}");
         }
+    }
+
+    /// `Δu = argmin |e − G Δu|²_Q + |Δu|²_R` by an SVD of the stacked `[Q^½ G; R^½ I]`: the dense reference that
+    /// stays accurate where the normal equations `(GᵀQG + R)` are too ill-conditioned to form.
+    fn dense_norm_optimal(g: &DMatrix<f64>, q: f64, r: f64, e: &[f64]) -> DVector<f64> {
+        let n = g.ncols();
+        let mut stacked = DMatrix::zeros(2 * n, n);
+        stacked.view_mut((0, 0), (n, n)).copy_from(&(g * q.sqrt()));
+        for i in 0..n {
+            stacked[(n + i, i)] = r.sqrt();
+        }
+        let mut rhs = DVector::zeros(2 * n);
+        rhs.rows_mut(0, n).copy_from(&(DVector::from_column_slice(e) * q.sqrt()));
+        stacked.svd(true, true).solve(&rhs, 0.0).unwrap()
+    }
+
+    #[test]
+    fn the_square_root_sweep_holds_at_any_weight_and_tends_to_the_inverse() {
+        // R from σ_max(G)² (which damps every mode) down to 1e-8 σ_min(G)² (which inverts every one): the dense
+        // solution throughout, and G⁻¹e as R → 0.
+        let n = 12;
+        let (m, g) = model(n);
+        let e: Vec<f64> = (0..n).map(|k| 0.01 * (0.2 * k as f64).sin()).collect();
+        let inverse = DVector::from_column_slice(&m.invert(&e).unwrap());
+        let sv = g.singular_values();
+        let (top, bottom) = (sv.max().powi(2), sv.min().powi(2));
+        let (mut r, mut last) = (top, f64::INFINITY);
+        while r >= 1e-8 * bottom {
+            let du = DVector::from_column_slice(&m.norm_optimal(&[1.0], &[r], &e).unwrap());
+            let dense = dense_norm_optimal(&g, 1.0, r, &e);
+            assert!((&du - &dense).amax() <= 1e-7 * dense.amax(), "r {r:e}: {du} vs {dense}");
+            let to_inverse = (&du - &inverse).amax() / inverse.amax();
+            assert!(to_inverse <= last + 1e-6, "r {r:e}: {to_inverse:e} after {last:e}");
+            (r, last) = (r / 10.0, to_inverse);
+        }
+        assert!(last < 1e-6, "R → 0 gives G⁻¹e: {last:e}");
     }
 }
