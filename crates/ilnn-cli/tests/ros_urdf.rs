@@ -300,3 +300,39 @@ fn a_mimic_joint_becomes_an_equality_and_inspect_lists_what_the_urdf_gives() {
         assert!(text.contains(needle), "`{needle}` missing from:\n{text}");
     }
 }
+
+#[test]
+fn a_packages_folder_that_does_not_exist_and_a_urdf_loop_are_named_with_exit_2() {
+    let tmp = tempfile::tempdir().unwrap();
+    package(tmp.path(), "");
+    // The URDF's ancestors hold `my_arm_description` too, so the typo could load that copy unnoticed.
+    let exp = tmp.path().join("e.toml");
+    std::fs::write(
+        &exp,
+        "trials = 2\n[plant]\nmodel = \"my_arm_description/urdf/my_arm.urdf\"\n\
+         packages = { my_arm_description = \"no/such/dir\" }\n[reference]\nkind = \"rest_to_rest\"\n\
+         duration = 0.3\nstart = [0.0, 0.0]\ngoal = [0.2, -0.2]\n",
+    )
+    .unwrap();
+    let before = snapshot(tmp.path());
+    let needles = ["invalid `plant.packages.my_arm_description`", "`no/such/dir` does not exist"];
+    let out = tmp.path().join("run");
+    let o = ilnn(&["run", exp.to_str().unwrap(), "--out", out.to_str().unwrap(), "-q"]);
+    assert_clean_failure(&o, 2, &needles);
+    // `validate` lists every problem: this one, and the meshes it leaves unresolved.
+    let o = ilnn(&["validate", exp.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(needles.iter().all(|n| stderr(&o).contains(n)), "{}", stderr(&o));
+    assert_eq!(snapshot(tmp.path()), before, "nothing written");
+    // A joint that closes a loop: the elbow hangs from the shoulder and from the base.
+    let looped = package(
+        &tmp.path().join("b"),
+        r#"<joint name="closing" type="revolute"><parent link="base_link"/><child link="elbow"/><limit effort="1" velocity="1"/></joint>"#,
+    );
+    let o = ilnn(&["inspect", looped.join("urdf/my_arm.urdf").to_str().unwrap()]);
+    assert_clean_failure(
+        &o,
+        2,
+        &["link `elbow` is the child of two joints, `elbow_joint` and `closing`", "closed loop"],
+    );
+}

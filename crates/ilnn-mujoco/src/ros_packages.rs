@@ -72,10 +72,13 @@ impl PackageSearch {
     /// The folder of package `name`, noting every place looked at in `searched`.
     fn find_package(&self, name: &str, searched: &mut Vec<String>) -> Option<PathBuf> {
         if let Some(dir) = self.explicit.get(name) {
-            searched.push(format!("[plant] packages.{name} = {}", dir.display()));
+            // A package named explicitly is looked for there alone: a folder that does not exist is a typo,
+            // not a cue to load another copy of the package from elsewhere.
             if dir.is_dir() {
                 return Some(dir.clone());
             }
+            searched.push(format!("[plant] packages.{name} = {} (no such folder)", dir.display()));
+            return None;
         } else {
             searched.push("[plant] packages (not given)".into());
         }
@@ -181,6 +184,12 @@ mod tests {
         // The explicit table wins.
         s.explicit.insert("amented".into(), t.path().join("wheel"));
         assert_eq!(s.resolve("package://amented/m.stl", "l").unwrap(), t.path().join("wheel/m.stl"));
+        // A package named explicitly at a folder that does not exist is a miss, even where the URDF's own
+        // folders hold a package of that name.
+        s.explicit.insert("arm_description".into(), t.path().join("no/such/dir"));
+        let e = s.resolve("package://arm_description/meshes/a.dae", "base").unwrap_err().to_string();
+        assert!(e.contains("packages.arm_description") && e.contains("(no such folder)"), "{e}");
+        s.explicit.remove("arm_description");
         // A miss: one error naming the URI, the link and each place.
         let e = s.resolve("package://nowhere/x.dae", "forearm").unwrap_err().to_string();
         for needle in ["package://nowhere/x.dae", "`forearm`", "ROS_PACKAGE_PATH entry", "share/nowhere", "ancestors"] {

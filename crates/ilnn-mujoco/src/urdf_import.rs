@@ -17,7 +17,7 @@
 //! MuJoCo fuses each link fixed to its parent into that parent (and the root into the world); a mesh of
 //! such a link goes to the body it was fused into, at the fixed joints' composed pose.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 use mujoco_rs::prelude::*;
@@ -57,6 +57,7 @@ pub fn import_urdf(path: &Path, opts: &UrdfOptions) -> Result<UrdfImport, Mujoco
     let urdf_err = |m: String| MujocoError::Urdf { path: shown.clone(), message: m };
     let text = std::fs::read_to_string(path).map_err(|e| urdf_err(e.to_string()))?;
     let robot = urdf_rs::read_from_string(&text).map_err(|e| urdf_err(e.to_string()))?;
+    check_tree(&robot).map_err(urdf_err)?;
     check_inertials(&robot, &shown)?;
     let search = PackageSearch::new(path.parent().unwrap_or(Path::new(".")), &opts.packages);
     // Every mesh out, the primitive collision shapes kept unless no geometry is wanted.
@@ -158,6 +159,44 @@ fn add_link_geometry(
                 *geom.size_mut() = size;
             }
             _ => {}
+        }
+    }
+    Ok(())
+}
+
+/// Refuse joints that do not form a tree, naming them: a link that is the child of two joints, a joint whose
+/// parent or child is not a link, or a chain of joints that comes back to its start (a closed loop; MuJoCo
+/// builds a tree of bodies, and a loop there is closed by an equality constraint of an MJCF model).
+fn check_tree(robot: &urdf_rs::Robot) -> Result<(), String> {
+    let links: BTreeSet<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
+    let mut parent_of: BTreeMap<&str, &urdf_rs::Joint> = BTreeMap::new();
+    for j in &robot.joints {
+        for (role, link) in [("parent", &j.parent.link), ("child", &j.child.link)] {
+            if !links.contains(link.as_str()) {
+                return Err(format!("joint `{}` names {role} link `{link}`, which the URDF does not define", j.name));
+            }
+        }
+        if let Some(other) = parent_of.insert(j.child.link.as_str(), j) {
+            return Err(format!(
+                "link `{}` is the child of two joints, `{}` and `{}`: the joints form a closed loop, and a URDF must be \
+                 a tree; cut the loop at one joint (an MJCF model can close it with an equality constraint)",
+                j.child.link, other.name, j.name
+            ));
+        }
+    }
+    for start in parent_of.keys() {
+        let (mut at, mut chain) = (*start, Vec::new());
+        // At most one step per joint: a longer walk has come back to a link it passed.
+        while let Some(j) = parent_of.get(at) {
+            chain.push(j.name.as_str());
+            at = j.parent.link.as_str();
+            if at == *start || chain.len() > parent_of.len() {
+                return Err(format!(
+                    "the joints {} form a loop (each link's parent leads back to link `{start}`): a URDF must be a tree \
+                     with one root link",
+                    chain.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(" → ")
+                ));
+            }
         }
     }
     Ok(())
@@ -438,5 +477,35 @@ mod tests {
         let fixed = r#"<robot name="r"><link name="base"/><link name="frame"/>
             <joint name="f" type="fixed"><parent link="base"/><child link="frame"/></joint></robot>"#;
         assert!(check_inertials(&urdf_rs::read_from_string(fixed).unwrap(), "r.urdf").is_ok());
+    }
+
+    #[test]
+    fn joints_that_do_not_form_a_tree_are_named_as_a_loop() {
+        let link = |n: &str| {
+            format!(
+                r#"<link name="{n}"><inertial><mass value="1"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link>"#
+            )
+        };
+        let joint = |n: &str, p: &str, c: &str| {
+            format!(
+                r#"<joint name="{n}" type="revolute"><parent link="{p}"/><child link="{c}"/><limit effort="1" velocity="1"/></joint>"#
+            )
+        };
+        let robot = |body: String| urdf_rs::read_from_string(&format!(r#"<robot name="r">{body}</robot>"#)).unwrap();
+        let (a, b, c) = (link("a"), link("b"), link("c"));
+        let tree = robot(format!("{a}{b}{c}{}{}", joint("j1", "a", "b"), joint("j2", "b", "c")));
+        assert_eq!(check_tree(&tree), Ok(()));
+        // A four-bar-like closure: c hangs from b and from a.
+        let closed =
+            robot(format!("{a}{b}{c}{}{}{}", joint("j1", "a", "b"), joint("j2", "b", "c"), joint("j3", "a", "c")));
+        let e = check_tree(&closed).unwrap_err();
+        assert!(e.contains("link `c` is the child of two joints, `j2` and `j3`") && e.contains("closed loop"), "{e}");
+        // A cycle with no root: a → b → c → a.
+        let cycle =
+            robot(format!("{a}{b}{c}{}{}{}", joint("j1", "a", "b"), joint("j2", "b", "c"), joint("j3", "c", "a")));
+        let e = check_tree(&cycle).unwrap_err();
+        assert!(e.contains("form a loop") && e.contains("`j"), "{e}");
+        let dangling = robot(format!("{a}{}", joint("j1", "a", "nowhere")));
+        assert!(check_tree(&dangling).unwrap_err().contains("child link `nowhere`"));
     }
 }

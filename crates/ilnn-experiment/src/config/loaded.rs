@@ -316,6 +316,26 @@ impl LoadedExperiment {
         if let Some(s) = &self.exp.segmental {
             s.validate().map_err(|e| at_path(&self.path, e))?;
         }
+        self.check_packages()
+    }
+
+    /// Every `[plant] packages` folder exists: a folder that does not would be passed over for another copy
+    /// of the package that the URDF's ancestors may hold.
+    fn check_packages(&self) -> Result<()> {
+        for (name, dir) in &self.exp.plant.options.packages {
+            let full = self.base.join(dir);
+            if !full.is_dir() {
+                let key = format!("plant.packages.{name}");
+                return Err(input!(
+                    Config @ key.clone();
+                    "{}: invalid `{key}`: the folder `{}` does not exist ({}); give the folder of the ROS package \
+                     `{name}` (the one holding its package.xml), relative to the experiment file",
+                    self.path.display(),
+                    dir.display(),
+                    full.display()
+                ));
+            }
+        }
         Ok(())
     }
 
