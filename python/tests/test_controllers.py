@@ -41,6 +41,13 @@ def test_shapes_dtypes_and_settings_are_checked():
         assert e.value.key == key and isinstance(e.value, ValueError), (e.value.key, key)
     with pytest.raises(ValueError, match="must match"):
         ilnn.Pd(None, q, np.ones((2, 1)), 0.001)
+    # A bad period: said once, in the reference's words.
+    with pytest.raises(ValueError, match=r"^invalid reference: the sample period must be positive") as e:
+        ilnn.Pd(None, q, qd, -1.0)
+    assert "reference: reference" not in str(e.value)
+    # A negative setting names the value and its index, not the index alone.
+    with pytest.raises(ilnn.ConfigError, match=r"-1 \(at index 0\) must not be negative"):
+        ilnn.Ilnn({"gamma": [-1.0]}, q, qd, 0.001)
 
 
 def test_the_ilnn_learns_and_its_state_round_trips():

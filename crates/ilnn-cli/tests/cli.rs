@@ -204,7 +204,7 @@ fn sweep_runs_the_grid_and_a_bad_point_fails_alone() {
     assert!(stderr(&o).contains("2 of 6 points failed"));
     let table = String::from_utf8_lossy(&o.stdout);
     assert!(
-        table.contains("failed: ") && table.contains("`controller.gamma`: value 0 must not be negative"),
+        table.contains("failed: ") && table.contains("`controller.gamma`: -1 (at index 0) must not be negative"),
         "{table}"
     );
     let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();

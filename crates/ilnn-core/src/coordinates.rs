@@ -21,7 +21,7 @@ pub enum Sign {
 /// use ilnn_core::coordinates::{Sign, per_coordinate};
 /// assert_eq!(per_coordinate("pd.kp", &[2.0], 3, Sign::NonNegative).unwrap(), vec![2.0; 3]);
 /// let e = per_coordinate("pd.kp", &[1.0, -1.0], 2, Sign::NonNegative).unwrap_err();
-/// assert_eq!(e.to_string(), "invalid `pd.kp`: value 1 must not be negative");
+/// assert_eq!(e.to_string(), "invalid `pd.kp`: -1 (at index 1) must not be negative");
 /// assert!(per_coordinate("pd.kp", &[1.0, 2.0], 3, Sign::Any).is_err());
 /// ```
 pub fn per_coordinate(key: &str, v: &[f64], n: usize, sign: Sign) -> Result<Vec<f64>, ConfigError> {
@@ -32,13 +32,15 @@ pub fn per_coordinate(key: &str, v: &[f64], n: usize, sign: Sign) -> Result<Vec<
     };
     for (i, x) in out.iter().enumerate() {
         if !x.is_finite() {
-            return Err(ConfigError::new(key, format!("value {i} is not finite (NaN or infinity)")));
+            return Err(ConfigError::new(key, format!("the value at index {i} is not finite (NaN or infinity)")));
         }
         match sign {
             Sign::NonNegative if *x < 0.0 => {
-                return Err(ConfigError::new(key, format!("value {i} must not be negative")));
+                return Err(ConfigError::new(key, format!("{x} (at index {i}) must not be negative")));
             }
-            Sign::Positive if *x <= 0.0 => return Err(ConfigError::new(key, format!("value {i} must be positive"))),
+            Sign::Positive if *x <= 0.0 => {
+                return Err(ConfigError::new(key, format!("{x} (at index {i}) must be positive")));
+            }
             _ => {}
         }
     }

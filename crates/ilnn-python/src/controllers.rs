@@ -27,7 +27,13 @@ fn reference(q_des: &Bound<'_, PyAny>, qd_des: &Bound<'_, PyAny>, period: f64) -
         )));
     }
     let r = Reference { period, tracked: dof, q, qd };
-    r.validate().map_err(|e| PyValueError::new_err(format!("invalid reference: {e}")))?;
+    r.validate().map_err(|e| {
+        let why = match e {
+            ilnn_core::CoreError::Reference(why) => why,
+            e => e.to_string(),
+        };
+        PyValueError::new_err(format!("invalid reference: {why}"))
+    })?;
     Ok(r)
 }
 
