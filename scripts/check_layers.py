@@ -7,14 +7,16 @@
    to one layer of `LAYERS`, and a layer's files may import only from its own layer and from the layers it
    lists. Test modules (`#[cfg(test)] mod tests { .. }`) are left out: a test may drive anything.
 3. **No cycle.** No import cycle between the files of any crate (test modules included).
+4. **Shape.** No source file over `MAX_FILE_LINES` lines and no function over `MAX_FN_LINES` (its signature to
+   its closing brace; test modules left out): a longer one usually holds more than one job.
 
 Every `crate::a::b` path in a file of `crates/<crate>/src` (in `use` items or in code) is an edge from that
 file's module to module `a` (or `a::b` when that is a file: `a/b.rs`); `super::x` in `a/b.rs` is an edge
 to `a::x`. A module's `mod.rs`/`lib.rs` only declares and re-exports, so for the cycle check edges into a
 folder's `mod.rs` are not followed through it; for the layer rule an edge into a folder counts as one into its
 layer. The crate root's and a layer folder's own `mod.rs` are not checked. Prints each violation and exits 1 if any.
-`--self-test` first plants a back-import (the method importing its analysis) in a copy of the tree and
-fails unless that copy is refused. docs/architecture.md shows the same tables (checked to be these; written by
+`--self-test` first plants a back-import (the method importing its analysis) and an over-long function in a
+copy of the tree and fails unless both are refused. docs/architecture.md shows the same tables (checked to be these; written by
 `--write-docs`) and the picture.
 """
 import pathlib
@@ -226,6 +228,37 @@ def crate_violations(crate: str, manifest: pathlib.Path) -> list:
     return [f"{manifest.relative_to(ROOT)}: {crate} depends on {d}, which it may not" for d in deps if d not in allowed]
 
 
+MAX_FILE_LINES = 600
+MAX_FN_LINES = 80
+FN = re.compile(r"^[ \t]*(?:pub(?:\([^)]*\))?\s+)?(?:const\s+)?(?:async\s+)?(?:unsafe\s+)?fn\s+(\w+)", re.M)
+
+
+def shape_problems(root: pathlib.Path) -> list:
+    """Files over MAX_FILE_LINES lines and functions over MAX_FN_LINES, in every crate's `src`."""
+    out = []
+    for f in sorted(root.glob("crates/*/src/**/*.rs")):
+        text = f.read_text()
+        rel = f.relative_to(root)
+        if text.count("\n") > MAX_FILE_LINES:
+            out.append(f"{rel}: {text.count(chr(10))} lines, over {MAX_FILE_LINES}; split it by job")
+        code = strip_tests(COMMENT.sub("", text))
+        for m in FN.finditer(code):
+            open_at, semi = code.find("{", m.end()), code.find(";", m.end())
+            if open_at < 0 or (0 <= semi < open_at):
+                continue  # a declaration without a body
+            depth, i = 0, open_at
+            while i < len(code):
+                depth += {"{": 1, "}": -1}.get(code[i], 0)
+                if depth == 0:
+                    break
+                i += 1
+            lines = code.count("\n", m.start(), i) + 1
+            if lines > MAX_FN_LINES:
+                line = code.count("\n", 0, m.start()) + 1
+                out.append(f"{rel}:{line}: fn {m.group(1)} has {lines} lines, over {MAX_FN_LINES}; split it by job")
+    return out
+
+
 DOC = "docs/architecture.md"
 BEGIN, END = "<!-- layers: begin (scripts/check_layers.py --write-docs) -->", "<!-- layers: end -->"
 
@@ -266,7 +299,7 @@ def write_docs() -> None:
 
 
 def check(root: pathlib.Path) -> list:
-    problems = doc_problems(root)
+    problems = doc_problems(root) + shape_problems(root)
     for src in sorted(root.glob("crates/*/src")):
         crate = src.parent.name
         problems += crate_violations(crate, src.parent / "Cargo.toml")
@@ -291,16 +324,20 @@ def self_test() -> int:
             shutil.copy(src.parent / "Cargo.toml", copy / src.parent.relative_to(real) / "Cargo.toml")
         kernel = copy / "crates/ilnn-core/src/ilnn/kernel.rs"
         kernel.write_text(kernel.read_text() + "\nuse crate::analysis::margin::GRID;\n")
+        long_fn = "\npub fn planted_long() {\n" + "    let _ = 1;\n" * MAX_FN_LINES + "}\n"
+        deadzone = copy / "crates/ilnn-core/src/ilnn/deadzone.rs"
+        deadzone.write_text(long_fn + deadzone.read_text())
         ROOT = copy
         try:
             found = check(copy)
         finally:
             ROOT = real
     planted = [p for p in found if "ilnn/kernel.rs" in p and "analysis::margin" in p]
-    if not planted:
-        print("self-test failed: a planted back-import (ilnn/kernel.rs -> analysis::margin) was not refused")
+    long = [p for p in found if "ilnn/deadzone.rs" in p and "planted_long" in p]
+    if not planted or not long:
+        print("self-test failed: a planted back-import (ilnn/kernel.rs -> analysis::margin) or a planted long function was not refused")
         return 1
-    print(f"self-test: the planted back-import is refused ({planted[0]})")
+    print(f"self-test: the planted back-import and long function are refused ({planted[0]}; {long[0]})")
     return 0
 
 
@@ -315,7 +352,10 @@ def main() -> int:
     if problems:
         print(f"{len(problems)} layer or cycle problem(s): see the tables at the top of scripts/check_layers.py", file=sys.stderr)
         return 1
-    print("every crate keeps its layers and no import cycle between its files")
+    print(
+        f"every crate keeps its layers, no import cycle between its files, no file over {MAX_FILE_LINES} lines and no "
+        f"function over {MAX_FN_LINES}"
+    )
     return 0
 
 
