@@ -41,6 +41,11 @@ def test_shapes_dtypes_and_settings_are_checked():
         assert e.value.key == key and isinstance(e.value, ValueError), (e.value.key, key)
     with pytest.raises(ValueError, match="must match"):
         ilnn.Pd(None, q, np.ones((2, 1)), 0.001)
+    # NaN in a setting: named by its key and index (JSON, which carries settings, has no NaN).
+    for bad in ([float("nan")], np.array([np.inf])):
+        with pytest.raises(ilnn.ConfigError, match=r"invalid `controller\.gamma`: the value at index 0 is not finite") as e:
+            ilnn.Ilnn({"gamma": bad}, q, qd, 0.001)
+        assert e.value.key == "controller.gamma"
     # A bad period: said once, in the reference's words.
     with pytest.raises(ValueError, match=r"^invalid reference: the sample period must be positive") as e:
         ilnn.Pd(None, q, qd, -1.0)
@@ -156,8 +161,13 @@ def test_out_must_be_writable_and_is_never_written_when_read_only():
     with pytest.raises(ValueError, match="out"):
         pd.control(1, np.array([0.0, 0.5]), out=over_bytes)
     assert raw == bytes(8), "an immutable bytes object is never written"
-    with pytest.raises(TypeError):
+    with pytest.raises(TypeError, match="`out` must be float64"):
         pd.control(1, np.array([0.0, 0.5]), out=np.zeros(1, dtype=np.float32))
+    # A negative index is named as one, in Python's words.
+    with pytest.raises(ValueError, match="`k` = -1 is negative"):
+        pd.control(-1, np.array([0.0, 0.5]))
+    with pytest.raises(ValueError, match="`i` = -2 is negative"):
+        pd.begin_trial(-2)
     with pytest.raises(ValueError, match="shape"):
         pd.control(1, np.array([0.0, 0.5]), out=np.zeros(2))
 

@@ -60,6 +60,11 @@ def test_paths_existing_folders_reprs_and_allow_unstable(tmp_path):
     with pytest.raises(FileExistsError, match="force=True"):
         exp.run(out=tmp_path / "run")
     assert exp.run(out=tmp_path / "run", force=True).saved_to.endswith("run")
+    (tmp_path / "a_file").write_text("")
+    with pytest.raises(FileExistsError, match="choose another `out`") as e:
+        exp.run(out=tmp_path / "a_file")
+    assert "--" not in str(e.value), "no command-line flag in the Python API's message"
+
     # Given gains that break the margin are refused, unless allowed.
     hot = {"trials": 1, "controller.gamma": [1e6], "controller.gamma_f": [1e6]}
     with pytest.raises(ValueError, match="allow-unstable|margin"):

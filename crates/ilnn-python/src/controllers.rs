@@ -49,6 +49,12 @@ fn finite<'a>(x: &'a [f64], name: &str) -> PyResult<&'a [f64]> {
     }
 }
 
+/// `v` as an index: `ValueError` naming the argument `name` (`what`: "a sample") when it is negative.
+fn index(v: i64, name: &str, what: &str) -> PyResult<usize> {
+    usize::try_from(v)
+        .map_err(|_| PyValueError::new_err(format!("`{name}` = {v} is negative: {what} index counts from 0")))
+}
+
 /// `out` borrowed for writing: `ValueError` when it is read-only.
 fn writable<'py>(o: &Bound<'py, PyArray1<f64>>) -> PyResult<numpy::PyReadwriteArray1<'py, f64>> {
     o.try_readwrite().map_err(|e| {

@@ -69,6 +69,7 @@ pub fn experiment_problems(problems: Vec<ilnn_experiment::ExperimentError>) -> P
 /// A message of the command line in this API's terms: `--force` is `force=True`, `--set` is `overrides`.
 fn python_terms(text: &str) -> String {
     text.replace("pass --force", "pass force=True")
+        .replace("choose another --out", "choose another `out`")
         .replace("--set ", "overrides ")
         .replace("(with --set)", "(with overrides)")
 }
@@ -128,6 +129,12 @@ pub fn with_keywords<'py>(
 
 /// Plain data (dicts, lists, numbers) as `T`, the error naming the key under `prefix`.
 pub fn plain<T: DeserializeOwned>(py: Python<'_>, d: &Bound<'_, PyAny>, prefix: &str) -> PyResult<T> {
+    // JSON has no NaN or infinity: a non-finite number is named by its key and index before it is written.
+    if let Some((key, index)) = non_finite(d, prefix)? {
+        let at = index.map_or(String::new(), |i| format!(" at index {i}"));
+        let text = format!("invalid `{key}`: the value{at} is not finite (NaN or infinity)");
+        return Err(config_error(Some(&key), &text, &[]));
+    }
     // numpy arrays and numpy scalars are written through their `tolist()`.
     let kwargs = PyDict::new(py);
     kwargs.set_item("default", py.import("operator")?.call_method1("methodcaller", ("tolist",))?)?;
@@ -143,6 +150,41 @@ pub fn plain<T: DeserializeOwned>(py: Python<'_>, d: &Bound<'_, PyAny>, prefix: 
         let message = ilnn_experiment::plumbing::plain_terms(&e.inner().to_string());
         config_error(Some(&key), &format!("invalid `{key}`: {message}"), &[])
     })
+}
+
+/// The key (under `key`) and list index of the first non-finite float in plain data `v` (dicts, lists,
+/// tuples, numpy arrays through `tolist()`); `None` when every number is finite.
+fn non_finite(v: &Bound<'_, PyAny>, key: &str) -> PyResult<Option<(String, Option<usize>)>> {
+    if v.is_instance_of::<PyFloat>() {
+        let x: f64 = v.extract()?;
+        return Ok((!x.is_finite()).then(|| (key.to_string(), None)));
+    }
+    if let Ok(d) = v.cast::<PyDict>() {
+        for (k, x) in d.iter() {
+            if let Some(found) = non_finite(&x, &format!("{key}.{k}"))? {
+                return Ok(Some(found));
+            }
+        }
+        return Ok(None);
+    }
+    let items =
+        if v.hasattr("tolist")? && !v.is_instance_of::<PyString>() { v.call_method0("tolist")? } else { v.clone() };
+    if items.is_instance_of::<PyFloat>() {
+        return non_finite(&items, key);
+    }
+    if let Ok(list) = items.cast::<pyo3::types::PyList>() {
+        for (i, x) in list.iter().enumerate() {
+            if x.is_instance_of::<PyFloat>() && !x.extract::<f64>()?.is_finite() {
+                return Ok(Some((key.to_string(), Some(i))));
+            }
+            if let Some(found) = non_finite(&x, key)? {
+                return Ok(Some(found));
+            }
+        }
+    } else if let Ok(tuple) = items.cast::<pyo3::types::PyTuple>() {
+        return non_finite(&tuple.to_list().into_any(), key);
+    }
+    Ok(None)
 }
 
 /// A dict of an experiment file's tables as the TOML text of that file.

@@ -9,8 +9,8 @@ macro_rules! stepped {
         impl $class {
             /// Prepare trial `i` (0-based).
             #[pyo3(signature = (i = 0))]
-            fn begin_trial(&mut self, i: usize) -> PyResult<()> {
-                self.inner.get().begin_trial(i).map_err(runtime_error)
+            fn begin_trial(&mut self, i: i64) -> PyResult<()> {
+                self.inner.get().begin_trial(index(i, "i", "a trial")?).map_err(runtime_error)
             }
 
             /// `u(k)` from the state `x = [q, qd]` (float64, shape `(2·joints,)`) measured at sample `k`;
@@ -19,10 +19,11 @@ macro_rules! stepped {
             fn control<'py>(
                 &mut self,
                 py: Python<'py>,
-                k: usize,
+                k: i64,
                 x: &Bound<'py, PyAny>,
-                out: Option<&Bound<'py, PyArray1<f64>>>,
+                out: Option<&Bound<'py, PyAny>>,
             ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+                let k = index(k, "k", "a sample")?;
                 if k >= self.sizes.samples {
                     return Err(PyValueError::new_err(format!(
                         "sample k = {k} is past the reference's last control sample {}",
@@ -33,7 +34,10 @@ macro_rules! stepped {
                 // `out` is checked before anything runs: a read-only array (over `bytes`, or with
                 // `flags.writeable = False`) is refused, never written.
                 let target = match out {
-                    Some(o) => Some((vector(o.as_any(), "out", self.u.len())?, writable(o)?)),
+                    Some(o) => {
+                        let o = vector(o, "out", self.u.len())?;
+                        Some((o, writable(o)?))
+                    }
                     None => None,
                 };
                 self.inner.get().control(k, x, &mut self.u).map_err(runtime_error)?;
@@ -49,7 +53,8 @@ macro_rules! stepped {
             }
 
             /// Finish the trial with the last measured sample `k_end` and its state; the trial's notes.
-            fn end_trial(&mut self, py: Python<'_>, k_end: usize, x_end: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+            fn end_trial(&mut self, py: Python<'_>, k_end: i64, x_end: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+                let k_end = index(k_end, "k_end", "a sample")?;
                 let x = finite(values(vector(x_end, "x_end", 2 * self.sizes.joints)?), "x_end")?;
                 let notes = self.inner.get().end_trial(k_end, x).map_err(runtime_error)?;
                 from_json(py, &serde_json::to_string(&notes).map_err(runtime_error)?)
