@@ -106,7 +106,7 @@ fn close(a: &[f64], b: &DVector<f64>, tol: f64) {
 #[test]
 fn norm_optimal_ilc_learns_the_dense_normal_equations_solution() {
     let (q, r) = (2.0, 1e-7);
-    let cfg = NormOptimalConfig { kp: vec![KP], kd: vec![KD], q: vec![q], r: vec![r] };
+    let cfg = NormOptimalConfig { kp: vec![KP], kd: vec![KD], q: vec![q], r: vec![r], ..NormOptimalConfig::default() };
     let mut ilc = NormOptimalIlc::new(&cfg, &reference(), Box::new(LinearJoint { x: [0.0; 2] })).unwrap();
     let (g, e) = one_trial(&mut ilc);
     let want = (g.transpose() * &g * q + DMatrix::identity(N, N) * r).lu().solve(&(g.transpose() * &e * q)).unwrap();
@@ -135,7 +135,8 @@ fn norm_optimal_ilc_is_the_dense_solution_from_its_default_weight_to_1e8_of_it_a
     let (mut first, mut last) = (None, f64::INFINITY);
     for decade in 0..=8 {
         let r = default * 10f64.powi(-decade);
-        let cfg = NormOptimalConfig { kp: vec![KP], kd: vec![KD], q: vec![q], r: vec![r] };
+        let cfg =
+            NormOptimalConfig { kp: vec![KP], kd: vec![KD], q: vec![q], r: vec![r], ..NormOptimalConfig::default() };
         let mut ilc = NormOptimalIlc::new(&cfg, &reference(), Box::new(LinearJoint { x: [0.0; 2] })).unwrap();
         let (g, e) = one_trial(&mut ilc);
         close(ilc.feedforward(), &dense_norm_optimal(&g, q, r, &e), 1e-7);

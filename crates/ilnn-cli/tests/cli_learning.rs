@@ -704,15 +704,18 @@ fn norm_optimal_ilc_at_a_small_weight_reaches_inversion_ilcs_floor_within_two_tr
         let o = ilnn(&[&args[..], &["--controllers", "inversion-ilc"]].concat());
         assert!(o.status.success(), "{}", stderr(&o));
         let inversion = errors(&base.join("inversion-ilc"));
-        // The same derived K_p as norm-optimal ILC's; R = 1e-8 · ρ Q / K_p² per joint, Q = 1.
-        let kp = summary(&base.join("inversion-ilc"))["baseline_settings"]["kp"].clone();
-        let r: Vec<String> =
-            kp.as_array().unwrap().iter().map(|k| format!("{:e}", 1e-8 * 0.01 / k.as_f64().unwrap().powi(2))).collect();
+        // ρ = 1e-10: R = ρ Q / K_p² is 1e-8 of the default's, per joint.
         let small = dir.path().join(format!("{file}-small"));
-        let set = format!("baselines.noilc.r=[{}]", r.join(","));
         let args = ["compare", exp.to_str().unwrap(), "--out", small.to_str().unwrap(), "--quiet", "--trials", trials];
-        let o = ilnn(&[&args[..], &["--controllers", "noilc", "--set", &set]].concat());
+        let o = ilnn(&[&args[..], &["--controllers", "noilc", "--set", "baselines.noilc.rho=1e-10"]].concat());
         assert!(o.status.success(), "{file}: {}", stderr(&o));
+        // The derived R is 1e-8 of the default ρ Q / K_p² on the same derived K_p as inversion ILC's.
+        let kp = summary(&base.join("inversion-ilc"))["baseline_settings"]["kp"].clone();
+        let r = summary(&small.join("noilc"))["baseline_settings"]["r"].clone();
+        for (k, r) in kp.as_array().unwrap().iter().zip(r.as_array().unwrap()) {
+            let want = 1e-8 * 0.01 / k.as_f64().unwrap().powi(2);
+            assert!((r.as_f64().unwrap() / want - 1.0).abs() < 1e-12, "{file}: R {r} against {want:e}");
+        }
         let noilc = errors(&small.join("noilc"));
         let floor = inversion[1..].iter().copied().fold(f64::INFINITY, f64::min);
         assert!(noilc[2] <= floor, "{file}: noilc {noilc:?} against inversion ILC's floor {floor:e} ({inversion:?})");

@@ -39,14 +39,25 @@ pub struct NormOptimalConfig {
     #[serde(deserialize_with = "ilnn_core::coordinates::one_or_many")]
     pub q: Vec<f64>,
     /// `R`: weight of each joint's feedforward change, 1/(N·m)², > 0. Default `[6.25e-8]` (`ρ q / K_p²` of the
-    /// default gains); in an experiment, derived unless given (`ρ q / K_p²`, [`NORM_OPTIMAL_RHO`]).
+    /// default gains); in an experiment, derived unless given (`ρ q / K_p²`, with `rho`).
     #[serde(deserialize_with = "ilnn_core::coordinates::one_or_many")]
     pub r: Vec<f64>,
+    /// `ρ` of the derived `R = ρ Q / K_p²`, > 0: a slow mode of the error shrinks by `ρ / (1 + ρ)` per trial, and
+    /// as `ρ → 0` the step tends to inversion ILC's `G⁻¹ e`. Default [`NORM_OPTIMAL_RHO`] (0.01). Used where `R` is
+    /// derived (in an experiment, unless `r` is given); a controller built from its settings alone takes `r` as
+    /// given.
+    pub rho: f64,
 }
 
 impl Default for NormOptimalConfig {
     fn default() -> Self {
-        Self { kp: vec![400.0], kd: vec![40.0], q: vec![1.0], r: vec![NORM_OPTIMAL_RHO / (400.0 * 400.0)] }
+        Self {
+            kp: vec![400.0],
+            kd: vec![40.0],
+            q: vec![1.0],
+            r: vec![NORM_OPTIMAL_RHO / (400.0 * 400.0)],
+            rho: NORM_OPTIMAL_RHO,
+        }
     }
 }
 
@@ -67,6 +78,9 @@ impl NormOptimalConfig {
     /// Config → checked settings for `dof` joints.
     pub fn check(&self, dof: usize) -> Result<NormOptimalSettings, ConfigError> {
         let gain = |key: &str, v: &[f64], sign| per_coordinate(&format!("baselines.noilc.{key}"), v, dof, sign);
+        if !(self.rho.is_finite() && self.rho > 0.0) {
+            return Err(ConfigError::new("baselines.noilc.rho", "must be a positive number (ρ of R = ρ Q / K_p²)"));
+        }
         Ok(NormOptimalSettings {
             kp: gain("kp", &self.kp, Sign::NonNegative)?,
             kd: gain("kd", &self.kd, Sign::NonNegative)?,
@@ -130,7 +144,7 @@ impl Baseline for NormOptimalIlc {
     fn build(settings: NormOptimalSettings, reference: &Reference, model: ExactModel<'_>) -> Result<Self, CoreError> {
         Self::from_step(settings, reference, model()?)
     }
-    /// `K_p = ω² M̄`, `K_d = 2ω M̄` (PD's); `R = ρ Q / K_p²` per joint.
+    /// `K_p = ω² M̄`, `K_d = 2ω M̄` (PD's); `R = ρ Q / K_p²` per joint (`rho`; a bad one is refused by `check`).
     fn derive_feedback(
         c: &mut NormOptimalConfig,
         s: &FeedbackScale,
@@ -139,7 +153,8 @@ impl Baseline for NormOptimalIlc {
         let mut set = derive_pd(&mut c.kp, &mut c.kd, s, given);
         let q = per_coordinate("", &c.q, s.inertia.len(), Sign::Any).unwrap_or_else(|_| vec![1.0; s.inertia.len()]);
         let kp = per_coordinate("", &c.kp, s.inertia.len(), Sign::Any).unwrap_or_else(|_| s.stiffness());
-        let r = q.iter().zip(&kp).map(|(q, k)| NORM_OPTIMAL_RHO * q / (k * k).max(f64::MIN_POSITIVE)).collect();
+        let rho = if c.rho.is_finite() && c.rho > 0.0 { c.rho } else { NORM_OPTIMAL_RHO };
+        let r = q.iter().zip(&kp).map(|(q, k)| rho * q / (k * k).max(f64::MIN_POSITIVE)).collect();
         derive("r", &mut c.r, r, given, &mut set);
         set
     }
@@ -161,7 +176,15 @@ mod tests {
         // K_p = ω² M̄ = [200, 50]; R = 0.01 / K_p².
         assert_eq!(c.kp, [200.0, 50.0]);
         assert!((c.r[0] - 0.01 / 40_000.0).abs() < 1e-18 && (c.r[1] - 0.01 / 2_500.0).abs() < 1e-18);
-        let e = NormOptimalConfig { r: vec![0.0], ..c }.check(2).unwrap_err();
+        let e = NormOptimalConfig { r: vec![0.0], ..c.clone() }.check(2).unwrap_err();
         assert_eq!(e.key, "baselines.noilc.r");
+        // ρ sets the derived R: 1e-8 of the default's at ρ = 1e-10.
+        let mut small = NormOptimalConfig { rho: 1e-10, ..NormOptimalConfig::default() };
+        NormOptimalIlc::derive_feedback(&mut small, &s, &|_| false);
+        assert!((small.r[0] / c.r[0] - 1e-8).abs() < 1e-20 && (small.r[1] / c.r[1] - 1e-8).abs() < 1e-20);
+        for rho in [0.0, -1.0, f64::NAN] {
+            let e = NormOptimalConfig { rho, ..NormOptimalConfig::default() }.check(2).unwrap_err();
+            assert_eq!(e.key, "baselines.noilc.rho");
+        }
     }
 }
