@@ -5,7 +5,7 @@ PY ?= python3
 CARGO ?= cargo
 DEMO_OUT ?= out/two_link
 
-.PHONY: demo test mujoco peers lint bench ci dist test-slurm python render soak suite
+.PHONY: demo test mujoco peers lint bench ci dist test-slurm python render soak suite suite-check
 
 mujoco:
 	@command -v $(PY) >/dev/null 2>&1 || { echo "error: python3 is needed to provision MuJoCo; install it (Debian: apt-get install python3 python3-pip)" >&2; exit 2; }
@@ -52,9 +52,9 @@ soak: mujoco
 	$(CARGO) build --release -p ilnn-cli
 	$(PY) scripts/soak.py
 
-# Every controller on every arm of examples/suite.toml with defaults (docs/baselines.md's table; about 2.5
-# minutes on 2 cores): out/suite/suite.csv, suite.svg and one run folder per cell. `make test` runs it too
-# (crates/ilnn-cli/tests/suite.rs), against the table.
+# Every controller on every arm of examples/suite.toml with defaults (docs/baselines.md's table; about 4
+# minutes on 2 cores): out/suite/suite.csv, suite.svg and one run folder per cell. `make test` holds the
+# table's rows of four arms (crates/ilnn-cli/tests/suite.rs); `make suite-check` (opt-in) holds every row.
 SUITE_OUT ?= out/suite
 suite: mujoco peers
 	$(CARGO) run --release -p ilnn-cli -- suite examples/suite.toml --out $(SUITE_OUT) --force
@@ -66,3 +66,7 @@ lint: mujoco
 
 bench: mujoco
 	$(CARGO) bench --workspace
+
+# Opt-in: the whole suite against every row of docs/baselines.md's table (about 4 minutes on 2 cores).
+suite-check: mujoco peers
+	ILNN_FULL_SUITE=1 $(CARGO) test --release -p ilnn-cli --test suite the_suite_gives_the_table

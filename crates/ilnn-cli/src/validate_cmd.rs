@@ -41,6 +41,9 @@ fn print_ok(path: &Path, s: &Setup, report: &SetupReport, trials: usize) {
         println!("{}", g.report(s.reference.period));
     }
     let ilnn = report.ilnn.clone().unwrap_or_default();
+    if let Some(n) = &ilnn.nominal {
+        println!("{}", n.describe());
+    }
     if let Some(m) = ilnn.margin {
         println!(
             "sample-rate margin: contraction {:.3}, pole radius {:.3}, T·|eig(G Ĝ⁺)| up to {:.3e}",

@@ -240,6 +240,8 @@ fn three_link_arm_tracks_its_tip_path_and_the_joints_stay_bounded() {
         "--quiet",
         "--set",
         "controller.nominal.along_path=false",
+        "--set",
+        "safeguard.enabled=false",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let t = trials(&single);
@@ -344,6 +346,9 @@ fn the_paper_preset_converges_then_grows_back_without_the_lead() {
                 "41",
                 "--set",
                 "controller.preset=paper",
+                // The paper's laws as they run, without the run's safeguard (which would hold the best).
+                "--set",
+                "safeguard.enabled=false",
             ],
             extra,
         ]

@@ -80,7 +80,7 @@ fn dm_control_reacher_learns_at_its_20_ms_time_step() {
 
 #[test]
 fn dm_control_manipulator_learns_with_the_gripper_left_alone() {
-    let s = peer("manipulator", (8.8e-3, 2, 2.2e-8));
+    let s = peer("manipulator", (2.0e-3, 1, 5.8e-8));
     assert_eq!(s["joints"].as_array().unwrap().len(), 4);
 }
 
@@ -129,7 +129,16 @@ fn the_nominal_along_the_path_and_the_gain_ratio_are_measured_choices() {
     // docs/own-arm.md: with M(q_0)⁻¹ at the start only, the reacher needs 34 trials (5 along the path) and
     // the manipulator 20 (2); with the old ratio Γ/ω = 7.5 (the ω it chose then, 57.27 1/s) the manipulator
     // needs 36 trials.
-    let start_only = ["--set", "controller.nominal.kind=model", "--set", "controller.nominal.along_path=false"];
+    // Both on the rigid body's M (`from = "mass"`): the control period's inertia makes the manipulator learn
+    // by trial 1 either way.
+    let start_only = [
+        "--set",
+        "controller.nominal.kind=model",
+        "--set",
+        "controller.nominal.along_path=false",
+        "--set",
+        "controller.nominal.from=mass",
+    ];
     let r = first_below("reacher", "45", &start_only).expect("learns");
     let m = first_below("manipulator", "30", &start_only).expect("learns");
     assert!(r.abs_diff(34) <= 2 && m.abs_diff(20) <= 2, "start only: reacher {r}, manipulator {m}");
@@ -141,7 +150,15 @@ fn the_nominal_along_the_path_and_the_gain_ratio_are_measured_choices() {
         format!("controller.formulation.kp=[{}]", w * w),
         format!("controller.formulation.kd=[{}]", 2.0 * w),
     ];
-    let mut extra = vec![];
+    // The nominal of then: M along the path.
+    let mut extra = vec![
+        "--set",
+        "controller.nominal.kind=model",
+        "--set",
+        "controller.nominal.along_path=true",
+        "--set",
+        "controller.nominal.from=mass",
+    ];
     for o in &old {
         extra.push("--set");
         extra.push(o.as_str());
@@ -322,8 +339,66 @@ fn franka_pandas_tip_in_task_space_is_still_open() {
     // The dynamically consistent metric, w = M_jj, fails as the least norm does.
     let (consistent, _) = run("consistent", &["--trials", "6", "--set", &inertia(1)]);
     assert!(common::errors(&consistent)[5] > 0.1, "{:?}", common::errors(&consistent));
-    let (weighted, err) = run("weighted", &["--trials", "100", "--set", &inertia(2)]);
+    let unguarded = ["--trials", "100", "--set", &inertia(2), "--set", "safeguard.enabled=false"];
+    let (weighted, err) = run("weighted", &unguarded);
     let e = common::errors(&weighted);
     assert!(e[3] < 2.6e-5 && e[99] > 7.5e-4 && e[99] < 3e-3, "trial 3 {:e}, trial 99 {:e}", e[3], e[99]);
     assert!(err.contains("grew back"), "{err}");
+    // With the run's safeguard (the default) the weighted law holds what it learned.
+    let (guarded, err) = run("guarded", &["--trials", "100", "--set", &inertia(2)]);
+    let g = common::errors(&guarded);
+    assert!(g[3] < 2.6e-5 && g[3..].iter().all(|v| *v < 1e-4), "{g:?}");
+    assert!(err.contains("grew trial after trial"), "{err}");
+}
+
+/// The damped light arm of the issue "hard arms": UFactory's xArm7 as published (`examples/peers/xarm7.toml`),
+/// damping and 1 N·m of dry friction on every joint, a 1.3e-4 kg·m² wrist. With defaults `validate` takes
+/// the control period's inertia for the nominal (the period lowers the wrist's input gain some 300 times
+/// below `M⁻¹`'s); the run is below 1e-4 rad within 10 trials and never above it after, over 100 trials,
+/// with the safeguard going back to the best trial where the error grows. The rigid body's nominal does not
+/// learn (above 1e-3 rad after 10 trials), and without the safeguard the error grows back above 1e-4
+/// (docs/own-arm.md, "Damped light links with friction").
+#[test]
+fn the_damped_light_xarm7_learns_with_defaults_and_holds() {
+    let file = root().join("examples/peers/xarm7.toml");
+    let o = ilnn(&["validate", file.to_str().unwrap()]);
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let ratio: f64 = said
+        .split("lowers the input gain up to ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|r| r.parse().ok())
+        .unwrap_or_else(|| panic!("validate names the period's inertia: {said}"));
+    assert!(said.contains("nominal Ĝ_0: (M(q) + D_T)⁻¹") && ratio > 100.0, "{said}");
+    let dir = tempfile::tempdir().unwrap();
+    let run = |name: &str, trials: &str, extra: &[&str]| {
+        let out = dir.path().join(name);
+        let args = ["run", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--trials", trials, "-q"];
+        let o = ilnn(&[&args[..], extra].concat());
+        assert!(o.status.success(), "{name}: {}", String::from_utf8_lossy(&o.stderr));
+        (out, String::from_utf8_lossy(&o.stderr).into_owned())
+    };
+    let (out, err) = run("defaults", "100", &[]);
+    let e = common::errors(&out);
+    let first = e.iter().position(|v| *v < 1e-4).unwrap_or_else(|| panic!("never below 1e-4: {e:?}"));
+    assert!(first < 10 && first.abs_diff(2) <= 2, "below 1e-4 from trial {first}: {e:?}");
+    assert!(e[first..].iter().all(|v| *v < 1e-4), "back above 1e-4: {e:?}");
+    let near = |v: f64, doc: f64| (doc / 2.0..2.0 * doc).contains(&v);
+    assert!(near(e[0], 3.1e-3) && near(e[99], 2.8e-5), "trial 0 {:e}, trial 99 {:e}", e[0], e[99]);
+    // The safeguard said so once and recorded each response; its first went back to the best trial so far.
+    assert_eq!(err.matches("grew trial after trial").count(), 1, "{err}");
+    let s: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    let events = s["safeguard"].as_array().expect("safeguard responses");
+    let best = events[0]["restored_trial"].as_u64().unwrap() as usize;
+    let lowest = e[..=events[0]["trial"].as_u64().unwrap() as usize].iter().copied().fold(f64::INFINITY, f64::min);
+    assert_eq!(e[best], lowest, "restored the best trial so far: {events:?}");
+    // The rigid body's nominal, all else default, and no safeguard: what the defaults replace.
+    let nominal = ["controller.nominal.kind=\"model\"", "controller.nominal.along_path=true"];
+    let mass = ["--set", nominal[0], "--set", nominal[1], "--set", "controller.nominal.from=\"mass\""];
+    let (mass, _) = run("mass", "10", &mass);
+    assert!(common::errors(&mass)[9] > 1e-3, "{:?}", common::errors(&mass));
+    let (free, _) = run("unguarded", "30", &["--set", "safeguard.enabled=false"]);
+    let f = common::errors(&free);
+    assert!(f[..30].iter().any(|v| *v < 1e-4) && f[29] > 1e-4, "{f:?}");
 }

@@ -132,6 +132,9 @@ fn gains_beyond_the_sample_rate_bound_are_reported_before_the_run() {
             "--set",
             "controller.formulation.kp=[400]",
             "--allow-unstable",
+            // What the margin predicts, without the safeguard that would go back to the best trial.
+            "--set",
+            "safeguard.enabled=false",
         ],
     );
     assert!(o.status.success());
@@ -191,9 +194,14 @@ fn disturbances_differ_per_trial_and_runs_repeat_exactly() {
     assert!(o.status.success());
     let e = errors(&s);
     assert!(e[59] < e[0] && e[59] > 1e-5, "learned what repeats, not what does not: {:e}", e[59]);
-    // Documented: best 6.7e-5 rad, 5.9e-4 rad at trial 59.
-    let best = e.iter().copied().fold(f64::INFINITY, f64::min);
-    assert!(near(best, 6.7e-5) && near(e[59], 5.9e-4), "{best:e} {:e}", e[59]);
+    // Documented: best 1.1e-4 rad, 1.4e-4 rad at trial 59, the safeguard responding to the phase's swings
+    // (which do not repeat) 7 times; without it best 6.7e-5 rad, 5.9e-4 rad at trial 59.
+    let best = |e: &[f64]| e.iter().copied().fold(f64::INFINITY, f64::min);
+    assert!(near(best(&e), 1.1e-4) && near(e[59], 1.4e-4), "{:e} {:e}", best(&e), e[59]);
+    assert_eq!(s["safeguard"].as_array().map(Vec::len), Some(7));
+    let (_, free) = run_with("disturbance", &dir.path().join("free"), &["--set", "safeguard.enabled=false"]);
+    let f = errors(&free);
+    assert!(near(best(&f), 6.7e-5) && near(f[59], 5.9e-4), "{:e} {:e}", best(&f), f[59]);
     let again = dir.path().join("again");
     assert!(run("disturbance", &again).0.status.success());
     assert_eq!(

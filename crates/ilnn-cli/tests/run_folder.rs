@@ -155,7 +155,7 @@ impl Drop for Unmount {
 #[test]
 fn a_full_disk_ends_with_exit_2_naming_the_file_and_loses_no_completed_trial() {
     let dir = tempfile::tempdir().unwrap();
-    // 2 s at 1 ms, every trace kept (about 250 kB each): a 1.5 MB disk fills after a few trials.
+    // 2 s at 1 ms, every trace kept (about 250 kB each): a 2 MB disk fills after a few trials.
     let exp = dir.path().join("e.toml");
     let model = root().join("models/two_link_arm.xml");
     std::fs::write(
@@ -167,7 +167,7 @@ fn a_full_disk_ends_with_exit_2_naming_the_file_and_loses_no_completed_trial() {
     )
     .unwrap();
     let disk = dir.path().join("disk");
-    if !mount_tmpfs(&disk, "1500k") {
+    if !mount_tmpfs(&disk, "2000k") {
         eprintln!("skipped: cannot mount a tmpfs here (needs root)");
         return;
     }
@@ -234,6 +234,10 @@ fn checkpoints_stay_the_same_size_and_trials_csv_is_the_journal() {
         let mut cp: serde_json::Value =
             serde_json::from_slice(&std::fs::read(out.join("checkpoint.json")).unwrap()).unwrap();
         cp.as_object_mut().unwrap().remove("state").expect("a learned state");
+        // The safeguard's copy of the best trial's learned state, likewise.
+        if let Some(g) = cp.get_mut("guard") {
+            g.as_object_mut().unwrap().remove("best_state");
+        }
         serde_json::to_vec(&cp).unwrap().len() as i64
     };
     let (short, long) = (dir.path().join("short"), dir.path().join("long"));

@@ -148,18 +148,35 @@ fn documented() -> Vec<Vec<String>> {
         .collect()
 }
 
+/// The arms of `examples/suite.toml` whose rows `make test` holds: one from each source, and the ones whose
+/// lifted ILCs are quick (the 7-joint arms' and the 1 ms manipulator's take minutes). `make suite-check` (`ILNN_FULL_SUITE=1`) holds
+/// every row.
+const CI_ARMS: [&str; 4] = ["two_link.toml", "peers/reacher.toml", "peers/so100.toml", "seven_dof_task_space.toml"];
+
 /// `ilnn suite examples/suite.toml`, defaults, 20 trials: the table of docs/baselines.md is its output, each
 /// row held (trials to 1e-3 and 1e-4 within 2 trials, or `never` both; final error and peak torque within
-/// 2×), on at least 6 arms from 3 sources.
+/// 2×). With `ILNN_FULL_SUITE=1` (`make suite-check`, about 4 minutes on 2 cores) the whole suite, on at
+/// least 6 arms from 3 sources; otherwise the rows of [`CI_ARMS`] (3 sources) from a suite of those alone.
 #[test]
 fn the_suite_gives_the_table_of_docs_baselines_md() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("suite");
-    let o = ilnn(&["suite", root().join("examples/suite.toml").to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let full = std::env::var_os("ILNN_FULL_SUITE").is_some_and(|v| v == "1");
+    let file = if full {
+        root().join("examples/suite.toml")
+    } else {
+        let listed: Vec<String> = CI_ARMS.iter().map(|a| format!("{:?}", root().join("examples").join(a))).collect();
+        let file = dir.path().join("ci_suite.toml");
+        std::fs::write(&file, format!("trials = 20\nexperiments = [{}]\n", listed.join(", "))).unwrap();
+        file
+    };
+    let o = ilnn(&["suite", file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     // Exit 3 if a cell diverged (the table says which); never bad input.
     assert!(o.status.success() || o.status.code() == Some(3), "{}", stderr(&o));
     let rows = table(&out);
-    let docs = documented();
+    let arm_of = |a: &str| Path::new(a).file_stem().unwrap().to_string_lossy().into_owned();
+    let ci: BTreeSet<String> = CI_ARMS.iter().map(|a| arm_of(a)).collect();
+    let docs: Vec<Vec<String>> = documented().into_iter().filter(|d| full || ci.contains(&d[0])).collect();
     assert_eq!(docs.len(), rows.len(), "one documented row per cell");
     for (doc, row) in docs.iter().zip(&rows) {
         let what = format!("{} on {}: docs {doc:?}, measured {row:?}", row["controller"], row["arm"]);
@@ -186,7 +203,7 @@ fn the_suite_gives_the_table_of_docs_baselines_md() {
         }
     }
     let arms: BTreeSet<&str> = rows.iter().map(|r| r["arm"].as_str()).collect();
-    assert!(arms.len() >= 6, "{arms:?}");
+    assert!(arms.len() >= if full { 6 } else { CI_ARMS.len() }, "{arms:?}");
     let spec: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("suite.json")).unwrap()).unwrap();
     let sources: BTreeSet<&str> = spec["arms"]
         .as_array()

@@ -77,8 +77,8 @@ pub use ilnn::gains::{GAIN_KEYS, GainOverrides, Gains};
 pub use ilnn::kernel::{Kernel, KernelSpec};
 pub use ilnn::law::{DampedSolver, K2Mode, clamp_singular_values, pseudo_inverse, weighted_pseudo_inverse};
 pub use ilnn::{
-    Formulation, Ilnn, IlnnConfig, IlnnSettings, IlnnState, NominalF, NominalG, NominalModel, NullSpaceConfig,
-    SV_BAND_FACTOR,
+    Formulation, Ilnn, IlnnConfig, IlnnSettings, IlnnState, NominalF, NominalFrom, NominalG, NominalModel,
+    NullSpaceConfig, SV_BAND_FACTOR,
 };
 pub use plants::analytic::{TwoLinkArm, TwoLinkParams};
 pub use problem::plant::{ArmDynamics, Plant, StepInfo};

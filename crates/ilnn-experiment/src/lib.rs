@@ -61,6 +61,7 @@ pub use plant::experiment_plant::{ExperimentPlant, PlantFactory, PlantQueryError
 pub use plant::task_path;
 pub use record::curve::{Curve, read_curve};
 pub use record::run_folder;
+pub use record::safeguard_record::{GuardCheckpoint, safeguard_warning};
 pub use record::summary::{
     CONTRACTION_MIN_PAIRS, CONTRACTION_TOLERANCE, FailureInfo, MeasuredContraction, NOT_LEARNING_ABOVE_FLOOR,
     NOT_LEARNING_TRIALS, RunInfo, SegmentalInfo, Summary, Timing,
@@ -69,6 +70,7 @@ pub use record::tracked::Tracked;
 pub use run::observer::{Observer, Silent, Started};
 pub use run::outcome::Outcome;
 pub use setup::experiment_setup::Setup;
+pub use setup::period_inertia::{InertiaReason, NominalInertia};
 pub use setup::report::{BaselineReport, IlnnReport, SetupReport};
 
 /// The few names most uses need: `use ilnn_experiment::prelude::*;`.

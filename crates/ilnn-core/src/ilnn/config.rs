@@ -92,7 +92,39 @@ pub enum NominalG {
         /// acts (a departure from the paper: `f̂` then learns only the model's error). Composite only.
         #[serde(default, skip_serializing_if = "NominalF::is_zero")]
         f: NominalF,
+        /// Which inertia `M` stands for: `mass` (the rigid-body `M(q)`, the paper's nominal), `period`
+        /// (`M(q) + D_T`, with the inertia `D_T` the plant's own control period adds: joint damping
+        /// integrated over the period, armature, MuJoCo's regularised dry friction; measured once at the
+        /// start) or `auto` (default: `period` where `D_T` changes the input gain of some direction of `M`
+        /// more than [`PERIOD_INERTIA_AUTO`] times, else `mass`). Joint space; task space uses `mass`.
+        #[serde(default, skip_serializing_if = "NominalFrom::is_auto")]
+        from: NominalFrom,
     },
+}
+
+/// Where `auto` takes the period's inertia: the largest generalised eigenvalue of `(M + D_T, M)`, i.e. the
+/// factor by which the control period lowers the input gain of the slowest direction, above this.
+pub const PERIOD_INERTIA_AUTO: f64 = 10.0;
+
+/// Which inertia a `model` nominal inverts (`controller.nominal.from`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NominalFrom {
+    /// The period's where it differs from the rigid body's by more than [`PERIOD_INERTIA_AUTO`], else the
+    /// rigid body's.
+    #[default]
+    Auto,
+    /// The rigid-body mass matrix `M(q)`.
+    Mass,
+    /// `M(q) + D_T`, the inertia the plant shows over one control period.
+    Period,
+}
+
+impl NominalFrom {
+    /// Whether it is the default `auto`.
+    pub fn is_auto(&self) -> bool {
+        *self == NominalFrom::Auto
+    }
 }
 
 /// Where the networks' `f̂` starts (`controller.nominal.f`).

@@ -114,6 +114,7 @@ impl Ilnn {
             nominal_set: vec![false; samples],
             f_offset: Vec::new(),
             f_set: Vec::new(),
+            learn_step: Vec::new(),
         };
         // Ŵ_l(init): weights with φ_k(x_d)ᵀ Ŵ_l = row l of Ĝ_0, along g_direction.
         let mut xr = vec![0.0; 2 * settings.tracked];
@@ -475,5 +476,13 @@ impl Learner for Ilnn {
         if init_from_last && ext.from > 0 {
             self.init_untrained_from(ext.from - 1, ext.from..ext.to);
         }
+    }
+
+    fn set_learning_steps(&mut self, steps: &[f64]) -> bool {
+        if steps.len() != self.s.n {
+            return false;
+        }
+        self.state.learn_step = if steps.iter().all(|s| *s == 1.0) { Vec::new() } else { steps.to_vec() };
+        true
     }
 }

@@ -73,10 +73,12 @@ impl Ilnn {
         let (n, m, l) = (self.s.n, self.s.m, self.state.basis_len);
         let modes = self.state.modes;
         let (phi, u) = if use_prev { (&self.prev_phi, &self.prev_u) } else { (&self.phi, &self.prev_u) };
-        let etd = &self.etd;
-        self.s.kernel.update(&mut self.state.xdot[k * modes[0] * n..(k + 1) * modes[0] * n], n, |r| etd[r]);
+        // The safeguard's step of each coordinate (empty: the configured step), on its dead-zoned error.
+        let (etd, step) = (&self.etd, &self.state.learn_step);
+        let etd = |r: usize| if step.is_empty() { etd[r] } else { step[r] * etd[r] };
+        self.s.kernel.update(&mut self.state.xdot[k * modes[0] * n..(k + 1) * modes[0] * n], n, etd);
         self.s.kernel_f.update(&mut self.state.wf[k * modes[1] * n * l..(k + 1) * modes[1] * n * l], n * l, |i| {
-            etd[i / l] * phi[i % l]
+            etd(i / l) * phi[i % l]
         });
         let learn_g = self.s.gamma_g.iter().any(|g| *g > 0.0);
         if learn_g {
@@ -84,7 +86,7 @@ impl Ilnn {
             let size = n * l * m;
             self.s.kernel_g.update(&mut self.state.wg[k * modes[2] * size..(k + 1) * modes[2] * size], size, |i| {
                 let r = i / (l * m);
-                if zero_rows[r] { 0.0 } else { etd[r] * phi[(i / m) % l] * u[i % m] }
+                if zero_rows[r] { 0.0 } else { etd(r) * phi[(i / m) % l] * u[i % m] }
             });
             self.project_g(k);
         }

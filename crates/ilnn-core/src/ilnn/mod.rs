@@ -45,7 +45,9 @@ mod plant_checks;
 mod settings;
 mod state;
 
-pub use config::{Formulation, IlnnConfig, NominalF, NominalG, NominalModel, NullSpaceConfig};
+pub use config::{
+    Formulation, IlnnConfig, NominalF, NominalFrom, NominalG, NominalModel, NullSpaceConfig, PERIOD_INERTIA_AUTO,
+};
 pub use controller::Ilnn;
 pub use plant_checks::SV_BAND_FACTOR;
 pub use settings::IlnnSettings;

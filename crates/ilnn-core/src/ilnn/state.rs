@@ -45,6 +45,11 @@ pub struct IlnnState {
     /// Networks whose `f̂_0` was set from the model; empty unless `nominal.f = "model"`.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub f_set: Vec<bool>,
+    /// Each coordinate's learning step as a factor on the configured `Γ`, `Γ_f`, `Γ_g` (the dead-zoned error
+    /// of (7), (9), (10) is multiplied by it), as the run's safeguard set it
+    /// ([`crate::trial::safeguard`]); empty: 1 for every coordinate.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub learn_step: Vec<f64>,
 }
 
 impl IlnnState {
@@ -115,6 +120,7 @@ pub(super) fn check_shape(
         || (state.nominal_set.len() != samples && !state.nominal_set.is_empty())
         || (state.f_offset.len() != samples * n && !state.f_offset.is_empty())
         || state.f_set.len() != if state.f_offset.is_empty() { 0 } else { samples }
+        || (state.learn_step.len() != n && !state.learn_step.is_empty())
     {
         return Err(CoreError::State("saved state arrays have the wrong lengths".into()));
     }

@@ -46,6 +46,12 @@ pub trait Learner {
     /// Segmental training grew the horizon: samples `ext.from..ext.to` enter training; `init_from_last` asks
     /// to start their never-trained state from the last trained sample's. Default: nothing to do.
     fn horizon_extended(&mut self, _ext: Extension, _init_from_last: bool) {}
+    /// Set each tracked coordinate's learning step to `steps[j]` times the configured one (the run's
+    /// safeguard, [`crate::trial::safeguard`]); the step is part of the learned state. Returns false when the
+    /// controller has no such step (the default), and then changes nothing.
+    fn set_learning_steps(&mut self, _steps: &[f64]) -> bool {
+        false
+    }
 }
 
 /// Replace `into` by a saved vector `saved` of the learned state field `key`, which must have its length: the

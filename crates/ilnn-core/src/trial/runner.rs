@@ -353,7 +353,8 @@ pub struct ExperimentLog {
 }
 
 /// Run trials until `opts.trials` have been run in all, from `progress`. After each trial `on_trial` sees
-/// its log, the progress and the controller (for checkpoints and progress bars); returning
+/// its log, the progress and the controller (for checkpoints and progress bars, and for the run's
+/// [`crate::trial::safeguard`], which may restore a learned state into it); returning
 /// `ControlFlow::Break` stops after that trial. Divergence ends the experiment and is reported in
 /// [`ExperimentLog::failure`], with every trial before it kept.
 pub fn run_experiment<P: Plant + ?Sized, C: Controller + Learner + ?Sized>(
@@ -363,7 +364,7 @@ pub fn run_experiment<P: Plant + ?Sized, C: Controller + Learner + ?Sized>(
     x0: &[f64],
     opts: &ExperimentOptions,
     progress: &mut Progress,
-    mut on_trial: impl FnMut(&TrialLog, &Progress, &C) -> ControlFlow<()>,
+    mut on_trial: impl FnMut(&TrialLog, &Progress, &mut C) -> ControlFlow<()>,
 ) -> ExperimentLog {
     let mut runner = Runner::new(plant.state_dim(), plant.input_dim()).with_scenario(opts.scenario.clone());
     let mut log = ExperimentLog {

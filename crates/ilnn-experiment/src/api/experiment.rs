@@ -327,7 +327,12 @@ fn build_for(
 ) -> Result<Built> {
     if kind == ControllerKind::ILNN {
         let built = build(kind, &BuildContext { le, registry, ilnn_gains: None }, setup)?;
-        chosen.get_or_insert_with(|| built.report.gains.clone());
+        // The baselines follow the gains chosen on the rigid body's nominal: where the ILNN took the control
+        // period's inertia they are made again without it (`ilnn_gain_choice`).
+        let on_period = built.report.ilnn.as_ref().and_then(|i| i.nominal.as_ref()).is_some_and(|n| n.extra.is_some());
+        if !on_period {
+            chosen.get_or_insert_with(|| built.report.gains.clone());
+        }
         return Ok(built);
     }
     let gains = chosen.get_or_insert_with(|| ilnn_gain_choice(le, setup)).clone();

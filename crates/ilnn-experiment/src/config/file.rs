@@ -1,5 +1,6 @@
 //! Experiment files (TOML): plain data, every key documented in `docs/config.md`, unknown keys rejected.
 
+use ilnn_core::trial::safeguard::SafeguardConfig;
 use ilnn_core::{IlnnConfig, ReferenceSpec, SegmentalConfig, TraceSelect};
 use ilnn_mujoco::MujocoPlantOptions;
 use serde::{Deserialize, Serialize};
@@ -196,6 +197,9 @@ pub struct ExperimentConfig {
     /// Outputs.
     #[serde(default)]
     pub output: OutputConfig,
+    /// The learning run's safeguard against an error that grows back (not in the paper). Default: on.
+    #[serde(default, skip_serializing_if = "SafeguardConfig::is_default")]
+    pub safeguard: SafeguardConfig,
 }
 
 impl PlantConfig {
@@ -236,6 +240,7 @@ impl ExperimentConfig {
             scenario: None,
             baselines: BaselinesConfig::default(),
             output: OutputConfig::default(),
+            safeguard: SafeguardConfig::default(),
         }
     }
 }

@@ -120,8 +120,13 @@ impl LoadedExperiment {
             // with the frame (docs/task-space.md measures both).
             let pose = exp.task.as_ref().is_some_and(|t| crate::Tracked::of_axes(&t.axes) == crate::Tracked::Pose);
             let along_path = exp.task.is_none() || pose;
-            exp.controller.nominal =
-                NominalG::Model { scale: 1.0, diagonal: false, along_path, f: ilnn_core::NominalF::Zero };
+            exp.controller.nominal = NominalG::Model {
+                scale: 1.0,
+                diagonal: false,
+                along_path,
+                f: ilnn_core::NominalF::Zero,
+                from: ilnn_core::NominalFrom::Auto,
+            };
         }
         Ok(Self {
             path: path.to_path_buf(),
@@ -316,6 +321,7 @@ impl LoadedExperiment {
         if let Some(s) = &self.exp.segmental {
             s.validate().map_err(|e| at_path(&self.path, e))?;
         }
+        self.exp.safeguard.check().map_err(|e| at_path(&self.path, ilnn_core::CoreError::Config(e)))?;
         self.check_packages()
     }
 

@@ -13,7 +13,7 @@ use crate::controllers::runnable::Runnable;
 use crate::error::Result;
 use crate::kind::ControllerKind;
 use crate::setup::experiment_setup::{BaselineDerivation, Setup, in_file};
-use crate::setup::ilnn_setup::{GAIN_POSTURES, ilnn_settings};
+use crate::setup::ilnn_setup::{GAIN_POSTURES, ilnn_settings_from};
 use crate::setup::report::{BaselineReport, SetupReport};
 
 /// The baselines' settings as they run: the file's, with every feedback gain it does not give derived from
@@ -97,12 +97,13 @@ pub(crate) type BuildFrom<'a> =
     dyn FnOnce(&BaselinesConfig, &Reference, ExactModel<'_>) -> Result<Box<dyn Runnable>, CoreError> + 'a;
 
 /// The ILNN's gain choice for the experiment (what the baselines' feedback derives from), as its build would
-/// make it: on a plant of its own, so that `setup` is left as it is; `None` when the file gives every gain
-/// or the ILNN's settings cannot be derived.
+/// make it on the rigid body's nominal (an `auto` nominal's period inertia is the ILNN's own, not the
+/// arm's: `setup::period_inertia`): on a plant of its own, so that `setup` is left as it is; `None`
+/// when the file gives every gain or the ILNN's settings cannot be derived.
 pub fn ilnn_gain_choice(le: &LoadedExperiment, setup: &Setup) -> Option<GainChoice> {
     let plant = le.plant().ok()?;
     let mut scratch = Setup::new(plant, setup.reference.clone(), setup.x0.clone()).ok()?;
-    ilnn_settings(le, &mut scratch).ok().and_then(|d| d.report.gains)
+    ilnn_settings_from(le, &mut scratch, true).ok().and_then(|d| d.report.gains)
 }
 
 /// Build baseline `kind` for the experiment by `build`, with its feedback derived from the ILNN's gain choice

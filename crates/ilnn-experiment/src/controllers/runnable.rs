@@ -15,6 +15,8 @@ pub trait Runnable: Controller + Send {
     fn load_state(&mut self, state: serde_json::Value) -> Result<(), CoreError>;
     /// [`Learner::horizon_extended`].
     fn grow_horizon(&mut self, ext: Extension, init_from_last: bool);
+    /// [`Learner::set_learning_steps`].
+    fn set_steps(&mut self, steps: &[f64]) -> bool;
 }
 
 impl<T: Controller + Learner + Send> Runnable for T {
@@ -27,6 +29,9 @@ impl<T: Controller + Learner + Send> Runnable for T {
     }
     fn grow_horizon(&mut self, ext: Extension, init_from_last: bool) {
         self.horizon_extended(ext, init_from_last)
+    }
+    fn set_steps(&mut self, steps: &[f64]) -> bool {
+        self.set_learning_steps(steps)
     }
 }
 
@@ -91,5 +96,8 @@ impl Learner for Timed<'_> {
     }
     fn horizon_extended(&mut self, ext: Extension, init_from_last: bool) {
         self.inner.grow_horizon(ext, init_from_last)
+    }
+    fn set_learning_steps(&mut self, steps: &[f64]) -> bool {
+        self.inner.set_steps(steps)
     }
 }

@@ -52,6 +52,9 @@ pub struct Checkpoint {
     /// the summary still reports them as derived).
     #[serde(default)]
     pub baseline_settings: Option<serde_json::Value>,
+    /// The run's safeguard and the learned state it would go back to (a learning run with `[safeguard]` on).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub guard: Option<crate::record::safeguard_record::GuardCheckpoint>,
 }
 
 /// Where and how often `execute` saves checkpoints.

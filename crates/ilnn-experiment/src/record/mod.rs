@@ -1,6 +1,7 @@
 //! The run folder's formats, read and written: its file names (`run_folder`), the checkpoint, the trial
 //! journal, `summary.json`, traces, learning curves and plots, and the output folder itself (`out_dir`,
-//! `folder_lock`), with the sink that saves a run as it goes (`saving`).
+//! `folder_lock`), with the sink that saves a run as it goes (`saving`) and what the safeguard leaves
+//! (`safeguard_record`).
 
 pub mod checkpoint;
 pub mod curve;
@@ -9,6 +10,7 @@ pub mod journal;
 pub mod out_dir;
 pub mod plot;
 pub mod run_folder;
+pub mod safeguard_record;
 pub mod saving;
 pub mod summary;
 pub mod trace_csv;

@@ -127,6 +127,15 @@ pub struct Summary {
     pub baseline_settings: Option<serde_json::Value>,
     /// Whether a stop (Ctrl-C, SIGTERM) ended the run before all trials (resume it with `ilnn resume`).
     pub interrupted: bool,
+    /// Each response of the run's safeguard (`[safeguard]`, docs/algorithm.md "Departures"): after which
+    /// trial, for which coordinate, its error and best, the trial whose learned state was restored, and the
+    /// coordinate's learning step after it (the first and the latest, at most
+    /// [`ilnn_core::trial::safeguard::EVENTS_KEPT`]); absent when it never responded.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub safeguard: Vec<ilnn_core::trial::safeguard::SafeguardEvent>,
+    /// How many times the safeguard responded in all.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub safeguard_responses: usize,
     /// How many of `warnings` are the set-up's (the rest came from the run's end: the contraction's and the
     /// not-learning warning); not written.
     #[serde(skip)]
@@ -173,6 +182,8 @@ pub struct SummaryContext<'a> {
     pub baseline_settings: Option<serde_json::Value>,
     /// Whether a stop ended the run before all trials.
     pub interrupted: bool,
+    /// The safeguard's responses kept (`run::guard`), and how many there were in all.
+    pub safeguard: (Vec<ilnn_core::trial::safeguard::SafeguardEvent>, usize),
 }
 
 impl Timing {
@@ -318,6 +329,8 @@ impl Summary {
                 full_trials: stats.full_trials,
             }),
             interrupted: ctx.interrupted,
+            safeguard: ctx.safeguard.0,
+            safeguard_responses: ctx.safeguard.1,
             setup_warnings: 0,
             warnings: ctx.warnings,
             sample_rate_margin: ctx.sample_rate_margin,
@@ -332,6 +345,12 @@ impl Summary {
         };
         s.setup_warnings = s.warnings.len();
         s.warnings.extend(s.contraction_warning());
+        s.warnings.extend(crate::record::safeguard_record::safeguard_warning(
+            &s.safeguard,
+            s.safeguard_responses,
+            &s.run.coordinates,
+            s.run.unit,
+        ));
         s.warnings.extend(s.not_learning_warning(ctx.error_floor, stats.lowest_error, stats.full_trials));
         s
     }
@@ -395,6 +414,10 @@ fn by_unit(run: &RunInfo, by: &[f64]) -> BTreeMap<String, f64> {
     out
 }
 
+fn is_zero(v: &usize) -> bool {
+    *v == 0
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -433,6 +456,7 @@ mod tests {
             gains: None,
             baseline_settings: None,
             interrupted: false,
+            safeguard: (Vec::new(), 0),
         };
         let mut stats = TrialStats::new(10);
         stats.trials = 6;

@@ -19,8 +19,10 @@ use crate::error::{Result, input};
 use crate::kind::ControllerKind;
 use crate::record::checkpoint::{Checkpoint, CheckpointSink};
 use crate::record::journal::{JournalMark, trials_csv};
+use crate::record::safeguard_record::GuardCheckpoint;
 use crate::record::saving::{Saving, TrialsKept, start_saving};
 use crate::record::summary::{MeasuredContraction, RunInfo, Summary, SummaryContext, Timing};
+use crate::run::guard::Guard;
 use crate::run::observer::{Observer, Started};
 use crate::setup::experiment_setup::Setup;
 use crate::setup::report::SetupReport;
@@ -52,6 +54,7 @@ struct StartPoint {
     first_trace: Option<Trace>,
     elapsed: f64,
     journal: Option<JournalMark>,
+    guard: Option<GuardCheckpoint>,
 }
 
 impl StartPoint {
@@ -69,6 +72,7 @@ impl StartPoint {
                 first_trace: None,
                 elapsed: 0.0,
                 journal: None,
+                guard: None,
             });
         };
         if let Some(state) = cp.state {
@@ -80,6 +84,7 @@ impl StartPoint {
             first_trace: cp.first_trace,
             elapsed,
             journal: Some(cp.journal),
+            guard: cp.guard,
         })
     }
 }
@@ -115,6 +120,7 @@ impl CheckpointFrame {
         stats: &TrialStats,
         journal: JournalMark,
         first_trace: &Option<Trace>,
+        guard: Option<GuardCheckpoint>,
     ) -> Checkpoint {
         Checkpoint {
             controller: self.controller.clone(),
@@ -128,6 +134,7 @@ impl CheckpointFrame {
             experiment: Some(self.experiment.clone()),
             gains: self.gains.clone(),
             baseline_settings: self.baseline_settings.clone(),
+            guard,
         }
     }
 }
@@ -169,7 +176,8 @@ pub fn execute(run: Execution<'_>, observer: &mut dyn Observer) -> Result<Execut
     setup.plant.take_log();
     let opts = begun.options(le, sink.is_none());
     let mut progress = start.progress.clone();
-    let mut trials = TrialSink::new(&begun, start, &mut timed, sink, le, observer, stop)?;
+    let guard = guard_for(le, setup, *kind, report, start.guard.clone());
+    let mut trials = TrialSink::new(&begun, start, &mut timed, sink, le, observer, stop, guard)?;
     let log = run_experiment(
         setup.plant.as_mut(),
         &mut timed,
@@ -180,11 +188,11 @@ pub fn execute(run: Execution<'_>, observer: &mut dyn Observer) -> Result<Execut
         |t, p, c| trials.after(t, p, c),
     );
     trials.observer.finished();
-    let TrialSink { saving, sink_error, last_good, stats, first_trace, .. } = trials;
+    let TrialSink { saving, sink_error, last_good, stats, first_trace, guard, .. } = trials;
     if let Some(e) = sink_error {
         return Err(e);
     }
-    let ended = Ended { log, progress, last_good, stats, first_trace, saving };
+    let ended = Ended { log, progress, last_good, stats, first_trace, saving, guard };
     summarise(&begun, ended, &timed, report, setup.plant.take_log())
 }
 
@@ -271,11 +279,14 @@ struct TrialSink<'a> {
     last_good: (Progress, Option<serde_json::Value>),
     saving: Option<Saving<'a>>,
     sink_error: Option<crate::error::ExperimentError>,
+    /// The safeguard of a learning run (`None`: off, or a controller it does not watch).
+    guard: Option<Guard>,
 }
 
 impl<'a> TrialSink<'a> {
     /// From where the experiment starts (`start`, taken over: its statistics and first trace), with a saving
     /// run's folder made resumable from its first checkpoint.
+    #[allow(clippy::too_many_arguments)]
     fn new(
         begun: &'a Begun,
         start: StartPoint,
@@ -284,12 +295,15 @@ impl<'a> TrialSink<'a> {
         le: &LoadedExperiment,
         observer: &'a mut dyn Observer,
         stop: Option<&'a AtomicBool>,
+        guard: Option<Guard>,
     ) -> Result<Self> {
         let last_good = (start.progress, ctrl.save_state());
         let saving = match sink {
             Some(sink) => {
-                let cp =
-                    |mark| begun.frame.at(&last_good.0, last_good.1.clone(), &start.stats, mark, &start.first_trace);
+                let g = guard.as_ref().map(Guard::checkpoint);
+                let cp = |mark| {
+                    begun.frame.at(&last_good.0, last_good.1.clone(), &start.stats, mark, &start.first_trace, g.clone())
+                };
                 let timing = Timing::new(start.elapsed, start.stats.simulated_samples, 0.0, 0.0);
                 Some(start_saving(sink, start.journal.as_ref(), &start.stats, le, cp, &timing)?)
             }
@@ -304,20 +318,28 @@ impl<'a> TrialSink<'a> {
             last_good,
             saving,
             sink_error: None,
+            guard,
         })
     }
 
     /// After trial `t`, which left `p` and the controller `c`: tell, keep, save; break on a stop or a failed
     /// write.
-    fn after(&mut self, t: &TrialLog, p: &Progress, c: &Timed<'_>) -> ControlFlow<()> {
+    fn after(&mut self, t: &TrialLog, p: &Progress, c: &mut Timed<'_>) -> ControlFlow<()> {
         self.observer.trial(&t.summary);
         if t.summary.trial == 0 {
             self.first_trace.clone_from(&t.trace);
         }
         self.stats.push(&t.summary);
+        if let Some(g) = self.guard.as_mut()
+            && let Err(e) = g.after(&t.summary, &self.last_good.1, c)
+        {
+            self.sink_error = Some(input!("the safeguard could not restore the best trial's learned state: {e}"));
+            return ControlFlow::Break(());
+        }
         self.last_good = (p.clone(), c.save_state());
         if let Some(s) = self.saving.as_mut() {
             let (begun, stats, first_trace, state) = (self.begun, &self.stats, &self.first_trace, &self.last_good.1);
+            let guard = self.guard.as_ref().map(Guard::checkpoint);
             let timing = || {
                 Timing::new(
                     begun.elapsed(),
@@ -326,7 +348,7 @@ impl<'a> TrialSink<'a> {
                     c.seconds_between_trials(),
                 )
             };
-            let cp = |mark| begun.frame.at(p, state.clone(), stats, mark, first_trace);
+            let cp = |mark| begun.frame.at(p, state.clone(), stats, mark, first_trace, guard.clone());
             if let Err(e) = s.after_trial(t, p.next_trial, cp, timing) {
                 self.sink_error = Some(e);
                 return ControlFlow::Break(());
@@ -348,6 +370,7 @@ struct Ended<'a> {
     stats: TrialStats,
     first_trace: Option<Trace>,
     saving: Option<Saving<'a>>,
+    guard: Option<Guard>,
 }
 
 /// The summary, the final checkpoint and the timing of an experiment that ended, with the simulator's
@@ -359,7 +382,7 @@ fn summarise(
     report: &SetupReport,
     mujoco_log: Vec<String>,
 ) -> Result<Executed> {
-    let Ended { mut log, progress, last_good, stats, first_trace, saving } = ended;
+    let Ended { mut log, progress, last_good, stats, first_trace, saving, guard } = ended;
     let elapsed = begun.elapsed();
     let samples = begun.samples;
     // A resumed run's first trace is the checkpoint's.
@@ -382,7 +405,8 @@ fn summarise(
             },
         },
     };
-    let checkpoint = begun.frame.at(&end_progress, end_state, &stats, mark, &first_trace);
+    let checkpoint =
+        begun.frame.at(&end_progress, end_state, &stats, mark, &first_trace, guard.as_ref().map(Guard::checkpoint));
     let mut run = begun.run.clone();
     run.parameter_count = timed.parameter_count();
     let ctx = SummaryContext {
@@ -397,6 +421,7 @@ fn summarise(
         gains: begun.own_gains(report).cloned(),
         baseline_settings: report.baseline_settings().cloned(),
         interrupted: log.interrupted,
+        safeguard: guard.as_ref().map_or((Vec::new(), 0), |g| (g.events().0.to_vec(), g.events().1)),
     };
     let summary = Summary::new(ctx, &stats, &measured, log.failure.as_ref());
     Ok(Executed {
@@ -427,6 +452,22 @@ fn modelled_contraction(
     let (_, first) = log.traces.iter().find(|(i, _)| *i == 0)?;
     (first.q.len() == (samples + 1) * first.tracked && first.tracked == model.deadzone.len())
         .then(|| model.modelled_contraction(first, trials))?
+}
+
+/// The safeguard of the ILNN's run when `[safeguard]` is on (the baselines are run as they are), over its
+/// tracked coordinates with the deadzone's floor, continuing `resumed` when given.
+fn guard_for(
+    le: &LoadedExperiment,
+    setup: &Setup,
+    kind: ControllerKind,
+    report: &SetupReport,
+    resumed: Option<GuardCheckpoint>,
+) -> Option<Guard> {
+    if kind != ControllerKind::ILNN {
+        return None;
+    }
+    let floor = report.ilnn_figure(|i| i.error_floor).unwrap_or(0.0);
+    Guard::new(le.exp.safeguard, floor, setup.reference.tracked, setup.reference.intervals(), resumed)
 }
 
 /// What was run, as the summary names it (its parameter count is set once the run has ended).

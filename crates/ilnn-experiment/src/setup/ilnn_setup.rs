@@ -6,21 +6,25 @@ use ilnn_core::{Formulation, GainOverrides, Gains, Ilnn, IlnnSettings, NominalF,
 use crate::config::loaded::LoadedExperiment;
 use crate::error::Result;
 use crate::setup::experiment_setup::{Setup, in_file};
-use crate::setup::model_nominal::{ModelNominal, nominal_at, tracked_rows, with_position_rows};
+use crate::setup::model_nominal::{
+    ModelNominal, NominalSource, input_matrix_with, nominal_at, tracked_rows, with_position_rows,
+};
+use crate::setup::period_inertia::nominal_inertia;
 use crate::setup::report::{IlnnReport, SetupReport};
 
 /// Build the ILNN for the experiment: its settings as [`ilnn_settings`] derives them, and, for a nominal
 /// along the path, each network's `Ĝ_0[k]` from the model; with what was derived.
 pub fn build_ilnn(le: &LoadedExperiment, setup: &mut Setup) -> Result<(Ilnn, SetupReport)> {
-    let IlnnDerived { settings, along, report } = ilnn_settings(le, setup)?;
+    let IlnnDerived { settings, along, report, extra } = ilnn_settings(le, setup)?;
     let mut ilnn = Ilnn::new(settings, &setup.reference).map_err(|e| in_file(le, e))?;
     if let Some((diagonal, scale)) = along
         && le.exp.task.is_none()
     {
         // Joint space: each network's Ĝ_0[k] from the model at the reference posture q_des(t_k).
+        let source = NominalSource { diagonal, scale, extra };
         for k in 0..setup.reference.intervals() {
             let n = tracked_rows(le, setup.plant.tracked());
-            let g = nominal_at(setup.plant.as_mut(), setup.reference.q_at(k), diagonal, scale, n)
+            let g = nominal_at(setup.plant.as_mut(), setup.reference.q_at(k), &source, n)
                 .map_err(|e| in_file(le, format!("sample {k} of the reference: {e}")))?;
             ilnn.set_nominal_at(k, &g);
         }
@@ -53,6 +57,9 @@ pub struct IlnnDerived {
     pub along: Option<(bool, f64)>,
     /// The margin, the predicted contraction, the loop model, the gains chosen and the projection band.
     pub report: SetupReport,
+    /// The control period's inertia `D_T` a `model` nominal adds to `M` (`None`: the rigid body's `M`;
+    /// `setup::period_inertia`, reported in [`IlnnReport::nominal`]).
+    pub extra: Option<ilnn_core::nalgebra::DMatrix<f64>>,
 }
 
 /// The ILNN's validated settings for the experiment's plant: a `model` nominal derived from it at the
@@ -63,6 +70,13 @@ pub struct IlnnDerived {
 /// Given gains that break that margin (contraction above 1.05 or an unstable feedback) are refused with
 /// the largest safe values, unless `le.allow_unstable`.
 pub fn ilnn_settings(le: &LoadedExperiment, setup: &mut Setup) -> Result<IlnnDerived> {
+    ilnn_settings_from(le, setup, false)
+}
+
+/// [`ilnn_settings`] with an `auto` nominal on the rigid body's `M` when `rigid` (what the baselines' derived
+/// feedback follows: the control period's inertia is the ILNN's nominal, not a property of the arm that
+/// should lower their bandwidth).
+pub(crate) fn ilnn_settings_from(le: &LoadedExperiment, setup: &mut Setup, rigid: bool) -> Result<IlnnDerived> {
     let (n, m) = (setup.plant.tracked(), setup.plant.input_dim());
     let mut report = SetupReport::default();
     let mut ilnn = IlnnReport::default();
@@ -75,9 +89,14 @@ pub fn ilnn_settings(le: &LoadedExperiment, setup: &mut Setup) -> Result<IlnnDer
         report.task_path =
             crate::plant::task_path::check_path(setup.plant.as_mut(), setup.layout, &setup.reference, &setup.x0).ok();
     }
-    let (mut cfg, template) = resolved_config(le, setup, &q0)?;
+    let inertia = nominal_inertia(le, setup, rigid)?;
+    ilnn.nominal.clone_from(&inertia);
+    let extra = inertia.and_then(|i| i.extra);
+    let source = along.map(|(diagonal, scale)| NominalSource { diagonal, scale, extra: extra.clone() });
+    let (mut cfg, template) = resolved_config(le, setup, &q0, extra.as_ref())?;
     if template.margin_applies() && !le.given.gains.all_given() {
-        report.gains = hand_model_gains(le, setup, &template, &q0, along, report.task_path.as_ref())?;
+        let path = report.task_path.as_ref();
+        report.gains = hand_model_gains(le, setup, &template, &q0, (source.as_ref(), extra.as_ref()), path)?;
         if let Some(c) = &report.gains {
             c.gains.write_into(&mut cfg);
         }
@@ -86,7 +105,7 @@ pub fn ilnn_settings(le: &LoadedExperiment, setup: &mut Setup) -> Result<IlnnDer
     let mut settings = cfg.validate(n, m).map_err(|e| in_file(le, e))?;
     // The plant's own loop at postures along the reference (its `Ĝ_0⁺` does not depend on the gains, so it
     // serves every gain choice), and its margin once the gains are final.
-    let plant_loops = crate::setup::plant_loop::plant_loops(le, setup, &settings, along)?;
+    let plant_loops = crate::setup::plant_loop::plant_loops(le, setup, &settings, source.as_ref())?;
     let mut plant_margins = Vec::new();
     if !plant_loops.is_empty() {
         (settings, plant_margins) = crate::setup::plant_loop::gains_on_the_plant(
@@ -117,7 +136,7 @@ pub fn ilnn_settings(le: &LoadedExperiment, setup: &mut Setup) -> Result<IlnnDer
         return Err(in_file(le, refusal(&settings, &le.given.gains, &setup.reference, &g_true, period, &margin)));
     }
     report.ilnn = Some(ilnn);
-    Ok(IlnnDerived { settings, along, report })
+    Ok(IlnnDerived { settings, along, report, extra })
 }
 
 /// The file's `[controller]` with a `model` nominal taken from the plant at `q0` and, when the file gives
@@ -127,11 +146,12 @@ fn resolved_config(
     le: &LoadedExperiment,
     setup: &mut Setup,
     q0: &[f64],
+    extra: Option<&ilnn_core::nalgebra::DMatrix<f64>>,
 ) -> Result<(ilnn_core::IlnnConfig, IlnnSettings)> {
     let (n, m) = (setup.plant.tracked(), setup.plant.input_dim());
     let mut cfg = le.exp.controller.clone();
     if let NominalG::Model { diagonal, .. } = cfg.nominal {
-        let rows = setup.plant.input_matrix(q0, diagonal).map_err(|e| in_file(le, e))?;
+        let rows = input_matrix_with(setup.plant.as_mut(), q0, diagonal, extra).map_err(|e| in_file(le, e))?;
         let rows_n = tracked_rows(le, n);
         cfg.resolve_nominal(|_| with_position_rows(rows, rows_n));
     }
@@ -154,7 +174,7 @@ fn hand_model_gains(
     setup: &mut Setup,
     template: &IlnnSettings,
     q0: &[f64],
-    along: Option<(bool, f64)>,
+    (along, extra): (Option<&NominalSource>, Option<&ilnn_core::nalgebra::DMatrix<f64>>),
     path: Option<&crate::plant::task_path::PathCheck>,
 ) -> Result<Option<ilnn_core::GainChoice>> {
     let period = setup.plant.sample_period();
@@ -172,10 +192,10 @@ fn hand_model_gains(
     }
     let mut a_list = Vec::new();
     for q in &postures {
-        let g = setup.plant.input_matrix(q, false).map_err(|e| in_file(le, e))?;
+        let g = input_matrix_with(setup.plant.as_mut(), q, false, extra).map_err(|e| in_file(le, e))?;
         let a = match along {
-            Some((diagonal, scale)) => {
-                let g0 = nominal_at(setup.plant.as_mut(), q, diagonal, scale, rows_n).map_err(|e| in_file(le, e))?;
+            Some(source) => {
+                let g0 = nominal_at(setup.plant.as_mut(), q, source, rows_n).map_err(|e| in_file(le, e))?;
                 template.loop_input_with(&g, &g0, period)
             }
             None => template.loop_input(&g, period),

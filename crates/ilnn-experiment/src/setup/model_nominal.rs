@@ -1,22 +1,54 @@
 //! The nominal `Ĝ_0` from the plant's model at a posture: the rows a network starts from, and the model
 //! behind `nominal.along_path` in task space (asked at the posture measured when a network first acts).
 
+use ilnn_core::nalgebra::DMatrix;
 use ilnn_core::{Formulation, NominalModel};
 
 use crate::config::loaded::LoadedExperiment;
 use crate::plant::experiment_plant::{ExperimentPlant, PlantQueryError};
 
-/// `scale · M(q)⁻¹` (or its diagonal form) at posture `q`, row-major, as `n` tracked rows: the literal
-/// formulation tracks `[q; q̇]`, whose position rows of `G` are structural zeros above `M⁻¹`.
+/// What a `model` nominal is taken from: the diagonal of the inertia only, the factor on it, and the
+/// period's inertia `D_T` added to `M` ([`crate::setup::period_inertia`]; `None`: the rigid body's `M`).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct NominalSource {
+    pub(crate) diagonal: bool,
+    pub(crate) scale: f64,
+    pub(crate) extra: Option<DMatrix<f64>>,
+}
+
+/// `scale · (M(q) + D_T)⁻¹` (or its diagonal form) at posture `q`, row-major, as `n` tracked rows: the
+/// literal formulation tracks `[q; q̇]`, whose position rows of `G` are structural zeros above it.
 pub(crate) fn nominal_at(
     plant: &mut dyn ExperimentPlant,
     q: &[f64],
-    diagonal: bool,
-    scale: f64,
+    source: &NominalSource,
     n: usize,
 ) -> Result<Vec<f64>, PlantQueryError> {
-    let rows = with_position_rows(plant.input_matrix(q, diagonal)?, n);
-    Ok(rows.into_iter().flatten().map(|v| v * scale).collect())
+    let rows = with_position_rows(input_matrix_with(plant, q, source.diagonal, source.extra.as_ref())?, n);
+    Ok(rows.into_iter().flatten().map(|v| v * source.scale).collect())
+}
+
+/// The plant's input matrix at `q` ([`ExperimentPlant::input_matrix`]), with the inertia `extra` added to
+/// `M` when given (joint space): `(M(q) + D_T)⁻¹`, or `diag(M(q) + D_T)⁻¹` when `diagonal`.
+pub(crate) fn input_matrix_with(
+    plant: &mut dyn ExperimentPlant,
+    q: &[f64],
+    diagonal: bool,
+    extra: Option<&DMatrix<f64>>,
+) -> Result<Vec<Vec<f64>>, PlantQueryError> {
+    let Some(extra) = extra else { return plant.input_matrix(q, diagonal) };
+    let m = extra.nrows();
+    let mut mass = vec![0.0; m * m];
+    plant.mass_matrix(q, &mut mass);
+    let mut inertia = DMatrix::from_row_slice(m, m, &mass) + extra;
+    if diagonal {
+        inertia = DMatrix::from_diagonal(&inertia.diagonal());
+    }
+    let inv = inertia
+        .try_inverse()
+        .filter(|i| i.iter().all(|v| v.is_finite()))
+        .ok_or_else(|| format!("the period's inertia M + D_T is singular at q = {q:.4?}"))?;
+    Ok((0..m).map(|r| inv.row(r).iter().copied().collect()).collect())
 }
 
 /// Rows of `Ĝ` for `dof` tracked plant coordinates: `2·dof` in the literal formulation, `dof` in the composite.

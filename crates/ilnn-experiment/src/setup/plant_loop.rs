@@ -10,7 +10,7 @@ use ilnn_core::{IlnnSettings, Safety};
 use crate::config::loaded::LoadedExperiment;
 use crate::error::Result;
 use crate::setup::experiment_setup::{RunLoopModel, Setup, in_file};
-use crate::setup::model_nominal::{nominal_at, tracked_rows};
+use crate::setup::model_nominal::{NominalSource, nominal_at, tracked_rows};
 use crate::setup::report::IlnnReport;
 
 /// The figures of the loop as run, into `report`: of the plant's own loops `plant_loops` (at
@@ -93,7 +93,7 @@ pub(crate) fn plant_loops(
     le: &LoadedExperiment,
     setup: &mut Setup,
     settings: &IlnnSettings,
-    along: Option<(bool, f64)>,
+    along: Option<&NominalSource>,
 ) -> Result<Vec<ilnn_core::SampledLoop>> {
     let (n, m) = (setup.plant.tracked(), setup.plant.input_dim());
     if setup.layout.is_task_space() || setup.layout.state_dim() != 2 * n || !settings.margin_applies() {
@@ -123,9 +123,9 @@ pub(crate) fn plant_loops(
             break;
         };
         let lp = match along {
-            Some((diagonal, scale)) if p > 0 => {
+            Some(source) if p > 0 => {
                 let q = setup.reference.q_at(at).to_vec();
-                let g0 = nominal_at(setup.plant.as_mut(), &q, diagonal, scale, rows_n).map_err(|e| in_file(le, e))?;
+                let g0 = nominal_at(setup.plant.as_mut(), &q, source, rows_n).map_err(|e| in_file(le, e))?;
                 settings.sampled_loop_with_nominal(f, &b, &g0)
             }
             _ => settings.sampled_loop(f, &b),

@@ -44,6 +44,9 @@ pub struct IlnnReport {
     pub sv_band: Option<[f64; 2]>,
     /// The deadzone floor `max ε/Λ` (tracked unit), for the summary's not-learning warning.
     pub error_floor: Option<f64>,
+    /// Which inertia the `model` nominal inverts, the rigid body's or the control period's, and why
+    /// (`setup::period_inertia`; `None` for a nominal of another kind).
+    pub nominal: Option<crate::setup::period_inertia::NominalInertia>,
     /// The null-space posture term derived from the model (a task with more joints than tracked
     /// coordinates, when the file gives none; [`crate::plumbing::NULL_SPACE_SEPARATION`]).
     pub null_space: Option<NullSpaceConfig>,
