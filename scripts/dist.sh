@@ -9,12 +9,10 @@ version=$(sed -n 's/^version = "\(.*\)"/\1/p' Cargo.toml | head -1)
 name="ilnn-${version}-linux-x86_64"
 lib=".deps/mujoco-3.17.0/lib/libmujoco.so.3.17.0"
 [ -f "$lib" ] || { echo "error: $lib is missing; run \`make mujoco\` first" >&2; exit 2; }
-# Built in the workspace's own target folder, so only the crates ILNN_DIST changes (ilnn-mujoco's build script
-# sets the run path, and what links it) are compiled again; the next plain build puts them back.
-ILNN_DIST=1 cargo build --release -p ilnn-cli --quiet
+ILNN_DIST=1 cargo build --release -p ilnn-cli --target-dir target/dist --quiet
 stage="target/dist/$name"
 rm -rf "$stage" && mkdir -p "$stage/bin" "$stage/lib"
-cp target/release/ilnn "$stage/bin/"
+cp target/dist/release/ilnn "$stage/bin/"
 cp "$lib" "$stage/lib/"
 cp -r models examples docs README.md LICENSE-MIT LICENSE-APACHE "$stage/"
 tar czf "target/dist/$name.tar.gz" -C target/dist "$name"
