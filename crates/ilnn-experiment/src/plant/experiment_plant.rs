@@ -68,18 +68,33 @@ impl std::fmt::Debug for PlantSource {
 
 /// `M⁻¹` (or `diag(M)⁻¹`) of a plant's rigid-body model at `q`, as rows; an error when `M` is not invertible.
 pub fn inverse_mass(model: &mut dyn ArmDynamics, q: &[f64], diagonal: bool) -> Result<Vec<Vec<f64>>, PlantQueryError> {
+    inverse_inertia(model, q, diagonal, None)
+}
+
+/// [`inverse_mass`] of `M(q) + extra` when `extra` is given (the control period's inertia `D_T`,
+/// `controller.nominal.from`): `(M + D_T)⁻¹`, or `diag(M + D_T)⁻¹` when `diagonal`.
+pub(crate) fn inverse_inertia(
+    model: &mut dyn ArmDynamics,
+    q: &[f64],
+    diagonal: bool,
+    extra: Option<&ilnn_core::nalgebra::DMatrix<f64>>,
+) -> Result<Vec<Vec<f64>>, PlantQueryError> {
     use ilnn_core::nalgebra::DMatrix;
     let m = model.dof();
     let mut mass = vec![0.0; m * m];
     model.mass_matrix(q, &mut mass);
     let mut mm = DMatrix::from_row_slice(m, m, &mass);
+    if let Some(extra) = extra {
+        mm += extra;
+    }
     if diagonal {
         mm = DMatrix::from_diagonal(&mm.diagonal());
     }
+    let what = if extra.is_some() { "the period's inertia M + D_T" } else { "the mass matrix" };
     let inv = mm
         .try_inverse()
         .filter(|i| i.iter().all(|v| v.is_finite()))
-        .ok_or_else(|| format!("the mass matrix is singular at q = {q:.4?}"))?;
+        .ok_or_else(|| format!("{what} is singular at q = {q:.4?}"))?;
     Ok((0..m).map(|r| inv.row(r).iter().copied().collect()).collect())
 }
 

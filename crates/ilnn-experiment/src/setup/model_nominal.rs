@@ -36,19 +36,10 @@ pub(crate) fn input_matrix_with(
     diagonal: bool,
     extra: Option<&DMatrix<f64>>,
 ) -> Result<Vec<Vec<f64>>, PlantQueryError> {
-    let Some(extra) = extra else { return plant.input_matrix(q, diagonal) };
-    let m = extra.nrows();
-    let mut mass = vec![0.0; m * m];
-    plant.mass_matrix(q, &mut mass);
-    let mut inertia = DMatrix::from_row_slice(m, m, &mass) + extra;
-    if diagonal {
-        inertia = DMatrix::from_diagonal(&inertia.diagonal());
+    match extra {
+        None => plant.input_matrix(q, diagonal),
+        Some(extra) => crate::plant::experiment_plant::inverse_inertia(plant, q, diagonal, Some(extra)),
     }
-    let inv = inertia
-        .try_inverse()
-        .filter(|i| i.iter().all(|v| v.is_finite()))
-        .ok_or_else(|| format!("the period's inertia M + D_T is singular at q = {q:.4?}"))?;
-    Ok((0..m).map(|r| inv.row(r).iter().copied().collect()).collect())
 }
 
 /// Rows of `Ĝ` for `dof` tracked plant coordinates: `2·dof` in the literal formulation, `dof` in the composite.
