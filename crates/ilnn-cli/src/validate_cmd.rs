@@ -44,6 +44,9 @@ fn print_ok(path: &Path, s: &Setup, report: &SetupReport, trials: usize) {
     if let Some(n) = &ilnn.nominal {
         println!("{}", n.describe());
     }
+    if let Some(t) = &ilnn.task_law {
+        println!("task law: {}", t.describe());
+    }
     if let Some(m) = ilnn.margin {
         println!(
             "sample-rate margin: contraction {:.3}, pole radius {:.3}, T·|eig(G Ĝ⁺)| up to {:.3e}",

@@ -306,14 +306,26 @@ fn kinova_jaco_tracks_its_wrist_pose_with_defaults() {
     assert!(err.contains("near a singularity: at sample 0"), "{err}");
 }
 
-/// Issue 27's open case (`examples/peers/panda_task_space.toml`, docs/task-space.md): Franka's Panda does not
-/// track its tip from defaults; the run says so ("the error did not fall", above 0.1 m) instead of ending
-/// quietly. Weighted by `M_jj(q_0)` (from the saved null-space gains `ω_ns² M_jj`) the law fails the same;
-/// by `M_jj(q_0)²` it reaches 1.3e-5 m by trial 3 and grows back to 1.5e-3 m by trial 99 (2x), which the
-/// run's end also warns of.
+/// Franka's Panda from its ROS description with its tip in task space (`examples/peers/panda_task_space.toml`:
+/// only the model, the frame, the axes, the posture and a 10 cm loop), issue 38's redundant arm with a light
+/// wrist. `validate` finds the least-norm torque would move the joints 44 times faster than the task needs and
+/// takes the least joint acceleration (`w_j = M_jj(q_0)²`, saved in `experiment.toml`); the tip is below 1e-4
+/// m from trial 1 and never above it over 100 trials, the first trials falling at the predicted rate. The
+/// paper's least norm (`input_weight = [1]`) and the dynamically consistent `w_j = M_jj` lose the path in
+/// trial 0; without the safeguard the weighted law's error grows back (docs/task-space.md).
 #[test]
-fn franka_pandas_tip_in_task_space_is_still_open() {
+fn franka_pandas_tip_in_task_space_learns_with_defaults() {
     let file = root().join("examples/peers/panda_task_space.toml");
+    let o = ilnn(&["validate", file.to_str().unwrap()]);
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let ratio: f64 = said
+        .split("moves the joints ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|r| r.parse().ok())
+        .unwrap_or_else(|| panic!("validate names the task law: {said}"));
+    assert!(said.contains("task law: least joint acceleration") && ratio > 10.0, "{said}");
     let dir = tempfile::tempdir().unwrap();
     let run = |name: &str, extra: &[&str]| {
         let out = dir.path().join(name);
@@ -322,33 +334,49 @@ fn franka_pandas_tip_in_task_space_is_still_open() {
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         (out, String::from_utf8_lossy(&o.stderr).into_owned())
     };
-    let (plain, err) = run("defaults", &["--trials", "6"]);
-    assert!(err.contains("the error did not fall") && common::errors(&plain)[5] > 0.1, "{err}");
-    let saved: toml::Table = std::fs::read_to_string(plain.join("experiment.toml")).unwrap().parse().unwrap();
+    let (plain, err) = run("defaults", &["--trials", "100"]);
+    let e = common::errors(&plain);
+    let first = e.iter().position(|v| *v < 1e-4).unwrap_or_else(|| panic!("never below 1e-4 m: {e:?}"));
+    assert!(first < 10 && first.abs_diff(1) <= 1, "below 1e-4 m from trial {first}: {e:?}");
+    assert!(e[first..].iter().all(|v| *v < 1e-4), "back above 1e-4 m: {e:?}");
+    let near = |v: f64, doc: f64| (doc / 2.0..2.0 * doc).contains(&v);
+    assert!(near(e[0], 5.4e-4) && near(e[99], 1.5e-5), "trial 0 {:e}, trial 99 {:e}", e[0], e[99]);
+    // The error falls to its floor by trial 3, too soon for the summary's rule (pairs above 10 times the
+    // settled error); trial 0 to 1 is the measured contraction, beside the predicted one.
     let s: serde_json::Value = serde_json::from_slice(&std::fs::read(plain.join("summary.json")).unwrap()).unwrap();
+    let predicted = s["predicted_contraction"].as_f64().unwrap();
+    let measured = e[1] / e[0];
+    assert!(measured < 2.0 * predicted && measured > predicted / 2.0, "{measured} vs predicted {predicted}");
+    assert!(!err.contains("did not fall"), "{err}");
+    // The weights saved are M_jj(q_0)² (the derived posture term's K_p is ω_ns² M_jj(q_0)).
+    let saved: toml::Table = std::fs::read_to_string(plain.join("experiment.toml")).unwrap().parse().unwrap();
     let omega_ns = s["gains"]["omega"].as_f64().unwrap() / 10.0;
-    let inertia = |power: i32| -> String {
-        let w: Vec<String> = saved["controller"]["null_space"]["kp"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|k| format!("{:e}", (k.as_float().unwrap() / (omega_ns * omega_ns)).powi(power)))
-            .collect();
+    let inertia: Vec<f64> = saved["controller"]["null_space"]["kp"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|k| k.as_float().unwrap() / (omega_ns * omega_ns))
+        .collect();
+    let weights: Vec<f64> =
+        saved["controller"]["input_weight"].as_array().unwrap().iter().map(|w| w.as_float().unwrap()).collect();
+    assert_eq!(weights.len(), 7);
+    for (w, m) in weights.iter().zip(&inertia) {
+        assert!((w - m * m).abs() <= 1e-9 * w, "w = {w} vs M_jj² = {}", m * m);
+    }
+    let with = |power: i32| -> String {
+        let w: Vec<String> = inertia.iter().map(|m| format!("{:e}", m.powi(power))).collect();
         format!("controller.input_weight=[{}]", w.join(", "))
     };
-    // The dynamically consistent metric, w = M_jj, fails as the least norm does.
-    let (consistent, _) = run("consistent", &["--trials", "6", "--set", &inertia(1)]);
+    // The paper's least norm and the dynamically consistent metric, w = M_jj, lose the path in trial 0.
+    let (least_norm, err) = run("least_norm", &["--trials", "6", "--set", &with(0)]);
+    assert!(err.contains("the error did not fall") && common::errors(&least_norm)[5] > 0.1, "{err}");
+    let (consistent, _) = run("consistent", &["--trials", "6", "--set", &with(1)]);
     assert!(common::errors(&consistent)[5] > 0.1, "{:?}", common::errors(&consistent));
-    let unguarded = ["--trials", "100", "--set", &inertia(2), "--set", "safeguard.enabled=false"];
-    let (weighted, err) = run("weighted", &unguarded);
-    let e = common::errors(&weighted);
-    assert!(e[3] < 2.6e-5 && e[99] > 7.5e-4 && e[99] < 3e-3, "trial 3 {:e}, trial 99 {:e}", e[3], e[99]);
+    // Without the run's safeguard the weighted law's error grows back; with it (the defaults, above) it holds.
+    let (unguarded, err) = run("unguarded", &["--trials", "100", "--set", "safeguard.enabled=false"]);
+    let u = common::errors(&unguarded);
+    assert!(u[3] < 2.6e-5 && u[99] > 7.5e-4 && u[99] < 3e-3, "trial 3 {:e}, trial 99 {:e}", u[3], u[99]);
     assert!(err.contains("grew back"), "{err}");
-    // With the run's safeguard (the default) the weighted law holds what it learned.
-    let (guarded, err) = run("guarded", &["--trials", "100", "--set", &inertia(2)]);
-    let g = common::errors(&guarded);
-    assert!(g[3] < 2.6e-5 && g[3..].iter().all(|v| *v < 1e-4), "{g:?}");
-    assert!(err.contains("grew trial after trial"), "{err}");
 }
 
 /// The damped light arm of the issue "hard arms": UFactory's xArm7 as published (`examples/peers/xarm7.toml`),
@@ -401,4 +429,44 @@ fn the_damped_light_xarm7_learns_with_defaults_and_holds() {
     let (free, _) = run("unguarded", "30", &["--set", "safeguard.enabled=false"]);
     let f = common::errors(&free);
     assert!(f[..30].iter().any(|v| *v < 1e-4) && f[29] > 1e-4, "{f:?}");
+}
+
+/// Issue 38's gripper on mimic joints: the repository's Robotiq 2F-85 (`models/robotiq_2f85.urdf`, one
+/// knuckle joint and five that follow it by `<mimic>`) in place of the Panda's hand, attached by URDF
+/// (`make peers`), the gripper left out of `joints`. MuJoCo makes the five mimics joint equalities; the
+/// six gripper joints stay passive. With defaults it learns as the Panda alone does (below 1e-4 rad from
+/// trial 2, 7.4e-7 at trial 99, never back above), the measured contraction beside the predicted one
+/// (`peer` holds both within 2x), and the joints of the gripper follow the knuckle.
+#[test]
+fn franka_panda_with_a_robotiq_gripper_on_mimic_joints_learns_and_holds() {
+    let model = root().join(
+        ".deps/example-robot-data-6.0.0/share/example-robot-data/robots/panda_description/urdf/panda_robotiq85.urdf",
+    );
+    let o = ilnn(&["inspect", model.to_str().unwrap()]);
+    let inspected = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(inspected.matches("mimics finger_joint").count(), 5, "{inspected}");
+    assert!(!inspected.contains("panda_finger_joint"), "the Panda's own hand is replaced: {inspected}");
+    let s = peer("panda_robotiq85", (1.5e-3, 2, 7.4e-7));
+    let (predicted, _, measured) = contractions(&s);
+    assert!(measured < 2.0 * predicted && measured > predicted / 2.0, "{measured} vs predicted {predicted}");
+    assert!(s["safeguard"].as_array().is_none_or(|e| e.is_empty()), "no safeguard response: {}", s["safeguard"]);
+}
+
+/// The same gripper on the damped light xArm7 (`examples/peers/xarm7_robotiq85.toml`): with defaults below
+/// 1e-4 rad from trial 2 and never back above it over 100 trials, as the xArm7 alone (its dry friction makes
+/// the error grow back without the safeguard, with the gripper or without).
+#[test]
+fn the_xarm7_with_a_robotiq_gripper_on_mimic_joints_learns_and_holds() {
+    let file = root().join("examples/peers/xarm7_robotiq85.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let o = ilnn(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--trials", "100", "-q"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let e = common::errors(&out);
+    let first = e.iter().position(|v| *v < 1e-4).unwrap_or_else(|| panic!("never below 1e-4: {e:?}"));
+    assert!(first < 10 && first.abs_diff(2) <= 2, "below 1e-4 from trial {first}: {e:?}");
+    assert!(e[first..].iter().all(|v| *v < 1e-4), "back above 1e-4: {e:?}");
+    let near = |v: f64, doc: f64| (doc / 2.0..2.0 * doc).contains(&v);
+    assert!(near(e[0], 2.5e-3) && near(e[99], 3.9e-5), "trial 0 {:e}, trial 99 {:e}", e[0], e[99]);
 }

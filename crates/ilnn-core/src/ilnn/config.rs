@@ -229,7 +229,9 @@ pub struct IlnnConfig {
     /// Weights `w_j > 0` of the inputs in the law's metric (one per input, or one broadcast): the law takes,
     /// among the inputs with `Ĝ u = v`, the one of least `Σ u_j² / w_j`, `u = S (Ĝ S)⁺ v` with
     /// `S = diag(√w)`, and the null-space term projects with `I − S (Ĝ S)⁺ Ĝ`. Default `[]`: every weight 1,
-    /// the paper's least-norm `u = Ĝ⁺ v`. Only a redundant task (`m > n`) has a choice to weigh (not in
+    /// the paper's least-norm `u = Ĝ⁺ v` (an experiment derives it in a redundant task, where the least
+    /// norm would move the joints more than 10 times faster than the task needs: `w_j = M_jj(q_0)²`,
+    /// `ilnn_experiment::setup::task_law`). Only a redundant task (`m > n`) has a choice to weigh (not in
     /// the paper): with `Ĝ = J M⁻¹`, `w_j = M_jj` approaches the dynamically consistent `u = Jᵀ Λ v` of
     /// operational-space control and `w_j = M_jj²` the least joint acceleration, which keep light wrist
     /// joints from taking the motion (docs/task-space.md measures both on Franka's Panda).

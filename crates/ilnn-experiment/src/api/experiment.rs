@@ -327,10 +327,13 @@ fn build_for(
 ) -> Result<Built> {
     if kind == ControllerKind::ILNN {
         let built = build(kind, &BuildContext { le, registry, ilnn_gains: None }, setup)?;
-        // The baselines follow the gains chosen on the rigid body's nominal: where the ILNN took the control
-        // period's inertia they are made again without it (`ilnn_gain_choice`).
-        let on_period = built.report.ilnn.as_ref().and_then(|i| i.nominal.as_ref()).is_some_and(|n| n.extra.is_some());
-        if !on_period {
+        // The baselines follow the gains chosen on the rigid body's nominal with the least norm: where the
+        // ILNN took the control period's inertia or the least joint acceleration they are made again
+        // (`ilnn_gain_choice`).
+        let ilnn = built.report.ilnn.as_ref();
+        let on_period = ilnn.and_then(|i| i.nominal.as_ref()).is_some_and(|n| n.extra.is_some());
+        let weighted = ilnn.and_then(|i| i.task_law.as_ref()).is_some_and(|t| t.weights.is_some());
+        if !on_period && !weighted {
             chosen.get_or_insert_with(|| built.report.gains.clone());
         }
         return Ok(built);

@@ -11,6 +11,7 @@ use crate::setup::model_nominal::{
 };
 use crate::setup::period_inertia::nominal_inertia;
 use crate::setup::report::{IlnnReport, SetupReport};
+use crate::setup::task_law::default_task_law;
 
 /// Build the ILNN for the experiment: its settings as [`ilnn_settings`] derives them, and, for a nominal
 /// along the path, each network's `Ĝ_0[k]` from the model; with what was derived.
@@ -73,9 +74,9 @@ pub fn ilnn_settings(le: &LoadedExperiment, setup: &mut Setup) -> Result<IlnnDer
     ilnn_settings_from(le, setup, false)
 }
 
-/// [`ilnn_settings`] with an `auto` nominal on the rigid body's `M` when `rigid` (what the baselines' derived
-/// feedback follows: the control period's inertia is the ILNN's nominal, not a property of the arm that
-/// should lower their bandwidth).
+/// [`ilnn_settings`] with an `auto` nominal on the rigid body's `M` and the paper's least-norm task law when
+/// `rigid` (what the baselines' derived feedback follows: the control period's inertia and the task law's
+/// metric are the ILNN's, not properties of the arm that should change their bandwidth).
 pub(crate) fn ilnn_settings_from(le: &LoadedExperiment, setup: &mut Setup, rigid: bool) -> Result<IlnnDerived> {
     let (n, m) = (setup.plant.tracked(), setup.plant.input_dim());
     let mut report = SetupReport::default();
@@ -93,7 +94,11 @@ pub(crate) fn ilnn_settings_from(le: &LoadedExperiment, setup: &mut Setup, rigid
     ilnn.nominal.clone_from(&inertia);
     let extra = inertia.and_then(|i| i.extra);
     let source = along.map(|(diagonal, scale)| NominalSource { diagonal, scale, extra: extra.clone() });
-    let (mut cfg, template) = resolved_config(le, setup, &q0, extra.as_ref())?;
+    if le.exp.controller.input_weight.is_empty() && !rigid {
+        ilnn.task_law = default_task_law(setup.plant.as_mut(), &q0, setup.layout.is_task_space(), extra.as_ref());
+    }
+    let weights = ilnn.task_law.as_ref().and_then(|t| t.weights.as_deref());
+    let (mut cfg, template) = resolved_config(le, setup, &q0, extra.as_ref(), weights)?;
     if template.margin_applies() && !le.given.gains.all_given() {
         let path = report.task_path.as_ref();
         report.gains = hand_model_gains(le, setup, &template, &q0, (source.as_ref(), extra.as_ref()), path)?;
@@ -139,17 +144,22 @@ pub(crate) fn ilnn_settings_from(le: &LoadedExperiment, setup: &mut Setup, rigid
     Ok(IlnnDerived { settings, along, report, extra })
 }
 
-/// The file's `[controller]` with a `model` nominal taken from the plant at `q0` and, when the file gives
-/// none, the projection band set around it; and its settings validated with the gains as they stand (`Ĝ_0`
+/// The file's `[controller]` with a `model` nominal taken from the plant at `q0`, the task law's default
+/// `weights` when the file gives no `input_weight` (`setup::task_law`) and, when the file gives none, the
+/// projection band set around it; and its settings validated with the gains as they stand (`Ĝ_0`
 /// does not depend on the gains, so they give `A_p` for the gain search).
 fn resolved_config(
     le: &LoadedExperiment,
     setup: &mut Setup,
     q0: &[f64],
     extra: Option<&ilnn_core::nalgebra::DMatrix<f64>>,
+    weights: Option<&[f64]>,
 ) -> Result<(ilnn_core::IlnnConfig, IlnnSettings)> {
     let (n, m) = (setup.plant.tracked(), setup.plant.input_dim());
     let mut cfg = le.exp.controller.clone();
+    if let Some(w) = weights {
+        cfg.input_weight = w.to_vec();
+    }
     if let NominalG::Model { diagonal, .. } = cfg.nominal {
         let rows = input_matrix_with(setup.plant.as_mut(), q0, diagonal, extra).map_err(|e| in_file(le, e))?;
         let rows_n = tracked_rows(le, n);
@@ -280,6 +290,9 @@ pub fn record_gains(le: &mut LoadedExperiment, report: &SetupReport) {
     }
     if let Some(ns) = report.ilnn.as_ref().and_then(|i| i.null_space.as_ref()) {
         le.exp.controller.null_space = Some(ns.clone());
+    }
+    if let Some(w) = report.ilnn.as_ref().and_then(|i| i.task_law.as_ref()).and_then(|t| t.weights.as_ref()) {
+        le.exp.controller.input_weight.clone_from(w);
     }
 }
 

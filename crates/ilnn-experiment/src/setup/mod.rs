@@ -1,6 +1,7 @@
 //! What an experiment starts from and what a controller's build derives from the model and the sample
 //! period: the plant, reference and initial state ([`Setup`](experiment_setup::Setup)), the set-up report, the
-//! ILNN's gains, nominal and loop model (`ilnn_setup`, `model_nominal`, `period_inertia`, `plant_loop`).
+//! ILNN's gains, nominal, task law and loop model (`ilnn_setup`, `model_nominal`, `period_inertia`,
+//! `task_law`, `plant_loop`).
 
 pub mod experiment_setup;
 pub mod ilnn_setup;
@@ -8,3 +9,4 @@ pub mod model_nominal;
 pub mod period_inertia;
 pub mod plant_loop;
 pub mod report;
+pub mod task_law;

@@ -50,6 +50,9 @@ pub struct IlnnReport {
     /// The null-space posture term derived from the model (a task with more joints than tracked
     /// coordinates, when the file gives none; [`crate::plumbing::NULL_SPACE_SEPARATION`]).
     pub null_space: Option<NullSpaceConfig>,
+    /// The redundant task law's metric chosen from the model (least norm or least joint acceleration, when
+    /// the file gives no `controller.input_weight`; `setup::task_law`).
+    pub task_law: Option<crate::setup::task_law::TaskLaw>,
 }
 
 /// What a baseline's set-up derived: the baselines' settings with their derived feedback gains.
