@@ -5,7 +5,7 @@ PY ?= python3
 CARGO ?= cargo
 DEMO_OUT ?= out/two_link
 
-.PHONY: demo test mujoco peers lint bench ci dist test-slurm python render soak suite suite-check
+.PHONY: demo test mujoco peers lint bench ci dist test-slurm python render soak suite suite-check no-mujoco-check
 
 mujoco:
 	@command -v $(PY) >/dev/null 2>&1 || { echo "error: python3 is needed to provision MuJoCo; install it (Debian: apt-get install python3 python3-pip)" >&2; exit 2; }
@@ -20,12 +20,19 @@ peers:
 demo: mujoco
 	$(CARGO) run --release -p ilnn-cli -- run examples/two_link.toml --out $(DEMO_OUT) --force
 
+# After the workspace's tests: the tarball from the release binary they built (nothing is compiled again),
+# then the build without MuJoCo (its own target folder: its dependencies' features differ, so it shares no
+# artifact) side by side with the `render` build (each build's last, single-crate steps leave a core idle),
+# each one's output kept together; then the Python wheel.
 test: mujoco peers
 	$(CARGO) test --workspace --release
-	bash scripts/no_mujoco_check.sh
-	bash scripts/render_check.sh
 	bash scripts/dist.sh --check
+	$(MAKE) --no-print-directory -j2 --output-sync=target no-mujoco-check render
 	bash scripts/python_check.sh
+
+# ilnn-experiment without its `mujoco` feature (run by `make test`; docs/library.md).
+no-mujoco-check:
+	bash scripts/no_mujoco_check.sh
 
 # The `render` feature: built, and `ilnn render` run headless on a meshed peer arm (installs Debian's EGL and
 # Mesa packages when they are missing).

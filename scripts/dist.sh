@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # `make dist`: a relocatable tarball, target/dist/ilnn-<version>-linux-x86_64.tar.gz, holding bin/ilnn with the
 # run path `$ORIGIN/../lib` only and lib/libmujoco.so.3.17.0 beside it, plus the models, examples and docs.
+# bin/ilnn is the workspace's own release binary (built by `make test` already, so nothing is compiled again)
+# with its run path set by Debian's patchelf (installed when missing): the checkout's MuJoCo folder dropped.
 # Unpacked anywhere on a Linux x86_64 machine, `bin/ilnn` runs without LD_LIBRARY_PATH and without this
 # checkout. `scripts/dist.sh --check` also unpacks it into a temporary folder and runs it from there.
 set -euo pipefail
@@ -9,10 +11,13 @@ version=$(sed -n 's/^version = "\(.*\)"/\1/p' Cargo.toml | head -1)
 name="ilnn-${version}-linux-x86_64"
 lib=".deps/mujoco-3.17.0/lib/libmujoco.so.3.17.0"
 [ -f "$lib" ] || { echo "error: $lib is missing; run \`make mujoco\` first" >&2; exit 2; }
-ILNN_DIST=1 cargo build --release -p ilnn-cli --target-dir target/dist --quiet
+. scripts/debian_packages.sh
+ensure_debian_packages "the relocatable tarball's run path" patchelf
+${CARGO:-cargo} build --release -p ilnn-cli --quiet
 stage="target/dist/$name"
 rm -rf "$stage" && mkdir -p "$stage/bin" "$stage/lib"
-cp target/dist/release/ilnn "$stage/bin/"
+cp target/release/ilnn "$stage/bin/"
+patchelf --set-rpath '$ORIGIN/../lib' "$stage/bin/ilnn"
 cp "$lib" "$stage/lib/"
 cp -r models examples docs README.md LICENSE-MIT LICENSE-APACHE "$stage/"
 tar czf "target/dist/$name.tar.gz" -C target/dist "$name"

@@ -8,7 +8,9 @@ if $CARGO tree -p ilnn-experiment --no-default-features -e normal | grep -q "muj
     echo "error: ilnn-experiment --no-default-features still depends on mujoco-rs" >&2
     exit 1
 fi
+# In a target folder of its own: without the feature its dependencies are built with other features than the
+# workspace's, so they share no artifact with it, and `make test` runs this beside the `render` build.
+export CARGO_TARGET_DIR=${NO_MUJOCO_TARGET_DIR:-target/no-mujoco}
 $CARGO test -p ilnn-experiment --no-default-features --release
-# In the dev profile, as .ci/run's clippy, so that the dependencies are checked once.
-$CARGO clippy -p ilnn-experiment --no-default-features --all-targets -- -D warnings
+$CARGO clippy -p ilnn-experiment --no-default-features --all-targets --release -- -D warnings
 echo "ilnn-experiment builds and passes its tests without MuJoCo"

@@ -6,15 +6,12 @@
 //! each such package embeds the rpath itself by naming this file as its `build` script.
 //!
 //! Two run paths: `$ORIGIN/../lib` (a relocatable tree, `bin/ilnn` beside `lib/libmujoco.so.*`, as
-//! `make dist` packs it) and, unless `ILNN_DIST` is set (as `make dist` sets it), the provisioned folder
-//! itself, for binaries and tests run in the checkout.
+//! `make dist` packs it, setting the run path to that one alone) and the provisioned folder itself, for
+//! binaries and tests run in the checkout.
 fn main() {
     println!("cargo::rerun-if-env-changed=MUJOCO_DYNAMIC_LINK_DIR");
-    println!("cargo::rerun-if-env-changed=ILNN_DIST");
     println!("cargo::rustc-link-arg=-Wl,-rpath,$ORIGIN/../lib");
-    if std::env::var_os("ILNN_DIST").is_none()
-        && let Ok(dir) = std::env::var("MUJOCO_DYNAMIC_LINK_DIR")
-    {
+    if let Ok(dir) = std::env::var("MUJOCO_DYNAMIC_LINK_DIR") {
         println!("cargo::rustc-link-arg=-Wl,-rpath,{dir}");
     }
 }
