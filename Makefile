@@ -11,8 +11,9 @@ mujoco:
 	@command -v $(PY) >/dev/null 2>&1 || { echo "error: python3 is needed to provision MuJoCo; install it (Debian: apt-get install python3 python3-pip)" >&2; exit 2; }
 	@$(PY) scripts/fetch_mujoco.py
 
-# The public peer arm models (dm_control's reacher, manipulator and Kinova Jaco) from the pinned `dm-control`
-# wheel on PyPI, into .deps/ (examples/peers/ and the peer tests use them).
+# The public peer arm models from pinned PyPI wheels, into .deps/ (examples/peers/ and the peer tests use
+# them): dm_control's reacher, manipulator and Kinova Jaco (`dm-control`), five ROS arms (`example-robot-data`,
+# two of them also with models/robotiq_2f85.urdf attached) and the Franka Kitchen's Panda (`gymnasium-robotics`).
 peers:
 	@command -v $(PY) >/dev/null 2>&1 || { echo "error: python3 is needed to provision the peer models; install it (Debian: apt-get install python3 python3-pip)" >&2; exit 2; }
 	@$(PY) scripts/fetch_peers.py

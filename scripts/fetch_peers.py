@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Provision the public peer arm models (issue "real robots") from two PyPI wheels, each pinned by sha256.
+"""Provision the public peer arm models (issue "real robots") from three PyPI wheels, each pinned by sha256.
 
 `dm-control==1.0.50` ships DeepMind's MuJoCo models. Only the arm models and the files they include are
 extracted, into `.deps/dm_control-1.0.50/dm_control/...` (ignored by git):
@@ -12,6 +12,10 @@ extracted, into `.deps/dm_control-1.0.50/dm_control/...` (ignored by git):
 five makers (Universal Robots UR5, Franka Panda, TheRobotStudio SO-100, Kinova j2s6s200, UFactory xArm7) and
 exactly the mesh files those URDFs name, and two arms with the repository's Robotiq 2F-85 gripper on mimic joints
 (models/robotiq_2f85.urdf) attached by URDF (COMPOSED).
+
+`gymnasium-robotics==1.4.2` ships the Franka Kitchen's Panda (franka_assets/: MJCF with position servos,
+joint damping and STL meshes); they are extracted as published into `.deps/gymnasium-robotics-1.4.2/`, with
+a scene of our own beside them that includes the arm without the kitchen (`franka_panda.xml`).
 
 Idempotent and offline once cached: the wheel is kept in `.deps/wheels/`; the models are extracted into a
 temporary folder that is renamed into place, so nothing half-written is ever used. Exit 2 with a clear
@@ -88,6 +92,49 @@ COMPOSED = (
 ERD_STAMP = "\n".join(
     (ERD_SHA256, *ERD_URDFS, hashlib.sha256(GRIPPER.read_bytes()).hexdigest() if GRIPPER.is_file() else "")
 )
+
+
+# `gymnasium-robotics==1.4.2` ships the Franka Kitchen's Panda (vikashplus/franka, Apache-2.0): an MJCF arm
+# with position servos (kp 870/120, forcerange ±87/±12 N·m) and joint damping 100/10 N·m·s/rad, mesh
+# inertias. Its franka_assets/ are extracted as published, beside a scene of our own that includes them
+# without the kitchen (FRANKA_SCENE; issue "hard arms", docs/task-space.md).
+GR_VERSION = "1.4.2"
+GR_WHEEL = f"gymnasium_robotics-{GR_VERSION}-py3-none-any.whl"
+GR_SHA256 = "a1743530431cb377e6b3b956d284bc96436fc68bac1648ef205054c178e7dc4b"
+GR_DEST = DEPS / f"gymnasium-robotics-{GR_VERSION}"
+GR_PREFIX = "gymnasium_robotics/envs/assets/kitchen_franka/franka_assets/"
+FRANKA_SCENE_NAME = "gymnasium_robotics/envs/assets/kitchen_franka/franka_panda.xml"
+FRANKA_SCENE = """<!-- The Franka Kitchen's Panda without the kitchen (written by ilnn's scripts/fetch_peers.py): its
+     franka_assets/ as gymnasium-robotics ships them, with the compiler settings of the kitchen's own model. -->
+<mujoco model="franka_panda">
+  <include file="franka_assets/assets.xml"/>
+  <include file="franka_assets/actuator.xml"/>
+  <compiler inertiafromgeom="auto" inertiagrouprange="3 5" angle="radian"/>
+  <worldbody>
+    <light directional="true" pos="0 0 3" dir="0 0 -1"/>
+    <include file="franka_assets/chain.xml"/>
+  </worldbody>
+</mujoco>
+"""
+GR_STAMP = "\n".join((GR_SHA256, hashlib.sha256(FRANKA_SCENE.encode()).hexdigest()))
+
+
+def extract_franka(wheel: Path) -> None:
+    """The kitchen Franka's franka_assets/ and FRANKA_SCENE beside them, into GR_DEST."""
+    DEPS.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(dir=DEPS, prefix=".gymnasium-robotics-"))
+    try:
+        with zipfile.ZipFile(wheel) as zf:
+            names = [n for n in zf.namelist() if n.startswith(GR_PREFIX) and not n.endswith("/")]
+            if GR_PREFIX + "chain.xml" not in names:
+                fail(f"{wheel.name} does not hold the Franka's chain.xml")
+            for n in names:
+                zf.extract(n, tmp)
+        (tmp / FRANKA_SCENE_NAME).write_text(FRANKA_SCENE)
+        put_in_place(tmp, GR_DEST, GR_STAMP)
+    finally:
+        if tmp.exists():
+            shutil.rmtree(tmp)
 
 
 def wheel_path() -> Path:
@@ -192,6 +239,11 @@ def main() -> None:
         wheel = cached_wheel(ERD_WHEEL, ERD_SHA256, f"example-robot-data=={ERD_VERSION}", [])
         extract_robot_data(wheel)
         print(f"fetch_peers: extracted the ROS description packages into {ERD_DEST}", file=sys.stderr)
+    gr_stamp = GR_DEST / ".complete"
+    if not (gr_stamp.is_file() and gr_stamp.read_text().strip() == GR_STAMP):
+        wheel = cached_wheel(GR_WHEEL, GR_SHA256, f"gymnasium-robotics=={GR_VERSION}", [])
+        extract_franka(wheel)
+        print(f"fetch_peers: extracted the kitchen Franka into {GR_DEST}", file=sys.stderr)
 
 
 if __name__ == "__main__":

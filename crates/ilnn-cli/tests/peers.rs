@@ -470,3 +470,37 @@ fn the_xarm7_with_a_robotiq_gripper_on_mimic_joints_learns_and_holds() {
     let near = |v: f64, doc: f64| (doc / 2.0..2.0 * doc).contains(&v);
     assert!(near(e[0], 2.5e-3) && near(e[99], 3.9e-5), "trial 0 {:e}, trial 99 {:e}", e[0], e[99]);
 }
+
+/// Issue 38's second Franka: the Franka Kitchen's Panda from gymnasium-robotics (`make peers`), its position
+/// servos turned into motors (forcerange ±87/±12 N·m kept as limits), joint damping 100 and 10 N·m·s/rad.
+/// In joint space (`examples/peers/franka_kitchen.toml`) it learns with defaults: below 1e-4 rad from trial 2
+/// and never above over 100 trials, faster than its loop model says (the run warns so: 0.40 per trial
+/// measured, 0.92 modelled). In task space (`franka_kitchen_task_space.toml`) it is still open: `validate`
+/// finds no gains that keep the margin and the run says the error did not fall (docs/task-space.md).
+#[test]
+fn the_kitchen_franka_learns_in_joint_space_and_its_task_space_is_still_open() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |name: &str, trials: &str| {
+        let file = root().join(format!("examples/peers/{name}.toml"));
+        let out = dir.path().join(name);
+        let args = ["run", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--trials", trials, "-q"];
+        let o = ilnn(&args);
+        assert!(o.status.success(), "{name}: {}", String::from_utf8_lossy(&o.stderr));
+        (out, String::from_utf8_lossy(&o.stderr).into_owned())
+    };
+    let (joints, err) = run("franka_kitchen", "100");
+    let e = common::errors(&joints);
+    let first = e.iter().position(|v| *v < 1e-4).unwrap_or_else(|| panic!("never below 1e-4: {e:?}"));
+    assert!(first < 10 && first.abs_diff(2) <= 2, "below 1e-4 rad from trial {first}: {e:?}");
+    assert!(e[first..].iter().all(|v| *v < 1e-4), "back above 1e-4: {e:?}");
+    let near = |v: f64, doc: f64| (doc / 2.0..2.0 * doc).contains(&v);
+    assert!(near(e[0], 5.8e-3) && near(e[99], 4.2e-8), "trial 0 {:e}, trial 99 {:e}", e[0], e[99]);
+    let s: serde_json::Value = serde_json::from_slice(&std::fs::read(joints.join("summary.json")).unwrap()).unwrap();
+    let (measured, modelled) =
+        (s["measured_contraction"].as_f64().unwrap(), s["modelled_contraction"].as_f64().unwrap());
+    assert!(near(measured, 0.40) && near(modelled, 0.92), "measured {measured}, modelled {modelled}");
+    assert!(err.contains("from the modelled contraction"), "the run says the model misses it: {err}");
+    let (task, err) = run("franka_kitchen_task_space", "6");
+    assert!(err.contains("no gains of the automatic family keep the safety factor"), "{err}");
+    assert!(err.contains("the error did not fall") && common::errors(&task)[5] > 0.1, "{err}");
+}
