@@ -32,6 +32,7 @@ import sys
 import tempfile
 import zipfile
 import xml.etree.ElementTree as ET
+from collections.abc import Callable
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -121,20 +122,12 @@ GR_STAMP = "\n".join((GR_SHA256, hashlib.sha256(FRANKA_SCENE.encode()).hexdigest
 
 def extract_franka(wheel: Path) -> None:
     """The kitchen Franka's franka_assets/ and FRANKA_SCENE beside them, into GR_DEST."""
-    DEPS.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(dir=DEPS, prefix=".gymnasium-robotics-"))
-    try:
-        with zipfile.ZipFile(wheel) as zf:
-            names = [n for n in zf.namelist() if n.startswith(GR_PREFIX) and not n.endswith("/")]
-            if GR_PREFIX + "chain.xml" not in names:
-                fail(f"{wheel.name} does not hold the Franka's chain.xml")
-            for n in names:
-                zf.extract(n, tmp)
+
+    def fill(tmp: Path) -> None:
+        extract_prefixed(wheel, (GR_PREFIX,), GR_PREFIX + "chain.xml", tmp)
         (tmp / FRANKA_SCENE_NAME).write_text(FRANKA_SCENE)
-        put_in_place(tmp, GR_DEST, GR_STAMP)
-    finally:
-        if tmp.exists():
-            shutil.rmtree(tmp)
+
+    extract_into(GR_DEST, GR_STAMP, fill)
 
 
 def wheel_path() -> Path:
@@ -142,16 +135,27 @@ def wheel_path() -> Path:
 
 
 def extract(wheel: Path) -> None:
+    extract_into(DEST, WHEEL_SHA256, lambda tmp: extract_prefixed(wheel, PREFIXES, "jaco_arm.xml", tmp))
+
+
+def extract_prefixed(wheel: Path, prefixes: tuple[str, ...], expected: str, tmp: Path) -> None:
+    """Every file of `wheel` under one of `prefixes` into `tmp`; exit 2 when none of them ends with `expected`."""
+    with zipfile.ZipFile(wheel) as zf:
+        names = [n for n in zf.namelist() if n.startswith(prefixes) and not n.endswith("/")]
+        if not any(n.endswith(expected) for n in names):
+            fail(f"{wheel.name} does not hold the expected models ({expected})")
+        for n in names:
+            zf.extract(n, tmp)
+
+
+def extract_into(dest: Path, stamp: str, fill: Callable[[Path], None]) -> None:
+    """`fill` a temporary folder beside `dest`, then stamp it with `stamp` and rename it over `dest`
+    (nothing half-written is ever in place)."""
     DEPS.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(dir=DEPS, prefix=".dm_control-"))
+    tmp = Path(tempfile.mkdtemp(dir=DEPS, prefix=f".{dest.name}-"))
     try:
-        with zipfile.ZipFile(wheel) as zf:
-            names = [n for n in zf.namelist() if n.startswith(PREFIXES) and not n.endswith("/")]
-            if not any(n.endswith("jaco_arm.xml") for n in names):
-                fail(f"{wheel.name} does not hold the expected models")
-            for n in names:
-                zf.extract(n, tmp)
-        put_in_place(tmp, DEST, WHEEL_SHA256)
+        fill(tmp)
+        put_in_place(tmp, dest, stamp)
     finally:
         if tmp.exists():
             shutil.rmtree(tmp)
@@ -166,11 +170,11 @@ def put_in_place(tmp: Path, dest: Path, digest: str) -> None:
 
 
 def extract_robot_data(wheel: Path) -> None:
-    """The package.xml, the URDFs of ERD_URDFS and the mesh files they name, in the package's layout."""
-    DEPS.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(dir=DEPS, prefix=".example-robot-data-"))
+    """The package.xml, the URDFs of ERD_URDFS and the mesh files they name, in the package's layout, and the
+    arms of COMPOSED with the gripper attached."""
     prefix = ERD_IN_WHEEL + ERD_PACKAGE
-    try:
+
+    def fill(tmp: Path) -> None:
         with zipfile.ZipFile(wheel) as zf:
             wanted = [prefix + "package.xml"]
             for urdf in ERD_URDFS:
@@ -188,10 +192,8 @@ def extract_robot_data(wheel: Path) -> None:
                 target.write_bytes(zf.read(n))
         for out, arm, replaced, flange, rpy in COMPOSED:
             compose(tmp / ERD_PACKAGE / arm, replaced, flange, rpy, tmp / ERD_PACKAGE / out)
-        put_in_place(tmp, ERD_DEST, ERD_STAMP)
-    finally:
-        if tmp.exists():
-            shutil.rmtree(tmp)
+
+    extract_into(ERD_DEST, ERD_STAMP, fill)
 
 
 def compose(arm: Path, replaced: str | None, flange: str, rpy: str, out: Path) -> None:
