@@ -309,10 +309,11 @@ fn kinova_jaco_tracks_its_wrist_pose_with_defaults() {
 /// Franka's Panda from its ROS description with its tip in task space (`examples/peers/panda_task_space.toml`:
 /// only the model, the frame, the axes, the posture and a 10 cm loop), issue 38's redundant arm with a light
 /// wrist. `validate` finds the least-norm torque would move the joints 44 times faster than the task needs and
-/// takes the least joint acceleration (`w_j = M_jj(q_0)²`, saved in `experiment.toml`); the tip is below 1e-4
-/// m from trial 1 and never above it over 100 trials, the first trials falling at the predicted rate. The
-/// paper's least norm (`input_weight = [1]`) and the dynamically consistent `w_j = M_jj` lose the path in
-/// trial 0; without the safeguard the weighted law's error grows back (docs/task-space.md).
+/// takes the least joint acceleration (`w_j = M_jj(q_0)²`) with the nominal along the path (both saved in
+/// `experiment.toml`); the tip is below 1e-4 m from trial 1 and holds 9.0e-6 m over 100 trials with no
+/// safeguard response, the first trials falling at the predicted rate. The paper's least norm
+/// (`input_weight = [1]`) and the dynamically consistent `w_j = M_jj` lose the path in trial 0; with the
+/// nominal taken at `q_0` only the weighted law's error grows back (docs/task-space.md).
 #[test]
 fn franka_pandas_tip_in_task_space_learns_with_defaults() {
     let file = root().join("examples/peers/panda_task_space.toml");
@@ -340,14 +341,15 @@ fn franka_pandas_tip_in_task_space_learns_with_defaults() {
     assert!(first < 10 && first.abs_diff(1) <= 1, "below 1e-4 m from trial {first}: {e:?}");
     assert!(e[first..].iter().all(|v| *v < 1e-4), "back above 1e-4 m: {e:?}");
     let near = |v: f64, doc: f64| (doc / 2.0..2.0 * doc).contains(&v);
-    assert!(near(e[0], 5.4e-4) && near(e[99], 1.5e-5), "trial 0 {:e}, trial 99 {:e}", e[0], e[99]);
+    assert!(near(e[0], 3.9e-4) && near(e[99], 9.0e-6), "trial 0 {:e}, trial 99 {:e}", e[0], e[99]);
     // The error falls to its floor by trial 3, too soon for the summary's rule (pairs above 10 times the
     // settled error); trial 0 to 1 is the measured contraction, beside the predicted one.
     let s: serde_json::Value = serde_json::from_slice(&std::fs::read(plain.join("summary.json")).unwrap()).unwrap();
     let predicted = s["predicted_contraction"].as_f64().unwrap();
     let measured = e[1] / e[0];
     assert!(measured < 2.0 * predicted && measured > predicted / 2.0, "{measured} vs predicted {predicted}");
-    assert!(!err.contains("did not fall"), "{err}");
+    assert!(!err.contains("did not fall") && !err.contains("grew"), "{err}");
+    assert!(s["safeguard"].as_array().is_none_or(|r| r.is_empty()), "no safeguard response: {}", s["safeguard"]);
     // The weights saved are M_jj(q_0)² (the derived posture term's K_p is ω_ns² M_jj(q_0)).
     let saved: toml::Table = std::fs::read_to_string(plain.join("experiment.toml")).unwrap().parse().unwrap();
     let omega_ns = s["gains"]["omega"].as_f64().unwrap() / 10.0;
@@ -372,9 +374,14 @@ fn franka_pandas_tip_in_task_space_learns_with_defaults() {
     assert!(err.contains("the error did not fall") && common::errors(&least_norm)[5] > 0.1, "{err}");
     let (consistent, _) = run("consistent", &["--trials", "6", "--set", &with(1)]);
     assert!(common::errors(&consistent)[5] > 0.1, "{:?}", common::errors(&consistent));
-    // Without the run's safeguard the weighted law's error grows back; with it (the defaults, above) it holds.
-    let (unguarded, err) = run("unguarded", &["--trials", "100", "--set", "safeguard.enabled=false"]);
-    let u = common::errors(&unguarded);
+    // The default nominal is taken along the path for the weighted law (saved so); with it taken at q_0 only
+    // the weighted law's error grows back after about trial 30 (here without the safeguard, which would hold it).
+    assert_eq!(saved["controller"]["nominal"]["along_path"].as_bool(), Some(true));
+    let at_start =
+        ["controller.nominal.kind=\"model\"", "controller.nominal.along_path=false", "safeguard.enabled=false"];
+    let (at_q0, err) =
+        run("at_q0", &["--trials", "100", "--set", at_start[0], "--set", at_start[1], "--set", at_start[2]]);
+    let u = common::errors(&at_q0);
     assert!(u[3] < 2.6e-5 && u[99] > 7.5e-4 && u[99] < 3e-3, "trial 3 {:e}, trial 99 {:e}", u[3], u[99]);
     assert!(err.contains("grew back"), "{err}");
 }
@@ -475,8 +482,8 @@ fn the_xarm7_with_a_robotiq_gripper_on_mimic_joints_learns_and_holds() {
 /// servos turned into motors (forcerange ±87/±12 N·m kept as limits), joint damping 100 and 10 N·m·s/rad.
 /// In joint space (`examples/peers/franka_kitchen.toml`) it learns with defaults: below 1e-4 rad from trial 2
 /// and never above over 100 trials, faster than its loop model says (the run warns so: 0.40 per trial
-/// measured, 0.92 modelled). In task space (`franka_kitchen_task_space.toml`) it is still open: `validate`
-/// finds no gains that keep the margin and the run says the error did not fall (docs/task-space.md).
+/// measured, 0.92 modelled). In task space (`franka_kitchen_task_space.toml`) it is still open: it loses the
+/// path in trial 0 and the run says the error did not fall (docs/task-space.md).
 #[test]
 fn the_kitchen_franka_learns_in_joint_space_and_its_task_space_is_still_open() {
     let dir = tempfile::tempdir().unwrap();
@@ -501,6 +508,6 @@ fn the_kitchen_franka_learns_in_joint_space_and_its_task_space_is_still_open() {
     assert!(near(measured, 0.40) && near(modelled, 0.92), "measured {measured}, modelled {modelled}");
     assert!(err.contains("from the modelled contraction"), "the run says the model misses it: {err}");
     let (task, err) = run("franka_kitchen_task_space", "6");
-    assert!(err.contains("no gains of the automatic family keep the safety factor"), "{err}");
-    assert!(err.contains("the error did not fall") && common::errors(&task)[5] > 0.1, "{err}");
+    let t = common::errors(&task);
+    assert!(err.contains("the error did not fall") && t[0] > 0.1 && t[5] > 0.1, "{t:?}: {err}");
 }

@@ -82,10 +82,6 @@ pub(crate) fn ilnn_settings_from(le: &LoadedExperiment, setup: &mut Setup, rigid
     let mut report = SetupReport::default();
     let mut ilnn = IlnnReport::default();
     let q0 = setup.q0();
-    let along = match le.exp.controller.nominal {
-        NominalG::Model { along_path: true, diagonal, scale, .. } => Some((diagonal, scale)),
-        _ => None,
-    };
     if setup.layout.is_task_space() {
         report.task_path =
             crate::plant::task_path::check_path(setup.plant.as_mut(), setup.layout, &setup.reference, &setup.x0).ok();
@@ -93,10 +89,11 @@ pub(crate) fn ilnn_settings_from(le: &LoadedExperiment, setup: &mut Setup, rigid
     let inertia = nominal_inertia(le, setup, rigid)?;
     ilnn.nominal.clone_from(&inertia);
     let extra = inertia.and_then(|i| i.extra);
-    let source = along.map(|(diagonal, scale)| NominalSource { diagonal, scale, extra: extra.clone() });
     if le.exp.controller.input_weight.is_empty() && !rigid {
         ilnn.task_law = default_task_law(setup.plant.as_mut(), &q0, setup.layout.is_task_space(), extra.as_ref());
     }
+    let along = nominal_along(le, ilnn.task_law.as_mut());
+    let source = along.map(|(diagonal, scale)| NominalSource { diagonal, scale, extra: extra.clone() });
     let weights = ilnn.task_law.as_ref().and_then(|t| t.weights.as_deref());
     let (mut cfg, template) = resolved_config(le, setup, &q0, extra.as_ref(), weights)?;
     if template.margin_applies() && !le.given.gains.all_given() {
@@ -142,6 +139,23 @@ pub(crate) fn ilnn_settings_from(le: &LoadedExperiment, setup: &mut Setup, rigid
     }
     report.ilnn = Some(ilnn);
     Ok(IlnnDerived { settings, along, report, extra })
+}
+
+/// `(diagonal, scale)` of a `model` nominal taken along the path: as the file asks, or, when the file gives no
+/// nominal and the default task law weighs the inputs (`law`, whose `along_path` it then sets), the default
+/// nominal along the path too: the weighted law `S (Ĝ S)⁺` follows `Ĝ`'s posture more closely than the least
+/// norm, and a nominal taken at `q_0` only misleads it where the arm has moved (the ROS Panda's error grew back
+/// after trial 30 with it, and holds with the nominal along the path; docs/task-space.md).
+fn nominal_along(le: &LoadedExperiment, law: Option<&mut crate::setup::task_law::TaskLaw>) -> Option<(bool, f64)> {
+    match le.exp.controller.nominal {
+        NominalG::Model { along_path: true, diagonal, scale, .. } => Some((diagonal, scale)),
+        NominalG::Model { diagonal, scale, .. } if !le.given.nominal => {
+            let law = law.filter(|l| l.weights.is_some())?;
+            law.along_path = true;
+            Some((diagonal, scale))
+        }
+        _ => None,
+    }
 }
 
 /// The file's `[controller]` with a `model` nominal taken from the plant at `q0`, the task law's default
@@ -291,8 +305,13 @@ pub fn record_gains(le: &mut LoadedExperiment, report: &SetupReport) {
     if let Some(ns) = report.ilnn.as_ref().and_then(|i| i.null_space.as_ref()) {
         le.exp.controller.null_space = Some(ns.clone());
     }
-    if let Some(w) = report.ilnn.as_ref().and_then(|i| i.task_law.as_ref()).and_then(|t| t.weights.as_ref()) {
-        le.exp.controller.input_weight.clone_from(w);
+    if let Some(law) = report.ilnn.as_ref().and_then(|i| i.task_law.as_ref()) {
+        if let Some(w) = &law.weights {
+            le.exp.controller.input_weight.clone_from(w);
+        }
+        if let (true, NominalG::Model { along_path, .. }) = (law.along_path, &mut le.exp.controller.nominal) {
+            *along_path = true;
+        }
     }
 }
 

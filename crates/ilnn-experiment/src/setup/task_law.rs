@@ -37,6 +37,9 @@ pub struct TaskLaw {
     /// `r` at `q_0`; `None` where it could not be measured (a singular `Ĝ` or `J`, a mass matrix that is not
     /// finite and positive on its diagonal).
     pub ratio: Option<f64>,
+    /// Whether the default nominal is taken along the path for the weights (`setup::ilnn_setup`: a file that
+    /// gives no nominal, and weights taken).
+    pub along_path: bool,
 }
 
 impl TaskLaw {
@@ -47,7 +50,9 @@ impl TaskLaw {
 
     /// One line for `validate`: which law and why.
     pub fn describe(&self) -> String {
-        match (&self.weights, self.ratio) {
+        let along =
+            if self.along_path { "; the nominal is taken along the path, where each network first acts" } else { "" };
+        let law = match (&self.weights, self.ratio) {
             (Some(_), Some(r)) => format!(
                 "least joint acceleration, w_j = M_jj(q_0)² (auto: the least-norm torque moves the joints {r:.3} times \
                  faster than the task needs, above {LEAST_ACCELERATION_AUTO}; light joints would take the motion)"
@@ -57,7 +62,8 @@ impl TaskLaw {
                  the task needs, within {LEAST_ACCELERATION_AUTO})"
             ),
             _ => "least norm, the paper's u = Ĝ⁺ v (auto: Ĝ or J is singular at the initial posture)".to_owned(),
-        }
+        };
+        format!("{law}{along}")
     }
 }
 
@@ -76,7 +82,7 @@ pub fn default_task_law(
         return None;
     }
     let Ok(rows) = input_matrix_with(plant, q0, false, extra) else {
-        return Some(TaskLaw { weights: None, ratio: None });
+        return Some(TaskLaw { weights: None, ratio: None, along_path: false });
     };
     let mut mass = vec![0.0; m * m];
     plant.mass_matrix(q0, &mut mass);
@@ -88,7 +94,7 @@ pub fn default_task_law(
     let diag: Vec<f64> = (0..m).map(|j| mass[(j, j)]).collect();
     let ratio = acceleration_ratio(&g, &mass).filter(|_| diag.iter().all(|d| d.is_finite() && *d > 0.0));
     let weights = ratio.filter(|r| *r > LEAST_ACCELERATION_AUTO).map(|_| diag.iter().map(|d| d * d).collect());
-    Some(TaskLaw { weights, ratio })
+    Some(TaskLaw { weights, ratio, along_path: false })
 }
 
 /// `‖M⁻¹ Ĝ⁺‖_F / ‖J⁺‖_F` with `J = Ĝ M`; `None` when `M` is not invertible or either pseudo-inverse is
