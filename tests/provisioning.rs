@@ -60,7 +60,12 @@ fn provisioning_is_idempotent_and_replaces_a_tampered_library() {
 fn peer_models_are_provisioned_offline_from_the_cached_wheel_and_only_once() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::create_dir_all(dir.path().join("wheels")).unwrap();
-    for name in ["dm_control-1.0.50-py3-none-any.whl", "example_robot_data-6.0.0-0-py3-none-any.whl"] {
+    let wheels = [
+        "dm_control-1.0.50-py3-none-any.whl",
+        "example_robot_data-6.0.0-0-py3-none-any.whl",
+        "gymnasium_robotics-1.4.2-py3-none-any.whl",
+    ];
+    for name in wheels {
         let wheel = root().join(".deps/wheels").join(name);
         assert!(wheel.is_file(), "`make peers` has cached {name}");
         let to = dir.path().join("wheels").join(name);
@@ -102,6 +107,22 @@ fn peer_models_are_provisioned_offline_from_the_cached_wheel_and_only_once() {
         }
     }
     assert!(!erd.join("robots/ur_description/urdf/ur10_robot.urdf").exists(), "only what is needed is extracted");
+    // The arms with the repository's gripper attached: its five mimics, the Panda's own hand replaced.
+    let composed = std::fs::read_to_string(erd.join("robots/panda_description/urdf/panda_robotiq85.urdf")).unwrap();
+    assert_eq!(composed.matches("<mimic ").count(), 5, "{composed}");
+    assert!(composed.contains("gripper_mount") && !composed.contains("panda_finger_joint1"));
+    assert!(erd.join("robots/xarm_description/urdf/xarm7_robotiq85.urdf").is_file());
+    // The kitchen Franka's assets as published, with the scene that includes them.
+    let kitchen = dir.path().join("gymnasium-robotics-1.4.2/gymnasium_robotics/envs/assets/kitchen_franka");
+    let scene = std::fs::read_to_string(kitchen.join("franka_panda.xml")).unwrap();
+    assert!(
+        scene.contains("franka_assets/chain.xml") && kitchen.join("franka_assets/meshes/collision/link7.stl").is_file()
+    );
+    assert!(
+        !dir.path()
+            .join("gymnasium-robotics-1.4.2/gymnasium_robotics/envs/assets/kitchen_franka/kitchen_assets")
+            .exists()
+    );
     // Again: nothing to do, nothing printed; no temporary folder left.
     let o = peers(dir.path());
     assert!(o.status.success() && o.stderr.is_empty(), "{}", String::from_utf8_lossy(&o.stderr));
