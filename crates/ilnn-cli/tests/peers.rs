@@ -62,6 +62,20 @@ fn peer(name: &str, (t0, first_doc, last_doc): (f64, usize, f64)) -> serde_json:
     s
 }
 
+/// `ilnn validate <file>`'s output and the number that follows `after` in it (a choice's measured figure).
+fn validated_figure(file: &Path, after: &str) -> (String, f64) {
+    let o = ilnn(&["validate", file.to_str().unwrap()]);
+    let said = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let figure = said
+        .split(after)
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|r| r.parse().ok())
+        .unwrap_or_else(|| panic!("validate says `{after}…`: {said}"));
+    (said, figure)
+}
+
 /// The predicted per-trial contraction of a summary over the motion's band (`predicted_contraction`) and over
 /// every frequency at the slowest posture along the path (`margin_along_path.contraction`, at least the start's
 /// `sample_rate_margin.contraction`), and the measured one.
@@ -317,15 +331,7 @@ fn kinova_jaco_tracks_its_wrist_pose_with_defaults() {
 #[test]
 fn franka_pandas_tip_in_task_space_learns_with_defaults() {
     let file = root().join("examples/peers/panda_task_space.toml");
-    let o = ilnn(&["validate", file.to_str().unwrap()]);
-    let said = String::from_utf8_lossy(&o.stdout);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let ratio: f64 = said
-        .split("moves the joints ")
-        .nth(1)
-        .and_then(|r| r.split(' ').next())
-        .and_then(|r| r.parse().ok())
-        .unwrap_or_else(|| panic!("validate names the task law: {said}"));
+    let (said, ratio) = validated_figure(&file, "moves the joints ");
     assert!(said.contains("task law: least joint acceleration") && ratio > 10.0, "{said}");
     let dir = tempfile::tempdir().unwrap();
     let run = |name: &str, extra: &[&str]| {
@@ -396,15 +402,7 @@ fn franka_pandas_tip_in_task_space_learns_with_defaults() {
 #[test]
 fn the_damped_light_xarm7_learns_with_defaults_and_holds() {
     let file = root().join("examples/peers/xarm7.toml");
-    let o = ilnn(&["validate", file.to_str().unwrap()]);
-    let said = String::from_utf8_lossy(&o.stdout);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let ratio: f64 = said
-        .split("lowers the input gain up to ")
-        .nth(1)
-        .and_then(|r| r.split(' ').next())
-        .and_then(|r| r.parse().ok())
-        .unwrap_or_else(|| panic!("validate names the period's inertia: {said}"));
+    let (said, ratio) = validated_figure(&file, "lowers the input gain up to ");
     assert!(said.contains("nominal Ĝ_0: (M(q) + D_T)⁻¹") && ratio > 100.0, "{said}");
     let dir = tempfile::tempdir().unwrap();
     let run = |name: &str, trials: &str, extra: &[&str]| {
