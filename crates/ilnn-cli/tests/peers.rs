@@ -480,32 +480,53 @@ fn the_xarm7_with_a_robotiq_gripper_on_mimic_joints_learns_and_holds() {
 /// servos turned into motors (forcerange ±87/±12 N·m kept as limits), joint damping 100 and 10 N·m·s/rad.
 /// In joint space (`examples/peers/franka_kitchen.toml`) it learns with defaults: below 1e-4 rad from trial 2
 /// and never above over 100 trials, faster than its loop model says (the run warns so: 0.40 per trial
-/// measured, 0.92 modelled). In task space (`franka_kitchen_task_space.toml`) it is still open: it loses the
-/// path in trial 0 and the run says the error did not fall (docs/task-space.md).
+/// measured, 0.92 modelled). In task space (`franka_kitchen_task_space.toml`) `validate` takes the control
+/// period's inertia (`J (M + D_T)⁻¹`, the damping lowers the input gain 8.9 times) and the least joint
+/// acceleration: below 1e-4 m from trial 3, never above over 100 trials, the measured contraction within 2x
+/// of the predicted one. With the rigid body's `J M⁻¹` it loses the path in trial 0 (docs/task-space.md).
 #[test]
-fn the_kitchen_franka_learns_in_joint_space_and_its_task_space_is_still_open() {
+fn the_kitchen_franka_learns_in_joint_and_task_space_with_defaults() {
     let dir = tempfile::tempdir().unwrap();
-    let run = |name: &str, trials: &str| {
+    let run = |name: &str, trials: &str, extra: &[&str]| {
         let file = root().join(format!("examples/peers/{name}.toml"));
-        let out = dir.path().join(name);
+        let out = dir.path().join(format!("{name}{}", extra.len()));
         let args = ["run", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--trials", trials, "-q"];
-        let o = ilnn(&args);
+        let o = ilnn(&[&args[..], extra].concat());
         assert!(o.status.success(), "{name}: {}", String::from_utf8_lossy(&o.stderr));
         (out, String::from_utf8_lossy(&o.stderr).into_owned())
     };
-    let (joints, err) = run("franka_kitchen", "100");
-    let e = common::errors(&joints);
-    let first = e.iter().position(|v| *v < 1e-4).unwrap_or_else(|| panic!("never below 1e-4: {e:?}"));
-    assert!(first < 10 && first.abs_diff(2) <= 2, "below 1e-4 rad from trial {first}: {e:?}");
-    assert!(e[first..].iter().all(|v| *v < 1e-4), "back above 1e-4: {e:?}");
     let near = |v: f64, doc: f64| (doc / 2.0..2.0 * doc).contains(&v);
-    assert!(near(e[0], 5.8e-3) && near(e[99], 4.2e-8), "trial 0 {:e}, trial 99 {:e}", e[0], e[99]);
-    let s: serde_json::Value = serde_json::from_slice(&std::fs::read(joints.join("summary.json")).unwrap()).unwrap();
+    let learns = |e: &[f64], from: usize, (t0, t99): (f64, f64)| {
+        let first = e.iter().position(|v| *v < 1e-4).unwrap_or_else(|| panic!("never below 1e-4: {e:?}"));
+        assert!(first < 10 && first.abs_diff(from) <= 2, "below 1e-4 from trial {first}: {e:?}");
+        assert!(e[first..].iter().all(|v| *v < 1e-4), "back above 1e-4: {e:?}");
+        assert!(near(e[0], t0) && near(e[99], t99), "trial 0 {:e}, trial 99 {:e}", e[0], e[99]);
+    };
+    let summary = |out: &Path| -> serde_json::Value {
+        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap()
+    };
+    let (joints, err) = run("franka_kitchen", "100", &[]);
+    learns(&common::errors(&joints), 2, (5.8e-3, 4.2e-8));
+    let s = summary(&joints);
     let (measured, modelled) =
         (s["measured_contraction"].as_f64().unwrap(), s["modelled_contraction"].as_f64().unwrap());
     assert!(near(measured, 0.40) && near(modelled, 0.92), "measured {measured}, modelled {modelled}");
     assert!(err.contains("from the modelled contraction"), "the run says the model misses it: {err}");
-    let (task, err) = run("franka_kitchen_task_space", "6");
-    let t = common::errors(&task);
-    assert!(err.contains("the error did not fall") && t[0] > 0.1 && t[5] > 0.1, "{t:?}: {err}");
+    let task_file = root().join("examples/peers/franka_kitchen_task_space.toml");
+    let (said, ratio) = validated_figure(&task_file, "lowers the input gain up to ");
+    assert!(said.contains("nominal Ĝ_0: (M(q) + D_T)⁻¹") && (4.0..20.0).contains(&ratio), "{said}");
+    assert!(said.contains("task law: least joint acceleration"), "{said}");
+    let (task, err) = run("franka_kitchen_task_space", "100", &[]);
+    learns(&common::errors(&task), 3, (1.6e-3, 9.3e-6));
+    assert!(!err.contains("warning"), "{err}");
+    let s = summary(&task);
+    let (predicted, measured) =
+        (s["predicted_contraction"].as_f64().unwrap(), s["measured_contraction"].as_f64().unwrap());
+    assert!(measured < 2.0 * predicted && measured > predicted / 2.0, "{measured} vs predicted {predicted}");
+    // The rigid body's nominal, all else default: trial 0 loses the path.
+    let mass =
+        ["controller.nominal.kind=\"model\"", "controller.nominal.along_path=true", "controller.nominal.from=\"mass\""];
+    let (rigid, err) = run("franka_kitchen_task_space", "6", &["--set", mass[0], "--set", mass[1], "--set", mass[2]]);
+    let r = common::errors(&rigid);
+    assert!(err.contains("the error did not fall") && r[0] > 0.1 && r[5] > 0.1, "{r:?}: {err}");
 }

@@ -96,7 +96,8 @@ pub enum NominalG {
         /// (`M(q) + D_T`, with the inertia `D_T` the plant's own control period adds: joint damping
         /// integrated over the period, armature, MuJoCo's regularised dry friction; measured once at the
         /// start) or `auto` (default: `period` where `D_T` changes the input gain of some direction of `M`
-        /// more than [`PERIOD_INERTIA_AUTO`] times, else `mass`). Joint space; task space uses `mass`.
+        /// more than [`PERIOD_INERTIA_AUTO`] times, else `mass`; in task space, where it is `J (M + D_T)⁻¹`,
+        /// more than [`PERIOD_INERTIA_AUTO_TASK`] times).
         #[serde(default, skip_serializing_if = "NominalFrom::is_auto")]
         from: NominalFrom,
     },
@@ -105,6 +106,13 @@ pub enum NominalG {
 /// Where `auto` takes the period's inertia: the largest generalised eigenvalue of `(M + D_T, M)`, i.e. the
 /// factor by which the control period lowers the input gain of the slowest direction, above this.
 pub const PERIOD_INERTIA_AUTO: f64 = 10.0;
+
+/// [`PERIOD_INERTIA_AUTO`] in task space, lower: there the gains are chosen on the hand model only (joint space
+/// chooses them again on the plant's own loop model, which absorbs a period gain off by less than ten
+/// times), and a rigid `J M⁻¹` off by a direction-dependent factor turns the task directions of `G Ĝ⁺`
+/// rather than scaling them (the Franka Kitchen's Panda, damping 100 N·m·s/rad, factor 8.9: lost in trial 0
+/// with `J M⁻¹`, below 1e-4 m from trial 3 with `J (M + D_T)⁻¹`; docs/task-space.md).
+pub const PERIOD_INERTIA_AUTO_TASK: f64 = 2.0;
 
 /// Which inertia a `model` nominal inverts (`controller.nominal.from`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]

@@ -47,6 +47,7 @@ mod state;
 
 pub use config::{
     Formulation, IlnnConfig, NominalF, NominalFrom, NominalG, NominalModel, NullSpaceConfig, PERIOD_INERTIA_AUTO,
+    PERIOD_INERTIA_AUTO_TASK,
 };
 pub use controller::Ilnn;
 pub use plant_checks::SV_BAND_FACTOR;

@@ -170,6 +170,17 @@ impl StateLayout {
         &x[self.joints_at + self.joints..self.joints_at + 2 * self.joints]
     }
 
+    /// Where `q̇` sits in the state: the rows of a linearisation's `F`, `B` that hold the joint rates.
+    ///
+    /// ```
+    /// use ilnn_core::StateLayout;
+    /// assert_eq!(StateLayout::joint_space(2).joint_rate_rows(), 2..4);
+    /// assert_eq!(StateLayout::task_space(3, 7).joint_rate_rows(), 13..20); // x = [p; ṗ; q; q̇]
+    /// ```
+    pub fn joint_rate_rows(&self) -> std::ops::Range<usize> {
+        self.joints_at + self.joints..self.joints_at + 2 * self.joints
+    }
+
     /// `q`, mutable.
     pub fn joint_positions_mut<'a>(&self, x: &'a mut [f64]) -> &'a mut [f64] {
         &mut x[self.joints_at..self.joints_at + self.joints]

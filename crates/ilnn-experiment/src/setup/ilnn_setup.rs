@@ -31,7 +31,8 @@ pub fn build_ilnn(le: &LoadedExperiment, setup: &mut Setup) -> Result<(Ilnn, Set
         }
     } else if let Some((diagonal, scale)) = along {
         // Task space: the posture is known only once measured, at the first visit of each network.
-        ilnn.set_nominal_model(Box::new(ModelNominal { plant: le.plant()?, layout: setup.layout, diagonal }), scale);
+        let model = ModelNominal { plant: le.plant()?, layout: setup.layout, diagonal, extra };
+        ilnn.set_nominal_model(Box::new(model), scale);
     }
     if let NominalG::Model { f: NominalF::Model, diagonal, .. } = le.exp.controller.nominal {
         // f̂_0 from the model's drift where each network first acts (not in the paper).
@@ -42,7 +43,12 @@ pub fn build_ilnn(le: &LoadedExperiment, setup: &mut Setup) -> Result<(Ilnn, Set
                  tracks [q; q̇], whose drift rows are not an arm model's); remove it or use `formulation.kind = \"composite\"`",
             ));
         }
-        ilnn.set_drift_model(Box::new(ModelNominal { plant: le.plant()?, layout: setup.layout, diagonal }));
+        ilnn.set_drift_model(Box::new(ModelNominal {
+            plant: le.plant()?,
+            layout: setup.layout,
+            diagonal,
+            extra: None,
+        }));
     }
     Ok((ilnn, report))
 }
@@ -90,7 +96,7 @@ pub(crate) fn ilnn_settings_from(le: &LoadedExperiment, setup: &mut Setup, rigid
     ilnn.nominal.clone_from(&inertia);
     let extra = inertia.and_then(|i| i.extra);
     if le.exp.controller.input_weight.is_empty() && !rigid {
-        ilnn.task_law = default_task_law(setup.plant.as_mut(), &q0, setup.layout.is_task_space(), extra.as_ref());
+        ilnn.task_law = default_task_law(setup.plant.as_mut(), &q0, setup.layout.is_task_space());
     }
     let along = nominal_along(le, ilnn.task_law.as_mut());
     let source = along.map(|(diagonal, scale)| NominalSource { diagonal, scale, extra: extra.clone() });
@@ -127,7 +133,10 @@ pub(crate) fn ilnn_settings_from(le: &LoadedExperiment, setup: &mut Setup, rigid
     settings.check_against(&setup.reference, setup.plant.state_dim()).map_err(|e| in_file(le, e))?;
     check_segmental_precision(le, &settings)?;
     ilnn.error_floor = settings.error_floor();
-    let g_true = setup.plant.input_matrix(&q0, false).map_err(|e| in_file(le, e))?;
+    // The true input matrix of the hand model's margin: in task space, where no plant loop is linearised, the
+    // period's `J (M + D_T)⁻¹` when the nominal takes it (the rigid `J M⁻¹` would misstate the margin).
+    let task_extra = extra.as_ref().filter(|_| setup.layout.is_task_space());
+    let g_true = input_matrix_with(setup.plant.as_mut(), &q0, false, task_extra).map_err(|e| in_file(le, e))?;
     crate::setup::plant_loop::loop_figures(le, setup, &settings, plant_loops, plant_margins, &g_true, &mut ilnn)?;
     if let Some(margin) = ilnn.margin
         && margin.verdict().is_some()

@@ -36,10 +36,18 @@ pub(crate) fn input_matrix_with(
     diagonal: bool,
     extra: Option<&DMatrix<f64>>,
 ) -> Result<Vec<Vec<f64>>, PlantQueryError> {
-    match extra {
-        None => plant.input_matrix(q, diagonal),
-        Some(extra) => crate::plant::experiment_plant::inverse_inertia(plant, q, diagonal, Some(extra)),
+    let Some(extra) = extra else { return plant.input_matrix(q, diagonal) };
+    let inverse = crate::plant::experiment_plant::inverse_inertia(plant, q, diagonal, Some(extra))?;
+    if !plant.state_layout()?.is_task_space() {
+        return Ok(inverse);
     }
+    let m = plant.dof();
+    let rows = plant.input_matrix(q, false)?;
+    let mut mass = vec![0.0; m * m];
+    plant.mass_matrix(q, &mut mass);
+    let jacobian = DMatrix::from_fn(rows.len(), m, |i, j| rows[i][j]) * DMatrix::from_row_slice(m, m, &mass);
+    let g = jacobian * DMatrix::from_fn(m, m, |i, j| inverse[i][j]);
+    Ok((0..g.nrows()).map(|r| g.row(r).iter().copied().collect()).collect())
 }
 
 /// Rows of `Ĝ` for `dof` tracked plant coordinates: `2·dof` in the literal formulation, `dof` in the composite.
@@ -59,14 +67,14 @@ pub(crate) struct ModelNominal {
     pub(crate) plant: Box<dyn ExperimentPlant>,
     pub(crate) layout: ilnn_core::StateLayout,
     pub(crate) diagonal: bool,
+    /// The control period's inertia `D_T` added to `M` ([`input_matrix_with`]); `None`: the rigid body's.
+    pub(crate) extra: Option<DMatrix<f64>>,
 }
 
 impl NominalModel for ModelNominal {
     fn input_matrix(&mut self, x: &[f64], out: &mut [f64]) -> Result<(), ilnn_core::CoreError> {
         let q = self.layout.joint_positions(x);
-        let g = self
-            .plant
-            .input_matrix(q, self.diagonal)
+        let g = input_matrix_with(self.plant.as_mut(), q, self.diagonal, self.extra.as_ref())
             .map_err(|e| ilnn_core::CoreError::PlantSetup(ilnn_core::PlantError::Simulator(e.to_string())))?;
         for (o, v) in out.iter_mut().zip(g.into_iter().flatten()) {
             *o = v;

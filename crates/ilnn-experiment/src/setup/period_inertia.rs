@@ -7,13 +7,14 @@
 //! ```
 //!
 //! with `B_v` the joint-rate rows of the period's input matrix. The nominal is then `(M(q) + D_T)⁻¹` at every
-//! posture. `D_T` holds what a rigid-body `M⁻¹` does not: joint damping integrated implicitly over the period
+//! posture, in task space `J(q) (M(q) + D_T)⁻¹` (measured at the joint rates `J⁺ ṗ_d` of the path's peak
+//! velocity; `auto` takes it there above the lower [`PERIOD_INERTIA_AUTO_TASK`]). `D_T` holds what a rigid-body `M⁻¹` does not: joint damping integrated implicitly over the period
 //! (`T·b`), armature, and MuJoCo's dry friction (`frictionloss`), a soft constraint that below the friction
 //! force holds a light joint's velocity with a time constant of its own and so acts as a large inertia: on
 //! the xArm7's 1.3e-4 kg·m² wrist with damping 2 N·m·s/rad and friction 1 N·m at 2 ms, `M M⁻¹` would say
 //! 7.2e3 rad/s² per N·m and the period gives 24 (docs/own-arm.md, "Damped light links with friction").
 
-use ilnn_core::ilnn::PERIOD_INERTIA_AUTO;
+use ilnn_core::ilnn::{PERIOD_INERTIA_AUTO, PERIOD_INERTIA_AUTO_TASK};
 use ilnn_core::nalgebra::{DMatrix, SymmetricEigen};
 use ilnn_core::{NominalFrom, NominalG};
 
@@ -35,6 +36,9 @@ pub struct NominalInertia {
     pub ratio: Option<f64>,
     /// Why this one.
     pub why: InertiaReason,
+    /// The ratio above which `auto` takes the period's: [`PERIOD_INERTIA_AUTO`] in joint space,
+    /// [`PERIOD_INERTIA_AUTO_TASK`] in task space.
+    pub auto_above: f64,
 }
 
 /// Why a nominal inverts the inertia it does.
@@ -44,15 +48,15 @@ pub enum InertiaReason {
     Asked,
     /// `auto` measured the ratio and compared it with [`PERIOD_INERTIA_AUTO`].
     Auto,
-    /// Task space, or not one input per joint: the rigid body's (the period's is measured in joint space).
-    NotJointSpace,
+    /// Not one input per joint (or a state without the joints): the rigid body's.
+    NotPerJoint,
     /// The period could not be linearised, or its gain is not invertible: the rigid body's.
     NotMeasured,
 }
 
 impl NominalInertia {
     fn mass(why: InertiaReason) -> Self {
-        Self { extra: None, ratio: None, why }
+        Self { extra: None, ratio: None, why, auto_above: PERIOD_INERTIA_AUTO }
     }
 
     /// `"period"` or `"mass"`: what the summary records.
@@ -67,14 +71,15 @@ impl NominalInertia {
         let why = match self.why {
             InertiaReason::Asked => format!("as `controller.nominal.from` asks{ratio}"),
             InertiaReason::Auto if self.extra.is_some() => format!(
-                "auto: the control period lowers the input gain up to {:.3} times below M⁻¹'s, above \
-                 {PERIOD_INERTIA_AUTO} (joint damping, armature, dry friction)",
-                self.ratio.unwrap_or(f64::NAN)
+                "auto: the control period lowers the input gain up to {:.3} times below M⁻¹'s, above {} (joint \
+                 damping, armature, dry friction)",
+                self.ratio.unwrap_or(f64::NAN),
+                self.auto_above
             ),
             InertiaReason::Auto => {
-                format!("auto: the period's input gain is within {PERIOD_INERTIA_AUTO} times of M⁻¹'s{ratio}")
+                format!("auto: the period's input gain is within {} times of M⁻¹'s{ratio}", self.auto_above)
             }
-            InertiaReason::NotJointSpace => "the period's inertia is measured in joint space only".to_string(),
+            InertiaReason::NotPerJoint => "the period's inertia is measured with one input per joint only".to_string(),
             InertiaReason::NotMeasured => "the control period could not be linearised at the start".to_string(),
         };
         let what = if self.extra.is_some() {
@@ -96,37 +101,52 @@ pub(crate) fn nominal_inertia(le: &LoadedExperiment, setup: &mut Setup, rigid: b
     if from == NominalFrom::Mass || (rigid && from == NominalFrom::Auto) {
         return Ok(Some(NominalInertia::mass(InertiaReason::Asked)));
     }
-    if setup.layout.is_task_space() || n != m || setup.layout.state_dim() != 2 * n {
-        return Ok(Some(NominalInertia::mass(InertiaReason::NotJointSpace)));
+    let per_joint = if setup.layout.is_task_space() {
+        setup.plant.dof() == m && setup.layout.state_dim() == 2 * (n + m)
+    } else {
+        n == m && setup.layout.state_dim() == 2 * n
+    };
+    if !per_joint {
+        return Ok(Some(NominalInertia::mass(InertiaReason::NotPerJoint)));
     }
     let Some((extra, ratio)) = measure(setup).map_err(|e| in_file(le, e))? else {
         return Ok(Some(NominalInertia::mass(InertiaReason::NotMeasured)));
     };
+    let auto_above = if setup.layout.is_task_space() { PERIOD_INERTIA_AUTO_TASK } else { PERIOD_INERTIA_AUTO };
     let (take, why) = match from {
         NominalFrom::Period => (true, InertiaReason::Asked),
-        _ => (ratio > PERIOD_INERTIA_AUTO, InertiaReason::Auto),
+        _ => (ratio > auto_above, InertiaReason::Auto),
     };
-    Ok(Some(NominalInertia { extra: take.then_some(extra), ratio: Some(ratio), why }))
+    Ok(Some(NominalInertia { extra: take.then_some(extra), ratio: Some(ratio), why, auto_above }))
 }
 
 /// `(D_T, ratio)` at the start posture moving at the reference's peak velocity; `None` where the period
 /// cannot be linearised or its gain is not invertible.
 fn measure(setup: &mut Setup) -> std::result::Result<Option<(DMatrix<f64>, f64)>, String> {
-    let n = setup.plant.tracked();
+    let m = setup.plant.input_dim();
     let r = &setup.reference;
     let speed = |k: usize| r.qd_at(k).iter().map(|v| v * v).sum::<f64>();
     let fastest = (0..=r.intervals()).max_by(|a, b| speed(*a).total_cmp(&speed(*b))).unwrap_or(0);
+    let q0 = setup.layout.joint_positions(&setup.x0).to_vec();
+    let mut mass = vec![0.0; m * m];
+    setup.plant.mass_matrix(&q0, &mut mass);
+    let mass = DMatrix::from_row_slice(m, m, &mass);
+    let rates = if setup.layout.is_task_space() {
+        let Ok(rows) = setup.plant.input_matrix(&q0, false) else { return Ok(None) };
+        let jacobian = DMatrix::from_fn(rows.len(), m, |i, j| rows[i][j]) * &mass;
+        let Ok(pinv) = jacobian.pseudo_inverse(1e-12) else { return Ok(None) };
+        (pinv * ilnn_core::nalgebra::DVector::from_column_slice(r.qd_at(fastest))).as_slice().to_vec()
+    } else {
+        r.qd_at(fastest).to_vec()
+    };
     let mut x = setup.x0.clone();
-    setup.layout.joint_rates_mut(&mut x).copy_from_slice(r.qd_at(fastest));
-    let Ok((_, b)) = ilnn_core::analysis::linearise::linearise_period(setup.plant.as_mut(), &x, &vec![0.0; n]) else {
+    setup.layout.joint_rates_mut(&mut x).copy_from_slice(&rates);
+    let Ok((_, b)) = ilnn_core::analysis::linearise::linearise_period(setup.plant.as_mut(), &x, &vec![0.0; m]) else {
         return Ok(None);
     };
     let period = setup.plant.sample_period();
-    let g_t = b.rows(n, n).into_owned() / period;
+    let g_t = b.rows(setup.layout.joint_rate_rows().start, m).into_owned() / period;
     let Some(inertia_t) = g_t.try_inverse().filter(|i| i.iter().all(|v| v.is_finite())) else { return Ok(None) };
-    let mut mass = vec![0.0; n * n];
-    setup.plant.mass_matrix(setup.layout.joint_positions(&setup.x0), &mut mass);
-    let mass = DMatrix::from_row_slice(n, n, &mass);
     Ok(extra_inertia(&mass, &inertia_t))
 }
 

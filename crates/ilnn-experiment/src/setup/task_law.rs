@@ -19,7 +19,6 @@
 use ilnn_core::nalgebra::DMatrix;
 
 use crate::plant::experiment_plant::ExperimentPlant;
-use crate::setup::model_nominal::input_matrix_with;
 
 /// Above this `r` the default weights take the least joint acceleration. The task-space arms that learn
 /// with the least norm have `r` up to 5.7 (docs/task-space.md lists each); the ROS Panda's is 44.
@@ -68,29 +67,21 @@ impl TaskLaw {
 }
 
 /// The default task law for a plant whose `n` tracked task coordinates are driven by `m > n` joint torques,
-/// at posture `q0`, on the inertia the nominal inverts (`M`; `M + D_T` where `extra` gives the control
-/// period's, which in task space it does not, `setup::period_inertia`). `None` where there is no choice to make (joint space, `m ≤ n`, not one input
-/// per joint).
-pub fn default_task_law(
-    plant: &mut dyn ExperimentPlant,
-    q0: &[f64],
-    task_space: bool,
-    extra: Option<&DMatrix<f64>>,
-) -> Option<TaskLaw> {
+/// at posture `q0`, on the rigid body's `M` (the joint accelerations a torque gives at the motion's time
+/// scale; a nominal on the control period's inertia keeps these weights). `None` where there is no choice to
+/// make (joint space, `m ≤ n`, not one input per joint).
+pub fn default_task_law(plant: &mut dyn ExperimentPlant, q0: &[f64], task_space: bool) -> Option<TaskLaw> {
     let (n, m) = (plant.tracked(), plant.input_dim());
     if !task_space || m <= n || plant.dof() != m {
         return None;
     }
-    let Ok(rows) = input_matrix_with(plant, q0, false, extra) else {
+    let Ok(rows) = plant.input_matrix(q0, false) else {
         return Some(TaskLaw { weights: None, ratio: None, along_path: false });
     };
     let mut mass = vec![0.0; m * m];
     plant.mass_matrix(q0, &mut mass);
     let g = DMatrix::from_fn(rows.len(), m, |i, j| rows[i][j]);
-    let mut mass = DMatrix::from_row_slice(m, m, &mass);
-    if let Some(extra) = extra {
-        mass += extra;
-    }
+    let mass = DMatrix::from_row_slice(m, m, &mass);
     let diag: Vec<f64> = (0..m).map(|j| mass[(j, j)]).collect();
     let ratio = acceleration_ratio(&g, &mass).filter(|_| diag.iter().all(|d| d.is_finite() && *d > 0.0));
     let weights = ratio.filter(|r| *r > LEAST_ACCELERATION_AUTO).map(|_| diag.iter().map(|d| d * d).collect());
