@@ -14,6 +14,9 @@ pub fn validate(path: &Path, set: &[String], allow_unstable: bool) -> Result<(),
     match check(&le) {
         Ok((s, report)) => {
             print_ok(path, &s, &report, le.exp.trials);
+            if report.ilnn.is_some() {
+                println!("{}", le.exp.safeguard.describe());
+            }
             Ok(())
         }
         Err(problems) => {

@@ -404,6 +404,7 @@ fn the_damped_light_xarm7_learns_with_defaults_and_holds() {
     let file = root().join("examples/peers/xarm7.toml");
     let (said, ratio) = validated_figure(&file, "lowers the input gain up to ");
     assert!(said.contains("nominal Ĝ_0: (M(q) + D_T)⁻¹") && ratio > 100.0, "{said}");
+    assert!(said.contains("safeguard: on (the default): where one coordinate's error grows 2 trials"), "{said}");
     let dir = tempfile::tempdir().unwrap();
     let run = |name: &str, trials: &str, extra: &[&str]| {
         let out = dir.path().join(name);

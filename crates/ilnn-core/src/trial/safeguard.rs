@@ -76,6 +76,31 @@ impl Default for SafeguardConfig {
 }
 
 impl SafeguardConfig {
+    /// One line for `validate`: whether a learning run responds to an error that grows back, when, how, and
+    /// why (the default, or the file's `[safeguard]`).
+    ///
+    /// ```
+    /// use ilnn_core::trial::safeguard::SafeguardConfig;
+    /// assert!(SafeguardConfig::default().describe().starts_with("safeguard: on (the default):"));
+    /// let off = SafeguardConfig { enabled: false, ..SafeguardConfig::default() };
+    /// assert!(off.describe().starts_with("safeguard: off"));
+    /// ```
+    pub fn describe(&self) -> String {
+        if !self.enabled {
+            return "safeguard: off, as `[safeguard] enabled = false` asks: the laws run every trial as they are \
+                    (the paper)"
+                .to_owned();
+        }
+        let why = if self.is_default() { "the default" } else { "as `[safeguard]` sets" };
+        format!(
+            "safeguard: on ({why}): where one coordinate's error grows {} trials in a row to more than {} times its \
+             best (and {ABOVE_FLOOR} times its deadzone floor), the run goes back to the best trial's learned state and \
+             multiplies that coordinate's learning step by {} (not in the paper; `[safeguard] enabled = false` turns \
+             it off)",
+            self.growth_trials, self.above_best, self.step_factor
+        )
+    }
+
     /// Whether every key is at its default (the saved experiment then leaves the section out).
     pub fn is_default(&self) -> bool {
         *self == Self::default()
