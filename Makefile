@@ -5,7 +5,7 @@ PY ?= python3
 CARGO ?= cargo
 DEMO_OUT ?= out/two_link
 
-.PHONY: demo test mujoco peers lint bench ci dist test-slurm python render soak suite suite-check no-mujoco-check python-build
+.PHONY: demo test mujoco peers lint bench ci dist test-slurm python render soak suite suite-check no-mujoco-check
 
 mujoco:
 	@command -v $(PY) >/dev/null 2>&1 || { echo "error: python3 is needed to provision MuJoCo; install it (Debian: apt-get install python3 python3-pip)" >&2; exit 2; }
@@ -22,19 +22,14 @@ demo: mujoco
 	$(CARGO) run --release -p ilnn-cli -- run examples/two_link.toml --out $(DEMO_OUT) --force
 
 # After the workspace's tests: the tarball from the release binary they built (nothing is compiled again),
-# then three builds side by side, each one's output kept together: the build without MuJoCo (its own target
-# folder: its dependencies' features differ, so it shares no artifact), the `render` build, and the Python
-# wheel (its own workspace); each build ends in a chain of single crates that leaves a core idle. Then the
-# wheel's tests, once every build is done.
+# then the build without MuJoCo (its own target folder: its dependencies' features differ, so it shares no
+# artifact) side by side with the `render` build (each build's last, single-crate steps leave a core idle),
+# each one's output kept together; then the Python wheel.
 test: mujoco peers
 	$(CARGO) test --workspace --release
 	bash scripts/dist.sh --check
-	$(MAKE) --no-print-directory -j3 --output-sync=target no-mujoco-check render python-build
-	bash scripts/python_check.sh --test
-
-# The wheel built, not tested (run by `make test`, which tests it after the other builds).
-python-build: mujoco peers
-	bash scripts/python_check.sh --build
+	$(MAKE) --no-print-directory -j2 --output-sync=target no-mujoco-check render
+	bash scripts/python_check.sh
 
 # ilnn-experiment without its `mujoco` feature (run by `make test`; docs/library.md).
 no-mujoco-check:

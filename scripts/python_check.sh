@@ -10,13 +10,8 @@
 #
 # PY: the CPython 3.11 that builds (default python3). ILNN_PYTHONS: the versions to test (default all four);
 # a version the machine lacks is reported and skipped, 3.11 never is.
-#
-# `--build` only makes the venvs and builds the wheel, `--test` only installs and tests the wheel built before
-# (`make test` builds it beside the other builds and tests it after them); no argument does both.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-mode=${1:-all}
-case "$mode" in all | --build | --test) ;; *) echo "usage: $0 [--build | --test]" >&2; exit 2 ;; esac
 PY=${PY:-python3}
 versions=${ILNN_PYTHONS:-3.10 3.11 3.12 3.13}
 mkdir -p .deps/wheels .deps/wheels-built
@@ -30,7 +25,7 @@ make_venv() {
     "$venv/bin/python" -m pip install -q --no-index --find-links .deps/wheels --no-deps --require-hashes -r "$pins"
 }
 
-[ "$mode" = --test ] || make_venv "$PY" .deps/venv python/requirements-dev.txt
+make_venv "$PY" .deps/venv python/requirements-dev.txt
 
 # CPython $1 (e.g. 3.10): on the PATH, or one that pyenv keeps but has not activated; empty if neither.
 find_python() {
@@ -53,7 +48,6 @@ for v in $versions; do
         others+=("$v:$interpreter")
     fi
 done
-if [ "$mode" != --test ]; then
 (
     for entry in ${others[@]+"${others[@]}"}; do
         v=${entry%%:*}
@@ -74,13 +68,6 @@ echo '/* empty: the MuJoCo functions come from the mujoco package at run time (s
 rm -f .deps/wheels-built/ilnn-*.whl
 (cd python && MUJOCO_DYNAMIC_LINK_DIR="$link_dir" "../.deps/venv/bin/maturin" build --release --quiet \
     --auditwheel check --interpreter "../.deps/venv/bin/python" -o ../.deps/wheels-built)
-if ! wait "$venvs"; then
-    cat .deps/venvs.log >&2
-    echo "python_check.sh: making the venvs of the other CPythons failed" >&2
-    exit 1
-fi
-fi
-[ "$mode" = --build ] && exit 0
 wheel=$(ls .deps/wheels-built/ilnn-*.whl)
 case "$wheel" in
     *-cp310-abi3-manylinux_2_*_x86_64.whl) ;;
@@ -96,6 +83,12 @@ test_in() {
     echo "python_check.sh: CPython $("$venv/bin/python" -c 'import platform; print(platform.python_version())')"
     "$venv/bin/python" -m pytest -q python/tests --basetemp "$PWD/.deps/pytest-tmp-${venv##*/}" "$@"
 }
+
+if ! wait "$venvs"; then
+    cat .deps/venvs.log >&2
+    echo "python_check.sh: making the venvs of the other CPythons failed" >&2
+    exit 1
+fi
 
 # The building CPython runs every test; the others at once, side by side, skipping the long tests of the Rust
 # side that are the same on every CPython (marked `once`).
