@@ -9,8 +9,9 @@
 //! with `B_v` the joint-rate rows of the period's input matrix. The nominal is then `(M(q) + D_T)⁻¹` at every
 //! posture, in task space `J(q) (M(q) + D_T)⁻¹` (measured at the joint rates `J⁺ ṗ_d` of the path's peak
 //! velocity; `auto` takes it there above the lower [`PERIOD_INERTIA_AUTO_TASK`]). `D_T` holds what a
-//! rigid-body `M⁻¹` does not: joint damping integrated implicitly over the period (`T·b`), armature, and MuJoCo's dry friction (`frictionloss`), a soft constraint that below the friction
-//! force holds a light joint's velocity with a time constant of its own and so acts as a large inertia: on
+//! rigid-body `M⁻¹` does not: joint damping integrated implicitly over the period (`T·b`), armature, and
+//! MuJoCo's dry friction (`frictionloss`), a soft constraint that below the friction force holds a light
+//! joint's velocity with a time constant of its own and so acts as a large inertia: on
 //! the xArm7's 1.3e-4 kg·m² wrist with damping 2 N·m·s/rad and friction 1 N·m at 2 ms, `M M⁻¹` would say
 //! 7.2e3 rad/s² per N·m and the period gives 24 (docs/own-arm.md, "Damped light links with friction").
 
