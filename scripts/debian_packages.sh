@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Sourced by the scripts that need Debian packages the fresh machine may lack (render_check.sh, dist.sh):
+# Sourced by the scripts that need Debian packages the fresh machine may lack (render_check.sh, dist.sh, python_check.sh):
 # `ensure_debian_packages WHY PACKAGE...` installs those of PACKAGE... that are missing (as root with
 # apt-get, as on CI), or else exits 2 saying what to install and why.
 ensure_debian_packages() {

@@ -1,17 +1,19 @@
 #!/usr/bin/env bash
 # `make python` (run by `make test` after the Rust tests): the `ilnn` wheel built with maturin into
-# .deps/wheels-built/ with a manylinux tag (maturin's compliance check must pass), then installed and tested
-# (`pytest python/tests`) on every CPython from 3.10 to 3.13 that the machine has, each in its own venv
-# (.deps/venv for 3.11, which also holds maturin and mypy; .deps/venv-3.X for the others) with numpy, mujoco
-# 3.17.0 and pytest, every wheel pinned by version and sha256 (python/requirements-dev.txt for 3.11,
-# python/requirements-test-py3X.txt for the others) and cached in .deps/wheels/. The other versions' venvs
-# are made while the extension compiles, and their tests run side by side with 3.11's (without the long
-# tests marked `once`, which 3.11 runs).
+# .deps/wheels-built/ with a manylinux tag and its own copy of MuJoCo (maturin's repair step), then installed
+# and tested (`pytest python/tests`) on every CPython from 3.10 to 3.13 that the machine has, each in its own
+# venv (.deps/venv for 3.11, which also holds maturin and mypy; .deps/venv-3.X for the others) with numpy,
+# mujoco 3.17.0 and pytest, and beside mujoco 4.2.0 on 3.11 (.deps/venv-mujoco4), every wheel pinned by
+# version and sha256 (python/requirements-dev.txt for 3.11, python/requirements-test-py3X.txt for the
+# others, python/requirements-test-mujoco4.txt) and cached in .deps/wheels/. The other venvs are made while
+# the extension compiles, and their tests run side by side with 3.11's (without the long tests marked
+# `once`, which 3.11 runs).
 #
 # PY: the CPython 3.11 that builds (default python3). ILNN_PYTHONS: the versions to test (default all four);
 # a version the machine lacks is reported and skipped, 3.11 never is.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+. scripts/debian_packages.sh
 PY=${PY:-python3}
 versions=${ILNN_PYTHONS:-3.10 3.11 3.12 3.13}
 mkdir -p .deps/wheels .deps/wheels-built
@@ -53,35 +55,39 @@ done
         v=${entry%%:*}
         make_venv "${entry#*:}" ".deps/venv-$v" "python/requirements-test-py${v/./}.txt"
     done
+    make_venv "$PY" .deps/venv-mujoco4 python/requirements-test-mujoco4.txt
 ) > .deps/venvs.log 2>&1 &
 venvs=$!
 trap 'kill "$venvs" 2>/dev/null || true' EXIT
 
-# The extension uses MuJoCo's C functions from the libmujoco.so.3.17.0 of the `mujoco` package, which
-# `ilnn/__init__.py` loads (RTLD_GLOBAL) before the extension: one copy of the library in the process. It is
-# linked against an empty linker script named libmujoco.so, so it records no dependency on a library outside
-# the manylinux set (the functions stay undefined until that load), and maturin's compliance check can pass.
-link_dir="$PWD/.deps/mujoco-python-link"
-mkdir -p "$link_dir"
-echo '/* empty: the MuJoCo functions come from the mujoco package at run time (see python_check.sh) */' \
-    > "$link_dir/libmujoco.so"
+# The extension is linked against the provisioned libmujoco.so.3.17.0 (`make mujoco`), and maturin's repair
+# step (`--auditwheel repair`, patchelf) copies that library into the wheel under a name of its own
+# (`ilnn.libs/libmujoco-<hash>.so.3.17.0`, its soname changed to match) and points the extension's run path
+# at it: the wheel needs no `mujoco` package, and the user's `mujoco` (any version) loads its own library
+# beside it without a clash. maturin finds the library through LD_LIBRARY_PATH.
+ensure_debian_packages "the wheel's repair step" patchelf
+mujoco_lib="$PWD/.deps/mujoco-3.17.0/lib"
 rm -f .deps/wheels-built/ilnn-*.whl
-(cd python && MUJOCO_DYNAMIC_LINK_DIR="$link_dir" "../.deps/venv/bin/maturin" build --release --quiet \
-    --auditwheel check --interpreter "../.deps/venv/bin/python" -o ../.deps/wheels-built)
+# The repair step patches the built extension in place, and cargo's copy of it (a hard link) with it: removed
+# first, cargo links it again (the link step only), so a second build repairs an unpatched extension.
+rm -f crates/ilnn-python/target/maturin/lib_ilnn.so crates/ilnn-python/target/release/deps/lib_ilnn.so
+(cd python && MUJOCO_DYNAMIC_LINK_DIR="$mujoco_lib" LD_LIBRARY_PATH="$mujoco_lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}" \
+    "../.deps/venv/bin/maturin" build --release --quiet --auditwheel repair \
+    --interpreter "../.deps/venv/bin/python" -o ../.deps/wheels-built)
 wheel=$(ls .deps/wheels-built/ilnn-*.whl)
 case "$wheel" in
     *-cp310-abi3-manylinux_2_*_x86_64.whl) ;;
     *) echo "python_check.sh: $wheel has no manylinux tag" >&2; exit 1 ;;
 esac
 
-# Install the wheel into venv $1 and run the tests there with pytest arguments $2... (each run in a
+# Install the wheel into venv $1 and run pytest there with arguments $2... (each run in a
 # temporary folder of its own, .deps/pytest-tmp-<venv>: runs side by side must not clean up each other's).
 test_in() {
     local venv=$1
     shift
     "$venv/bin/python" -m pip install -q --no-deps --force-reinstall "$wheel"
     echo "python_check.sh: CPython $("$venv/bin/python" -c 'import platform; print(platform.python_version())')"
-    "$venv/bin/python" -m pytest -q python/tests --basetemp "$PWD/.deps/pytest-tmp-${venv##*/}" "$@"
+    "$venv/bin/python" -m pytest -q --basetemp "$PWD/.deps/pytest-tmp-${venv##*/}" "$@"
 }
 
 if ! wait "$venvs"; then
@@ -95,11 +101,20 @@ fi
 pids=()
 for entry in ${others[@]+"${others[@]}"}; do
     v=${entry%%:*}
-    test_in ".deps/venv-$v" -m "not once" > ".deps/pytest-$v.log" 2>&1 &
+    test_in ".deps/venv-$v" -m "not once" python/tests > ".deps/pytest-$v.log" 2>&1 &
     pids+=("$v:$!")
 done
+# Today's MuJoCo beside the wheel (CPython 3.11, mujoco 4.2.0): the tests that use the `mujoco` package, and
+# pip's resolver, which must accept the wheel with `mujoco>=4` (from the cache only).
+(
+    .deps/venv-mujoco4/bin/python -m pip install -q --no-index --find-links .deps/wheels --find-links .deps/wheels-built \
+        --dry-run ilnn "mujoco>=4"
+    test_in .deps/venv-mujoco4 -m "not once" python/tests/test_mujoco_loop.py python/tests/test_motors.py \
+        python/tests/test_import_order.py python/tests/test_wheel.py
+) > .deps/pytest-mujoco4.log 2>&1 &
+pids+=("mujoco4:$!")
 status=0
-case " $versions " in *" 3.11 "*) test_in .deps/venv || status=1 ;; esac
+case " $versions " in *" 3.11 "*) test_in .deps/venv python/tests || status=1 ;; esac
 for entry in ${pids[@]+"${pids[@]}"}; do
     v=${entry%%:*}
     wait "${entry#*:}" || status=1

@@ -1,5 +1,6 @@
-"""What the wheel ships: a stripped extension that needs no library outside manylinux's set, a manylinux
-tag, and its README as the package description."""
+"""What the wheel ships: a stripped extension that needs no library outside manylinux's set but the copy of
+libmujoco it carries under a soname of its own, a manylinux tag, and its README as the package description;
+and that it needs no `mujoco` package."""
 
 import re
 import struct
@@ -65,20 +66,44 @@ def test_the_extension_is_stripped_and_the_metadata_has_the_readme():
     assert {f.name for f in files if "licenses" in f.parts} >= {"LICENSE-MIT", "LICENSE-APACHE"}, files
 
 
-def test_the_wheel_has_a_manylinux_tag_and_needs_only_manylinux_libraries():
+def soname(elf: bytes) -> str:
+    """The DT_SONAME of a shared library."""
+    found = sections(elf)
+    _, dyn_off, dyn_size = found[".dynamic"]
+    _, str_off, str_size = found[".dynstr"]
+    strings = elf[str_off:str_off + str_size]
+    for at in range(dyn_off, dyn_off + dyn_size, 16):
+        tag, value = struct.unpack_from("<qQ", elf, at)
+        if tag == 14:  # DT_SONAME
+            return strings[value:strings.index(b"\0", value)].decode()
+    return ""
+
+
+def test_the_wheel_has_a_manylinux_tag_and_carries_its_own_mujoco_under_its_own_soname():
     tags = [line.split(": ", 1)[1] for line in metadata.distribution("ilnn").read_text("WHEEL").splitlines()
             if line.startswith("Tag: ")]
     assert tags and all(re.fullmatch(r"cp310-abi3-manylinux_2_\d+_x86_64", t) for t in tags), tags
     entries = dynamic_entries(extension())
     needed = {name for tag, name in entries if tag == 1}
-    assert needed and needed <= MANYLINUX_LIBS, needed
-    assert not [name for tag, name in entries if tag != 1], "no run path: MuJoCo comes from the mujoco package"
+    carried = needed - MANYLINUX_LIBS
+    assert len(carried) == 1, needed
+    lib_name = carried.pop()
+    assert re.fullmatch(r"libmujoco-[0-9a-f]{8}\.so\.3\.17\.0", lib_name), lib_name
+    assert [name for tag, name in entries if tag != 1] == ["$ORIGIN/../ilnn.libs"], entries
+    lib = Path(ilnn.__file__).parent.parent / "ilnn.libs" / lib_name
+    assert soname(lib.read_bytes()) == lib_name, "the carried library answers to its own soname only"
+    assert {name for tag, name in dynamic_entries(lib.read_bytes()) if tag == 1} <= MANYLINUX_LIBS
+    assert ilnn.mujoco_version() == "3.17.0"
 
 
-def test_without_the_mujoco_package_the_import_says_what_to_install():
-    code = "import sys; sys.modules['mujoco'] = None; import ilnn"
+def test_without_the_mujoco_package_the_experiments_and_controllers_run():
+    code = (
+        "import sys; sys.modules['mujoco'] = None\n"
+        "import ilnn\n"
+        "r = ilnn.Experiment.from_toml('examples/two_link.toml', overrides={'trials': 3}).run()\n"
+        "c = ilnn.Ilnn.from_experiment('examples/two_link.toml')\n"
+        "print(ilnn.mujoco_version(), r.errors[-1] < r.errors[0], c.samples)\n"
+    )
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
-    assert p.returncode != 0
-    last = p.stderr.strip().splitlines()[-1]
-    assert last.startswith("ImportError: ilnn needs the library of the mujoco package 3.17.0"), last
-    assert "pip install mujoco==3.17.0" in last, last
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.split() == ["3.17.0", "True", "2000"], p.stdout

@@ -9,6 +9,13 @@ mod stepped;
 
 use pyo3::prelude::*;
 
+/// The version of the MuJoCo library the extension runs on: the copy the wheel carries, whatever `mujoco`
+/// package is installed beside it.
+#[pyfunction]
+fn mujoco_version() -> &'static str {
+    ilnn_mujoco::mujoco_rs::mujoco_version()
+}
+
 /// The extension module.
 #[pymodule]
 fn _ilnn(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -22,6 +29,7 @@ fn _ilnn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controllers::RegisteredController>()?;
     m.add_function(wrap_pyfunction!(controllers::controllers, m)?)?;
     m.add_function(wrap_pyfunction!(experiment::resume, m)?)?;
+    m.add_function(wrap_pyfunction!(mujoco_version, m)?)?;
     m.add("ConfigError", m.py().get_type::<convert::ConfigError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

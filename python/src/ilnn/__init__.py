@@ -6,43 +6,33 @@ registry (``controllers()`` lists them) for your own loop (``begin_trial``, ``co
 typed classes. The ilnn project's docs/python.md (in its source, not in this package) covers all of it.
 """
 
-import ctypes
-import importlib.util
 import os
+import sys
 from typing import Any, Optional, Protocol, runtime_checkable
 
 import numpy as np
 import numpy.typing as npt
 
-#: The MuJoCo release the extension is built against; the `mujoco` package of that release provides it.
-_MUJOCO = "3.17.0"
 
+def _load_extension() -> None:
+    """Import the extension with its own symbols ahead of the process's global ones (`RTLD_DEEPBIND`).
 
-def _load_mujoco() -> None:
-    """Load the `mujoco` package's libmujoco into the process's global scope, without importing `mujoco`.
-
-    The extension calls MuJoCo's C functions but records no library dependency for them (so the wheel meets
-    manylinux's rules without bundling a second copy of MuJoCo): they resolve against this library when the
-    extension loads. If `mujoco` was imported first, this is the same library, made global; either way one
-    copy of MuJoCo serves both packages.
+    The extension is linked against the copy of libmujoco 3.17.0 the wheel carries (`ilnn.libs/`, a soname of
+    its own, found through the extension's run path). A `mujoco` package of another version loads its own
+    library beside it; `RTLD_DEEPBIND` keeps the extension (and that copy) bound to its own MuJoCo functions
+    even where a program has put another libmujoco's into the global scope.
     """
+    flags = sys.getdlopenflags()
+    sys.setdlopenflags(flags | os.RTLD_DEEPBIND)
     try:
-        spec = importlib.util.find_spec("mujoco")
-    except (ImportError, ValueError):  # a `mujoco` that cannot be found or was blocked in sys.modules
-        spec = None
-    where = list(spec.submodule_search_locations or []) if spec is not None else []
-    lib = os.path.join(where[0], f"libmujoco.so.{_MUJOCO}") if where else ""
-    if not os.path.isfile(lib):
-        raise ImportError(
-            f"ilnn needs the library of the mujoco package {_MUJOCO} "
-            f"({lib or 'no mujoco package found'}); install it with: pip install mujoco=={_MUJOCO}"
-        )
-    ctypes.CDLL(lib, mode=os.RTLD_GLOBAL | os.RTLD_NOW)
+        from . import _ilnn  # noqa: F401
+    finally:
+        sys.setdlopenflags(flags)
 
 
-_load_mujoco()
+_load_extension()
 
-from ._ilnn import (  # noqa: E402  (the library above must be loaded first)
+from ._ilnn import (  # noqa: E402  (the extension above must be loaded first)
     AdaptiveRbf,
     ComputedTorque,
     ConfigError,
@@ -53,6 +43,7 @@ from ._ilnn import (  # noqa: E402  (the library above must be loaded first)
     RunResult,
     __version__,
     controllers,
+    mujoco_version,
     resume,
 )
 from ._ilnn import Controller as _Registered  # noqa: E402
@@ -172,5 +163,6 @@ __all__ = [
     "RunResult",
     "__version__",
     "controllers",
+    "mujoco_version",
     "resume",
 ]

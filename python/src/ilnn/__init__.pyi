@@ -22,6 +22,7 @@ __all__ = [
     "RunResult",
     "__version__",
     "controllers",
+    "mujoco_version",
     "resume",
 ]
 
@@ -34,6 +35,10 @@ class ConfigError(ValueError):
 
 def controllers() -> list[dict[str, Any]]:
     """The registry's controllers in a comparison's default order: `name`, `section`, `summary`, `task_space`."""
+
+def mujoco_version() -> str:
+    """The version of the MuJoCo library the extension runs on: the copy the wheel carries (`"3.17.0"`),
+    whatever `mujoco` package is installed beside it."""
 
 def resume(out: Union[str, PathLike[str]], trials: Optional[int] = None) -> "RunResult":
     """Continue the run folder `out` from its checkpoint up to `trials` trials in all (default: the
