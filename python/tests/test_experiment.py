@@ -180,3 +180,33 @@ def test_an_experiment_from_a_dict_runs_as_its_file_does():
     with pytest.raises(ilnn.ConfigError) as e:
         ilnn.Experiment.from_dict(config, base="examples")
     assert e.value.key == "controller.gamma"
+
+
+def test_a_pickle_carries_the_experiments_content_and_refuses_a_changed_model(tmp_path, monkeypatch):
+    import shutil
+
+    here = tmp_path / "exp"
+    (here / "models").mkdir(parents=True)
+    shutil.copy("models/two_link_arm.xml", here / "models" / "arm.xml")
+    text = open("examples/two_link.toml").read().replace("../models/two_link_arm.xml", "models/arm.xml")
+    (here / "e.toml").write_text(text)
+    monkeypatch.chdir(here)
+    exp = ilnn.Experiment.from_toml("e.toml", overrides={"trials": 2})
+    ctl = ilnn.Ilnn.from_experiment("e.toml")
+    pickled, pickled_ctl = pickle.dumps(exp), pickle.dumps(ctl)
+    before = exp.run().errors
+    # The file edited (another goal): the pickle is the experiment as it was, not the file as it is now.
+    (here / "e.toml").write_text(text.replace("goal = [1.0, -0.8]", "goal = [0.1, -0.1]"))
+    assert ilnn.Experiment.from_toml("e.toml", overrides={"trials": 2}).run().errors.tolist() != before.tolist()
+    # Unpickled from another folder: the same experiment, the same controller.
+    monkeypatch.chdir(tmp_path)
+    assert pickle.loads(pickled).run().errors.tolist() == before.tolist()
+    twin = pickle.loads(pickled_ctl)
+    assert np.array_equal(twin.q_des, ctl.q_des) and twin.control(5, ctl.x0).tolist() == ctl.control(5, ctl.x0).tolist()
+    # The model changed: refused by name, for the experiment and for its controller.
+    model = here / "models" / "arm.xml"
+    model.write_text(model.read_text().replace("<mujoco", "<mujoco><!-- edited -->", 1).replace("<mujoco><!-- edited -->", "<!-- edited --><mujoco", 1))
+    for blob in (pickled, pickled_ctl):
+        with pytest.raises(ilnn.ConfigError, match=r"plant\.model: .*arm\.xml` is not the model this experiment was pickled with") as e:
+            pickle.loads(blob)
+        assert e.value.key == "plant.model"

@@ -43,7 +43,7 @@ mod setup;
 // The experiment API: what a user's test, tool or controller crate needs. The building blocks the `ilnn`
 // command and the Python package assemble it from are in [`plumbing`]; the common few in [`prelude`].
 pub use api::comparison::Comparison;
-pub use api::experiment::{Experiment, resume, resume_with};
+pub use api::experiment::{BuiltController, Experiment, resume, resume_with};
 pub use api::validate::{validate, validate_with};
 pub use batch::suite::{CellRecord, SUITE_COLUMNS, Suite, SuiteArm, SuiteCell, SuiteFile, SuiteSpec};
 pub use batch::sweep::{Grid, PointRecord, PointStatus, Sweep, SweepSpec};
@@ -102,8 +102,8 @@ pub mod plumbing {
     #[cfg(feature = "mujoco")]
     pub use crate::plant::model_cache::ModelCache;
     pub use crate::record::checkpoint::{
-        Checkpoint, CheckpointSink, check_against, checkpoint_bytes, file_sha256, parse_checkpoint, read_checkpoint,
-        relative_base, write_checkpoint,
+        Checkpoint, CheckpointSink, check_against, checkpoint_bytes, file_sha256, model_sha256, parse_checkpoint,
+        read_checkpoint, relative_base, write_checkpoint,
     };
     pub use crate::record::curve::{CURVE_POINTS, CurveBuilder};
     pub use crate::record::folder_lock::FolderLock;

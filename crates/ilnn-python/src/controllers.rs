@@ -6,16 +6,17 @@ use ilnn_baselines::{ComputedTorqueConfig, Pd as CorePd, PdConfig, PdIlc as Core
 use ilnn_core::{Baseline, Controller, Ilnn as CoreIlnn, IlnnConfig, IlnnState, Learner, Reference};
 use ilnn_mujoco::{ModelSource, MujocoPlant, MujocoPlantOptions};
 use numpy::{PyArray1, PyArrayMethods};
-use pyo3::exceptions::{PyFloatingPointError, PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyFloatingPointError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
 use crate::convert::{
-    core_error, experiment_error, experiment_file, from_json, matrix, plain, value_error, values, vector, with_keywords,
+    core_error, experiment_error, from_json, matrix, plain, value_error, values, vector, with_keywords,
 };
+use crate::experiment::Experiment;
 use crate::held::{PyLearned, Recipe, Registered, Shared, Sizes, obj, opt};
 use crate::stepped::stepped;
-use ilnn_experiment::Registry;
+use ilnn_experiment::{BuiltController, ControllerKind, Registry};
 
 /// A reference from `q_des` and `qd_des` arrays of shape `(N + 1, joints)` at `period` s.
 fn reference(q_des: &Bound<'_, PyAny>, qd_des: &Bound<'_, PyAny>, period: f64) -> PyResult<Reference> {
@@ -70,6 +71,46 @@ fn exact_model(path: &std::path::Path, joints: Option<Vec<String>>) -> Result<Mu
 
 fn runtime_error(e: impl std::fmt::Display) -> PyErr {
     PyRuntimeError::new_err(e.to_string())
+}
+
+/// Controller `kind` built for `exp` exactly as `ilnn run --controller <kind>` builds it, the GIL released
+/// meanwhile (a gain search takes a while on a large arm).
+fn built_for(py: Python<'_>, exp: &Experiment, kind: ControllerKind) -> PyResult<BuiltController> {
+    let rust = exp.rust();
+    py.detach(|| rust.build_controller(kind)).map_err(experiment_error)
+}
+
+/// `(q_des, qd_des)` of `r` as `(N + 1, joints)` float64 arrays.
+fn reference_arrays<'py>(py: Python<'py>, r: &Reference) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    let make = |v: &[f64]| -> PyResult<Bound<'py, PyAny>> {
+        Ok(PyArray1::from_slice(py, v).reshape([v.len() / r.tracked, r.tracked])?.into_any())
+    };
+    Ok((make(&r.q)?, make(&r.qd)?))
+}
+
+/// A baseline's settings as it runs for an experiment, as a dict (`None`: every default).
+fn settings_dict<'py>(py: Python<'py>, built: &BuiltController) -> PyResult<Option<Bound<'py, PyAny>>> {
+    built.settings.as_ref().map(|s| Ok(from_json(py, &s.to_string())?.into_bound(py))).transpose()
+}
+
+/// The `Experiment` argument of a `from_experiment`: the object itself, or one loaded from a file path.
+fn experiment_of<'py>(
+    py: Python<'py>,
+    experiment: &Bound<'py, PyAny>,
+    overrides: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, Experiment>> {
+    if let Ok(exp) = experiment.cast::<Experiment>() {
+        if overrides.is_some() {
+            return Err(PyValueError::new_err(
+                "`overrides` go with an experiment file's path; an `Experiment` already has its own",
+            ));
+        }
+        return Ok(exp.clone());
+    }
+    let path: std::path::PathBuf = experiment
+        .extract()
+        .map_err(|_| PyTypeError::new_err("`experiment` is an `ilnn.Experiment` or the path of an experiment file"))?;
+    Bound::new(py, Experiment::from_toml(py, path, overrides, false)?)
 }
 
 /// The ILNN controller.
@@ -149,21 +190,22 @@ impl Ilnn {
         Ok(Self::wrap(inner, r, m, x0, recipe))
     }
 
-    /// The ILNN exactly as `ilnn run <path>` builds it: the gains chosen from the model and the sample
-    /// period, the nominal from the model along the reference, the projection band around it; `overrides`
-    /// as `--set` gives them (`{"controller.gamma": [100.0]}`). Joint space only.
+    /// The ILNN exactly as `ilnn run` builds it for `experiment` (an `ilnn.Experiment`, or an experiment
+    /// file's path with `overrides` as `--set` gives them, `{"controller.gamma": [100.0]}`): the gains chosen
+    /// from the model and the sample period, the nominal from the model along the reference, the projection
+    /// band around it. It pickles with the experiment's content (never a path to read again). Joint space
+    /// only.
     #[staticmethod]
-    #[pyo3(signature = (path, overrides = None))]
+    #[pyo3(signature = (experiment, overrides = None))]
     fn from_experiment(
         py: Python<'_>,
-        path: std::path::PathBuf,
+        experiment: &Bound<'_, PyAny>,
         overrides: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
+        let exp = experiment_of(py, experiment, overrides)?;
         let factory = py.get_type::<Self>().getattr("from_experiment")?;
-        let recipe = Recipe::of(py, factory, vec![obj(py, &path)?, opt(py, overrides.map(|d| d.as_any()))], &[])?;
-        experiment_file(&path)?;
-        let sets = crate::convert::overrides(overrides)?;
-        let le = ilnn_experiment::LoadedExperiment::read_with(&path, &sets).map_err(experiment_error)?;
+        let recipe = Recipe::of(py, factory, vec![exp.clone().into_any()], &[])?;
+        let le = exp.borrow().rust().loaded().clone();
         if le.exp.task.is_some() {
             return Err(PyValueError::new_err("from_experiment drives joint-space experiments; this one has [task]"));
         }
@@ -221,7 +263,7 @@ stepped!(Ilnn, CoreIlnn);
 
 /// A baseline class: `Class(settings, q_des, qd_des, period)`.
 macro_rules! baseline_class {
-    ($class:ident, $inner:ty, $config:ty, $section:literal, $doc:literal) => {
+    ($class:ident, $inner:ty, $config:ty, $section:literal, $kind:expr, $doc:literal) => {
         #[doc = $doc]
         #[pyclass(module = "ilnn")]
         pub struct $class {
@@ -263,6 +305,17 @@ macro_rules! baseline_class {
                 })
             }
 
+            /// Built exactly as `ilnn run --controller <name>` builds it for `experiment` (an
+            /// `ilnn.Experiment`): its settings as run (the feedback derived from the model where the file
+            /// leaves it out) and the experiment's reference. Joint space only.
+            #[staticmethod]
+            fn from_experiment(py: Python<'_>, experiment: &Bound<'_, Experiment>) -> PyResult<Self> {
+                let built = built_for(py, &experiment.borrow(), $kind)?;
+                let (q, qd) = reference_arrays(py, &built.reference)?;
+                let settings = settings_dict(py, &built)?;
+                Self::new(py, settings.as_ref(), &q, &qd, built.reference.period, None)
+            }
+
             /// Built as `Class(settings, q_des, qd_des, period)`, continuing from a learned `state` (as
             /// `state()` gave it).
             #[staticmethod]
@@ -285,9 +338,23 @@ macro_rules! baseline_class {
     };
 }
 
-baseline_class!(AdaptiveRbf, Rbf, RbfConfig, "baselines.rbf", "Adaptive RBF neural-network control.");
-baseline_class!(Pd, CorePd, PdConfig, "baselines.pd", "PD feedback.");
-baseline_class!(PdIlc, CorePdIlc, PdIlcConfig, "baselines.pd_ilc", "PD-type iterative learning control.");
+baseline_class!(
+    AdaptiveRbf,
+    Rbf,
+    RbfConfig,
+    "baselines.rbf",
+    ControllerKind::RBF,
+    "Adaptive RBF neural-network control."
+);
+baseline_class!(Pd, CorePd, PdConfig, "baselines.pd", ControllerKind::PD, "PD feedback.");
+baseline_class!(
+    PdIlc,
+    CorePdIlc,
+    PdIlcConfig,
+    "baselines.pd_ilc",
+    ControllerKind::PD_ILC,
+    "PD-type iterative learning control."
+);
 
 /// Computed torque with an exact model: MuJoCo's of `model` (an MJCF or URDF file).
 #[pyclass(module = "ilnn")]
@@ -324,6 +391,22 @@ impl ComputedTorque {
         let plant = exact_model(&model, joints).map_err(value_error)?;
         let inner = CoreCt::new(&cfg, &r, Box::new(plant)).map_err(core_error)?;
         Ok(Self { recipe, inner: Shared::new(inner), u: vec![0.0; r.tracked], sizes: Sizes::of(&r, r.tracked) })
+    }
+}
+
+#[pymethods]
+impl ComputedTorque {
+    /// Built exactly as `ilnn run --controller ct` builds it for `experiment` (an `ilnn.Experiment`): its
+    /// settings as run, the experiment's reference, and the experiment's model and joints as its exact model.
+    #[staticmethod]
+    fn from_experiment(py: Python<'_>, experiment: &Bound<'_, Experiment>) -> PyResult<Self> {
+        let exp = experiment.borrow();
+        let built = built_for(py, &exp, ControllerKind::CT)?;
+        let (q, qd) = reference_arrays(py, &built.reference)?;
+        let settings = settings_dict(py, &built)?;
+        let model = exp.rust().loaded().model_path();
+        let joints = exp.rust().loaded().plant().map_err(experiment_error)?.joint_names();
+        Self::new(py, settings.as_ref(), &q, &qd, built.reference.period, model, Some(joints), None)
     }
 }
 
@@ -385,10 +468,23 @@ impl RegisteredController {
         })
     }
 
-    /// The controller's name in the registry.
-    #[getter]
-    fn name(&self) -> String {
-        self.inner.with(|c| c.name().to_string())
+    /// Controller `name` of the registry built exactly as `ilnn run --controller <name>` (and `compare`)
+    /// builds it for `experiment` (an `ilnn.Experiment`): the ILNN's gains chosen from the model, a
+    /// baseline's feedback derived from them, a model-based one on the experiment's model. It pickles with
+    /// the experiment's content.
+    #[staticmethod]
+    fn from_experiment(py: Python<'_>, name: &str, experiment: &Bound<'_, Experiment>) -> PyResult<Self> {
+        let exp = experiment.borrow();
+        let kind = exp.rust().registry().parse(name).map_err(PyValueError::new_err)?;
+        let built = built_for(py, &exp, kind)?;
+        let factory = py.get_type::<Self>().getattr("from_experiment")?;
+        let recipe = Recipe::of(py, factory, vec![obj(py, name)?, experiment.clone().into_any()], &[])?;
+        Ok(Self {
+            recipe,
+            inner: Shared::new(Registered(built.controller)),
+            u: vec![0.0; built.inputs],
+            sizes: Sizes::of(&built.reference, built.inputs),
+        })
     }
 }
 

@@ -11,7 +11,7 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
-use crate::convert::{experiment_error as error, experiment_file, experiment_problems, from_json};
+use crate::convert::{config_error, experiment_error as error, experiment_file, experiment_problems, from_json};
 
 /// A stop flag of its own for one run (a few bytes that live as long as the process: the library's stop
 /// flag is `&'static`).
@@ -44,12 +44,14 @@ pub(crate) fn interruptible<T: Send>(
     })
 }
 
-/// Where an experiment came from, to load it again when it is pickled or copied.
+/// What an experiment was loaded from, carried by its pickles and copies so that they never read a file
+/// again: the experiment file's text (or the dict), the folder its relative paths resolve against (made
+/// absolute, so a pickle loads the same from any working folder), and the model file's sha256.
 enum Source {
-    /// An experiment file.
-    File(PathBuf),
-    /// A dict of the file's tables (a deep copy) and the folder its relative paths resolve against.
-    Dict { config: Py<PyAny>, base: PathBuf },
+    /// An experiment file's text, and its path as given (shown in messages).
+    Text { text: String, path: PathBuf },
+    /// A dict of the file's tables (a deep copy).
+    Dict { config: Py<PyAny> },
 }
 
 /// An experiment file, loaded and checked.
@@ -57,6 +59,10 @@ enum Source {
 pub struct Experiment {
     inner: ilnn_experiment::Experiment,
     source: Source,
+    /// The folder relative paths resolve against, absolute.
+    base: PathBuf,
+    /// The model file's sha256 when it was loaded (`None`: no model file, as on the analytic backend).
+    model_sha256: Option<String>,
     /// The overrides it was loaded with (a deep copy, or `None`), for pickling.
     overrides: Py<PyAny>,
 }
@@ -80,8 +86,42 @@ impl Experiment {
     ) -> PyResult<Self> {
         let inner = loaded.allow_unstable(allow_unstable);
         ilnn_experiment::validate(inner.loaded()).map_err(experiment_problems)?;
-        Ok(Self { inner, source, overrides: deep_copy(py, overrides.map(|d| d.as_any()))? })
+        let given = &inner.loaded().base;
+        let given = if given.as_os_str().is_empty() { std::path::Path::new(".") } else { given.as_path() };
+        let base = std::path::absolute(given).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let model_sha256 = ilnn_experiment::plumbing::model_sha256(inner.loaded()).map_err(error)?;
+        Ok(Self { inner, source, base, model_sha256, overrides: deep_copy(py, overrides.map(|d| d.as_any()))? })
     }
+
+    /// The experiment as the library runs it.
+    pub(crate) fn rust(&self) -> &ilnn_experiment::Experiment {
+        &self.inner
+    }
+}
+
+/// An experiment of a pickle: loaded from its content, refused by name when the model file is not the one
+/// it was pickled with.
+fn from_content(
+    py: Python<'_>,
+    le: ilnn_experiment::LoadedExperiment,
+    allow_unstable: bool,
+    source: Source,
+    overrides: Option<&Bound<'_, PyDict>>,
+    model_sha256: Option<String>,
+) -> PyResult<Experiment> {
+    let now = ilnn_experiment::plumbing::model_sha256(&le).map_err(error)?;
+    if now != model_sha256 {
+        let short = |h: &Option<String>| h.as_deref().map_or("none".to_string(), |h| h[..12].to_string());
+        let message = format!(
+            "plant.model: `{}` is not the model this experiment was pickled with (sha256 {}… then, {}… now); \
+             load the experiment again (ilnn.Experiment.from_toml) to run the changed model",
+            le.model_path().display(),
+            short(&model_sha256),
+            short(&now)
+        );
+        return Err(config_error(Some("plant.model"), &message, &[]));
+    }
+    Experiment::checked(py, ilnn_experiment::Experiment::from_loaded(le), allow_unstable, source, overrides)
 }
 
 #[pymethods]
@@ -93,7 +133,7 @@ impl Experiment {
     /// `allow_unstable` runs given gains that break the sample-rate margin.
     #[staticmethod]
     #[pyo3(signature = (path, overrides = None, allow_unstable = false))]
-    fn from_toml(
+    pub(crate) fn from_toml(
         py: Python<'_>,
         path: PathBuf,
         overrides: Option<&Bound<'_, PyDict>>,
@@ -101,8 +141,12 @@ impl Experiment {
     ) -> PyResult<Self> {
         experiment_file(&path)?;
         let sets = crate::convert::overrides(overrides)?;
-        let loaded = ilnn_experiment::Experiment::from_file_with(&path, &sets).map_err(error)?;
-        Self::checked(py, loaded, allow_unstable, Source::File(path), overrides)
+        let text = std::fs::read_to_string(&path)
+            .map_err(|e| config_error(None, &format!("cannot read experiment file `{}`: {e}", path.display()), &[]))?;
+        let base = path.parent().map(std::path::Path::to_path_buf).unwrap_or_default();
+        let le = ilnn_experiment::LoadedExperiment::from_text(&path, &base, &text, &sets).map_err(error)?;
+        let source = Source::Text { text, path };
+        Self::checked(py, ilnn_experiment::Experiment::from_loaded(le), allow_unstable, source, overrides)
     }
 
     /// An experiment from `config`, a dict of the experiment file's tables
@@ -123,32 +167,84 @@ impl Experiment {
         let sets = crate::convert::overrides(overrides)?;
         let shown = std::path::Path::new("(the dict)");
         let le = ilnn_experiment::LoadedExperiment::from_text(shown, &base, &text, &sets).map_err(error)?;
-        let source = Source::Dict { config: deep_copy(py, Some(config.as_any()))?, base };
+        let source = Source::Dict { config: deep_copy(py, Some(config.as_any()))? };
         Self::checked(py, ilnn_experiment::Experiment::from_loaded(le), allow_unstable, source, overrides)
+    }
+
+    /// An experiment from a pickle's content (`__reduce__`): the file's `text` (shown as `path`) or the
+    /// `config` dict, its folder `base`, and the model's sha256 when it was pickled, checked against the
+    /// model file now.
+    #[staticmethod]
+    #[pyo3(signature = (text, path, config, base, overrides, allow_unstable, model_sha256))]
+    #[allow(clippy::too_many_arguments)]
+    fn _from_content(
+        py: Python<'_>,
+        text: Option<String>,
+        path: PathBuf,
+        config: Option<&Bound<'_, PyDict>>,
+        base: PathBuf,
+        overrides: Option<&Bound<'_, PyDict>>,
+        allow_unstable: bool,
+        model_sha256: Option<String>,
+    ) -> PyResult<Self> {
+        let sets = crate::convert::overrides(overrides)?;
+        let (source, text) = match (text, config) {
+            (Some(text), _) => (Source::Text { text: text.clone(), path: path.clone() }, text),
+            (None, Some(config)) => {
+                (Source::Dict { config: deep_copy(py, Some(config.as_any()))? }, crate::convert::toml_text(config)?)
+            }
+            (None, None) => return Err(PyValueError::new_err("a pickled experiment has its text or its dict")),
+        };
+        let le = ilnn_experiment::LoadedExperiment::from_text(&path, &base, &text, &sets).map_err(error)?;
+        from_content(py, le, allow_unstable, source, overrides, model_sha256)
     }
 
     fn __repr__(&self) -> String {
         let trials = self.inner.config().trials;
         match &self.source {
-            Source::File(path) => format!("Experiment('{}', trials={trials})", path.display()),
-            Source::Dict { base, .. } => format!("Experiment(<dict>, base='{}', trials={trials})", base.display()),
+            Source::Text { path, .. } => format!("Experiment('{}', trials={trials})", path.display()),
+            Source::Dict { .. } => {
+                format!("Experiment(<dict>, base='{}', trials={trials})", self.inner.loaded().base.display())
+            }
         }
     }
 
-    /// Pickling and copying: loaded again from its file or its dict, with the same overrides.
+    /// An experiment cannot change once loaded: a copy is the object itself.
+    fn __copy__(slf: PyRef<'_, Self>) -> PyRef<'_, Self> {
+        slf
+    }
+
+    /// An experiment cannot change once loaded: a deep copy is the object itself (a pickle carries its
+    /// content).
+    fn __deepcopy__<'py>(slf: PyRef<'py, Self>, _memo: &Bound<'py, PyAny>) -> PyRef<'py, Self> {
+        slf
+    }
+
+    /// Pickling carries the experiment's content, never a path to read again: the file's text (or
+    /// the dict), the overrides, its folder (absolute) and the model file's sha256, which unpickling checks
+    /// (a model file that changed is refused as `ConfigError` on `plant.model`).
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
         use pyo3::IntoPyObjectExt;
         let py = slf.py();
         let me = slf.borrow();
-        let allow = me.inner.loaded().allow_unstable.into_bound_py_any(py)?;
-        let overrides = me.overrides.bind(py).clone();
-        let (factory, args) = match &me.source {
-            Source::File(path) => ("from_toml", vec![path.into_bound_py_any(py)?, overrides, allow]),
-            Source::Dict { config, base } => {
-                ("from_dict", vec![config.bind(py).clone(), base.into_bound_py_any(py)?, overrides, allow])
+        let (text, path, config) = match &me.source {
+            Source::Text { text, path } => {
+                (text.into_bound_py_any(py)?, path.into_bound_py_any(py)?, py.None().into_bound(py))
+            }
+            Source::Dict { config } => {
+                (py.None().into_bound(py), "(the dict)".into_bound_py_any(py)?, config.bind(py).clone())
             }
         };
-        let factory = py.get_type::<Self>().getattr(factory)?;
+        let args = vec![
+            text,
+            path,
+            config,
+            me.base.clone().into_bound_py_any(py)?,
+            me.overrides.bind(py).clone(),
+            me.inner.loaded().allow_unstable.into_bound_py_any(py)?,
+            me.model_sha256.clone().into_bound_py_any(py)?,
+        ];
+        let factory = py.get_type::<Self>().getattr("_from_content")?;
         PyTuple::new(py, [factory, PyTuple::new(py, args)?.into_any()])
     }
 

@@ -103,6 +103,12 @@ macro_rules! stepped {
                 self.sizes.period
             }
 
+            /// Its name in the registry (`"ilnn"`, `"pd"`, ...).
+            #[getter]
+            fn name(&self) -> String {
+                self.inner.with(|c| c.name().to_string())
+            }
+
             /// Pickling and copying: made again from its arguments, its learned state restored.
             fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
                 let py = slf.py();

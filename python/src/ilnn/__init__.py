@@ -120,13 +120,29 @@ class Controller(metaclass=_ControllerType):
 
     `isinstance(obj, ilnn.Controller)` is true of every object with the per-sample protocol (`begin_trial`,
     `control`, `end_trial`, `state`, `restore_state`) and the dimensions (`parameter_count`, `joints`,
-    `inputs`, `samples`, `period`): every built-in class, and a controller of your own written to it.
+    `inputs`, `samples`, `period`): every built-in class, and a controller of your own written to it. For a
+    type checker every built-in class is a `Controller`; a controller of your own is one when it subclasses
+    `Controller` (its own constructor then applies, and it implements the protocol's methods).
     """
 
     def __new__(cls, name: str, settings: Optional[dict], q_des: Any, qd_des: Any, period: float,
                 model: Any = None, joints: Optional[list] = None, **keywords: Any) -> Any:
         """The registry's controller `name` (an `ilnn._ilnn.Controller`), built from its settings."""
         return _Registered(name, settings, q_des, qd_des, period, model=model, joints=joints, **keywords)
+
+    def __init_subclass__(cls, **keywords: Any) -> None:
+        """A controller of your own: its instances are made by its own constructor, not the registry's."""
+        super().__init_subclass__(**keywords)
+        if "__new__" not in cls.__dict__:
+            cls.__new__ = staticmethod(lambda sub, *args, **kwargs: object.__new__(sub))  # type: ignore[method-assign]
+
+    @staticmethod
+    def from_experiment(name: str, experiment: Experiment) -> Any:
+        """The registry's controller `name` built exactly as `ilnn run --controller <name>` (and `compare`)
+        builds it for `experiment`: the ILNN's gains chosen from the model and the sample period, a baseline's
+        feedback derived from them, a model-based one on the experiment's model. Its torques are `compare`'s,
+        bit for bit; it pickles with the experiment's content."""
+        return _Registered.from_experiment(name, experiment)
 
     begin_trial = _Stepped.begin_trial
     control = _Stepped.control
@@ -138,7 +154,11 @@ class Controller(metaclass=_ControllerType):
     inputs = _Stepped.inputs
     samples = _Stepped.samples
     period = _Stepped.period
-    name = _Registered.name
+
+    @property
+    def name(self) -> str:
+        """Its name in the registry (a controller of your own: its class's name)."""
+        return type(self).__name__
 
 
 def _restore(factory: Any, args: tuple, kwargs: dict, state: Any) -> Any:

@@ -48,6 +48,10 @@ def resume(out: Union[str, PathLike[str]], trials: Optional[int] = None) -> "Run
 class Experiment:
     """An experiment file (TOML; its keys: the ilnn project's docs/config.md, or `ilnn validate`), loaded and checked."""
 
+    def __copy__(self) -> "Experiment":
+        """An experiment cannot change once loaded: a copy is the object itself."""
+    def __deepcopy__(self, _memo: Any) -> "Experiment":
+        """An experiment cannot change once loaded: a deep copy is the object itself."""
     @staticmethod
     def from_toml(path: Union[str, PathLike[str]], overrides: Optional[dict[str, Any]] = None,
                   allow_unstable: bool = False) -> "Experiment":
@@ -135,8 +139,29 @@ class _Stepped(Protocol):
     def period(self) -> float:
         """Sample period `T`, s."""
 
+class _ControllerType(type):
+    """The metaclass of `Controller`: `isinstance` and `issubclass` check the protocol."""
+
+class Controller(_Stepped):
+    """Any controller of the registry by its name (`controllers()` lists them); `isinstance(obj, Controller)` is
+    true of every object with the per-sample protocol and the dimensions (every built-in class, and your own)."""
+
+    def __new__(cls, name: str, settings: Optional[dict[str, Any]], q_des: Array, qd_des: Array, period: float,
+                model: Optional[Union[str, PathLike[str]]] = None, joints: Optional[list[str]] = None,
+                **keywords: Any) -> "Controller":
+        """From its section as a dict (`[controller]`, `[baselines.<section>]`; `None`: every default) and keyword
+        arguments, used as given, for the reference at `period` s; `model` is the exact model a model-based
+        controller needs."""
+    @staticmethod
+    def from_experiment(name: str, experiment: "Experiment") -> "Controller":
+        """The registry's controller `name` built exactly as `ilnn run --controller <name>` (and `compare`)
+        builds it for `experiment`: its torques are `compare`'s, bit for bit."""
+    @property
+    def name(self) -> str:
+        """Its name in the registry (a controller of your own: its class's name)."""
+
 @final
-class Ilnn(_Stepped):
+class Ilnn(Controller):
     """The ILNN controller."""
 
     def __new__(cls, settings: Optional[dict[str, Any]], q_des: Array, qd_des: Array, period: float,
@@ -145,8 +170,10 @@ class Ilnn(_Stepped):
         reference `q_des`, `qd_des` (float64, `(N + 1, joints)`) at `period` s. Bad settings raise
         `ConfigError` naming the key."""
     @staticmethod
-    def from_experiment(path: Union[str, PathLike[str]], overrides: Optional[dict[str, Any]] = None) -> "Ilnn":
-        """The ILNN exactly as `ilnn run <path>` builds it (gains and nominal from the model)."""
+    def from_experiment(experiment: Union["Experiment", str, PathLike[str]],  # type: ignore[override]
+                        overrides: Optional[dict[str, Any]] = None) -> "Ilnn":
+        """The ILNN exactly as `ilnn run` builds it for `experiment` (an `Experiment`, or a file's path with
+        `overrides`): gains and nominal from the model. It pickles with the experiment's content."""
     @staticmethod
     def from_state(settings: Optional[dict[str, Any]], q_des: Array, qd_des: Array, period: float,
                    state: dict[str, Any], inputs: Optional[int] = None) -> "Ilnn":
@@ -162,66 +189,61 @@ class Ilnn(_Stepped):
         """The initial state of every trial."""
 
 @final
-class AdaptiveRbf(_Stepped):
+class AdaptiveRbf(Controller):
     """Adaptive RBF neural-network control."""
 
     def __new__(cls, settings: Optional[dict[str, Any]], q_des: Array, qd_des: Array, period: float,
                 **keywords: Any) -> "AdaptiveRbf":
         """From `[baselines.rbf]` as a dict (and keyword arguments), for the reference at `period` s."""
     @staticmethod
+    def from_experiment(experiment: "Experiment") -> "AdaptiveRbf":  # type: ignore[override]
+        """Built exactly as `ilnn run --controller rbf` builds it for `experiment` (its settings as run)."""
+    @staticmethod
     def from_state(settings: Optional[dict[str, Any]], q_des: Array, qd_des: Array, period: float,
                    state: Any) -> "AdaptiveRbf":
         """Built as `AdaptiveRbf(settings, q_des, qd_des, period)`, continuing from a learned `state`."""
 
 @final
-class Pd(_Stepped):
+class Pd(Controller):
     """PD feedback."""
 
     def __new__(cls, settings: Optional[dict[str, Any]], q_des: Array, qd_des: Array, period: float,
                 **keywords: Any) -> "Pd":
         """From `[baselines.pd]` as a dict (and keyword arguments: `kp=150`), for the reference at `period` s."""
     @staticmethod
+    def from_experiment(experiment: "Experiment") -> "Pd":  # type: ignore[override]
+        """Built exactly as `ilnn run --controller pd` builds it for `experiment` (its settings as run)."""
+    @staticmethod
     def from_state(settings: Optional[dict[str, Any]], q_des: Array, qd_des: Array, period: float,
                    state: Any) -> "Pd":
         """Built as `Pd(settings, q_des, qd_des, period)`, continuing from a learned `state`."""
 
 @final
-class PdIlc(_Stepped):
+class PdIlc(Controller):
     """PD-type iterative learning control."""
 
     def __new__(cls, settings: Optional[dict[str, Any]], q_des: Array, qd_des: Array, period: float,
                 **keywords: Any) -> "PdIlc":
         """From `[baselines.pd_ilc]` as a dict (and keyword arguments), for the reference at `period` s."""
     @staticmethod
+    def from_experiment(experiment: "Experiment") -> "PdIlc":  # type: ignore[override]
+        """Built exactly as `ilnn run --controller pd-ilc` builds it for `experiment` (its settings as run)."""
+    @staticmethod
     def from_state(settings: Optional[dict[str, Any]], q_des: Array, qd_des: Array, period: float,
                    state: Any) -> "PdIlc":
         """Built as `PdIlc(settings, q_des, qd_des, period)`, continuing from a learned `state`."""
 
 @final
-class ComputedTorque(_Stepped):
+class ComputedTorque(Controller):
     """Computed torque with MuJoCo's exact model."""
 
     def __new__(cls, settings: Optional[dict[str, Any]], q_des: Array, qd_des: Array, period: float,
                 model: Union[str, PathLike[str]], joints: Optional[list[str]] = None,
                 **keywords: Any) -> "ComputedTorque":
         """From `[baselines.ct]` as a dict (and keyword arguments), around the MuJoCo model file `model`."""
-
-class _ControllerType(type):
-    """The metaclass of `Controller`: `isinstance` and `issubclass` check the protocol."""
-
-class Controller(_Stepped, metaclass=_ControllerType):
-    """Any controller of the registry by its name (`controllers()` lists them); `isinstance(obj, Controller)` is
-    true of every object with the per-sample protocol and the dimensions (every built-in class, and your own)."""
-
-    def __new__(cls, name: str, settings: Optional[dict[str, Any]], q_des: Array, qd_des: Array, period: float,
-                model: Optional[Union[str, PathLike[str]]] = None, joints: Optional[list[str]] = None,
-                **keywords: Any) -> "Controller":
-        """From its section as a dict (`[controller]`, `[baselines.<section>]`; `None`: every default) and keyword
-        arguments, used as given, for the reference at `period` s; `model` is the exact model a model-based
-        controller needs."""
-    @property
-    def name(self) -> str:
-        """Its name in the registry."""
+    @staticmethod
+    def from_experiment(experiment: "Experiment") -> "ComputedTorque":  # type: ignore[override]
+        """Built exactly as `ilnn run --controller ct` builds it for `experiment` (its settings as run)."""
 
 class JointMotors:
     """The torque motors of `joints` in a `mujoco.MjModel`: torque to `data.ctrl`, and `x = [q, qd]` from `data`."""

@@ -187,6 +187,36 @@ impl Experiment {
         &self.le
     }
 
+    /// Controller `kind` of the registry built exactly as `ilnn run --controller <kind>` builds it (the
+    /// ILNN's gains chosen from the model and the sample period, a baseline's feedback derived from them),
+    /// for a loop of the caller's own: the controller, the reference and initial state it tracks, and what
+    /// the build derived.
+    ///
+    /// ```
+    /// use ilnn_experiment::{ControllerKind, Experiment};
+    /// let exp = Experiment::from_file("../../examples/analytic_two_link.toml")?;
+    /// let built = exp.build_controller(ControllerKind::PD)?;
+    /// assert_eq!(built.x0.len(), 4);
+    /// assert_eq!((built.reference.intervals() + 1) * 2, built.reference.q.len());
+    /// # Ok::<(), ilnn_experiment::ExperimentError>(())
+    /// ```
+    pub fn build_controller(&self, kind: ControllerKind) -> Result<BuiltController> {
+        let mut s = setup(&self.le)?;
+        let built = build_for(kind, &self.registry, &self.le, &mut s, &mut None)?;
+        let settings = match (self.registry.get(kind), &built.report.baseline) {
+            (Some(entry), Some(b)) => entry.section_json(&b.derivation.config),
+            _ => None,
+        };
+        Ok(BuiltController {
+            settings,
+            inputs: s.plant.input_dim(),
+            controller: built.controller,
+            reference: s.reference,
+            x0: s.x0,
+            report: built.report,
+        })
+    }
+
     /// Run the ILNN through every trial, in memory, silently.
     pub fn run(&self) -> Result<Outcome> {
         self.run_controller(ControllerKind::ILNN, &mut Silent)
@@ -261,6 +291,23 @@ impl Experiment {
         }
         Ok(Comparison::new(outcomes, le, self.registry.clone()))
     }
+}
+
+/// A controller built for an experiment as `ilnn run` builds it ([`Experiment::build_controller`]).
+pub struct BuiltController {
+    /// The controller.
+    pub controller: Box<dyn crate::controllers::runnable::Runnable>,
+    /// The reference it tracks, at the plant's sample period.
+    pub reference: ilnn_core::Reference,
+    /// The initial state of every trial.
+    pub x0: Vec<f64>,
+    /// The plant's inputs (the length of `u`).
+    pub inputs: usize,
+    /// A baseline's section of `[baselines]` as it runs, derived gains included (`None` for the ILNN,
+    /// whose settings as run are in `report`).
+    pub settings: Option<serde_json::Value>,
+    /// What its build derived (gains, warnings).
+    pub report: crate::setup::report::SetupReport,
 }
 
 /// Continue a run folder written by [`Experiment::run_saving`] (or `ilnn run`) from its checkpoint up to
