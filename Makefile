@@ -26,7 +26,7 @@ demo: mujoco
 # artifact) side by side with the `render` build (each build's last, single-crate steps leave a core idle),
 # each one's output kept together; then the Python wheel.
 test: mujoco peers
-	$(CARGO) test --workspace --release
+	$(CARGO) test --workspace --exclude ilnn-python --release
 	bash scripts/dist.sh --check
 	$(MAKE) --no-print-directory -j2 --output-sync=target no-mujoco-check render
 	bash scripts/python_check.sh
@@ -73,7 +73,7 @@ lint: mujoco
 	$(CARGO) clippy --workspace --all-targets --all-features --release -- -D warnings
 
 bench: mujoco
-	$(CARGO) bench --workspace
+	$(CARGO) bench --workspace --exclude ilnn-python
 
 # Opt-in: the whole suite against every row of docs/baselines.md's table (about 4 minutes on 2 cores).
 suite-check: mujoco peers

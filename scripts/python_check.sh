@@ -70,7 +70,7 @@ mujoco_lib="$PWD/.deps/mujoco-3.17.0/lib"
 rm -f .deps/wheels-built/ilnn-*.whl
 # The repair step patches the built extension in place, and cargo's copy of it (a hard link) with it: removed
 # first, cargo links it again (the link step only), so a second build repairs an unpatched extension.
-rm -f crates/ilnn-python/target/maturin/lib_ilnn.so crates/ilnn-python/target/release/deps/lib_ilnn.so
+rm -f target/maturin/lib_ilnn.so target/release/deps/lib_ilnn.so
 (cd python && MUJOCO_DYNAMIC_LINK_DIR="$mujoco_lib" LD_LIBRARY_PATH="$mujoco_lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}" \
     "../.deps/venv/bin/maturin" build --release --quiet --auditwheel repair \
     --interpreter "../.deps/venv/bin/python" -o ../.deps/wheels-built)
