@@ -32,7 +32,7 @@ CRATES = {
     "ilnn-mujoco": ["ilnn-core"],
     "ilnn-experiment": ["ilnn-core", "ilnn-baselines", "ilnn-mujoco"],
     "ilnn-cli": ["ilnn-core", "ilnn-mujoco", "ilnn-experiment"],
-    "ilnn-python": ["ilnn-core", "ilnn-baselines", "ilnn-mujoco", "ilnn-experiment"],
+    "ilnn-python": ["ilnn-core", "ilnn-baselines", "ilnn-mujoco", "ilnn-experiment", "ilnn-cli"],
 }
 
 # Per crate: layer -> (its top-level modules, the layers it may import besides its own). Bottom first.

@@ -16,6 +16,13 @@ fn mujoco_version() -> &'static str {
     ilnn_mujoco::mujoco_rs::mujoco_version()
 }
 
+/// The `ilnn` command on the command line `args` (the program's name first), its exit code; the GIL is
+/// released meanwhile. `python -m ilnn` calls it (`ilnn/__main__.py`).
+#[pyfunction]
+fn _cli(py: Python<'_>, args: Vec<String>) -> u8 {
+    py.detach(|| ilnn_cli::run_cli(args))
+}
+
 /// The extension module.
 #[pymodule]
 fn _ilnn(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -30,6 +37,7 @@ fn _ilnn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(controllers::controllers, m)?)?;
     m.add_function(wrap_pyfunction!(experiment::resume, m)?)?;
     m.add_function(wrap_pyfunction!(mujoco_version, m)?)?;
+    m.add_function(wrap_pyfunction!(_cli, m)?)?;
     m.add("ConfigError", m.py().get_type::<convert::ConfigError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

@@ -1,0 +1,1 @@
+../../../../../models/two_link_arm_liu.xml
