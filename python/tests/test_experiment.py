@@ -210,3 +210,34 @@ def test_a_pickle_carries_the_experiments_content_and_refuses_a_changed_model(tm
         with pytest.raises(ilnn.ConfigError, match=r"plant\.model: .*arm\.xml` is not the model this experiment was pickled with") as e:
             pickle.loads(blob)
         assert e.value.key == "plant.model"
+
+
+def test_a_run_reports_through_logging_warnings_and_an_on_trial_callback_that_can_stop_it(caplog):
+    import logging
+    import warnings
+
+    exp = ilnn.Experiment.from_toml("examples/two_link.toml", overrides={"trials": 6})
+    rows = []
+    with caplog.at_level(logging.INFO, logger="ilnn"):
+        r = exp.run(on_trial=lambda row: rows.append(row) or len(rows) < 3)
+    # Stopped by the callback after its third trial, as Ctrl-C stops a run: the run so far, marked.
+    assert [row["trial"] for row in rows] == [0, 1, 2] and len(r.errors) == 3 and r.summary["interrupted"]
+    assert [row["max_abs_error"] for row in rows] == r.errors.tolist()
+    logged = [rec.getMessage() for rec in caplog.records if rec.name == "ilnn"]
+    assert len(logged) == 4 and logged[1].startswith("trial 0: max error"), logged
+    # An exception in the callback stops the run and is raised with the run so far.
+    def fail(row):
+        raise LookupError("stop here")
+    with pytest.raises(LookupError, match="stop here") as e:
+        exp.run(on_trial=fail)
+    assert len(e.value.result.errors) == 1
+    # A run that warns (the deadzone far too narrow for a 1-trial run is not a warning; gains beyond the
+    # sample-rate margin are): each of the summary's warnings through warnings.warn as ilnn.RunWarning.
+    bad = ilnn.Experiment.from_toml("examples/two_link.toml", overrides={"trials": 2, "controller.gamma": [1e9]},
+                                    allow_unstable=True)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        r = bad.run()
+    issued = [str(w.message) for w in caught if issubclass(w.category, ilnn.RunWarning)]
+    assert issued and issued == r.summary["warnings"], (issued, r.summary["warnings"])
+    assert all(w.filename == __file__ for w in caught if issubclass(w.category, ilnn.RunWarning))

@@ -16,7 +16,7 @@ def test_every_declared_name_exists():
     tree = ast.parse(STUB.read_text())
     classes = [n for n in tree.body if isinstance(n, ast.ClassDef) and not n.name.startswith("_")]
     assert {c.name for c in classes} == {"Experiment", "RunResult", "Ilnn", "AdaptiveRbf", "Pd", "PdIlc",
-                                         "ComputedTorque", "Controller", "JointMotors", "ConfigError"}
+                                         "ComputedTorque", "Controller", "JointMotors", "ConfigError", "RunWarning"}
     # The stub's other names (the array alias, the shared protocol) exist at runtime too.
     assigned = {t.id for n in tree.body if isinstance(n, ast.Assign) for t in n.targets if isinstance(t, ast.Name)}
     assert assigned == {"Array", "__all__"} and hasattr(ilnn, "Array") and hasattr(ilnn, "_Stepped")

@@ -12,6 +12,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
 use crate::convert::{config_error, experiment_error as error, experiment_file, experiment_problems, from_json};
+use crate::observe::PyObserver;
 
 /// A stop flag of its own for one run (a few bytes that live as long as the process: the library's stop
 /// flag is `&'static`).
@@ -249,17 +250,29 @@ impl Experiment {
     }
 
     /// Run the ILNN through every trial; with `out`, save every output as `ilnn run --out` does (an existing
-    /// non-empty folder needs `force`). Ctrl-C stops it after the current trial and raises
-    /// `KeyboardInterrupt` with the run so far as its `result` (a saving run keeps its checkpoint: resume it
-    /// with `ilnn resume`).
-    #[pyo3(signature = (out = None, force = false))]
-    fn run(&self, py: Python<'_>, out: Option<PathBuf>, force: bool) -> PyResult<RunResult> {
+    /// non-empty folder needs `force`). Each trial is logged on the `ilnn` logger (`INFO`) and given to
+    /// `on_trial` (a callable taking the trial's row as a dict: `trial`, `max_abs_error`, `rms_error`, ...;
+    /// returning `False` stops the run after that trial, as Ctrl-C does; an exception it raises stops the run
+    /// and is raised with the run so far as its `result`). The run's warnings are issued as
+    /// `ilnn.RunWarning`. Ctrl-C stops it after the current trial and raises `KeyboardInterrupt` with the run
+    /// so far as its `result` (a saving run keeps its checkpoint: resume it with `ilnn resume`).
+    #[pyo3(signature = (out = None, force = false, on_trial = None))]
+    fn run(
+        &self,
+        py: Python<'_>,
+        out: Option<PathBuf>,
+        force: bool,
+        on_trial: Option<Py<PyAny>>,
+    ) -> PyResult<RunResult> {
         let flag = stop_flag();
         let exp = self.inner.clone().stop_on(flag);
-        interruptible_run(py, flag, move || match out {
-            Some(dir) => exp.run_saving(&dir, force, &mut Silent),
-            None => exp.run(),
-        })
+        let mut observer = PyObserver::new(on_trial, flag);
+        let obs = &mut observer;
+        let (outcome, raised) = interruptible(py, flag, move || match out {
+            Some(dir) => exp.run_saving(&dir, force, obs),
+            None => exp.run_controller(ControllerKind::ILNN, obs),
+        })?;
+        finish(py, outcome, raised.or(observer.raised.take()))
     }
 
     /// Run each controller of `controllers` (names of `ilnn.controllers()`) through the same trials; a dict
@@ -324,13 +337,22 @@ fn interruptible_run(
     work: impl FnOnce() -> ilnn_experiment::Result<Outcome> + Send,
 ) -> PyResult<RunResult> {
     let (outcome, raised) = interruptible(py, flag, work)?;
+    finish(py, outcome, raised)
+}
+
+/// A run's result, its warnings issued as `ilnn.RunWarning`; or `raised` (what stopped it: Ctrl-C's
+/// `KeyboardInterrupt`, an `on_trial` callback's exception) with the run so far as its `result`.
+fn finish(py: Python<'_>, outcome: ilnn_experiment::Result<Outcome>, raised: Option<PyErr>) -> PyResult<RunResult> {
     let result = RunResult::of(&outcome.map_err(error)?)?;
     match raised {
         Some(e) => {
             e.value(py).setattr("result", Py::new(py, result)?)?;
             Err(e)
         }
-        None => Ok(result),
+        None => {
+            crate::observe::warn_all(py, result.summary(py)?.bind(py))?;
+            Ok(result)
+        }
     }
 }
 

@@ -5,6 +5,7 @@ mod controllers;
 mod convert;
 mod experiment;
 mod held;
+mod observe;
 mod stepped;
 
 use pyo3::prelude::*;
@@ -39,6 +40,7 @@ fn _ilnn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(mujoco_version, m)?)?;
     m.add_function(wrap_pyfunction!(_cli, m)?)?;
     m.add("ConfigError", m.py().get_type::<convert::ConfigError>())?;
+    m.add("RunWarning", m.py().get_type::<observe::RunWarning>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -1,7 +1,7 @@
 """Iterative learning neural network control of MuJoCo arms, from Python (the ilnn project's docs/python.md)."""
 
 from os import PathLike
-from typing import Any, Optional, Protocol, Union, final
+from typing import Any, Callable, Optional, Protocol, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -20,6 +20,7 @@ __all__ = [
     "Pd",
     "PdIlc",
     "RunResult",
+    "RunWarning",
     "__version__",
     "controllers",
     "mujoco_version",
@@ -44,6 +45,10 @@ def resume(out: Union[str, PathLike[str]], trials: Optional[int] = None) -> "Run
     """Continue the run folder `out` from its checkpoint up to `trials` trials in all (default: the
     experiment's), exactly as if it had never stopped, and save it there again (as `ilnn resume`)."""
 
+class RunWarning(UserWarning):
+    """A warning about a run (the set-up's, or the run's own: it did not learn, it fell and grew back), issued
+    through `warnings.warn` when `Experiment.run` returns; each is also in the summary's `warnings`."""
+
 @final
 class Experiment:
     """An experiment file (TOML; its keys: the ilnn project's docs/config.md, or `ilnn validate`), loaded and checked."""
@@ -63,9 +68,12 @@ class Experiment:
                   overrides: Optional[dict[str, Any]] = None, allow_unstable: bool = False) -> "Experiment":
         """An experiment from a dict of the experiment file's tables, read as `from_toml` reads a file; its
         relative paths resolve against the folder `base` (default: the working folder)."""
-    def run(self, out: Optional[Union[str, PathLike[str]]] = None, force: bool = False) -> "RunResult":
+    def run(self, out: Optional[Union[str, PathLike[str]]] = None, force: bool = False,
+            on_trial: Optional[Callable[[dict[str, Any]], Optional[bool]]] = None) -> "RunResult":
         """Run the ILNN through every trial; with `out`, save every output as `ilnn run --out` does (a folder that
-        exists raises `FileExistsError` unless `force`)."""
+        exists raises `FileExistsError` unless `force`). Each trial is logged on the `ilnn` logger (`INFO`)
+        and given to `on_trial` as a dict (return `False` to stop after it); the run's warnings are issued as
+        `RunWarning`."""
     def compare(self, controllers: list[str]) -> dict[str, "RunResult"]:
         """Run each of `controllers` (names of `controllers()`: `"ilnn"`, `"rbf"`, `"pd"`, ...) through the same
         trials."""
