@@ -104,13 +104,15 @@ for entry in ${others[@]+"${others[@]}"}; do
     test_in ".deps/venv-$v" -m "not once" python/tests > ".deps/pytest-$v.log" 2>&1 &
     pids+=("$v:$!")
 done
-# Today's MuJoCo beside the wheel (CPython 3.11, mujoco 4.2.0): the tests that use the `mujoco` package, and
-# pip's resolver, which must accept the wheel with `mujoco>=4` (from the cache only).
+# Today's MuJoCo beside the wheel (CPython 3.11, mujoco 4.2.0, pandas): the tests that use the `mujoco`
+# package and the one that uses pandas, and pip's resolver, which must accept the wheel with `mujoco>=4`
+# (from the cache only).
 (
     .deps/venv-mujoco4/bin/python -m pip install -q --no-index --find-links .deps/wheels --find-links .deps/wheels-built \
         --dry-run ilnn "mujoco>=4"
     test_in .deps/venv-mujoco4 -m "not once" python/tests/test_mujoco_loop.py python/tests/test_motors.py \
-        python/tests/test_import_order.py python/tests/test_wheel.py
+        python/tests/test_import_order.py python/tests/test_wheel.py \
+        "python/tests/test_experiment.py::test_the_trials_are_a_structured_array_and_a_dataframe_where_pandas_is"
 ) > .deps/pytest-mujoco4.log 2>&1 &
 pids+=("mujoco4:$!")
 status=0

@@ -241,3 +241,20 @@ def test_a_run_reports_through_logging_warnings_and_an_on_trial_callback_that_ca
     issued = [str(w.message) for w in caught if issubclass(w.category, ilnn.RunWarning)]
     assert issued and issued == r.summary["warnings"], (issued, r.summary["warnings"])
     assert all(w.filename == __file__ for w in caught if issubclass(w.category, ilnn.RunWarning))
+
+
+def test_the_trials_are_a_structured_array_and_a_dataframe_where_pandas_is():
+    r = ilnn.Experiment.from_toml("examples/two_link.toml", overrides={"trials": 3}).run()
+    t = r.trials
+    assert t.dtype.names[:5] == ("trial", "horizon", "completed", "max_abs_error", "rms_error"), t.dtype
+    assert t.shape == (3,) and t["trial"].tolist() == [0, 1, 2] and t[2]["trial"] == 2
+    assert np.array_equal(t.max_abs_error, r.errors) and t.dtype["completed"] == np.bool_
+    try:
+        import pandas
+    except ImportError:
+        with pytest.raises(ImportError, match="pip install pandas"):
+            r.to_pandas()
+    else:
+        frame = r.to_pandas()
+        assert isinstance(frame, pandas.DataFrame) and list(frame.columns) == list(t.dtype.names)
+        assert frame["max_abs_error"].tolist() == r.errors.tolist()

@@ -432,24 +432,39 @@ impl RunResult {
         self.summary(py)?.bind(py).get_item("diverged")?.extract()
     }
 
-    /// The per-trial records as numpy arrays named as the columns of `trials.csv`: `trial`, `horizon`,
-    /// `completed`, `max_abs_error`, `rms_error`, `max_abs_torque`, `saturated_fraction`, `max_error_sample`,
-    /// `sv_clamped`, `learned_samples`.
+    /// The per-trial records as a numpy structured array (a record array: `trials["rms_error"]` and
+    /// `trials.rms_error` are a column, `trials[3]` a trial), its fields named as the columns of
+    /// `trials.csv`: `trial`, `horizon`, `completed`, `max_abs_error`, `rms_error`, `max_abs_torque`,
+    /// `saturated_fraction`, `max_error_sample`, `sv_clamped`, `learned_samples`. `to_pandas()` makes it a
+    /// DataFrame.
     #[getter]
-    fn trials<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
+    fn trials<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let t = &self.trials;
-        d.set_item("trial", PyArray1::from_iter(py, t.iter().map(|t| t.trial as i64)))?;
-        d.set_item("horizon", PyArray1::from_iter(py, t.iter().map(|t| t.horizon as i64)))?;
-        d.set_item("completed", PyArray1::from_iter(py, t.iter().map(|t| t.completed)))?;
-        d.set_item("max_abs_error", PyArray1::from_iter(py, t.iter().map(|t| t.max_abs_error)))?;
-        d.set_item("rms_error", PyArray1::from_iter(py, t.iter().map(|t| t.rms_error)))?;
-        d.set_item("max_abs_torque", PyArray1::from_iter(py, t.iter().map(|t| t.max_abs_torque)))?;
-        d.set_item("saturated_fraction", PyArray1::from_iter(py, t.iter().map(|t| t.saturated_fraction)))?;
-        d.set_item("max_error_sample", PyArray1::from_iter(py, t.iter().map(|t| t.max_error_sample as i64)))?;
-        d.set_item("sv_clamped", PyArray1::from_iter(py, t.iter().map(|t| t.notes.sv_clamped as i64)))?;
-        d.set_item("learned_samples", PyArray1::from_iter(py, t.iter().map(|t| t.notes.learned_samples as i64)))?;
-        Ok(d)
+        let columns: Vec<(&str, Bound<'py, PyAny>)> = vec![
+            ("trial", PyArray1::from_iter(py, t.iter().map(|t| t.trial as i64)).into_any()),
+            ("horizon", PyArray1::from_iter(py, t.iter().map(|t| t.horizon as i64)).into_any()),
+            ("completed", PyArray1::from_iter(py, t.iter().map(|t| t.completed)).into_any()),
+            ("max_abs_error", PyArray1::from_iter(py, t.iter().map(|t| t.max_abs_error)).into_any()),
+            ("rms_error", PyArray1::from_iter(py, t.iter().map(|t| t.rms_error)).into_any()),
+            ("max_abs_torque", PyArray1::from_iter(py, t.iter().map(|t| t.max_abs_torque)).into_any()),
+            ("saturated_fraction", PyArray1::from_iter(py, t.iter().map(|t| t.saturated_fraction)).into_any()),
+            ("max_error_sample", PyArray1::from_iter(py, t.iter().map(|t| t.max_error_sample as i64)).into_any()),
+            ("sv_clamped", PyArray1::from_iter(py, t.iter().map(|t| t.notes.sv_clamped as i64)).into_any()),
+            ("learned_samples", PyArray1::from_iter(py, t.iter().map(|t| t.notes.learned_samples as i64)).into_any()),
+        ];
+        let (names, arrays): (Vec<&str>, Vec<Bound<'py, PyAny>>) = columns.into_iter().unzip();
+        let kwargs = PyDict::new(py);
+        kwargs.set_item("names", names)?;
+        py.import("numpy")?.getattr("rec")?.call_method("fromarrays", (arrays,), Some(&kwargs))
+    }
+
+    /// The per-trial records (`trials`) as a `pandas.DataFrame`; `ImportError` naming the install when
+    /// pandas is missing.
+    fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let pandas = py.import("pandas").map_err(|_| {
+            pyo3::exceptions::PyImportError::new_err("to_pandas needs pandas; install it with: pip install pandas")
+        })?;
+        pandas.getattr("DataFrame")?.call1((self.trials(py)?,))
     }
 
     /// The kept traces by trial: `{trial: {"q", "qd", "q_des", "qd_des": (samples, joints), "u": (samples − 1,

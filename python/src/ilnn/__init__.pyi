@@ -104,9 +104,12 @@ class RunResult:
     def diverged(self) -> bool:
         """Whether the run diverged."""
     @property
-    def trials(self) -> dict[str, np.ndarray]:
-        """The columns of `trials.csv` as arrays: trial, horizon, completed, max_abs_error, rms_error,
-        max_abs_torque, saturated_fraction."""
+    def trials(self) -> np.recarray[Any, Any]:
+        """The per-trial records as a structured (record) array, its fields the columns of `trials.csv`: trial,
+        horizon, completed, max_abs_error, rms_error, max_abs_torque, saturated_fraction, max_error_sample,
+        sv_clamped, learned_samples."""
+    def to_pandas(self) -> Any:
+        """`trials` as a `pandas.DataFrame` (`ImportError` naming the install when pandas is missing)."""
     @property
     def traces(self) -> dict[int, dict[str, Array]]:
         """The kept traces by trial: q, qd, q_des, qd_des `(samples, joints)`, u `(samples − 1, inputs)`, t."""
