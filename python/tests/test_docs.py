@@ -45,11 +45,17 @@ def test_the_experiments_block():
 
 
 def test_the_own_loop_block_learns():
-    scope = run(block_with("ctl = ilnn.Ilnn(settings"))
-    errors = scope["errors"]
-    # Trial 0 is the feedback alone (9.8e-4 rad); the learning takes it to the deadzone's floor, about 1.9e-4.
-    assert len(errors) == 5 and errors[-1] < 0.3 * errors[0], errors
-    assert scope["state"] is not None
+    line, code = block_with("ctl = ilnn.Ilnn(settings")
+    errors = run((line, code))["errors"]
+    # Trial 0 is the feedback alone; the learning takes it to the deadzone's floor ε/Λ = 5e-5/20 = 2.5e-6 rad.
+    floor = 5e-5 / 20.0
+    assert len(errors) == 5 and errors[0] > 1e-3 and abs(errors[-1] - floor) < 0.05 * floor, errors
+    # Without the consistent velocities: stopped at about T·max|q̈_d|/(2Λ) = 0.001·0.2·(2π)²/40 = 2.0e-4.
+    plain = code.replace("qd_des[1:] = np.diff(q_des, axis=0) / T", "pass")
+    assert plain != code
+    errors = run((line, plain))["errors"]
+    stall = 0.001 * 0.2 * (2 * np.pi) ** 2 / 40
+    assert 0.8 * stall < errors[-1] < 1.1 * stall and errors[-1] > 50 * floor, errors
 
 
 def test_the_joint_motors_block_gives_the_torques_it_says():
