@@ -373,3 +373,32 @@ def test_a_learned_controller_crosses_to_another_process():
         there = pool.apply(_step_in_a_child, (ctl, x))
     assert there == _step_in_a_child(ctl, x)
     assert ctl.state()["xdot"] and any(v != 0.0 for v in np.ravel(ctl.state()["xdot"])), "it learned"
+
+
+def test_a_trial_belongs_to_the_thread_that_began_it():
+    import threading
+
+    q, qd = reference(4, 2)
+    x = np.full(4, 0.01)
+    for c in (ilnn.Pd(None, q, qd, 0.001), ilnn.Controller("pd-ilc", None, q, qd, 0.001)):
+        c.begin_trial(0)
+        c.control(0, x)
+        raised = []
+
+        def step():
+            for call in (lambda: c.control(1, x), lambda: c.end_trial(3, x)):
+                try:
+                    call()
+                except RuntimeError as e:
+                    raised.append(str(e))
+
+        t = threading.Thread(target=step)
+        t.start()
+        t.join()
+        assert len(raised) == 2 and all("begun on another thread" in m and "copy.deepcopy" in m for m in raised), raised
+        # The thread that began it goes on; after the trial any thread may begin the next.
+        c.control(1, x)
+        c.end_trial(3, x)
+        t = threading.Thread(target=lambda: (c.begin_trial(1), c.control(0, x), c.end_trial(3, x)))
+        t.start()
+        t.join()

@@ -29,13 +29,35 @@ impl<T: Learner> PyLearned for T {
 
 /// A controller behind a mutex, so that its Python object can be used from any thread (pyo3 needs its
 /// classes `Send` and `Sync`): the per-sample calls take `&mut` and reach it without locking
-/// (`Mutex::get_mut`); only `&self` queries (name, parameters, state) lock. Two threads stepping one
-/// controller at once get pyo3's "already borrowed" `RuntimeError`, never a data race.
-pub struct Shared<T>(std::sync::Mutex<T>);
+/// (`Mutex::get_mut`); only `&self` queries (name, parameters, state) lock. A trial belongs to the thread
+/// that began it: a per-sample call from another thread during it is refused (each call holds the GIL
+/// whole, so two threads' calls would otherwise interleave into one trial without an error).
+pub struct Shared<T>(std::sync::Mutex<T>, Option<std::thread::ThreadId>);
 
 impl<T> Shared<T> {
     pub(crate) fn new(inner: T) -> Self {
-        Self(std::sync::Mutex::new(inner))
+        Self(std::sync::Mutex::new(inner), None)
+    }
+
+    /// A trial begins on this thread.
+    pub(crate) fn begin_here(&mut self) {
+        self.1 = Some(std::thread::current().id());
+    }
+
+    /// The trial (if one began) is this thread's; else `RuntimeError` saying what to do.
+    pub(crate) fn on_trial_thread(&self) -> PyResult<()> {
+        match self.1 {
+            Some(owner) if owner != std::thread::current().id() => Err(pyo3::exceptions::PyRuntimeError::new_err(
+                "this controller's trial was begun on another thread: one controller cannot be stepped by two \
+                 threads; give each thread its own (copy.deepcopy(ctl), or another controller)",
+            )),
+            _ => Ok(()),
+        }
+    }
+
+    /// The trial ended: any thread may begin the next.
+    pub(crate) fn end_here(&mut self) {
+        self.1 = None;
     }
 
     /// The controller, for a `&mut` call (no lock: the borrow is exclusive).

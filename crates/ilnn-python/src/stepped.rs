@@ -10,7 +10,9 @@ macro_rules! stepped {
             /// Prepare trial `i` (0-based).
             #[pyo3(signature = (i = 0))]
             fn begin_trial(&mut self, i: i64) -> PyResult<()> {
-                self.inner.get().begin_trial(index(i, "i", "a trial")?).map_err(runtime_error)
+                let i = index(i, "i", "a trial")?;
+                self.inner.begin_here();
+                self.inner.get().begin_trial(i).map_err(runtime_error)
             }
 
             /// `u(k)` from the state `x = [q, qd]` (float64, shape `(2·joints,)`) measured at sample `k`;
@@ -24,6 +26,7 @@ macro_rules! stepped {
                 out: Option<&Bound<'py, PyAny>>,
             ) -> PyResult<Bound<'py, PyArray1<f64>>> {
                 let k = index(k, "k", "a sample")?;
+                self.inner.on_trial_thread()?;
                 if k >= self.sizes.samples {
                     return Err(PyValueError::new_err(format!(
                         "sample k = {k} is past the reference's last control sample {}",
@@ -55,8 +58,10 @@ macro_rules! stepped {
             /// Finish the trial with the last measured sample `k_end` and its state; the trial's notes.
             fn end_trial(&mut self, py: Python<'_>, k_end: i64, x_end: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
                 let k_end = index(k_end, "k_end", "a sample")?;
+                self.inner.on_trial_thread()?;
                 let x = finite(values(vector(x_end, "x_end", 2 * self.sizes.joints)?), "x_end")?;
                 let notes = self.inner.get().end_trial(k_end, x).map_err(runtime_error)?;
+                self.inner.end_here();
                 from_json(py, &serde_json::to_string(&notes).map_err(runtime_error)?)
             }
 
