@@ -402,3 +402,24 @@ def test_a_trial_belongs_to_the_thread_that_began_it():
         t = threading.Thread(target=lambda: (c.begin_trial(1), c.control(0, x), c.end_trial(3, x)))
         t.start()
         t.join()
+
+
+def test_every_class_documents_its_settings_and_every_documented_key_is_one_it_takes():
+    import re
+
+    q, qd = reference(4, 2)
+    model = "models/two_link_arm.xml"
+    classes = [(ilnn.Ilnn, "controller", {}), (ilnn.Pd, "baselines.pd", {}), (ilnn.PdIlc, "baselines.pd_ilc", {}),
+               (ilnn.AdaptiveRbf, "baselines.rbf", {}), (ilnn.ComputedTorque, "baselines.ct", {"model": model})]
+    for cls, section, extra in classes:
+        doc = cls.__doc__ or ""
+        assert f"Settings: the keys of `[{section}]`" in doc, (cls, doc[:200])
+        listed = [k for line in re.findall(r"^- ([^(]+) \(", doc, re.M) for k in line.split(", ")]
+        assert len(listed) >= 2, (cls, listed)
+        assert "default" in doc and ("N·m" in doc or "1/s" in doc), cls
+        for key in (k for k in listed if "." not in k and " " not in k):
+            # A value of the wrong type for the key: refused as that key (not as an unknown one).
+            with pytest.raises(ilnn.ConfigError) as e:
+                cls({key: "?"}, q, qd, 0.001, *extra.values())
+            assert e.value.key == f"{section}.{key}" and "unknown field" not in str(e.value), (cls, key, str(e.value))
+    assert "kp, kd (N·m/rad, N·m·s/rad per joint" in ilnn.Pd.__doc__

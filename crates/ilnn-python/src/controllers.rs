@@ -114,6 +114,7 @@ fn experiment_of<'py>(
 }
 
 /// The ILNN controller.
+#[doc = include_str!(concat!(env!("OUT_DIR"), "/settings_controller.txt"))]
 #[pyclass(module = "ilnn")]
 pub struct Ilnn {
     inner: Shared<CoreIlnn>,
@@ -263,8 +264,9 @@ stepped!(Ilnn, CoreIlnn);
 
 /// A baseline class: `Class(settings, q_des, qd_des, period)`.
 macro_rules! baseline_class {
-    ($class:ident, $inner:ty, $config:ty, $section:literal, $kind:expr, $doc:literal) => {
+    ($class:ident, $inner:ty, $config:ty, $section:literal, $kind:expr, $doc:literal, $settings:literal) => {
         #[doc = $doc]
+        #[doc = include_str!(concat!(env!("OUT_DIR"), "/", $settings))]
         #[pyclass(module = "ilnn")]
         pub struct $class {
             recipe: Recipe,
@@ -344,19 +346,22 @@ baseline_class!(
     RbfConfig,
     "baselines.rbf",
     ControllerKind::RBF,
-    "Adaptive RBF neural-network control."
+    "Adaptive RBF neural-network control.",
+    "settings_rbf.txt"
 );
-baseline_class!(Pd, CorePd, PdConfig, "baselines.pd", ControllerKind::PD, "PD feedback.");
+baseline_class!(Pd, CorePd, PdConfig, "baselines.pd", ControllerKind::PD, "PD feedback.", "settings_pd.txt");
 baseline_class!(
     PdIlc,
     CorePdIlc,
     PdIlcConfig,
     "baselines.pd_ilc",
     ControllerKind::PD_ILC,
-    "PD-type iterative learning control."
+    "PD-type iterative learning control.",
+    "settings_pd_ilc.txt"
 );
 
 /// Computed torque with an exact model: MuJoCo's of `model` (an MJCF or URDF file).
+#[doc = include_str!(concat!(env!("OUT_DIR"), "/settings_ct.txt"))]
 #[pyclass(module = "ilnn")]
 pub struct ComputedTorque {
     recipe: Recipe,
