@@ -1,3 +1,4 @@
+import json
 import pickle
 import numpy as np
 import pytest
@@ -258,3 +259,25 @@ def test_the_trials_are_a_structured_array_and_a_dataframe_where_pandas_is():
         frame = r.to_pandas()
         assert isinstance(frame, pandas.DataFrame) and list(frame.columns) == list(t.dtype.names)
         assert frame["max_abs_error"].tolist() == r.errors.tolist()
+
+
+def test_iterating_over_a_runs_trials_steps_it_and_leaving_the_loop_stops_it(tmp_path):
+    import threading
+
+    exp = ilnn.Experiment.from_toml("examples/two_link.toml", overrides={"trials": 5})
+    full = exp.run()
+    rows = list(ilnn.iter_trials(exp))
+    assert [r["trial"] for r in rows] == [0, 1, 2, 3, 4]
+    assert [r["max_abs_error"] for r in rows] == full.errors.tolist()
+    seen = []
+    for row in ilnn.iter_trials(exp, out=tmp_path / "run"):
+        seen.append(row["trial"])
+        if row["trial"] == 1:
+            break
+    assert seen == [0, 1] and not [t for t in threading.enumerate() if t.name == "ilnn.iter_trials"]
+    # The saving run stopped after trial 1, its folder written as an interrupted run's.
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert summary["trials_run"] == 2 and summary["interrupted"] is True
+    # A run that cannot start raises in the loop.
+    with pytest.raises(FileExistsError):
+        next(ilnn.iter_trials(exp, out=tmp_path / "run"))

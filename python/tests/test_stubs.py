@@ -24,7 +24,8 @@ def test_every_declared_name_exists():
         for m in ("begin_trial", "control", "end_trial", "state", "restore_state", "parameter_count"):
             assert hasattr(ilnn._Stepped, m) and hasattr(cls, m), (cls, m)
     functions = {n.name for n in tree.body if isinstance(n, ast.FunctionDef)}
-    assert functions == {"controllers", "mujoco_version", "resume"} and ilnn.controllers.__doc__ and ilnn.resume.__doc__
+    assert functions == {"controllers", "iter_trials", "mujoco_version", "resume"} and ilnn.controllers.__doc__
+    assert ilnn.resume.__doc__ and ilnn.iter_trials.__doc__
     assert ilnn.mujoco_version.__doc__
     shared = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == "_Stepped")
     for c in classes:

@@ -8,7 +8,7 @@ typed classes. The ilnn project's docs/python.md (in its source, not in this pac
 
 import os
 import sys
-from typing import Any, Optional, Protocol, runtime_checkable
+from typing import Any, Iterator, Optional, Protocol, runtime_checkable
 
 import numpy as np
 import numpy.typing as npt
@@ -162,6 +162,54 @@ class Controller(metaclass=_ControllerType):
         return type(self).__name__
 
 
+def iter_trials(experiment: Experiment, out: Any = None, force: bool = False) -> Iterator[dict[str, Any]]:
+    """The trials of `experiment.run(out, force)` as they are run: each trial's row (the dict `on_trial`
+    gets), one per `next()`; the run waits for the loop to ask for the next trial. Leaving the loop early
+    (`break`) stops the run after the trial it gave last, as `on_trial` returning `False` does; the loop's
+    end raises nothing. The run itself works on a thread of its own.
+
+    >>> for row in ilnn.iter_trials(exp):
+    ...     if row["max_abs_error"] < 1e-4:
+    ...         break
+    """
+    import queue
+    import threading
+
+    rows: "queue.Queue[Any]" = queue.Queue(maxsize=1)
+    go_on = threading.Event()
+    stop = threading.Event()
+    done = object()
+
+    def on_trial(row: dict[str, Any]) -> bool:
+        rows.put(row)
+        go_on.wait()
+        go_on.clear()
+        return not stop.is_set()
+
+    def work() -> None:
+        try:
+            experiment.run(out=out, force=force, on_trial=on_trial)
+            rows.put(done)
+        except BaseException as e:  # handed to the loop, which raises it
+            rows.put(e)
+
+    thread = threading.Thread(target=work, name="ilnn.iter_trials", daemon=True)
+    thread.start()
+    try:
+        while True:
+            item = rows.get()
+            if item is done:
+                return
+            if isinstance(item, BaseException):
+                raise item
+            yield item
+            go_on.set()
+    finally:
+        stop.set()
+        go_on.set()
+        thread.join()
+
+
 def _restore(factory: Any, args: tuple, kwargs: dict, state: Any) -> Any:
     """A controller made again for `pickle` and `copy`: `factory(*args, **kwargs)`, its learned state restored."""
     controller = factory(*args, **kwargs)
@@ -185,6 +233,7 @@ __all__ = [
     "RunWarning",
     "__version__",
     "controllers",
+    "iter_trials",
     "mujoco_version",
     "resume",
 ]

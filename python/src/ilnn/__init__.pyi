@@ -1,7 +1,7 @@
 """Iterative learning neural network control of MuJoCo arms, from Python (the ilnn project's docs/python.md)."""
 
 from os import PathLike
-from typing import Any, Callable, Optional, Protocol, Union, final
+from typing import Any, Callable, Iterator, Optional, Protocol, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -23,6 +23,7 @@ __all__ = [
     "RunWarning",
     "__version__",
     "controllers",
+    "iter_trials",
     "mujoco_version",
     "resume",
 ]
@@ -36,6 +37,11 @@ class ConfigError(ValueError):
 
 def controllers() -> list[dict[str, Any]]:
     """The registry's controllers in a comparison's default order: `name`, `section`, `summary`, `task_space`."""
+
+def iter_trials(experiment: "Experiment", out: Optional[Union[str, PathLike[str]]] = None,
+                force: bool = False) -> Iterator[dict[str, Any]]:
+    """The trials of `experiment.run(out, force)` as they are run, one row per `next()`; leaving the loop early
+    stops the run after the trial it gave last."""
 
 def mujoco_version() -> str:
     """The version of the MuJoCo library the extension runs on: the copy the wheel carries (`"3.17.0"`),
