@@ -5,7 +5,7 @@ PY ?= python3
 CARGO ?= cargo
 DEMO_OUT ?= out/two_link
 
-.PHONY: demo test mujoco peers lint bench ci dist test-slurm python render soak suite suite-check no-mujoco-check
+.PHONY: demo test mujoco peers lint bench ci dist test-slurm python render soak suite suite-check no-mujoco-check report-check
 
 mujoco:
 	@command -v $(PY) >/dev/null 2>&1 || { echo "error: python3 is needed to provision MuJoCo; install it (Debian: apt-get install python3 python3-pip)" >&2; exit 2; }
@@ -23,12 +23,12 @@ demo: mujoco
 
 # After the workspace's tests: the tarball from the release binary they built (nothing is compiled again),
 # then the build without MuJoCo (its own target folder: its dependencies' features differ, so it shares no
-# artifact) side by side with the `render` build (each build's last, single-crate steps leave a core idle),
-# each one's output kept together; then the Python wheel.
+# artifact) side by side with the `render` build (each build's last, single-crate steps leave a core idle) and
+# the reports in a headless browser, each one's output kept together; then the Python wheel.
 test: mujoco peers
 	$(CARGO) test --workspace --exclude ilnn-python --release
 	bash scripts/dist.sh --check
-	$(MAKE) --no-print-directory -j2 --output-sync=target no-mujoco-check render
+	$(MAKE) --no-print-directory -j2 --output-sync=target no-mujoco-check render report-check
 	bash scripts/python_check.sh
 
 # ilnn-experiment without its `mujoco` feature (run by `make test`; docs/library.md).
@@ -39,6 +39,12 @@ no-mujoco-check:
 # Mesa packages when they are missing).
 render: mujoco peers
 	bash scripts/render_check.sh
+
+# The report.html pages of a run, a comparison and a suite, opened in a headless browser (installs Debian's
+# chromium-headless-shell when missing): no console message, every plot drawn, a screenshot not blank. Needs
+# the release binary (`make test` built it).
+report-check: mujoco
+	bash scripts/report_check.sh
 
 # The Python package: the wheel (maturin, abi3, manylinux) into .deps/wheels-built/, installed and tested on
 # every CPython 3.10-3.13 the machine has, each in its own venv under .deps/ (docs/python.md).

@@ -103,6 +103,12 @@ enum Command {
         #[arg(long, default_value_t = 360)]
         height: u32,
     },
+    /// Write `report.html` into a run, comparison or suite folder (one self-contained page: the summary, the
+    /// warnings, the learning curves and the plots; `run`, `compare` and `suite` write it themselves).
+    Report {
+        /// The folder `ilnn run`, `compare` or `suite` wrote.
+        dir: PathBuf,
+    },
     /// Overlay the learning curves (and horizons) of finished run folders in one SVG.
     Plot {
         /// Run folders (each with a trials.csv).
@@ -196,6 +202,7 @@ where
         Command::BenchChild { samples, trials } => bench::child(samples, trials).map_err(Failure::Input),
         Command::BenchSweepChild { points, threads } => bench::sweep_child(points, threads).map_err(Failure::Input),
         Command::Render { dir, trial, out, fps, width, height } => render_cmd(dir, trial, out, fps, width, height),
+        Command::Report { dir } => report(&dir),
         Command::Plot { runs, out, horizon, title, force } => plot_runs(&runs, &out, horizon, &title, force),
         Command::Run(args) => run_cmd::run(&args),
     };
@@ -259,6 +266,12 @@ fn plot_runs(runs: &[PathBuf], out: &std::path::Path, horizon: bool, title: &str
 }
 
 /// The error and its causes on one line.
+fn report(dir: &std::path::Path) -> Result<(), Failure> {
+    let path = ilnn_experiment::write_report(dir)?;
+    println!("wrote {}", path.display());
+    Ok(())
+}
+
 pub fn one_line(e: &anyhow::Error) -> String {
     e.chain().map(|c| c.to_string()).collect::<Vec<_>>().join(": ").replace('\n', " ")
 }

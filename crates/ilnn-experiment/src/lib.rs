@@ -60,6 +60,7 @@ pub use kind::ControllerKind;
 pub use plant::experiment_plant::{ExperimentPlant, PlantFactory, PlantQueryError, PlantSource, inverse_mass};
 pub use plant::task_path;
 pub use record::curve::{Curve, read_curve};
+pub use record::report::write_report;
 pub use record::run_folder;
 pub use record::safeguard_record::{GuardCheckpoint, safeguard_warning};
 pub use record::summary::{

@@ -105,6 +105,7 @@ impl Comparison {
         let segmental = self.le.exp.segmental.as_ref().is_some_and(|s| s.enabled);
         learning_curves(&curves, segmental, &title, &out.file(run_folder::COMPARISON_SVG))?;
         out.write(run_folder::EXPERIMENT, toml::to_string(&self.le.exp)?.as_bytes())?;
+        crate::record::report::write_report(&out.file(""))?;
         out.commit()
     }
 }

@@ -380,6 +380,7 @@ impl Suite {
         let tmp = self.out.join(format!(".{}.tmp-{}", run_folder::SUITE_SVG, std::process::id()));
         learning_curve_grid(&panels, &tmp)?;
         std::fs::rename(&tmp, self.out.join(run_folder::SUITE_SVG))?;
+        crate::record::report::write_report(&self.out)?;
         Ok(records)
     }
 }

@@ -9,6 +9,7 @@
 //! | [`CHECKPOINT`], [`TIMING`] | what a resume needs, with its checksum ([`crate::plumbing::checkpoint_bytes`]); wall-clock figures | every `checkpoint_every` trials, and at the end |
 //! | [`trace`] files | samples of kept trials ([`crate::plumbing::trace_csv`]) | at the end (`traces = "all"`: as each trial ends) |
 //! | [`SUMMARY`], [`STATE`], [`MUJOCO_LOG`], the plots | the summary ([`crate::Summary`]), the learned state, MuJoCo's messages, SVG | at the end |
+//! | [`REPORT`] | one self-contained page of all of it ([`crate::write_report`]; also beside a comparison's and a suite's table) | at the end, after the plots |
 //!
 //! At the end the files are written in one order ([`crate::plumbing::write_run`]: the outputs, the experiment, then the
 //! checkpoint with its timing, so that a folder with a checkpoint has everything before it) into the
@@ -44,6 +45,8 @@ pub const TRACKING_PLOT: &str = "tracking.svg";
 pub const ERROR_PLOT: &str = "error.svg";
 /// The input over time (SVG).
 pub const TORQUE_PLOT: &str = "torque.svg";
+/// One self-contained page of the folder: summary, warnings, plots (HTML; [`crate::write_report`]).
+pub const REPORT: &str = "report.html";
 /// The tracked 2D path (SVG; task space on two axes).
 pub const PATH_PLOT: &str = "path.svg";
 /// A comparison's table, one row per controller and trial (CSV).

@@ -82,6 +82,7 @@ pub fn write_run(
     checkpoint: &crate::record::checkpoint::Checkpoint,
 ) -> Result<()> {
     write_outputs(out, "", le, ex)?;
+    crate::record::report::write_report(&out.file(""))?;
     out.write(names::EXPERIMENT, toml::to_string(&le.exp)?.as_bytes())?;
     crate::record::checkpoint::write_checkpoint(out, checkpoint, &ex.timing)
 }
