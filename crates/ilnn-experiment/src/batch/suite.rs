@@ -212,8 +212,8 @@ pub const SUITE_COLUMNS: [&str; 12] = [
     "trials_to_1e-4",
     "final_error",
     "peak_torque",
-    "control_us_per_sample",
-    "between_trial_ms",
+    run_folder::SUITE_WALL_CLOCK_COLUMNS[0],
+    run_folder::SUITE_WALL_CLOCK_COLUMNS[1],
     "message",
 ];
 

@@ -81,6 +81,13 @@ pub fn report_html(dir: &Path) -> Result<String> {
         title = "suite".to_string();
         body.push_str("<h1>Suite: every controller on every arm</h1>");
         body.push_str(&csv_table(&dir.join(names::SUITE_CSV))?);
+        let _ = write!(
+            body,
+            "<p>The wall-clock columns ({}) are in {}: the page holds only what the same suite gives again, bit \
+             for bit.</p>",
+            names::SUITE_WALL_CLOCK_COLUMNS.join(", "),
+            names::SUITE_CSV
+        );
         body.push_str(&figure(dir, names::SUITE_SVG, "Learning curves, one panel per arm")?);
     } else if dir.join(names::CONTROLLERS_CSV).is_file() {
         title = "comparison".to_string();
@@ -152,18 +159,20 @@ fn figure(dir: &Path, file: &str, caption: &str) -> Result<String> {
     ))
 }
 
-/// A CSV file as a sortable table.
+/// A CSV file as a sortable table, without its wall-clock columns.
 fn csv_table(path: &Path) -> Result<String> {
     let bad = |e: csv::Error| input!(Folder; "`{}` is not a table: {e}", path.display());
     let mut reader = csv::Reader::from_path(path).map_err(bad)?;
+    let headers = reader.headers().map_err(bad)?.clone();
+    let kept: Vec<bool> = headers.iter().map(|h| !names::SUITE_WALL_CLOCK_COLUMNS.contains(&h)).collect();
     let mut out = String::from("<table class=\"sortable\"><thead><tr>");
-    for h in reader.headers().map_err(bad)? {
+    for (h, _) in headers.iter().zip(&kept).filter(|(_, k)| **k) {
         let _ = write!(out, "<th>{}</th>", escape(h));
     }
     out.push_str("</tr></thead><tbody>");
     for row in reader.records() {
         out.push_str("<tr>");
-        for cell in &row.map_err(bad)? {
+        for (cell, _) in row.map_err(bad)?.iter().zip(&kept).filter(|(_, k)| **k) {
             let _ = write!(out, "<td>{}</td>", escape(cell));
         }
         out.push_str("</tr>");

@@ -45,6 +45,9 @@ pub const TRACKING_PLOT: &str = "tracking.svg";
 pub const ERROR_PLOT: &str = "error.svg";
 /// The input over time (SVG).
 pub const TORQUE_PLOT: &str = "torque.svg";
+/// The columns of [`SUITE_CSV`] that hold wall-clock figures: the only ones that differ between two runs of
+/// the same suite ([`REPORT`] leaves them out, so that it is the same page every time).
+pub const SUITE_WALL_CLOCK_COLUMNS: [&str; 2] = ["control_us_per_sample", "between_trial_ms"];
 /// One self-contained page of the folder: summary, warnings, plots (HTML; [`crate::write_report`]).
 pub const REPORT: &str = "report.html";
 /// The tracked 2D path (SVG; task space on two axes).
