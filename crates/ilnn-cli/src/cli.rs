@@ -1,7 +1,5 @@
-//! The `ilnn` command's arguments and its dispatch to the commands. Exit codes, and no others: 0 success; 2 bad input or a problem the user fixes
-//! (missing or malformed files, bad values, an output folder that exists or is in use by another process,
-//! a file that cannot be written, a full disk); 3 the experiment diverged (outputs are written with
-//! `diverged: true`); 130 / 143 stopped by SIGINT / SIGTERM after saving (`docs/cli.md`).
+//! The `ilnn` command's arguments, their dispatch to the commands, and each failure's exit code (the codes:
+//! the crate's doc, `docs/cli.md`).
 
 #[cfg(feature = "render")]
 use crate::render;

@@ -100,31 +100,6 @@ impl Experiment {
     }
 }
 
-/// An experiment of a pickle: loaded from its content, refused by name when the model file is not the one
-/// it was pickled with.
-fn from_content(
-    py: Python<'_>,
-    le: ilnn_experiment::LoadedExperiment,
-    allow_unstable: bool,
-    source: Source,
-    overrides: Option<&Bound<'_, PyDict>>,
-    model_sha256: Option<String>,
-) -> PyResult<Experiment> {
-    let now = ilnn_experiment::plumbing::model_sha256(&le).map_err(error)?;
-    if now != model_sha256 {
-        let short = |h: &Option<String>| h.as_deref().map_or("none".to_string(), |h| h[..12].to_string());
-        let message = format!(
-            "plant.model: `{}` is not the model this experiment was pickled with (sha256 {}… then, {}… now); \
-             load the experiment again (ilnn.Experiment.from_toml) to run the changed model",
-            le.model_path().display(),
-            short(&model_sha256),
-            short(&now)
-        );
-        return Err(config_error(Some("plant.model"), &message, &[]));
-    }
-    Experiment::checked(py, ilnn_experiment::Experiment::from_loaded(le), allow_unstable, source, overrides)
-}
-
 #[pymethods]
 impl Experiment {
     /// Load an experiment file (TOML; its keys: the ilnn project's docs/config.md) with `overrides` as `ilnn run --set` gives them
@@ -174,7 +149,7 @@ impl Experiment {
 
     /// An experiment from a pickle's content (`__reduce__`): the file's `text` (shown as `path`) or the
     /// `config` dict, its folder `base`, and the model's sha256 when it was pickled, checked against the
-    /// model file now.
+    /// model file now (a model that changed is refused by name).
     #[staticmethod]
     #[pyo3(signature = (text, path, config, base, overrides, allow_unstable, model_sha256))]
     #[allow(clippy::too_many_arguments)]
@@ -197,7 +172,20 @@ impl Experiment {
             (None, None) => return Err(PyValueError::new_err("a pickled experiment has its text or its dict")),
         };
         let le = ilnn_experiment::LoadedExperiment::from_text(&path, &base, &text, &sets).map_err(error)?;
-        from_content(py, le, allow_unstable, source, overrides, model_sha256)
+        // The model is checked before anything else: a changed model is refused by name, not by what it breaks.
+        let now = ilnn_experiment::plumbing::model_sha256(&le).map_err(error)?;
+        if now != model_sha256 {
+            let short = |h: &Option<String>| h.as_deref().map_or("none".to_string(), |h| h[..12].to_string());
+            let message = format!(
+                "plant.model: `{}` is not the model this experiment was pickled with (sha256 {}… then, {}… now); \
+                 load the experiment again (ilnn.Experiment.from_toml) to run the changed model",
+                le.model_path().display(),
+                short(&model_sha256),
+                short(&now)
+            );
+            return Err(config_error(Some("plant.model"), &message, &[]));
+        }
+        Self::checked(py, ilnn_experiment::Experiment::from_loaded(le), allow_unstable, source, overrides)
     }
 
     fn __repr__(&self) -> String {
