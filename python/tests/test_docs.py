@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 
 DOC = Path(__file__).resolve().parents[2] / "docs" / "python.md"
-REACHER = ".deps/dm_control-1.0.50/dm_control/suite/reacher.xml"
 
 
 def blocks(language: str) -> list[tuple[int, str]]:
@@ -58,13 +57,14 @@ def test_the_own_loop_block_learns():
     assert 0.8 * stall < errors[-1] < 1.1 * stall and errors[-1] > 50 * floor, errors
 
 
-def test_the_joint_motors_block_gives_the_torques_it_says():
-    if not Path(REACHER).exists():
-        pytest.skip("the dm_control models are not provisioned (make peers)")
+def test_the_joint_motors_block_gives_the_torques_it_says(tmp_path, monkeypatch):
+    # From any folder: the block needs only the wheel (its shipped model), not the source tree.
+    monkeypatch.chdir(tmp_path)
     scope = run(block_with("ilnn.JointMotors(model"))
     data, motors = scope["data"], scope["motors"]
-    assert np.allclose(data.qfrc_actuator[motors.dof_adr], [0.03, -0.02], rtol=0, atol=1e-12)
-    assert np.allclose(motors.torque_limits, [[-0.05, 0.05], [-0.05, 0.05]], rtol=1e-12)
+    assert np.allclose(data.ctrl, [0.6, -0.4], rtol=0, atol=1e-15)
+    assert np.allclose(data.qfrc_actuator[motors.dof_adr], [30.0, -20.0], rtol=0, atol=1e-12)
+    assert np.allclose(motors.torque_limits, [[-300.0, 300.0], [-300.0, 300.0]], rtol=1e-12)
     assert scope["clipped"] == 0 and scope["x"].shape == (4,)
 
 

@@ -107,6 +107,46 @@ def test_ctrl_c_stops_a_long_run_promptly_and_keeps_its_result(tmp_path):
 
 
 @pytest.mark.once
+def test_ctrl_c_stops_within_a_long_trial_and_discards_it(tmp_path):
+    import json
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    # One trial of 120 s at 1 ms (about 1.5 s of wall time): Ctrl-C half a second into it stops at the next
+    # sample, not at the trial's end.
+    script = tmp_path / "long_trial.py"
+    script.write_text(
+        "import json, logging, sys, time, ilnn\n"
+        "class Started(logging.Handler):\n"
+        "    def emit(self, record):\n"
+        "        if not record.getMessage().startswith('trial '):\n"
+        "            print('started', flush=True)\n"
+        "log = logging.getLogger('ilnn'); log.setLevel(logging.INFO); log.addHandler(Started())\n"
+        "exp = ilnn.Experiment.from_toml('examples/two_link.toml', overrides={'trials': 1,\n"
+        "    'reference.duration': 120.0, 'output.traces': 'none'})\n"
+        "try:\n"
+        "    exp.run()\n"
+        "    print(json.dumps({'interrupted': False}))\n"
+        "except KeyboardInterrupt as e:\n"
+        "    caught = time.time()\n"
+        "    s = e.result.summary\n"
+        "    print(json.dumps({'interrupted': s['interrupted'], 'trials': s['trials_run'], 'caught': caught}))\n"
+    )
+    p = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True, cwd=os.getcwd())
+    assert p.stdout.readline().strip() == "started"
+    time.sleep(0.5)
+    sent = time.time()
+    p.send_signal(signal.SIGINT)
+    out, _ = p.communicate(timeout=60)
+    got = json.loads(out.strip().splitlines()[-1])
+    assert got["interrupted"] is True and got["trials"] == 0, got
+    assert got["caught"] - sent < 0.5, got
+
+
+@pytest.mark.once
 def test_an_interrupted_saving_run_resumes_to_the_uninterrupted_result_and_compare_stops_too(tmp_path):
     import json
     import os

@@ -8,7 +8,8 @@ use signal_hook::consts::{SIGINT, SIGTERM};
 use ilnn_core::TrialSummary;
 use ilnn_experiment::{Observer, Started};
 
-/// Set by SIGINT (Ctrl-C) or SIGTERM (a scheduler's time limit): finish the current trial, save, and stop.
+/// Set by SIGINT (Ctrl-C) or SIGTERM (a scheduler's time limit): stop at the next sample, discard the trial under
+/// way, save, and stop.
 pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
 /// The signal that set [`INTERRUPTED`] (2 or 15), for the exit code `128 + signal`.
@@ -28,7 +29,7 @@ pub fn install_interrupt_handler() {
                     std::process::exit(128 + sig);
                 }
                 let name = if sig == SIGTERM { "SIGTERM" } else { "interrupted" };
-                eprintln!("\n{name}: finishing the current trial and saving (again to abort)");
+                eprintln!("\n{name}: stopping, discarding the trial under way and saving (again to abort)");
             }
         });
     });

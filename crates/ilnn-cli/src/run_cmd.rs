@@ -86,9 +86,12 @@ fn report(outcome: &Outcome, shown: &Path) -> Result<(), Failure> {
         return Err(Failure::Diverged(format!("{}: {f}; outputs written to {}", shown.display(), dir.display())));
     }
     if outcome.interrupted() {
+        let when = match outcome.log().stopped_in {
+            Some((trial, sample)) => format!("interrupted in trial {trial} at sample {sample} (that trial discarded)"),
+            None => format!("interrupted after trial {}", s.trials_run.saturating_sub(1)),
+        };
         return Err(Failure::Interrupted(format!(
-            "interrupted after trial {}; outputs and checkpoint saved; continue with `ilnn resume {}`",
-            s.trials_run.saturating_sub(1),
+            "{when}; outputs and checkpoint saved; continue with `ilnn resume {}`",
             dir.display()
         )));
     }

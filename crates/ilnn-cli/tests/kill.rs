@@ -20,7 +20,7 @@ fn killed_run_resumes_to_the_same_result(signal: &str) {
         kill_at(&["run", exp.to_str().unwrap(), "--out", victim.to_str().unwrap(), "-q"], &victim, at, signal);
     let status = child.wait().unwrap();
     match signal {
-        // SIGTERM: the current trial ends, the outputs and the checkpoint are written, exit 128 + 15.
+        // SIGTERM: the trial under way is discarded, the outputs and the checkpoint are written, exit 128 + 15.
         "TERM" => assert_eq!(status.code(), Some(143), "{status:?}"),
         _ => assert_eq!(status.code(), None, "killed by a signal"),
     }
@@ -39,6 +39,49 @@ fn a_run_killed_with_sigkill_at_a_random_trial_resumes_bit_identically() {
 #[test]
 fn a_run_stopped_with_sigterm_saves_exits_143_and_resumes_bit_identically() {
     killed_run_resumes_to_the_same_result("TERM");
+}
+
+/// Ctrl-C in the middle of a long trial (60 s at 1 ms, about a second of wall time): the run stops at the next
+/// sample, not at the trial's end, discards the trial with its learning, says where it stopped, exits 130, and
+/// resumes to the files of a run never stopped.
+#[test]
+fn ctrl_c_within_a_long_trial_discards_it_and_resumes_bit_identically() {
+    let dir = tempfile::tempdir().unwrap();
+    let exp = slow_experiment(dir.path(), 2);
+    let text = std::fs::read_to_string(&exp).unwrap().replace("duration = 10.0", "duration = 60.0");
+    std::fs::write(&exp, text.replace("traces = \"all\"", "traces = \"none\"")).unwrap();
+    let (whole, victim) = (dir.path().join("whole"), dir.path().join("victim"));
+    let o = ilnn(&["run", exp.to_str().unwrap(), "--out", whole.to_str().unwrap(), "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_ilnn"))
+        .args(["run", exp.to_str().unwrap(), "--out", victim.to_str().unwrap(), "-q"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    while next_trial(&victim).is_none_or(|t| t < 1) {
+        assert!(child.try_wait().unwrap().is_none(), "finished before trial 1");
+        assert!(start.elapsed().as_secs() < 120, "no checkpoint at trial 1");
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    let sent = std::time::Instant::now();
+    assert!(Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap().success());
+    let o = child.wait_with_output().unwrap();
+    let took = sent.elapsed().as_secs_f64();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(130), "{err}");
+    assert!(err.contains("interrupted in trial 1 at sample ") && err.contains("(that trial discarded)"), "{err}");
+    let sample: usize = err.split("at sample ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap();
+    assert!(sample < 60_000, "stopped at sample {sample} of 60000: {err}");
+    // The trial's end is about a second away; the stop, with every output written, is not.
+    assert!(took < 1.0, "{took:.2} s from SIGINT to exit: {err}");
+    eprintln!("stopped at sample {sample} of trial 1, {took:.3} s from SIGINT to exit");
+    assert_eq!(trials(&victim).len(), 1, "the stopped trial is in no file");
+    assert_eq!(next_trial(&victim), Some(1));
+    let o = ilnn(&["resume", victim.to_str().unwrap(), "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_same_files(&whole, &victim);
 }
 
 /// A sweep killed in the middle and run again ends as one never stopped; so does one split into shards

@@ -121,6 +121,15 @@ pub enum CoreError {
     /// Learned state could not be restored.
     #[error("learned state: {0}")]
     State(String),
+    /// The trial was stopped on request ([`crate::StopFlag`]) before its end: not a failure, and the
+    /// controller holds a part of the trial's learning (see [`crate::run_experiment`]).
+    #[error("stopped on request at trial {trial}, sample {sample}")]
+    Stopped {
+        /// 0-based trial index.
+        trial: usize,
+        /// The sample at which the flag was seen.
+        sample: usize,
+    },
 }
 
 impl CoreError {

@@ -93,6 +93,7 @@ pub use trial::runner::{
     ExperimentLog, ExperimentOptions, Progress, Runner, TraceSelect, TrialOptions, run_experiment,
 };
 pub use trial::schedule::{Extension, Growth, Schedule, SegmentalConfig};
+pub use trial::stop_flag::StopFlag;
 pub use trial::trial_stats::{BELOW_THRESHOLDS, TrialStats};
 
 /// nalgebra, re-exported so that users never mix versions.

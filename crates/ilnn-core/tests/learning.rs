@@ -396,3 +396,77 @@ fn a_users_own_basis_learns_and_survives_a_restore() {
     let next_twin = runner.run_trial(&mut arm(), &mut twin, &r, &x0(&r), opts).unwrap().summary;
     assert_eq!(next, next_twin);
 }
+
+/// The ILNN with a stop asked for (by another thread, in a real run) at sample `at.1` of trial `at.0`.
+struct StoppedAt {
+    inner: Ilnn,
+    at: (usize, usize),
+    trial: usize,
+    flag: &'static std::sync::atomic::AtomicBool,
+}
+
+impl Controller for StoppedAt {
+    fn name(&self) -> &str {
+        "stopped-at"
+    }
+    fn begin_trial(&mut self, trial: usize) -> Result<(), CoreError> {
+        self.trial = trial;
+        self.inner.begin_trial(trial)
+    }
+    fn control(&mut self, k: usize, x: &[f64], u: &mut [f64]) -> Result<(), CoreError> {
+        if (self.trial, k) == self.at {
+            self.flag.store(true, std::sync::atomic::Ordering::SeqCst);
+        }
+        self.inner.control(k, x, u)
+    }
+    fn end_trial(&mut self, k_end: usize, x_end: &[f64]) -> Result<TrialNotes, CoreError> {
+        self.inner.end_trial(k_end, x_end)
+    }
+    fn parameter_count(&self) -> usize {
+        self.inner.parameter_count()
+    }
+}
+
+impl Learner for StoppedAt {
+    type State = <Ilnn as Learner>::State;
+    fn learned_state(&self) -> Option<Self::State> {
+        self.inner.learned_state()
+    }
+    fn restore_state(&mut self, state: Self::State) -> Result<(), CoreError> {
+        self.inner.restore_state(state)
+    }
+}
+
+#[test]
+fn a_stop_ends_the_trial_at_the_next_sample_and_the_saved_state_continues_as_if_never_stopped() {
+    static STOP: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+    let r = reference();
+    let cfg = IlnnConfig::default();
+    let uninterrupted = errors(&run(&cfg, 5));
+    let mut c = StoppedAt { inner: ilnn(&cfg, &r), at: (2, 700), trial: 0, flag: &STOP };
+    let opts = ExperimentOptions {
+        trials: 5,
+        traces: TraceSelect::None,
+        stop: Some(StopFlag::new(&STOP)),
+        ..ExperimentOptions::default()
+    };
+    let mut p = Progress { next_trial: 0, schedule: Schedule::new(None, r.intervals()) };
+    let mut saved = c.learned_state();
+    let log = run_experiment(&mut arm(), &mut c, &r, &x0(&r), &opts, &mut p, |_, _, c| {
+        saved = c.learned_state();
+        ControlFlow::Continue(())
+    });
+    // The flag set during sample 700's control is seen before sample 701's: trial 2 is in no log.
+    assert!(log.interrupted && log.failure.is_none());
+    assert_eq!(log.stopped_in, Some((2, 701)));
+    assert_eq!(errors(&log), uninterrupted[..2]);
+    assert_eq!(p.next_trial, 2);
+    // The controller learned part of trial 2; the state saved after trial 1 is what continues.
+    assert_ne!(c.learned_state(), saved);
+    c.restore_state(saved.unwrap()).unwrap();
+    STOP.store(false, std::sync::atomic::Ordering::SeqCst);
+    c.at = (usize::MAX, 0);
+    let rest = run_experiment(&mut arm(), &mut c, &r, &x0(&r), &opts, &mut p, |_, _, _| ControlFlow::Continue(()));
+    assert!(!rest.interrupted && rest.stopped_in.is_none());
+    assert_eq!(errors(&rest), uninterrupted[2..], "the continued trials are the uninterrupted ones, to the bit");
+}

@@ -21,7 +21,7 @@ fn stop_flag() -> &'static AtomicBool {
 }
 
 /// `work` on a worker thread with the GIL released, Python's signal handlers run every 20 ms meanwhile: when
-/// one raises (Ctrl-C's `KeyboardInterrupt`) `flag` is set, so the run stops after its current trial, and
+/// one raises (Ctrl-C's `KeyboardInterrupt`) `flag` is set, so the run stops at its next sample, and
 /// its exception is returned beside the work's result. A panic of the work is a `RuntimeError`.
 pub(crate) fn interruptible<T: Send>(
     py: Python<'_>,
@@ -240,9 +240,9 @@ impl Experiment {
     /// Run the ILNN through every trial; with `out`, save every output as `ilnn run --out` does (an existing
     /// non-empty folder needs `force`). Each trial is logged on the `ilnn` logger (`INFO`) and given to
     /// `on_trial` (a callable taking the trial's row as a dict: `trial`, `max_abs_error`, `rms_error`, ...;
-    /// returning `False` stops the run after that trial, as Ctrl-C does; an exception it raises stops the run
+    /// returning `False` stops the run after that trial; an exception it raises stops the run
     /// and is raised with the run so far as its `result`). The run's warnings are issued as
-    /// `ilnn.RunWarning`. Ctrl-C stops it after the current trial and raises `KeyboardInterrupt` with the run
+    /// `ilnn.RunWarning`. Ctrl-C stops it within a sample (the trial under way discarded) and raises `KeyboardInterrupt` with the run
     /// so far as its `result` (a saving run keeps its checkpoint: resume it with `ilnn resume`).
     #[pyo3(signature = (out = None, force = false, on_trial = None))]
     fn run(

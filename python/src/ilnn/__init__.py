@@ -49,6 +49,7 @@ from ._ilnn import (  # noqa: E402  (the extension above must be loaded first)
 )
 from ._ilnn import Controller as _Registered  # noqa: E402
 from ._motors import JointMotors  # noqa: E402
+from . import examples  # noqa: E402  (the shipped files: `ilnn.examples.path(...)` after `import ilnn`)
 
 #: The arrays the controllers take and give: float64 numpy arrays.
 Array = npt.NDArray[np.float64]
@@ -233,6 +234,7 @@ __all__ = [
     "RunWarning",
     "__version__",
     "controllers",
+    "examples",
     "iter_trials",
     "mujoco_version",
     "resume",

@@ -6,6 +6,8 @@ from typing import Any, Callable, Iterator, Optional, Protocol, Union, final
 import numpy as np
 import numpy.typing as npt
 
+from . import examples as examples
+
 __version__: str
 
 __all__ = [
@@ -23,6 +25,7 @@ __all__ = [
     "RunWarning",
     "__version__",
     "controllers",
+    "examples",
     "iter_trials",
     "mujoco_version",
     "resume",

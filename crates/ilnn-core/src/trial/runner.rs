@@ -12,6 +12,7 @@ use crate::problem::state_layout::StateLayout;
 use crate::trial::controller::{Controller, Learner};
 use crate::trial::log::{EndReason, ErrorsBy, Trace, TrialLog, TrialSummary};
 use crate::trial::schedule::Schedule;
+use crate::trial::stop_flag::StopFlag;
 use crate::trial::trial_stats::TrialStats;
 
 /// What the controller sees: the state `x`, plus the scenario's measurement noise (written into `xm`) if
@@ -74,12 +75,13 @@ pub struct Runner {
     x0: Vec<f64>,
     u: Vec<f64>,
     scenario: Option<Scenario>,
+    stop: Option<StopFlag>,
 }
 
 impl Runner {
     /// For a plant with `n_x` states and `m` inputs.
     pub fn new(n_x: usize, m: usize) -> Self {
-        Self { x: vec![0.0; n_x], xm: vec![0.0; n_x], x0: vec![0.0; n_x], u: vec![0.0; m], scenario: None }
+        Self { x: vec![0.0; n_x], xm: vec![0.0; n_x], x0: vec![0.0; n_x], u: vec![0.0; m], scenario: None, stop: None }
     }
 
     /// Perturb the trials by `scenario` (measurement noise, initial-state error).
@@ -88,8 +90,16 @@ impl Runner {
         self
     }
 
+    /// End a trial with [`CoreError::Stopped`] at the first sample at which `stop` is set.
+    pub fn with_stop(mut self, stop: Option<StopFlag>) -> Self {
+        self.stop = stop;
+        self
+    }
+
     /// Run one trial from `x0`. Divergence (non-finite state or control, error above the limit, a
-    /// simulator warning) is an error naming the trial and sample.
+    /// simulator warning) is an error naming the trial and sample; so is a stop asked for through
+    /// [`Runner::with_stop`] ([`CoreError::Stopped`]), after which the controller holds a part of the
+    /// trial's learning.
     pub fn run_trial<P: Plant + ?Sized, C: Controller + ?Sized>(
         &mut self,
         plant: &mut P,
@@ -131,6 +141,9 @@ impl Runner {
             }
             if k == horizon {
                 break;
+            }
+            if self.stop.is_some_and(|s| s.is_set()) {
+                return Err(CoreError::Stopped { trial, sample: k });
             }
             ctrl.control(k, measured(&self.scenario, &self.x, &mut self.xm, rng.as_mut(), &layout), &mut self.u)?;
             if let Some(b) = self.u.iter().position(|v| !v.is_finite()) {
@@ -301,11 +314,21 @@ pub struct ExperimentOptions {
     /// statistics [`ExperimentLog::stats`] are kept, so memory stays flat over any number of trials (the
     /// caller sees each trial in `on_trial`, e.g. to append it to a file).
     pub keep_trials: bool,
+    /// Stop within one sample of this flag being set (default none). The trial under way is then not
+    /// finished and not counted; see [`ExperimentLog::stopped_in`].
+    pub stop: Option<StopFlag>,
 }
 
 impl Default for ExperimentOptions {
     fn default() -> Self {
-        Self { trials: 60, divergence_limit: 10.0, traces: TraceSelect::default(), scenario: None, keep_trials: true }
+        Self {
+            trials: 60,
+            divergence_limit: 10.0,
+            traces: TraceSelect::default(),
+            scenario: None,
+            keep_trials: true,
+            stop: None,
+        }
     }
 }
 
@@ -348,14 +371,20 @@ pub struct ExperimentLog {
     pub traces: Vec<(usize, Trace)>,
     /// The divergence (or plant failure) that ended it early, if any.
     pub failure: Option<CoreError>,
-    /// Whether the callback asked to stop early.
+    /// Whether the experiment stopped early: the callback asked for it, or the stop flag was set.
     pub interrupted: bool,
+    /// `(trial, sample)` when the stop flag ended a trial before its end. That trial is in no log and
+    /// `progress` still points at it, but the controller holds the part of its learning done before the
+    /// stop: restore the learned state saved after the previous trial (or at the start) before going on, as
+    /// a resumed run does from its checkpoint.
+    pub stopped_in: Option<(usize, usize)>,
 }
 
 /// Run trials until `opts.trials` have been run in all, from `progress`. After each trial `on_trial` sees
 /// its log, the progress and the controller (for checkpoints and progress bars, and for the run's
 /// [`crate::trial::safeguard`], which may restore a learned state into it); returning
-/// `ControlFlow::Break` stops after that trial. Divergence ends the experiment and is reported in
+/// `ControlFlow::Break` stops after that trial; [`ExperimentOptions::stop`] stops within the trial
+/// ([`ExperimentLog::stopped_in`]). Divergence ends the experiment and is reported in
 /// [`ExperimentLog::failure`], with every trial before it kept.
 pub fn run_experiment<P: Plant + ?Sized, C: Controller + Learner + ?Sized>(
     plant: &mut P,
@@ -366,13 +395,15 @@ pub fn run_experiment<P: Plant + ?Sized, C: Controller + Learner + ?Sized>(
     progress: &mut Progress,
     mut on_trial: impl FnMut(&TrialLog, &Progress, &mut C) -> ControlFlow<()>,
 ) -> ExperimentLog {
-    let mut runner = Runner::new(plant.state_dim(), plant.input_dim()).with_scenario(opts.scenario.clone());
+    let mut runner =
+        Runner::new(plant.state_dim(), plant.input_dim()).with_scenario(opts.scenario.clone()).with_stop(opts.stop);
     let mut log = ExperimentLog {
         trials: vec![],
         stats: TrialStats::new(reference.intervals()),
         traces: vec![],
         failure: None,
         interrupted: false,
+        stopped_in: None,
     };
     while progress.next_trial < opts.trials {
         let trial = progress.next_trial;
@@ -407,6 +438,11 @@ pub fn run_experiment<P: Plant + ?Sized, C: Controller + Learner + ?Sized>(
                     log.interrupted = progress.next_trial < opts.trials;
                     break;
                 }
+            }
+            Err(CoreError::Stopped { trial, sample }) => {
+                log.interrupted = true;
+                log.stopped_in = Some((trial, sample));
+                break;
             }
             Err(e) => {
                 log.failure = Some(e);

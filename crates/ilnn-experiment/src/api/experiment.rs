@@ -170,7 +170,8 @@ impl Experiment {
         self
     }
 
-    /// Stop after the current trial once `flag` is set (a Ctrl-C handler sets it); the outcome is then
+    /// Stop at the next sample once `flag` is set (a Ctrl-C handler sets it), the trial under way discarded with
+    /// its learning; the outcome is then
     /// `interrupted`, and a saving run keeps its checkpoint.
     pub fn stop_on(mut self, flag: &'static AtomicBool) -> Self {
         self.stop = Some(flag);
@@ -358,7 +359,7 @@ fn in_memory<'a>(
     le: &'a LoadedExperiment,
     setup: &'a mut Setup,
     built: &'a mut Built,
-    stop: Option<&'a AtomicBool>,
+    stop: Option<&'static AtomicBool>,
 ) -> Execution<'a> {
     Execution { le, setup, built, stop, resume: None, sink: None }
 }

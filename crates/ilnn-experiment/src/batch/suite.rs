@@ -240,7 +240,7 @@ impl Suite {
         Ok(Self { spec, out: out.to_path_buf(), stop: None })
     }
 
-    /// Stop every running cell after its current trial once `flag` is set.
+    /// Stop every running cell at its next sample once `flag` is set (the trial under way discarded).
     pub fn stop_on(mut self, flag: &'static AtomicBool) -> Self {
         self.stop = Some(flag);
         self

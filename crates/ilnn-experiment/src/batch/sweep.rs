@@ -173,7 +173,7 @@ impl Sweep {
         Ok(Self { spec, out: out.to_path_buf(), stop: None })
     }
 
-    /// Stop every running point after its current trial once `flag` is set.
+    /// Stop every running point at its next sample once `flag` is set (the trial under way discarded).
     pub fn stop_on(mut self, flag: &'static AtomicBool) -> Self {
         self.stop = Some(flag);
         self

@@ -316,6 +316,7 @@ impl LoadedExperiment {
             traces: self.exp.output.traces,
             scenario: self.exp.scenario.clone(),
             keep_trials: true,
+            stop: None,
         };
         opts.validate().map_err(|e| at_path(&self.path, e))?;
         if let Some(s) = &self.exp.segmental {

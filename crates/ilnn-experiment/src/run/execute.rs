@@ -8,8 +8,8 @@ use std::time::Instant;
 
 use ilnn_core::trial::metrics::{measured_contraction, measured_contraction_by};
 use ilnn_core::{
-    Controller, ExperimentLog, ExperimentOptions, GainChoice, Progress, Schedule, Trace, TrialLog, TrialStats,
-    run_experiment,
+    Controller, ExperimentLog, ExperimentOptions, GainChoice, Progress, Schedule, StopFlag, Trace, TrialLog,
+    TrialStats, run_experiment,
 };
 
 use crate::config::loaded::LoadedExperiment;
@@ -148,8 +148,9 @@ pub struct Execution<'a> {
     pub setup: &'a mut Setup,
     /// The controller, its kind and its set-up report.
     pub built: &'a mut Built,
-    /// Setting it stops after the current trial (the outcome is then `interrupted`).
-    pub stop: Option<&'a AtomicBool>,
+    /// Setting it stops the run within one sample (the outcome is then `interrupted`): the trial under way
+    /// is discarded, its learning with it, and the run ends as after the last trial that completed.
+    pub stop: Option<&'static AtomicBool>,
     /// The checkpoint a resume continues from, with the wall-clock seconds spent before it.
     pub resume: Option<(Checkpoint, f64)>,
     /// Where to save checkpoints (a saving run); `None`: in memory.
@@ -174,7 +175,7 @@ pub fn execute(run: Execution<'_>, observer: &mut dyn Observer) -> Result<Execut
     let mut timed = Timed::new(controller.as_mut());
     // Messages from the set-up belong to no run.
     setup.plant.take_log();
-    let opts = begun.options(le, sink.is_none());
+    let opts = begun.options(le, sink.is_none(), stop);
     let mut progress = start.progress.clone();
     let guard = guard_for(le, setup, *kind, report, start.guard.clone());
     let mut trials = TrialSink::new(&begun, start, &mut timed, sink, le, observer, stop, guard)?;
@@ -251,13 +252,19 @@ impl Begun {
         }
     }
 
-    fn options(&self, le: &LoadedExperiment, keep_trials: bool) -> ExperimentOptions {
+    fn options(
+        &self,
+        le: &LoadedExperiment,
+        keep_trials: bool,
+        stop: Option<&'static AtomicBool>,
+    ) -> ExperimentOptions {
         ExperimentOptions {
             trials: le.exp.trials,
             divergence_limit: le.exp.divergence_limit,
             traces: le.exp.output.traces,
             scenario: le.exp.scenario.clone(),
             keep_trials,
+            stop: stop.map(StopFlag::new),
         }
     }
 
@@ -272,7 +279,7 @@ impl Begun {
 struct TrialSink<'a> {
     observer: &'a mut dyn Observer,
     begun: &'a Begun,
-    stop: Option<&'a AtomicBool>,
+    stop: Option<&'static AtomicBool>,
     stats: TrialStats,
     first_trace: Option<Trace>,
     /// The state after the last good trial (the starting state until one completes): what a divergence keeps.
@@ -294,7 +301,7 @@ impl<'a> TrialSink<'a> {
         sink: Option<&'a CheckpointSink<'a>>,
         le: &LoadedExperiment,
         observer: &'a mut dyn Observer,
-        stop: Option<&'a AtomicBool>,
+        stop: Option<&'static AtomicBool>,
         guard: Option<Guard>,
     ) -> Result<Self> {
         let last_good = (start.progress, ctrl.save_state());
@@ -391,9 +398,10 @@ fn summarise(
     {
         log.traces.insert(0, (0, t.clone()));
     }
-    // After a divergence the learned state of the failed trial is not kept: the checkpoint is the last good
-    // one (the failed trial is in no statistics and no file).
-    let (end_progress, end_state) = if log.failure.is_some() { last_good } else { (progress, timed.save_state()) };
+    // After a divergence, or a stop within a trial, the learned state of that trial is not kept: the
+    // checkpoint is the last good one (the trial is in no statistics and no file).
+    let rolled_back = log.failure.is_some() || log.stopped_in.is_some();
+    let (end_progress, end_state) = if rolled_back { last_good } else { (progress, timed.save_state()) };
     let TrialsKept { journal, mark, measured } = match saving {
         Some(s) => s.finish(&stats)?,
         None => TrialsKept {
