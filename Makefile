@@ -5,7 +5,7 @@ PY ?= python3
 CARGO ?= cargo
 DEMO_OUT ?= out/two_link
 
-.PHONY: demo test mujoco peers lint bench ci dist test-slurm python render soak suite suite-check no-mujoco-check report-check
+.PHONY: demo test mujoco peers lint bench ci dist test-slurm python render soak suite suite-check suite-tune no-mujoco-check report-check
 
 mujoco:
 	@command -v $(PY) >/dev/null 2>&1 || { echo "error: python3 is needed to provision MuJoCo; install it (Debian: apt-get install python3 python3-pip)" >&2; exit 2; }
@@ -84,3 +84,8 @@ bench: mujoco
 # Opt-in: the whole suite against every row of docs/baselines.md's table (about 4 minutes on 2 cores).
 suite-check: mujoco peers
 	ILNN_FULL_SUITE=1 $(CARGO) test --release -p ilnn-cli --test suite the_suite_gives_the_table
+
+# Opt-in: the whole suite with every controller also over its tuning grid (`ilnn suite --tune`, 423 cells)
+# against every tuned row of docs/baselines.md's table (about 25 minutes on 2 cores).
+suite-tune: mujoco peers
+	ILNN_FULL_SUITE=1 $(CARGO) test --release -p ilnn-cli --test suite the_tuned_suite -- --nocapture

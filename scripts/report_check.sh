@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# `make report-check` (run by `make test`): the report.html pages that `ilnn run`, `compare` and `suite` write,
+# `make report-check` (run by `make test`): the report.html pages that `ilnn run`, `compare`, `suite` and
+# `compare --tune` write,
 # opened in a real headless browser (Debian's chromium-headless-shell, installed when missing): each page
 # loads with no console message (no script error), every plot is drawn (an inline SVG with drawn lines in
 # each figure of the page as the browser built it), and a screenshot is not blank. --self-test first shows
@@ -71,7 +72,13 @@ fi
 "$ILNN" compare examples/two_link.toml --controllers ilnn,pd --trials 3 --out "$work/compare" > /dev/null
 printf 'trials = 3\nexperiments = ["%s"]\ncontrollers = ["ilnn", "pd"]\n' "$PWD/examples/two_link.toml" > "$work/suite.toml"
 "$ILNN" suite "$work/suite.toml" --out "$work/suite" > /dev/null
+"$ILNN" compare examples/two_link.toml --controllers pd --trials 2 --tune --out "$work/tuned" > /dev/null
 check "$work/run/report.html" 4
 check "$work/compare/report.html" 9
 check "$work/suite/report.html" 1
+check "$work/tuned/report.html" 1
+grep -q "Every point of every tuning grid" "$work/tuned/report.html.dom" || {
+    echo "report_check.sh: the tuned comparison's page does not show its grid (tune.csv)" >&2
+    exit 1
+}
 echo "report_check.sh: every report loads in a headless browser with every plot drawn"

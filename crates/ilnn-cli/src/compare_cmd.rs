@@ -1,8 +1,10 @@
-//! `ilnn compare <experiment.toml> [--controllers ilnn,rbf,...] --out <dir>`: every listed controller
-//! on the same plant, reference, resets and trials.
+//! `ilnn compare <experiment.toml> [--controllers ilnn,rbf,...] --out <dir> [--tune]`: every listed controller
+//! on the same plant, reference, resets and trials; with `--tune` also over its tuning grid, as a suite of this
+//! one experiment.
 
 use ilnn_experiment::core::TrialSummary;
 use ilnn_experiment::plumbing::OutDir;
+use ilnn_experiment::{ControllerKind, Experiment, SuiteSpec};
 
 use crate::Failure;
 use crate::console::{Console, install_interrupt_handler};
@@ -18,6 +20,14 @@ pub struct CompareArgs {
     /// under `[task]`, those that track a task frame]
     #[arg(long, value_delimiter = ',')]
     pub controllers: Option<Vec<String>>,
+    /// Also run every controller over its tuning grid (docs/baselines.md) and show its tuned row (the grid
+    /// point with the lowest final error) beside its defaults row: `--out` is then a suite folder of this one
+    /// experiment (`suite.csv`, `tune.csv`, a run folder per point), run again to continue.
+    #[arg(long, conflicts_with = "allow_unstable")]
+    pub tune: bool,
+    /// `--threads`, `--shard` (of the tuning grid's points; with `--tune`).
+    #[command(flatten)]
+    pub parallel: crate::parallel::ParallelArgs,
 }
 
 fn at(trials: &[TrialSummary], trial: usize) -> String {
@@ -28,6 +38,15 @@ fn at(trials: &[TrialSummary], trial: usize) -> String {
 /// `comparison.svg`.
 pub fn compare(args: &CompareArgs) -> Result<(), Failure> {
     let exp = args.run.experiment()?;
+    let kinds = chosen(args, &exp)?;
+    if args.tune {
+        return compare_tuned(args, &kinds);
+    }
+    compare_plain(args, &exp, &kinds)
+}
+
+/// The controllers `--controllers` names (default: every one that fits the experiment).
+fn chosen(args: &CompareArgs, exp: &Experiment) -> Result<Vec<ControllerKind>, Failure> {
     let kinds = match &args.controllers {
         None => exp.fitting_controllers(),
         Some(list) => {
@@ -42,10 +61,28 @@ pub fn compare(args: &CompareArgs) -> Result<(), Failure> {
                 .map_err(|e| anyhow::anyhow!("{}: {e}", args.run.experiment.display()))?
         }
     };
+    Ok(kinds)
+}
+
+/// `--tune`: the controllers `kinds` over their tuning grids, as a suite of this one experiment (its `--set`
+/// overrides applied to every point) in `--out`.
+fn compare_tuned(args: &CompareArgs, kinds: &[ControllerKind]) -> Result<(), Failure> {
+    let names: Vec<String> = kinds.iter().map(|k| k.name().to_string()).collect();
+    let file = &args.run.experiment;
+    let name = file.file_stem().map_or("experiment".into(), |s| s.to_string_lossy().to_string());
+    let spec = SuiteSpec::of_experiment(file, &args.run.set, &name, &names, args.run.trials, true)?;
+    crate::suite_cmd::run_spec(spec, file, &args.run.out, args.run.force, &args.parallel, false)
+}
+
+/// Run the comparison of `kinds` on `exp` and print its table.
+fn compare_plain(args: &CompareArgs, exp: &Experiment, kinds: &[ControllerKind]) -> Result<(), Failure> {
+    if args.parallel.threads.is_some() || args.parallel.shard.is_some() {
+        return Err(anyhow::anyhow!("--threads and --shard split a tuning grid: give them with --tune").into());
+    }
     // The output folder is checked before anything runs (and replaced only at the end).
     let out = OutDir::create(&args.run.out, args.run.force)?;
     install_interrupt_handler();
-    let cmp = exp.compare(&kinds, &mut Console::new(args.run.quiet))?;
+    let cmp = exp.compare(kinds, &mut Console::new(args.run.quiet))?;
     let dir = cmp.write_into(out)?;
     // The first column as wide as the longest controller's name (8 at least).
     let w = cmp.outcomes().iter().map(|o| o.summary().run.controller.len()).fold(8, usize::max);

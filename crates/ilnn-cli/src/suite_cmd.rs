@@ -1,6 +1,7 @@
-//! `ilnn suite <suite.toml> --out <dir> [--threads N] [--shard I/N] [--trials N]`: every chosen controller on
-//! every experiment file of a suite, with defaults, in parallel (rayon), one resumable run folder per cell;
-//! writes `suite.csv` and `suite.svg` and prints the table. `ilnn suite --collect <dir>` merges the shards'
+//! `ilnn suite <suite.toml> --out <dir> [--threads N] [--shard I/N] [--trials N] [--tune]`: every chosen
+//! controller on every experiment file of a suite, with defaults (and with `--tune` over its tuning grid,
+//! [`ilnn_experiment::tune_grid`]), in parallel (rayon), one resumable run folder per cell; writes `suite.csv`
+//! (with `--tune` a tuned row beside each defaults row, and `tune.csv`) and `suite.svg` and prints the table. `ilnn suite --collect <dir>` merges the shards'
 //! cells; `--markdown` prints the table as docs/baselines.md holds it.
 //!
 //! Exit codes as for sweeps: 0 every cell ok; 3 some cell diverged; 2 some cell's settings are bad (or bad
@@ -8,7 +9,7 @@
 
 use std::path::PathBuf;
 
-use ilnn_experiment::{CellRecord, PointStatus, Suite, SuiteSpec};
+use ilnn_experiment::{CellRecord, PointStatus, Suite, SuiteSpec, tune_edges};
 
 use crate::Failure;
 use crate::console::{INTERRUPTED, install_interrupt_handler};
@@ -29,6 +30,10 @@ pub struct SuiteArgs {
     /// Override the number of trials of every cell.
     #[arg(long)]
     pub trials: Option<usize>,
+    /// Also run every controller over its tuning grid (its main knobs, docs/baselines.md) and add its tuned
+    /// row (the grid point with the lowest final error) beside its defaults row.
+    #[arg(long)]
+    pub tune: bool,
     /// `--threads`, `--shard` (of the cells).
     #[command(flatten)]
     pub parallel: ParallelArgs,
@@ -46,29 +51,46 @@ pub fn suite(args: &SuiteArgs) -> Result<(), Failure> {
     if let Some(dir) = &args.collect {
         let suite = Suite::open(dir)?;
         let records = suite.write_outputs()?;
-        print_table(&suite, &(0..records.len()).collect::<Vec<_>>(), &records, args.markdown);
+        print_table(&suite, &table_cells(&suite, &records), &records, args.markdown);
         println!("-> {}", dir.join(ilnn_experiment::run_folder::SUITE_CSV).display());
         return exit_for_cells(&records);
     }
     let (file, out) = (args.suite.clone().expect("required"), args.out.clone().expect("required"));
-    let spec = SuiteSpec::read(&file, args.trials)?;
-    let plan = args.parallel.plan(spec.cells.len())?;
-    let suite = Suite::prepare(spec, &out, args.force)?.stop_on(&INTERRUPTED);
+    let spec = SuiteSpec::read(&file, args.trials, args.tune)?;
+    run_spec(spec, &file, &out, args.force, &args.parallel, args.markdown)
+}
+
+/// Run (or continue) the suite `spec` of `file` in `out`, print its table and exit as a suite does; also
+/// `ilnn compare --tune`'s, a suite of one experiment.
+pub(crate) fn run_spec(
+    spec: SuiteSpec,
+    file: &std::path::Path,
+    out: &std::path::Path,
+    force: bool,
+    parallel: &ParallelArgs,
+    markdown: bool,
+) -> Result<(), Failure> {
+    let plan = parallel.plan(spec.cells.len())?;
+    let suite = Suite::prepare(spec, out, force)?.stop_on(&INTERRUPTED);
     let all = suite.spec().cells.len();
     install_interrupt_handler();
     let arms = suite.spec().arms.len();
     let (mine, which, threads) = (plan.mine.len(), plan.which(), plan.threads);
-    println!("{}: {mine} of {all} cells on {arms} arms{which}, {threads} threads", file.display());
+    let s = if arms == 1 { "" } else { "s" };
+    println!("{}: {mine} of {all} cells on {arms} arm{s}{which}, {threads} threads", file.display());
     let results = plan.run(|cell| suite.run_cell(cell));
     let records = results.into_iter().collect::<Result<Vec<_>, _>>()?;
     let shard = plan.shard;
     let interrupted = records.iter().any(|r| r.status == PointStatus::Interrupted);
     if shard.is_none() && !interrupted {
         let records = suite.write_outputs()?;
-        print_table(&suite, &(0..all).collect::<Vec<_>>(), &records, args.markdown);
+        print_table(&suite, &table_cells(&suite, &records), &records, markdown);
         println!("-> {}", out.join(ilnn_experiment::run_folder::SUITE_CSV).display());
     } else {
-        print_table(&suite, &plan.mine, &records, args.markdown);
+        let mine: Vec<usize> = plan.mine.iter().copied().filter(|&c| suite.spec().cells[c].tune.is_none()).collect();
+        let shown: Vec<CellRecord> =
+            plan.mine.iter().zip(&records).filter(|(c, _)| mine.contains(c)).map(|(_, r)| r.clone()).collect();
+        print_table(&suite, &mine, &shown, markdown);
         if shard.is_some() {
             println!("-> {} (merge the shards with `ilnn suite --collect {}`)", out.display(), out.display());
         }
@@ -96,14 +118,68 @@ fn error(r: &CellRecord) -> String {
     }
 }
 
-/// The table of `records`, those of the suite's cells `cells` (every cell, or a shard's): wall-clock figures
-/// from each cell's `timing.json`.
+/// The rows of a whole suite's table, as cells: each controller's defaults, and in a tuned suite its tuned
+/// row's cell after it.
+fn table_cells(suite: &Suite, records: &[CellRecord]) -> Vec<usize> {
+    let tuned = suite.spec().tune;
+    suite
+        .tuned_choices(records)
+        .into_iter()
+        .flat_map(|(i, best)| std::iter::once(i).chain(tuned.then_some(best)))
+        .collect()
+}
+
+/// A row's controller: its name, and for a tuned row the grid point it picked (`pd tuned: bandwidth=2`, or
+/// `pd tuned: defaults` where no point ended lower).
+fn controller_label(r: &CellRecord, tuned: bool) -> String {
+    match (&r.tune, tuned) {
+        (Some(label), _) => format!("{} tuned: {label}", r.controller),
+        (None, true) => format!("{} tuned: defaults", r.controller),
+        (None, false) => r.controller.clone(),
+    }
+}
+
+/// The table of the suite's cells `cells` (a whole suite's rows, [`table_cells`], or a shard's defaults),
+/// `records` every cell's (a whole suite) or those of `cells` (a shard): wall-clock figures from each cell's
+/// `timing.json`. In a tuned suite every controller has two rows, its defaults and its tuned row.
 fn print_table(suite: &Suite, cells: &[usize], records: &[CellRecord], markdown: bool) {
     let opt = |v: Option<f64>, digits: usize| v.map_or("-".to_string(), |v| format!("{v:.digits$}"));
+    let whole = records.len() == suite.spec().cells.len();
+    let rows: Vec<(usize, &CellRecord, bool)> = cells
+        .iter()
+        .enumerate()
+        .map(|(n, &c)| {
+            let r = if whole { &records[c] } else { &records[n] };
+            (c, r, suite.spec().tune && whole && n % 2 == 1)
+        })
+        .collect();
+    if markdown && suite.spec().tune {
+        // The tuned rows, as docs/baselines.md holds them (the defaults rows are the untuned table's).
+        println!(
+            "| arm | controller | tuned setting | first trial < 1e-3 | first trial < 1e-4 | final error | peak τ (N·m) |"
+        );
+        println!("|---|---|---|---|---|---|---|");
+        for &(_, r, _) in rows.iter().filter(|(_, _, tuned)| *tuned) {
+            println!(
+                "| {} | `{}` | {} | {} | {} | {} | {} |",
+                r.arm,
+                r.controller,
+                r.tune.as_deref().map_or("defaults".to_string(), |l| {
+                    let edge = if tune_edges(&r.controller, l).is_empty() { "" } else { " (edge)" };
+                    format!("`{l}`{edge}")
+                }),
+                count(r.first_trial_below_1e3),
+                count(r.first_trial_below_1e4),
+                error(r),
+                r.peak_torque.map_or("-".to_string(), sig3)
+            );
+        }
+        return;
+    }
     if markdown {
         println!("| arm | controller | first trial < 1e-3 | first trial < 1e-4 | final error | peak τ (N·m) |");
         println!("|---|---|---|---|---|---|");
-        for r in records {
+        for &(_, r, _) in &rows {
             println!(
                 "| {} | `{}` | {} | {} | {} | {} |",
                 r.arm,
@@ -116,18 +192,18 @@ fn print_table(suite: &Suite, cells: &[usize], records: &[CellRecord], markdown:
         }
         return;
     }
-    let w = records.iter().map(|r| r.arm.len()).fold(4, usize::max);
-    let c = records.iter().map(|r| r.controller.len()).fold(10, usize::max);
+    let w = rows.iter().map(|(_, r, _)| r.arm.len()).fold(4, usize::max);
+    let c = rows.iter().map(|&(_, r, t)| controller_label(r, t).len()).fold(10, usize::max);
     println!(
         "{:<w$} {:<c$} {:>7} {:>7} {:>16} {:>10} {:>10} {:>10}",
         "arm", "controller", "<1e-3", "<1e-4", "final", "peak τ", "µs/sample", "update ms"
     );
-    for (&cell, r) in cells.iter().zip(records) {
+    for &(cell, r, tuned) in &rows {
         let timing = suite.timing(cell).filter(|_| r.status != PointStatus::Failed);
         println!(
             "{:<w$} {:<c$} {:>7} {:>7} {:>16} {:>10} {:>10} {:>10}{}",
             r.arm,
-            r.controller,
+            controller_label(r, tuned),
             count(r.first_trial_below_1e3),
             count(r.first_trial_below_1e4),
             error(r),
@@ -139,9 +215,13 @@ fn print_table(suite: &Suite, cells: &[usize], records: &[CellRecord], markdown:
     }
 }
 
-/// The exit of a suite ([`exit_for`]).
+/// The exit of a suite ([`exit_for`]), from its controllers' defaults cells: a grid point that failed or
+/// diverged is a result of the search (in `tune.csv`), an interrupted one is not.
 fn exit_for_cells(records: &[CellRecord]) -> Result<(), Failure> {
-    let statuses: Vec<(PointStatus, String)> =
-        records.iter().map(|r| (r.status, format!("{} on {}", r.controller, r.arm))).collect();
+    let statuses: Vec<(PointStatus, String)> = records
+        .iter()
+        .filter(|r| r.tune.is_none() || r.status == PointStatus::Interrupted)
+        .map(|r| (r.status, format!("{} on {}", r.controller, r.arm)))
+        .collect();
     exit_for(&statuses, "cells", "suite", "suite.csv")
 }

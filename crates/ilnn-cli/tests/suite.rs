@@ -218,3 +218,164 @@ fn the_suite_gives_the_table_of_docs_baselines_md() {
     let svg = std::fs::read_to_string(out.join("suite.svg")).unwrap();
     assert!(arms.iter().all(|a| svg.lines().any(|l| l.trim() == *a)), "a panel per arm");
 }
+
+/// The tuned rows of docs/baselines.md (`<!-- tuned -->`): arm, controller, setting, trials to 1e-3 and
+/// 1e-4, final error, peak torque.
+fn documented_tuned() -> Vec<Vec<String>> {
+    let text = std::fs::read_to_string(root().join("docs/baselines.md")).unwrap();
+    let (start, end) = (text.find("<!-- tuned -->").unwrap(), text.find("<!-- /tuned -->").unwrap());
+    text[start..end]
+        .lines()
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| arm "))
+        .map(|l| l.trim_matches('|').split('|').map(|c| c.trim().trim_matches('`').to_string()).collect())
+        .collect()
+}
+
+/// `ilnn suite --tune` on the demo and the reacher, 20 trials: each tuned row is the grid point with the
+/// lowest final error among `tune.csv`'s (an independent minimum over every point), never above the
+/// defaults row; the chosen settings, run again on their own with `--set`, give the same errors to the bit;
+/// and the tuned rows of docs/baselines.md for these arms are its output (the chosen point the same, the
+/// trials within 2, the errors and torques within 2×). With `ILNN_FULL_SUITE=1` (`make suite-tune`, opt-in)
+/// every arm of `examples/suite.toml` and every tuned row.
+#[test]
+fn the_tuned_suite_picks_the_best_point_of_each_grid_as_docs_baselines_md_says() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("tuned");
+    let arms = ["two_link.toml", "peers/reacher.toml"];
+    let full = std::env::var_os("ILNN_FULL_SUITE").is_some_and(|v| v == "1");
+    let file = if full {
+        root().join("examples/suite.toml")
+    } else {
+        let listed: Vec<String> = arms.iter().map(|a| format!("{:?}", root().join("examples").join(a))).collect();
+        let file = dir.path().join("tuned_suite.toml");
+        std::fs::write(&file, format!("trials = 20\nexperiments = [{}]\n", listed.join(", "))).unwrap();
+        file
+    };
+    let o = ilnn(&["suite", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--tune"]);
+    // Exit 3 if a defaults cell diverged (the table says which); never bad input.
+    assert!(o.status.success() || o.status.code() == Some(3), "{}", stderr(&o));
+    let rows = table(&out);
+    let mut rdr = csv::Reader::from_path(out.join("tune.csv")).unwrap();
+    let header: Vec<String> = rdr.headers().unwrap().iter().map(String::from).collect();
+    let grid: Vec<BTreeMap<String, String>> =
+        rdr.records().map(|r| header.iter().cloned().zip(r.unwrap().iter().map(String::from)).collect()).collect();
+    let fe = |r: &BTreeMap<String, String>| r["final_error"].parse::<f64>().ok().filter(|_| r["status"] == "ok");
+    let tuned: Vec<&BTreeMap<String, String>> = rows.iter().filter(|r| r["row"] == "tuned").collect();
+    assert_eq!(tuned.len(), rows.len() / 2, "a tuned row after every defaults row");
+    for pair in rows.chunks(2) {
+        let (d, t) = (&pair[0], &pair[1]);
+        let what = format!("{} on {}", d["controller"], d["arm"]);
+        assert_eq!((d["row"].as_str(), t["row"].as_str()), ("defaults", "tuned"), "{what}");
+        let points: Vec<f64> =
+            grid.iter().filter(|g| g["arm"] == d["arm"] && g["controller"] == d["controller"]).filter_map(fe).collect();
+        assert!(full || points.len() >= 3, "{what}: {} points ended ok", points.len());
+        let best = points.iter().copied().fold(f64::INFINITY, f64::min);
+        assert_eq!(fe(t).unwrap_or(f64::INFINITY), best, "{what}: the tuned row is the grid's minimum");
+        assert!(fe(d).is_none_or(|d| fe(t).is_some_and(|t| t <= d)), "{what}: tuned above defaults");
+    }
+    // The chosen settings on their own: the ILNN's on the demo by `run`, norm-optimal ILC's on the reacher by
+    // `compare`, each the tuned row's errors to the bit.
+    let again = |arm: &str, controller: &str| {
+        let t = tuned.iter().find(|r| r["arm"] == arm && r["controller"] == controller).unwrap();
+        let sets: Vec<String> = match t["setting"].split_once(" (") {
+            Some((_, s)) => s.trim_end_matches(')').split("; ").map(String::from).collect(),
+            None => Vec::new(),
+        };
+        assert!(!sets.is_empty(), "{controller} on {arm}: tuned at its defaults, nothing to run again");
+        let exp = root().join("examples").join(arms.iter().find(|a| a.contains(arm)).unwrap());
+        let o_dir = dir.path().join(format!("again-{controller}"));
+        let mut args = vec![
+            if controller == "ilnn" { "run" } else { "compare" }.to_string(),
+            exp.to_str().unwrap().to_string(),
+            "--out".into(),
+            o_dir.to_str().unwrap().into(),
+            "--trials".into(),
+            "20".into(),
+            "-q".into(),
+        ];
+        if controller != "ilnn" {
+            args.extend(["--controllers".to_string(), controller.to_string()]);
+        }
+        for s in &sets {
+            args.extend(["--set".to_string(), s.clone()]);
+        }
+        let o = ilnn(&args.iter().map(String::as_str).collect::<Vec<_>>());
+        assert!(o.status.success(), "{}", stderr(&o));
+        let run_dir = if controller == "ilnn" { o_dir.clone() } else { o_dir.join(controller) };
+        let last = trials(&run_dir).last().unwrap()["max_abs_error"].as_f64().unwrap();
+        assert_eq!(last.to_bits(), t["final_error"].parse::<f64>().unwrap().to_bits(), "{controller} on {arm}");
+    };
+    again("two_link", "ilnn");
+    again("reacher", "noilc");
+    let docs: Vec<Vec<String>> =
+        documented_tuned().into_iter().filter(|d| full || d[0] == "two_link" || d[0] == "reacher").collect();
+    assert_eq!(docs.len(), tuned.len(), "one documented tuned row per controller and arm");
+    let within = |d: f64, m: f64| m > d / 2.0 && m < d * 2.0;
+    for (doc, row) in docs.iter().zip(&tuned) {
+        let what = format!("{} on {}: docs {doc:?}, measured {row:?}", row["controller"], row["arm"]);
+        assert_eq!((doc[0].as_str(), doc[1].as_str()), (row["arm"].as_str(), row["controller"].as_str()), "{what}");
+        // `bandwidth=2.0` (edge): the point, and whether it is at an end of its grid.
+        let point = doc[2].split(['`', ' ']).next().unwrap();
+        assert!(row["setting"].starts_with(point), "the chosen point: {what}");
+        assert_eq!(doc[2].ends_with("(edge)"), !row["edge"].is_empty(), "at the grid's edge: {what}");
+        for (d, key) in [(&doc[3], "trials_to_1e-3"), (&doc[4], "trials_to_1e-4")] {
+            match (d.as_str(), row[key].as_str()) {
+                ("never", "") => {}
+                ("never", _) | (_, "") => panic!("{key}: {what}"),
+                (d, m) => assert!(d.parse::<i64>().unwrap().abs_diff(m.parse().unwrap()) <= 2, "{key}: {what}"),
+            }
+        }
+        match doc[5].as_str() {
+            "diverged" => assert_eq!(row["status"], "diverged", "{what}"),
+            e => {
+                let d: f64 = e.split_whitespace().next().unwrap().parse().unwrap();
+                assert!(within(d, row["final_error"].parse().unwrap()), "final error: {what}");
+            }
+        }
+        if doc[6] != "-" {
+            assert!(within(doc[6].parse().unwrap(), row["peak_torque"].parse().unwrap()), "peak torque: {what}");
+        }
+    }
+}
+
+/// `ilnn compare --tune`: a suite of the one experiment, its `--set` overrides in every point (here a 0.5 s
+/// reference: 500 samples in every cell's summary), a defaults and a tuned row per controller, and the folder
+/// continued, not redone, when run again.
+#[test]
+fn compare_tune_is_a_tuned_suite_of_the_one_experiment_with_its_overrides() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("tuned");
+    let exp = root().join("examples/analytic_two_link.toml");
+    let args = [
+        "compare",
+        exp.to_str().unwrap(),
+        "--controllers",
+        "pd,noilc",
+        "--trials",
+        "3",
+        "--set",
+        "reference.duration=0.5",
+        "--tune",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let o = ilnn(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rows = table(&out);
+    let shown: Vec<(&str, &str)> = rows.iter().map(|r| (r["controller"].as_str(), r["row"].as_str())).collect();
+    assert_eq!(shown, [("pd", "defaults"), ("pd", "tuned"), ("noilc", "defaults"), ("noilc", "tuned")]);
+    let cells: Vec<_> = std::fs::read_dir(out.join("analytic_two_link")).unwrap().flatten().collect();
+    assert_eq!(cells.len(), 3 + 5, "pd's 3 points and noilc's 5");
+    for c in &cells {
+        let s: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(c.path().join("summary.json")).unwrap()).unwrap();
+        assert_eq!(s["samples"], 500, "{}", c.path().display());
+    }
+    let before = std::fs::read(out.join("suite.csv")).unwrap();
+    let o = ilnn(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(std::fs::read(out.join("suite.csv")).unwrap(), before, "run again: the same table");
+    let o =
+        ilnn(&["compare", exp.to_str().unwrap(), "--threads", "2", "--out", dir.path().join("x").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "--threads without --tune: {}", stderr(&o));
+}

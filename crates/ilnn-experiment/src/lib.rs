@@ -47,6 +47,7 @@ pub use api::experiment::{BuiltController, Experiment, resume, resume_with};
 pub use api::validate::{validate, validate_with};
 pub use batch::suite::{CellRecord, SUITE_COLUMNS, Suite, SuiteArm, SuiteCell, SuiteFile, SuiteSpec};
 pub use batch::sweep::{Grid, PointRecord, PointStatus, Sweep, SweepSpec};
+pub use batch::tune::{TunePoint, tune_edges, tune_grid, tune_overrides};
 pub use config::baselines_config::BaselinesConfig;
 pub use config::file::{ExperimentConfig, InitialState, OutputConfig, PlantBackend, PlantConfig, TaskConfig};
 pub use config::given::Given;

@@ -20,6 +20,7 @@ use serde::{Deserialize, Serialize};
 use crate::api::experiment::{Experiment, resume};
 use crate::batch::spec_folder::{prepare_folder, read_spec};
 use crate::batch::sweep::PointStatus;
+use crate::batch::tune::{TunePoint, tune_edges, tune_grid, tune_overrides};
 use crate::error::{ExperimentError, Result, input};
 use crate::record::curve::Curve;
 use crate::record::out_dir::write_atomic;
@@ -52,15 +53,22 @@ pub struct SuiteArm {
     pub name: String,
     /// The experiment file (absolute).
     pub experiment: PathBuf,
+    /// `--set` overrides of the file, applied to every cell before a tuning point's (`ilnn compare --tune`
+    /// with `--set`); none from a suite file.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub overrides: Vec<String>,
 }
 
 /// One cell of a suite: a controller on an arm.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SuiteCell {
     /// The arm's index in [`SuiteSpec::arms`].
     pub arm: usize,
     /// The controller's name.
     pub controller: String,
+    /// A point of the controller's tuning grid (`ilnn suite --tune`); `None`: its defaults.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tune: Option<TunePoint>,
 }
 
 /// `suite.json`: what a suite folder is a suite of.
@@ -74,12 +82,16 @@ pub struct SuiteSpec {
     pub cells: Vec<SuiteCell>,
     /// Trials of every cell, if overridden.
     pub trials: Option<usize>,
+    /// Whether every controller is also run over its tuning grid ([`crate::tune_grid`]), and the suite's
+    /// table gains a tuned row per controller and arm.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub tune: bool,
 }
 
 impl SuiteSpec {
     /// Read the suite file `path`: its arms (each experiment must load) and its cells; `trials` overrides the
-    /// file's.
-    pub fn read(path: &Path, trials: Option<usize>) -> Result<Self> {
+    /// file's; `tune` adds every controller's tuning grid after its default cell.
+    pub fn read(path: &Path, trials: Option<usize>, tune: bool) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| input!("cannot read `{}`: {e}", path.display()))?;
         let file: SuiteFile = toml::from_str(&text)
             .map_err(|e| input!("{}: {}", path.display(), e.message().lines().next().unwrap_or("not a suite file")))?;
@@ -116,10 +128,28 @@ impl SuiteSpec {
                     "{key}: none of the suite's controllers fits it (a task-space file needs one that tracks a task frame)"
                 ));
             }
-            cells.extend(chosen.into_iter().map(|controller| SuiteCell { arm: arms.len(), controller }));
-            arms.push(SuiteArm { name, experiment });
+            push_cells(&mut cells, arms.len(), chosen, tune);
+            arms.push(SuiteArm { name, experiment, overrides: Vec::new() });
         }
-        Ok(Self { suite: path.to_path_buf(), arms, cells, trials })
+        Ok(Self { suite: path.to_path_buf(), arms, cells, trials, tune })
+    }
+
+    /// A suite of one experiment file with `overrides` (`ilnn compare --tune`): the arm `name`, the
+    /// controllers `controllers` (each must fit it: [`Experiment::fitting_controllers`]).
+    pub fn of_experiment(
+        experiment: &Path,
+        overrides: &[String],
+        name: &str,
+        controllers: &[String],
+        trials: Option<usize>,
+        tune: bool,
+    ) -> Result<Self> {
+        let experiment =
+            std::fs::canonicalize(experiment).map_err(|e| input!("cannot read `{}`: {e}", experiment.display()))?;
+        let mut cells = Vec::new();
+        push_cells(&mut cells, 0, controllers.to_vec(), tune);
+        let arm = SuiteArm { name: name.to_string(), experiment: experiment.clone(), overrides: overrides.to_vec() };
+        Ok(Self { suite: experiment, arms: vec![arm], cells, trials, tune })
     }
 
     /// Every controller of the suite, in order of first appearance.
@@ -131,6 +161,15 @@ impl SuiteSpec {
             }
         }
         out
+    }
+}
+
+/// The cells of controllers `chosen` on arm `arm`: each controller's defaults, then (`tune`) its grid.
+fn push_cells(cells: &mut Vec<SuiteCell>, arm: usize, chosen: Vec<String>, tune: bool) {
+    for controller in chosen {
+        let grid = if tune { tune_grid(&controller) } else { Vec::new() };
+        cells.push(SuiteCell { arm, controller: controller.clone(), tune: None });
+        cells.extend(grid.into_iter().map(|p| SuiteCell { arm, controller: controller.clone(), tune: Some(p) }));
     }
 }
 
@@ -160,6 +199,12 @@ pub struct CellRecord {
     pub errors: Vec<f64>,
     /// Why it failed or diverged.
     pub message: Option<String>,
+    /// The tuning point it ran (`omega=0.5,ratio=2`); `None`: the controller's defaults.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tune: Option<String>,
+    /// The `--set` overrides of its tuning point, as run (`baselines.pd.kp=[100.0]`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub settings: Vec<String>,
 }
 
 impl CellRecord {
@@ -176,6 +221,8 @@ impl CellRecord {
             peak_torque: None,
             errors: Vec::new(),
             message,
+            tune: None,
+            settings: Vec::new(),
         }
     }
 
@@ -202,9 +249,12 @@ impl CellRecord {
 }
 
 /// The columns of `suite.csv`.
-pub const SUITE_COLUMNS: [&str; 12] = [
+pub const SUITE_COLUMNS: [&str; 15] = [
     "arm",
     "controller",
+    "row",
+    "setting",
+    "edge",
     "status",
     "unit",
     "trials",
@@ -253,7 +303,11 @@ impl Suite {
 
     fn cell_dir(&self, cell: usize) -> PathBuf {
         let c = &self.spec.cells[cell];
-        self.out.join(&self.spec.arms[c.arm].name).join(&c.controller)
+        let name = match &c.tune {
+            Some(p) => format!("{}@{}", c.controller, p.label()),
+            None => c.controller.clone(),
+        };
+        self.out.join(&self.spec.arms[c.arm].name).join(name)
     }
 
     /// Run cell `cell`: skipped if it has ended, resumed from its checkpoint if it has one, else run afresh.
@@ -269,26 +323,35 @@ impl Suite {
         if self.stop.is_some_and(|s| s.load(Ordering::SeqCst)) {
             return Ok(CellRecord::without_run(&arm.name, &c.controller, PointStatus::Interrupted, None));
         }
-        let ran = if dir.join(run_folder::CHECKPOINT).is_file() {
-            resume(&dir, self.spec.trials, &mut Silent, self.stop)
-        } else {
-            self.fresh(arm, &c.controller, &dir)
+        let settings = match &c.tune {
+            Some(p) => Experiment::from_file_with(&arm.experiment, &arm.overrides)
+                .and_then(|e| tune_overrides(&e, &c.controller, p)),
+            None => Ok(Vec::new()),
         };
-        let record = match ran {
+        let ran = match &settings {
+            Err(e) => Err(input!("{e}")),
+            Ok(_) if dir.join(run_folder::CHECKPOINT).is_file() => {
+                resume(&dir, self.spec.trials, &mut Silent, self.stop)
+            }
+            Ok(tuned) => self.fresh(arm, &c.controller, &[arm.overrides.clone(), tuned.clone()].concat(), &dir),
+        };
+        let mut record = match ran {
             Ok(o) => CellRecord::of(&arm.name, &c.controller, &o)?,
             Err(ExperimentError::Input(msg)) => {
                 CellRecord::without_run(&arm.name, &c.controller, PointStatus::Failed, Some(msg.to_string()))
             }
             Err(e) => return Err(e),
         };
+        record.tune = c.tune.as_ref().map(TunePoint::label);
+        record.settings = settings.unwrap_or_default();
         if record.status != PointStatus::Interrupted {
             write_atomic(&record_path, &serde_json::to_vec_pretty(&record)?)?;
         }
         Ok(record)
     }
 
-    fn fresh(&self, arm: &SuiteArm, controller: &str, dir: &Path) -> Result<Outcome> {
-        let mut e = Experiment::from_file(&arm.experiment)?;
+    fn fresh(&self, arm: &SuiteArm, controller: &str, overrides: &[String], dir: &Path) -> Result<Outcome> {
+        let mut e = Experiment::from_file_with(&arm.experiment, overrides)?;
         if let Some(n) = self.spec.trials {
             e = e.with_trials(n);
         }
@@ -326,19 +389,80 @@ impl Suite {
         read_spec(&self.cell_dir(cell).join(run_folder::TIMING))
     }
 
-    /// `suite.csv`: one row per cell ([`SUITE_COLUMNS`]), in the spec's order; `records` are those of
-    /// [`Suite::records`]. Its last two figures are wall clock (machine-dependent), from each cell's
-    /// `timing.json`; every other column is the same whenever the suite is run.
+    /// For each cell of a controller's defaults (in the spec's order), the cell of the same controller on the
+    /// same arm with the lowest final error among those that ended ok: the tuned row's. Itself unless a point
+    /// of its grid ends lower (ties keep the defaults, then the grid's order); without `--tune`, itself.
+    pub fn tuned_choices(&self, records: &[CellRecord]) -> Vec<(usize, usize)> {
+        let cells = &self.spec.cells;
+        let lower = |a: &CellRecord, b: &CellRecord| match (a.status, a.final_error, b.status, b.final_error) {
+            (PointStatus::Ok, Some(x), PointStatus::Ok, Some(y)) => x < y,
+            (PointStatus::Ok, Some(_), _, _) => true,
+            _ => false,
+        };
+        let mut out = Vec::new();
+        for (i, c) in cells.iter().enumerate().filter(|(_, c)| c.tune.is_none()) {
+            let mut best = i;
+            for (j, d) in cells.iter().enumerate() {
+                if d.arm == c.arm
+                    && d.controller == c.controller
+                    && d.tune.is_some()
+                    && lower(&records[j], &records[best])
+                {
+                    best = j;
+                }
+            }
+            out.push((i, best));
+        }
+        out
+    }
+
+    /// `suite.csv`: one row per controller and arm with its defaults (`row` = `defaults`), and in a tuned
+    /// suite after each its tuned row (`tuned`: the cell [`Suite::tuned_choices`] picks, its `setting` the
+    /// grid point or `defaults`) ([`SUITE_COLUMNS`]), in the spec's order; `records` are those of
+    /// [`Suite::records`]. Two figures are wall clock (machine-dependent), from each cell's `timing.json`;
+    /// every other column is the same whenever the suite is run.
     pub fn csv(&self, records: &[CellRecord]) -> Result<Vec<u8>> {
+        let mut rows = Vec::new();
+        for (i, best) in self.tuned_choices(records) {
+            rows.push(("defaults", i));
+            if self.spec.tune {
+                rows.push(("tuned", best));
+            }
+        }
+        self.csv_of(records, &rows)
+    }
+
+    /// `tune.csv`: every cell, each point of every grid (`row` = `grid`, and `defaults` for the defaults).
+    pub fn tune_csv(&self, records: &[CellRecord]) -> Result<Vec<u8>> {
+        let rows: Vec<(&str, usize)> = self
+            .spec
+            .cells
+            .iter()
+            .enumerate()
+            .map(|(i, c)| (if c.tune.is_some() { "grid" } else { "defaults" }, i))
+            .collect();
+        self.csv_of(records, &rows)
+    }
+
+    /// The rows `(row, cell)` of `records` with [`SUITE_COLUMNS`].
+    fn csv_of(&self, records: &[CellRecord], rows: &[(&str, usize)]) -> Result<Vec<u8>> {
         let mut w = csv::Writer::from_writer(Vec::new());
         w.write_record(SUITE_COLUMNS)?;
         let num = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
         let count = |v: Option<usize>| v.map_or(String::new(), |v| v.to_string());
-        for (cell, r) in records.iter().enumerate() {
+        for &(row, cell) in rows {
+            let r = &records[cell];
             let timing = self.timing(cell).filter(|_| r.status != PointStatus::Failed);
+            let setting = match &r.tune {
+                Some(label) => format!("{label} ({})", r.settings.join("; ")),
+                None => "defaults".to_string(),
+            };
             w.write_record([
                 r.arm.clone(),
                 r.controller.clone(),
+                row.to_string(),
+                setting,
+                r.tune.as_deref().map_or(Vec::new(), |l| tune_edges(&r.controller, l)).join(" "),
                 serde_json::to_value(r.status)?.as_str().unwrap_or_default().to_string(),
                 r.unit.clone(),
                 r.trials_run.to_string(),
@@ -360,6 +484,9 @@ impl Suite {
     pub fn write_outputs(&self) -> Result<Vec<CellRecord>> {
         let records = self.records()?;
         write_atomic(&self.out.join(run_folder::SUITE_CSV), &self.csv(&records)?)?;
+        if self.spec.tune {
+            write_atomic(&self.out.join(run_folder::TUNE_CSV), &self.tune_csv(&records)?)?;
+        }
         let controllers = self.spec.controllers();
         let panels: Vec<Panel> = self
             .spec
@@ -369,7 +496,7 @@ impl Suite {
                 title: arm.name.clone(),
                 curves: records
                     .iter()
-                    .filter(|r| r.arm == arm.name && !r.errors.is_empty())
+                    .filter(|r| r.arm == arm.name && r.tune.is_none() && !r.errors.is_empty())
                     .map(|r| {
                         let colour = controllers.iter().position(|c| *c == r.controller).unwrap_or(0);
                         (colour, curve_of(r))

@@ -89,6 +89,10 @@ pub fn report_html(dir: &Path) -> Result<String> {
             names::SUITE_CSV
         );
         body.push_str(&figure(dir, names::SUITE_SVG, "Learning curves, one panel per arm")?);
+        if dir.join(names::TUNE_CSV).is_file() {
+            body.push_str("<h2>Every point of every tuning grid</h2>");
+            body.push_str(&csv_table(&dir.join(names::TUNE_CSV))?);
+        }
     } else if dir.join(names::CONTROLLERS_CSV).is_file() {
         title = "comparison".to_string();
         body.push_str("<h1>Comparison: every controller through the same trials</h1>");

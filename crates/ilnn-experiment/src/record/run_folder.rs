@@ -68,6 +68,8 @@ pub const POINT: &str = "point.json";
 pub const SUITE_SPEC: &str = "suite.json";
 /// A suite's table, one row per cell (CSV).
 pub const SUITE_CSV: &str = "suite.csv";
+/// Every cell of a tuned suite (every point of every grid), with the columns of [`SUITE_CSV`].
+pub const TUNE_CSV: &str = "tune.csv";
 /// A suite's learning curves, one panel per arm (SVG).
 pub const SUITE_SVG: &str = "suite.svg";
 /// A suite cell's record (JSON).
