@@ -138,14 +138,40 @@ fn bad_suite_files_fail_cleanly_naming_the_key() {
 }
 
 /// The rows of the table between `<!-- suite -->` and `<!-- /suite -->` in docs/baselines.md.
-fn documented() -> Vec<Vec<String>> {
+fn documented(table: &str) -> Vec<Vec<String>> {
     let text = std::fs::read_to_string(root().join("docs/baselines.md")).unwrap();
-    let (start, end) = (text.find("<!-- suite -->").unwrap(), text.find("<!-- /suite -->").unwrap());
+    let (start, end) =
+        (text.find(&format!("<!-- {table} -->")).unwrap(), text.find(&format!("<!-- /{table} -->")).unwrap());
     text[start..end]
         .lines()
         .filter(|l| l.starts_with("| ") && !l.starts_with("| arm "))
         .map(|l| l.trim_matches('|').split('|').map(|c| c.trim().trim_matches('`').to_string()).collect())
         .collect()
+}
+
+/// A documented row's figures `doc` (trials to 1e-3 and to 1e-4, final error with its unit, peak torque)
+/// against the measured `row` of `suite.csv`: the trials within 2 (or `never` both), the error and the
+/// torque within 2× (or `diverged` both).
+fn assert_figures_as_documented(doc: &[String], row: &BTreeMap<String, String>, what: &str) {
+    for (d, key) in [(&doc[0], "trials_to_1e-3"), (&doc[1], "trials_to_1e-4")] {
+        match (d.as_str(), row[key].as_str()) {
+            ("never", "") => {}
+            ("never", _) | (_, "") => panic!("{key}: {what}"),
+            (d, m) => assert!(d.parse::<i64>().unwrap().abs_diff(m.parse().unwrap()) <= 2, "{key}: {what}"),
+        }
+    }
+    let within = |d: f64, m: f64| m > d / 2.0 && m < d * 2.0;
+    match doc[2].as_str() {
+        "diverged" => assert_eq!(row["status"], "diverged", "{what}"),
+        e => {
+            let d: f64 = e.split_whitespace().next().unwrap().parse().unwrap();
+            assert!(within(d, row["final_error"].parse().unwrap()), "final error: {what}");
+            assert_eq!(e.split_whitespace().nth(1), Some(row["unit"].as_str()), "{what}");
+        }
+    }
+    if doc[3] != "-" {
+        assert!(within(doc[3].parse().unwrap(), row["peak_torque"].parse().unwrap()), "peak torque: {what}");
+    }
 }
 
 /// The arms of `examples/suite.toml` whose rows `make test` holds: one from each source, and the ones whose
@@ -176,31 +202,12 @@ fn the_suite_gives_the_table_of_docs_baselines_md() {
     let rows = table(&out);
     let arm_of = |a: &str| Path::new(a).file_stem().unwrap().to_string_lossy().into_owned();
     let ci: BTreeSet<String> = CI_ARMS.iter().map(|a| arm_of(a)).collect();
-    let docs: Vec<Vec<String>> = documented().into_iter().filter(|d| full || ci.contains(&d[0])).collect();
+    let docs: Vec<Vec<String>> = documented("suite").into_iter().filter(|d| full || ci.contains(&d[0])).collect();
     assert_eq!(docs.len(), rows.len(), "one documented row per cell");
     for (doc, row) in docs.iter().zip(&rows) {
         let what = format!("{} on {}: docs {doc:?}, measured {row:?}", row["controller"], row["arm"]);
         assert_eq!((doc[0].as_str(), doc[1].as_str()), (row["arm"].as_str(), row["controller"].as_str()), "{what}");
-        for (d, key) in [(&doc[2], "trials_to_1e-3"), (&doc[3], "trials_to_1e-4")] {
-            match (d.as_str(), row[key].as_str()) {
-                ("never", "") => {}
-                ("never", _) | (_, "") => panic!("{key}: {what}"),
-                (d, m) => assert!(d.parse::<i64>().unwrap().abs_diff(m.parse().unwrap()) <= 2, "{key}: {what}"),
-            }
-        }
-        let within = |d: f64, m: f64| m > d / 2.0 && m < d * 2.0;
-        match doc[4].as_str() {
-            "diverged" => assert_eq!(row["status"], "diverged", "{what}"),
-            e => {
-                let d: f64 = e.split_whitespace().next().unwrap().parse().unwrap();
-                assert!(within(d, row["final_error"].parse().unwrap()), "final error: {what}");
-                assert_eq!(e.split_whitespace().nth(1), Some(row["unit"].as_str()), "{what}");
-            }
-        }
-        if doc[5] != "-" {
-            let d: f64 = doc[5].parse().unwrap();
-            assert!(within(d, row["peak_torque"].parse().unwrap()), "peak torque: {what}");
-        }
+        assert_figures_as_documented(&doc[2..], row, &what);
     }
     let arms: BTreeSet<&str> = rows.iter().map(|r| r["arm"].as_str()).collect();
     assert!(arms.len() >= if full { 6 } else { CI_ARMS.len() }, "{arms:?}");
@@ -217,18 +224,6 @@ fn the_suite_gives_the_table_of_docs_baselines_md() {
     assert_eq!(sources.len(), 3, "{sources:?}");
     let svg = std::fs::read_to_string(out.join("suite.svg")).unwrap();
     assert!(arms.iter().all(|a| svg.lines().any(|l| l.trim() == *a)), "a panel per arm");
-}
-
-/// The tuned rows of docs/baselines.md (`<!-- tuned -->`): arm, controller, setting, trials to 1e-3 and
-/// 1e-4, final error, peak torque.
-fn documented_tuned() -> Vec<Vec<String>> {
-    let text = std::fs::read_to_string(root().join("docs/baselines.md")).unwrap();
-    let (start, end) = (text.find("<!-- tuned -->").unwrap(), text.find("<!-- /tuned -->").unwrap());
-    text[start..end]
-        .lines()
-        .filter(|l| l.starts_with("| ") && !l.starts_with("| arm "))
-        .map(|l| l.trim_matches('|').split('|').map(|c| c.trim().trim_matches('`').to_string()).collect())
-        .collect()
 }
 
 /// `ilnn suite --tune` on the demo and the reacher, 20 trials: each tuned row is the grid point with the
@@ -308,9 +303,8 @@ fn the_tuned_suite_picks_the_best_point_of_each_grid_as_docs_baselines_md_says()
     again("two_link", "ilnn");
     again("reacher", "noilc");
     let docs: Vec<Vec<String>> =
-        documented_tuned().into_iter().filter(|d| full || d[0] == "two_link" || d[0] == "reacher").collect();
+        documented("tuned").into_iter().filter(|d| full || d[0] == "two_link" || d[0] == "reacher").collect();
     assert_eq!(docs.len(), tuned.len(), "one documented tuned row per controller and arm");
-    let within = |d: f64, m: f64| m > d / 2.0 && m < d * 2.0;
     for (doc, row) in docs.iter().zip(&tuned) {
         let what = format!("{} on {}: docs {doc:?}, measured {row:?}", row["controller"], row["arm"]);
         assert_eq!((doc[0].as_str(), doc[1].as_str()), (row["arm"].as_str(), row["controller"].as_str()), "{what}");
@@ -318,23 +312,7 @@ fn the_tuned_suite_picks_the_best_point_of_each_grid_as_docs_baselines_md_says()
         let point = doc[2].split(['`', ' ']).next().unwrap();
         assert!(row["setting"].starts_with(point), "the chosen point: {what}");
         assert_eq!(doc[2].ends_with("(edge)"), !row["edge"].is_empty(), "at the grid's edge: {what}");
-        for (d, key) in [(&doc[3], "trials_to_1e-3"), (&doc[4], "trials_to_1e-4")] {
-            match (d.as_str(), row[key].as_str()) {
-                ("never", "") => {}
-                ("never", _) | (_, "") => panic!("{key}: {what}"),
-                (d, m) => assert!(d.parse::<i64>().unwrap().abs_diff(m.parse().unwrap()) <= 2, "{key}: {what}"),
-            }
-        }
-        match doc[5].as_str() {
-            "diverged" => assert_eq!(row["status"], "diverged", "{what}"),
-            e => {
-                let d: f64 = e.split_whitespace().next().unwrap().parse().unwrap();
-                assert!(within(d, row["final_error"].parse().unwrap()), "final error: {what}");
-            }
-        }
-        if doc[6] != "-" {
-            assert!(within(doc[6].parse().unwrap(), row["peak_torque"].parse().unwrap()), "peak torque: {what}");
-        }
+        assert_figures_as_documented(&doc[3..], row, &what);
     }
 }
 
