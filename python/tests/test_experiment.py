@@ -74,7 +74,10 @@ def test_paths_existing_folders_reprs_and_allow_unstable(tmp_path):
     assert allowed.summary["trials_run"] >= 1
 
 
-def test_ctrl_c_stops_a_long_run_promptly_and_keeps_its_result(tmp_path):
+def _interrupted(tmp_path, name: str, overrides: str, ready: str, setup: str = "") -> tuple[dict, float]:
+    """Run `exp.run()` of examples/two_link.toml with `overrides` (Python source of a dict) in a child
+    process, send it SIGINT half a second after it printed `ready`, and return what it printed of the
+    `KeyboardInterrupt` (`interrupted`, `trials`, `caught`: its wall-clock time) and when the signal was sent."""
     import json
     import os
     import signal
@@ -82,52 +85,13 @@ def test_ctrl_c_stops_a_long_run_promptly_and_keeps_its_result(tmp_path):
     import sys
     import time
 
-    script = tmp_path / "long_run.py"
-    script.write_text(
-        "import json, sys, time, ilnn\n"
-        "exp = ilnn.Experiment.from_toml('examples/two_link.toml', overrides={'trials': 800})\n"
-        "print('ready', flush=True)\n"
-        "t = time.monotonic()\n"
-        "try:\n"
-        "    exp.run()\n"
-        "    print(json.dumps({'interrupted': False}))\n"
-        "except KeyboardInterrupt as e:\n"
-        "    s = e.result.summary\n"
-        "    print(json.dumps({'interrupted': s['interrupted'], 'trials': s['trials_run'],\n"
-        "                      'seconds': time.monotonic() - t}))\n"
-    )
-    p = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True, cwd=os.getcwd())
-    assert p.stdout.readline().strip() == "ready"
-    time.sleep(0.5)
-    p.send_signal(signal.SIGINT)
-    out, _ = p.communicate(timeout=60)
-    got = json.loads(out.strip().splitlines()[-1])
-    assert got["interrupted"] is True, got
-    assert 0 < got["trials"] < 800 and got["seconds"] < 3.0, got
-
-
-@pytest.mark.once
-def test_ctrl_c_stops_within_a_long_trial_and_discards_it(tmp_path):
-    import json
-    import os
-    import signal
-    import subprocess
-    import sys
-    import time
-
-    # One trial of 120 s at 1 ms (about 1.5 s of wall time): Ctrl-C half a second into it stops at the next
-    # sample, not at the trial's end.
-    script = tmp_path / "long_trial.py"
+    script = tmp_path / name
     script.write_text(
         "import json, logging, sys, time, ilnn\n"
-        "class Started(logging.Handler):\n"
-        "    def emit(self, record):\n"
-        "        if not record.getMessage().startswith('trial '):\n"
-        "            print('started', flush=True)\n"
-        "log = logging.getLogger('ilnn'); log.setLevel(logging.INFO); log.addHandler(Started())\n"
-        "exp = ilnn.Experiment.from_toml('examples/two_link.toml', overrides={'trials': 1,\n"
-        "    'reference.duration': 120.0, 'output.traces': 'none'})\n"
-        "try:\n"
+        + setup
+        + f"exp = ilnn.Experiment.from_toml('examples/two_link.toml', overrides={overrides})\n"
+        + ("print('ready', flush=True)\n" if ready == "ready" else "")
+        + "try:\n"
         "    exp.run()\n"
         "    print(json.dumps({'interrupted': False}))\n"
         "except KeyboardInterrupt as e:\n"
@@ -136,12 +100,33 @@ def test_ctrl_c_stops_within_a_long_trial_and_discards_it(tmp_path):
         "    print(json.dumps({'interrupted': s['interrupted'], 'trials': s['trials_run'], 'caught': caught}))\n"
     )
     p = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True, cwd=os.getcwd())
-    assert p.stdout.readline().strip() == "started"
+    assert p.stdout.readline().strip() == ready
     time.sleep(0.5)
     sent = time.time()
     p.send_signal(signal.SIGINT)
     out, _ = p.communicate(timeout=60)
-    got = json.loads(out.strip().splitlines()[-1])
+    return json.loads(out.strip().splitlines()[-1]), sent
+
+
+def test_ctrl_c_stops_a_long_run_promptly_and_keeps_its_result(tmp_path):
+    got, sent = _interrupted(tmp_path, "long_run.py", "{'trials': 800}", "ready")
+    assert got["interrupted"] is True, got
+    assert 0 < got["trials"] < 800 and got["caught"] - sent < 2.5, got
+
+
+@pytest.mark.once
+def test_ctrl_c_stops_within_a_long_trial_and_discards_it(tmp_path):
+    # One trial of 120 s at 1 ms (about 1.5 s of wall time): Ctrl-C half a second into it stops at the next
+    # sample, not at the trial's end. The child says `started` when the run logs its start (after its set-up).
+    started = (
+        "class Started(logging.Handler):\n"
+        "    def emit(self, record):\n"
+        "        if not record.getMessage().startswith('trial '):\n"
+        "            print('started', flush=True)\n"
+        "log = logging.getLogger('ilnn'); log.setLevel(logging.INFO); log.addHandler(Started())\n"
+    )
+    overrides = "{'trials': 1, 'reference.duration': 120.0, 'output.traces': 'none'}"
+    got, sent = _interrupted(tmp_path, "long_trial.py", overrides, "started", started)
     assert got["interrupted"] is True and got["trials"] == 0, got
     assert got["caught"] - sent < 0.5, got
 
