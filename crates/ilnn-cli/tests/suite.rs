@@ -11,7 +11,12 @@ use common::*;
 
 /// `suite.csv` as rows keyed by column, with the two wall-clock columns left out.
 fn table(dir: &Path) -> Vec<BTreeMap<String, String>> {
-    let mut rdr = csv::Reader::from_path(dir.join("suite.csv")).unwrap();
+    table_of(&dir.join("suite.csv"))
+}
+
+/// A table of a suite folder (`suite.csv`, `tune.csv`) as rows keyed by column, without the wall clock.
+fn table_of(path: &Path) -> Vec<BTreeMap<String, String>> {
+    let mut rdr = csv::Reader::from_path(path).unwrap();
     let header: Vec<String> = rdr.headers().unwrap().iter().map(String::from).collect();
     rdr.records()
         .map(|r| {
@@ -26,12 +31,16 @@ fn table(dir: &Path) -> Vec<BTreeMap<String, String>> {
 }
 
 /// Every file of the suite folder but the wall clock: `timing.json` (skipped by `files`) and the two
-/// wall-clock columns of `suite.csv`.
+/// wall-clock columns of `suite.csv` and of a tuned suite's `tune.csv`.
 fn assert_same_suite(a: &Path, b: &Path) {
     let (mut fa, mut fb) = (files(a), files(b));
-    assert_eq!(table(a), table(b), "suite.csv");
-    fa.remove(Path::new("suite.csv"));
-    fb.remove(Path::new("suite.csv"));
+    for name in ["suite.csv", "tune.csv"] {
+        if a.join(name).exists() || b.join(name).exists() {
+            assert_eq!(table_of(&a.join(name)), table_of(&b.join(name)), "{name}");
+        }
+        fa.remove(Path::new(name));
+        fb.remove(Path::new(name));
+    }
     assert_eq!(fa.keys().collect::<Vec<_>>(), fb.keys().collect::<Vec<_>>(), "the same files");
     for (name, bytes) in &fa {
         assert!(bytes == &fb[name], "{} differs between {} and {}", name.display(), a.display(), b.display());
@@ -250,10 +259,7 @@ fn the_tuned_suite_picks_the_best_point_of_each_grid_as_docs_baselines_md_says()
     // Exit 3 if a defaults cell diverged (the table says which); never bad input.
     assert!(o.status.success() || o.status.code() == Some(3), "{}", stderr(&o));
     let rows = table(&out);
-    let mut rdr = csv::Reader::from_path(out.join("tune.csv")).unwrap();
-    let header: Vec<String> = rdr.headers().unwrap().iter().map(String::from).collect();
-    let grid: Vec<BTreeMap<String, String>> =
-        rdr.records().map(|r| header.iter().cloned().zip(r.unwrap().iter().map(String::from)).collect()).collect();
+    let grid = table_of(&out.join("tune.csv"));
     let fe = |r: &BTreeMap<String, String>| r["final_error"].parse::<f64>().ok().filter(|_| r["status"] == "ok");
     let tuned: Vec<&BTreeMap<String, String>> = rows.iter().filter(|r| r["row"] == "tuned").collect();
     assert_eq!(tuned.len(), rows.len() / 2, "a tuned row after every defaults row");
@@ -356,4 +362,33 @@ fn compare_tune_is_a_tuned_suite_of_the_one_experiment_with_its_overrides() {
     let o =
         ilnn(&["compare", exp.to_str().unwrap(), "--threads", "2", "--out", dir.path().join("x").to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2), "--threads without --tune: {}", stderr(&o));
+}
+
+/// A tuned suite killed (SIGKILL) while a point of a grid runs, then run again, ends as one never stopped:
+/// the point resumes from its checkpoint with the settings it started with (its run folder's
+/// `experiment.toml`), and the tuned rows are the same.
+#[test]
+fn a_tuned_suite_killed_in_a_grid_point_and_run_again_ends_as_one_never_stopped() {
+    let dir = tempfile::tempdir().unwrap();
+    let exp = slow_experiment(dir.path(), 4);
+    let file = dir.path().join("suite.toml");
+    std::fs::write(&file, format!("experiments = [{exp:?}]\ncontrollers = [\"pd\"]\ntrials = 4\n")).unwrap();
+    let f = file.to_str().unwrap();
+    let whole = dir.path().join("whole");
+    let o = ilnn(&["suite", f, "--out", whole.to_str().unwrap(), "--tune", "--threads", "1"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rows = table(&whole);
+    assert_eq!(rows.len(), 2, "{rows:?}");
+    assert_eq!(rows[1]["setting"].split(' ').next(), Some("bandwidth=2.0"), "{rows:?}");
+    let killed = dir.path().join("killed");
+    let point = killed.join("slow/pd@bandwidth=2.0");
+    let args = ["suite", f, "--out", killed.to_str().unwrap(), "--tune", "--threads", "1"];
+    let mut child = kill_at(&args, &point, 2, "KILL");
+    child.wait().unwrap();
+    assert!(!point.join("cell.json").exists(), "killed before the point ended");
+    let toml = std::fs::read_to_string(point.join("experiment.toml")).unwrap();
+    assert!(toml.contains("[baselines.pd]") && toml.contains("kp = ["), "the point's settings are in its folder");
+    let o = ilnn(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_same_suite(&whole, &killed);
 }
