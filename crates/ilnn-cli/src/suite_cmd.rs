@@ -51,7 +51,7 @@ pub fn suite(args: &SuiteArgs) -> Result<(), Failure> {
     if let Some(dir) = &args.collect {
         let suite = Suite::open(dir)?;
         let records = suite.write_outputs()?;
-        print_table(&suite, &table_cells(&suite, &records), &records, args.markdown);
+        print_table(&suite, &table_rows(&suite, &records), args.markdown);
         println!("-> {}", dir.join(ilnn_experiment::run_folder::SUITE_CSV).display());
         return exit_for_cells(&records);
     }
@@ -84,13 +84,18 @@ pub(crate) fn run_spec(
     let interrupted = records.iter().any(|r| r.status == PointStatus::Interrupted);
     if shard.is_none() && !interrupted {
         let records = suite.write_outputs()?;
-        print_table(&suite, &table_cells(&suite, &records), &records, markdown);
+        print_table(&suite, &table_rows(&suite, &records), markdown);
         println!("-> {}", out.join(ilnn_experiment::run_folder::SUITE_CSV).display());
     } else {
-        let mine: Vec<usize> = plan.mine.iter().copied().filter(|&c| suite.spec().cells[c].tune.is_none()).collect();
-        let shown: Vec<CellRecord> =
-            plan.mine.iter().zip(&records).filter(|(c, _)| mine.contains(c)).map(|(_, r)| r.clone()).collect();
-        print_table(&suite, &mine, &shown, markdown);
+        // A shard's (or a stopped suite's) defaults cells: the tuned rows need every point.
+        let rows: Vec<Row> = plan
+            .mine
+            .iter()
+            .zip(&records)
+            .filter(|(c, _)| suite.spec().cells[**c].tune.is_none())
+            .map(|(&cell, record)| Row { cell, record, tuned: false })
+            .collect();
+        print_table(&suite, &rows, markdown);
         if shard.is_some() {
             println!("-> {} (merge the shards with `ilnn suite --collect {}`)", out.display(), out.display());
         }
@@ -118,14 +123,22 @@ fn error(r: &CellRecord) -> String {
     }
 }
 
-/// The rows of a whole suite's table, as cells: each controller's defaults, and in a tuned suite its tuned
-/// row's cell after it.
-fn table_cells(suite: &Suite, records: &[CellRecord]) -> Vec<usize> {
+/// One row of the printed table: the cell it shows, its record, and whether it is a tuned row.
+struct Row<'a> {
+    cell: usize,
+    record: &'a CellRecord,
+    tuned: bool,
+}
+
+/// The rows of a whole suite's table (`records` every cell's): each controller's defaults, and in a tuned
+/// suite its tuned row after it.
+fn table_rows<'a>(suite: &Suite, records: &'a [CellRecord]) -> Vec<Row<'a>> {
     let tuned = suite.spec().tune;
+    let row = |cell: usize, tuned| Row { cell, record: &records[cell], tuned };
     suite
         .tuned_choices(records)
         .into_iter()
-        .flat_map(|(i, best)| std::iter::once(i).chain(tuned.then_some(best)))
+        .flat_map(|(i, best)| std::iter::once(row(i, false)).chain(tuned.then(|| row(best, true))))
         .collect()
 }
 
@@ -139,27 +152,18 @@ fn controller_label(r: &CellRecord, tuned: bool) -> String {
     }
 }
 
-/// The table of the suite's cells `cells` (a whole suite's rows, [`table_cells`], or a shard's defaults),
-/// `records` every cell's (a whole suite) or those of `cells` (a shard): wall-clock figures from each cell's
-/// `timing.json`. In a tuned suite every controller has two rows, its defaults and its tuned row.
-fn print_table(suite: &Suite, cells: &[usize], records: &[CellRecord], markdown: bool) {
+/// The table of `rows` (a whole suite's, [`table_rows`], or a shard's defaults cells): wall-clock figures
+/// from each cell's `timing.json`. In a whole tuned suite every controller has two rows, its defaults and its
+/// tuned row.
+fn print_table(suite: &Suite, rows: &[Row<'_>], markdown: bool) {
     let opt = |v: Option<f64>, digits: usize| v.map_or("-".to_string(), |v| format!("{v:.digits$}"));
-    let whole = records.len() == suite.spec().cells.len();
-    let rows: Vec<(usize, &CellRecord, bool)> = cells
-        .iter()
-        .enumerate()
-        .map(|(n, &c)| {
-            let r = if whole { &records[c] } else { &records[n] };
-            (c, r, suite.spec().tune && whole && n % 2 == 1)
-        })
-        .collect();
     if markdown && suite.spec().tune {
         // The tuned rows, as docs/baselines.md holds them (the defaults rows are the untuned table's).
         println!(
             "| arm | controller | tuned setting | first trial < 1e-3 | first trial < 1e-4 | final error | peak τ (N·m) |"
         );
         println!("|---|---|---|---|---|---|---|");
-        for &(_, r, _) in rows.iter().filter(|(_, _, tuned)| *tuned) {
+        for r in rows.iter().filter(|r| r.tuned).map(|r| r.record) {
             println!(
                 "| {} | `{}` | {} | {} | {} | {} | {} |",
                 r.arm,
@@ -179,7 +183,7 @@ fn print_table(suite: &Suite, cells: &[usize], records: &[CellRecord], markdown:
     if markdown {
         println!("| arm | controller | first trial < 1e-3 | first trial < 1e-4 | final error | peak τ (N·m) |");
         println!("|---|---|---|---|---|---|");
-        for &(_, r, _) in &rows {
+        for r in rows.iter().map(|r| r.record) {
             println!(
                 "| {} | `{}` | {} | {} | {} | {} |",
                 r.arm,
@@ -192,13 +196,13 @@ fn print_table(suite: &Suite, cells: &[usize], records: &[CellRecord], markdown:
         }
         return;
     }
-    let w = rows.iter().map(|(_, r, _)| r.arm.len()).fold(4, usize::max);
-    let c = rows.iter().map(|&(_, r, t)| controller_label(r, t).len()).fold(10, usize::max);
+    let w = rows.iter().map(|r| r.record.arm.len()).fold(4, usize::max);
+    let c = rows.iter().map(|r| controller_label(r.record, r.tuned).len()).fold(10, usize::max);
     println!(
         "{:<w$} {:<c$} {:>7} {:>7} {:>16} {:>10} {:>10} {:>10}",
         "arm", "controller", "<1e-3", "<1e-4", "final", "peak τ", "µs/sample", "update ms"
     );
-    for &(cell, r, tuned) in &rows {
+    for &Row { cell, record: r, tuned } in rows {
         let timing = suite.timing(cell).filter(|_| r.status != PointStatus::Failed);
         println!(
             "{:<w$} {:<c$} {:>7} {:>7} {:>16} {:>10} {:>10} {:>10}{}",

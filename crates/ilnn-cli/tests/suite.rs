@@ -188,6 +188,18 @@ fn assert_figures_as_documented(doc: &[String], row: &BTreeMap<String, String>, 
 /// every row.
 const CI_ARMS: [&str; 4] = ["two_link.toml", "peers/reacher.toml", "peers/so100.toml", "seven_dof_task_space.toml"];
 
+/// Whether `ILNN_FULL_SUITE=1` asks for the whole suite, and the suite file to run: `examples/suite.toml`
+/// then, else one in `dir` of the experiments `arms` (under `examples/`), 20 trials.
+fn suite_file(dir: &Path, arms: &[&str]) -> (bool, std::path::PathBuf) {
+    if std::env::var_os("ILNN_FULL_SUITE").is_some_and(|v| v == "1") {
+        return (true, root().join("examples/suite.toml"));
+    }
+    let listed: Vec<String> = arms.iter().map(|a| format!("{:?}", root().join("examples").join(a))).collect();
+    let file = dir.join("ci_suite.toml");
+    std::fs::write(&file, format!("trials = 20\nexperiments = [{}]\n", listed.join(", "))).unwrap();
+    (false, file)
+}
+
 /// `ilnn suite examples/suite.toml`, defaults, 20 trials: the table of docs/baselines.md is its output, each
 /// row held (trials to 1e-3 and 1e-4 within 2 trials, or `never` both; final error and peak torque within
 /// 2×). With `ILNN_FULL_SUITE=1` (`make suite-check`, about 4 minutes on 2 cores) the whole suite, on at
@@ -196,15 +208,7 @@ const CI_ARMS: [&str; 4] = ["two_link.toml", "peers/reacher.toml", "peers/so100.
 fn the_suite_gives_the_table_of_docs_baselines_md() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("suite");
-    let full = std::env::var_os("ILNN_FULL_SUITE").is_some_and(|v| v == "1");
-    let file = if full {
-        root().join("examples/suite.toml")
-    } else {
-        let listed: Vec<String> = CI_ARMS.iter().map(|a| format!("{:?}", root().join("examples").join(a))).collect();
-        let file = dir.path().join("ci_suite.toml");
-        std::fs::write(&file, format!("trials = 20\nexperiments = [{}]\n", listed.join(", "))).unwrap();
-        file
-    };
+    let (full, file) = suite_file(dir.path(), &CI_ARMS);
     let o = ilnn(&["suite", file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     // Exit 3 if a cell diverged (the table says which); never bad input.
     assert!(o.status.success() || o.status.code() == Some(3), "{}", stderr(&o));
@@ -246,15 +250,7 @@ fn the_tuned_suite_picks_the_best_point_of_each_grid_as_docs_baselines_md_says()
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("tuned");
     let arms = ["two_link.toml", "peers/reacher.toml"];
-    let full = std::env::var_os("ILNN_FULL_SUITE").is_some_and(|v| v == "1");
-    let file = if full {
-        root().join("examples/suite.toml")
-    } else {
-        let listed: Vec<String> = arms.iter().map(|a| format!("{:?}", root().join("examples").join(a))).collect();
-        let file = dir.path().join("tuned_suite.toml");
-        std::fs::write(&file, format!("trials = 20\nexperiments = [{}]\n", listed.join(", "))).unwrap();
-        file
-    };
+    let (full, file) = suite_file(dir.path(), &arms);
     let o = ilnn(&["suite", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--tune"]);
     // Exit 3 if a defaults cell diverged (the table says which); never bad input.
     assert!(o.status.success() || o.status.code() == Some(3), "{}", stderr(&o));

@@ -135,7 +135,8 @@ impl SuiteSpec {
     }
 
     /// A suite of one experiment file with `overrides` (`ilnn compare --tune`): the arm `name`, the
-    /// controllers `controllers` (each must fit it: [`Experiment::fitting_controllers`]).
+    /// controllers `controllers` as given (one that does not fit the file, [`Experiment::fitting_controllers`],
+    /// fails in its cells, as it does in `compare`).
     pub fn of_experiment(
         experiment: &Path,
         overrides: &[String],
