@@ -74,8 +74,9 @@ const LIGHT_LINKED: &str = r#"<mujoco model="damped"><option timestep="0.001" gr
 
 /// The plant's loop is linearised at `LOOP_POSTURES` postures along the reference and the modelled trials
 /// step through them (a time-varying lifted loop). On the light-linked arm with the gains chosen at every
-/// posture, the start posture's loop alone models a contraction of about 0.02 per trial, 28 times faster than
-/// the run's 0.59; through the postures the model gives about 0.35, within 2x.
+/// posture, the start posture's loop alone models a contraction of 0.28 per trial over the run's own pairs of
+/// trials, 2.1 times faster than the run's 0.59 (0.02 over its own pairs, 28 times); through the postures the
+/// model gives 0.48 over the run's pairs (0.35 over its own), within 2x.
 #[test]
 fn along_the_path_the_time_varying_loop_model_sees_what_the_start_posture_misses() {
     use ilnn_experiment::plumbing::{LOOP_POSTURES, ilnn_settings, setup};
@@ -100,14 +101,29 @@ fn along_the_path_the_time_varying_loop_model_sees_what_the_start_posture_misses
     let summary = outcome.summary();
     let measured = summary.measured_contraction.expect("a measured contraction");
     let (_, first) = outcome.log().traces.iter().find(|(i, _)| *i == 0).expect("trial 0's trace");
-    let along = lm.modelled_contraction(first, 30).expect("modelled").0;
+    // Over the same pairs of trials as the measured figure.
+    let trials = outcome.trials().unwrap();
+    let pairs = ilnn_core::trial::metrics::measured_pairs(&trials, s.reference.intervals());
+    let over = pairs.paired_trials();
+    assert!(!over.is_empty() && over.len() == summary.measured_contraction_pairs, "{over:?}");
+    let along = lm.modelled_contraction(first, 30, over).expect("modelled").0;
     assert_eq!(Some(along), summary.modelled_contraction, "the run reports the time-varying figure");
     let mut start_only = lm.clone();
     start_only.loops.truncate(1);
-    let start = start_only.modelled_contraction(first, 30).expect("modelled").0;
-    println!("measured {measured:.3}, modelled along the path {along:.3}, at the start posture alone {start:.3}");
+    let start = start_only.modelled_contraction(first, 30, over).expect("modelled").0;
+    // Each model's trials over their own pairs (above ten times their own lowest error): the start posture's
+    // loop alone settles within a few trials at a rate far from the run's.
+    let (along_own, start_own) = (
+        lm.modelled_contraction(first, 30, &[]).expect("modelled").0,
+        start_only.modelled_contraction(first, 30, &[]).expect("modelled").0,
+    );
+    println!(
+        "measured {measured:.3}; over the same pairs modelled along the path {along:.3}, at the start posture \
+         alone {start:.3}; over their own pairs {along_own:.3} and {start_own:.3}"
+    );
     assert!(measured < 2.0 * along && measured > along / 2.0, "{measured} vs {along}");
-    assert!(measured > 10.0 * start, "the start posture alone: {start} vs {measured}");
+    assert!(start < along && measured > 2.0 * start, "the start posture alone: {start} vs {measured}");
+    assert!(measured < 2.0 * along_own && measured > 10.0 * start_own, "{along_own} {start_own} vs {measured}");
     // The run's figures: below 1e-4 rad from trial 1, the supremum along the path just below 1.
     assert_eq!(outcome.first_trial_below(1e-4).unwrap(), Some(1));
     let along_path = summary.margin_along_path.expect("a margin along the path").contraction;

@@ -405,6 +405,11 @@ fn the_damped_light_xarm7_learns_with_defaults_and_holds() {
     let (said, ratio) = validated_figure(&file, "lowers the input gain up to ");
     assert!(said.contains("nominal Ĝ_0: (M(q) + D_T)⁻¹") && ratio > 100.0, "{said}");
     assert!(said.contains("safeguard: on (the default): where one coordinate's error grows 2 trials"), "{said}");
+    // Its dry friction is named as what the prediction does not cover.
+    assert!(
+        said.contains("dry friction on 7 joints (`joint1` 1 N·m,") && said.contains("which neither covers"),
+        "{said}"
+    );
     let dir = tempfile::tempdir().unwrap();
     let run = |name: &str, trials: &str, extra: &[&str]| {
         let out = dir.path().join(name);
@@ -480,8 +485,8 @@ fn the_xarm7_with_a_robotiq_gripper_on_mimic_joints_learns_and_holds() {
 /// Issue 38's second Franka: the Franka Kitchen's Panda from gymnasium-robotics (`make peers`), its position
 /// servos turned into motors (forcerange ±87/±12 N·m kept as limits), joint damping 100 and 10 N·m·s/rad.
 /// In joint space (`examples/peers/franka_kitchen.toml`) it learns with defaults: below 1e-4 rad from trial 2
-/// and never above over 100 trials, faster than its loop model says (the run warns so: 0.40 per trial
-/// measured, 0.92 modelled). In task space (`franka_kitchen_task_space.toml`) `validate` takes the control
+/// and never above over 100 trials, at 0.40 per trial measured beside 0.55 modelled (the loop model's trials
+/// over the same pairs of trials), where the motion's band alone says 0.17. In task space (`franka_kitchen_task_space.toml`) `validate` takes the control
 /// period's inertia (`J (M + D_T)⁻¹`, the damping lowers the input gain 8.9 times) and the least joint
 /// acceleration: below 1e-4 m from trial 3, never above over 100 trials, the measured contraction within 2x
 /// of the predicted one. With the rigid body's `J M⁻¹` it loses the path in trial 0 (docs/task-space.md).
@@ -511,8 +516,15 @@ fn the_kitchen_franka_learns_in_joint_and_task_space_with_defaults() {
     let s = summary(&joints);
     let (measured, modelled) =
         (s["measured_contraction"].as_f64().unwrap(), s["modelled_contraction"].as_f64().unwrap());
-    assert!(near(measured, 0.40) && near(modelled, 0.92), "measured {measured}, modelled {modelled}");
-    assert!(err.contains("from the modelled contraction"), "the run says the model misses it: {err}");
+    assert!(near(measured, 0.40) && near(modelled, 0.55), "measured {measured}, modelled {modelled}");
+    assert!(measured < 2.0 * modelled && measured > modelled / 2.0, "{measured} vs modelled {modelled}");
+    assert!(!err.contains("warning"), "{err}");
+    // The band figure is the first trials' rate only: the error moves up out of the motion's band, and the
+    // ratios slow from 0.04 to above 0.5 (docs/own-arm.md).
+    let band = s["predicted_contraction"].as_f64().unwrap();
+    assert!(near(band, 0.17) && measured > 2.0 * band, "band {band}, measured {measured}");
+    let e = common::errors(&joints);
+    assert!(near(e[1] / e[0], 0.04) && e[7] / e[6] > 0.5, "{e:?}");
     let task_file = root().join("examples/peers/franka_kitchen_task_space.toml");
     let (said, ratio) = validated_figure(&task_file, "lowers the input gain up to ");
     assert!(said.contains("nominal Ĝ_0: (M(q) + D_T)⁻¹") && (4.0..20.0).contains(&ratio), "{said}");

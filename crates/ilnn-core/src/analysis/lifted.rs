@@ -15,8 +15,8 @@
 //!
 //! with `dz` the deadzone of width `ε` (paper eq. 3), so the modelled error settles where the run's does.
 //! [`modelled_errors`] returns each modelled trial's `max_k ‖e_q(k)‖_∞`, the figure a run's `max_abs_error`
-//! is, and [`modelled_contraction`] their median ratio, taken as the measured one is
-//! ([`crate::trial::metrics::ContractionPairs`]). The loop may change along the trial: given the plant's loops at
+//! is, and [`modelled_contraction`] their median ratio over the pairs of trials the measured one was taken
+//! over ([`crate::trial::metrics::ContractionPairs`]). The loop may change along the trial: given the plant's loops at
 //! evenly spaced postures, each sample steps with its nearest one's `A_c` and `Ψ` (a time-varying lifted
 //! operator). What changes between those postures, friction and saturation stay outside it.
 
@@ -24,7 +24,7 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::analysis::margin::{LoopGains, SampledLoop, feedback_matrix};
 use crate::ilnn::deadzone::deadzone_scalar;
-use crate::trial::metrics::ContractionPairs;
+use crate::trial::metrics::{ContractionPairs, median_ratio};
 
 /// Most trials modelled.
 pub const MAX_MODELLED_TRIALS: usize = 500;
@@ -161,10 +161,31 @@ pub fn modelled_errors(
     Some(out)
 }
 
-/// The median ratio of successive modelled trials' errors (the pairs above
-/// [`crate::trial::metrics::CONTRACTION_ABOVE_SETTLED`] times the lowest of them, as for the measured contraction),
-/// with the number of pairs; `None` without a pair.
-pub fn modelled_contraction(errors: &[f64]) -> Option<(f64, usize)> {
+/// The median ratio `e_{i+1}/e_i` of the modelled trials' errors over the pairs `(i, i + 1)` the measured
+/// contraction was taken over (`over`, [`ContractionPairs::paired_trials`]), so that the two figures are medians
+/// over the same trials; without such pairs (none given, or none the model reaches), over the model's own pairs
+/// above [`crate::trial::metrics::CONTRACTION_ABOVE_SETTLED`] times the lowest of its errors, as the measured
+/// figure is taken. With the number of pairs; `None` without a pair.
+///
+/// The pairs matter where the loop's contraction changes with frequency: the error moves up the band trial by
+/// trial (the low harmonics are learned first), and a model whose floor lies lower than the plant's would
+/// otherwise take its median over later, slower trials than the run could show.
+///
+/// ```
+/// use ilnn_core::analysis::lifted::modelled_contraction;
+/// let e = [1.0, 0.5, 0.05, 0.04, 0.035];
+/// // Over the measured pairs (0, 1) and (1, 2): the ratios 0.5 and 0.1, their median 0.3.
+/// let (c, n) = modelled_contraction(&e, &[0, 1]).unwrap();
+/// assert!((c - 0.3).abs() < 1e-12 && n == 2);
+/// // Over its own pairs above 10 times its lowest error (0.35): only (0, 1).
+/// assert_eq!(modelled_contraction(&e, &[]), Some((0.5, 1)));
+/// ```
+pub fn modelled_contraction(errors: &[f64], over: &[usize]) -> Option<(f64, usize)> {
+    let ratio = |i: usize| Some(errors.get(i + 1)? / errors.get(i)?).filter(|r| r.is_finite() && *r > 0.0);
+    let same: Vec<f64> = over.iter().filter_map(|i| ratio(*i)).collect();
+    if !same.is_empty() {
+        return median_ratio(same);
+    }
     let settled = errors.iter().copied().fold(f64::INFINITY, f64::min);
     let mut pairs = ContractionPairs::new(settled);
     errors.iter().enumerate().for_each(|(i, e)| pairs.push(i, *e));
@@ -295,7 +316,7 @@ mod tests {
         assert!(free[199] < 1e-4 * free[0], "{:e}", free[199]);
         assert!(held[199] > 10.0 * free[199] && held[199] < held[0], "{:e} {:e}", held[199], held[0]);
         assert!((held[198] - held[199]).abs() < 1e-3 * held[199], "settled");
-        let (c, pairs) = modelled_contraction(&free).unwrap();
+        let (c, pairs) = modelled_contraction(&free, &[]).unwrap();
         assert!(c < 1.0 && pairs > 0);
     }
 

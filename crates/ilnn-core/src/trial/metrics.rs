@@ -35,11 +35,16 @@ pub const CONTRACTION_ABOVE_SETTLED: f64 = 10.0;
 /// of the run (the settled level, the deadzone floor once learning has converged), with the number of
 /// pairs; `None` when no pair is that far above it (the run settled at once, or too few trials).
 pub fn measured_contraction(trials: &[TrialSummary], samples: usize) -> Option<(f64, usize)> {
+    measured_pairs(trials, samples).median()
+}
+
+/// The pairs of trials [`measured_contraction`] takes the median of (their ratios and which trials they are).
+pub fn measured_pairs(trials: &[TrialSummary], samples: usize) -> ContractionPairs {
     let whole = || trials.iter().filter(|t| t.completed && t.horizon == samples);
     let settled = whole().map(|t| t.max_abs_error).fold(f64::INFINITY, f64::min);
     let mut pairs = ContractionPairs::new(settled);
     whole().for_each(|t| pairs.push(t.trial, t.max_abs_error));
-    pairs.median()
+    pairs
 }
 
 /// [`measured_contraction`] of each tracked coordinate alone (from `max_abs_error_by`, each against its own
@@ -66,12 +71,13 @@ pub struct ContractionPairs {
     above: f64,
     last: Option<(usize, f64)>,
     ratios: Vec<f64>,
+    from: Vec<usize>,
 }
 
 impl ContractionPairs {
     /// Pairs above [`CONTRACTION_ABOVE_SETTLED`] times `settled`, the lowest error of the run's whole trials.
     pub fn new(settled: f64) -> Self {
-        Self { above: CONTRACTION_ABOVE_SETTLED * settled, last: None, ratios: vec![] }
+        Self { above: CONTRACTION_ABOVE_SETTLED * settled, last: None, ratios: vec![], from: vec![] }
     }
 
     /// The next completed whole-trajectory trial: a pair with the one before when they are consecutive and
@@ -84,19 +90,31 @@ impl ContractionPairs {
             && above(error)
         {
             self.ratios.push(error / e);
+            self.from.push(i);
         }
         self.last = Some((trial, error));
     }
 
-    /// The median ratio and the number of pairs; `None` without a pair.
-    pub fn median(mut self) -> Option<(f64, usize)> {
-        if self.ratios.is_empty() {
-            return None;
-        }
-        self.ratios.sort_by(f64::total_cmp);
-        let (r, n) = (&self.ratios, self.ratios.len());
-        Some((if n % 2 == 1 { r[n / 2] } else { 0.5 * (r[n / 2 - 1] + r[n / 2]) }, n))
+    /// The first trial `i` of each pair `(i, i + 1)` kept, in trial order: the pairs a modelled figure is
+    /// taken over to compare like with like ([`crate::analysis::lifted::modelled_contraction`]).
+    pub fn paired_trials(&self) -> &[usize] {
+        &self.from
     }
+
+    /// The median ratio and the number of pairs; `None` without a pair.
+    pub fn median(self) -> Option<(f64, usize)> {
+        median_ratio(self.ratios)
+    }
+}
+
+/// The median of `ratios` and their number; `None` for none.
+pub fn median_ratio(mut ratios: Vec<f64>) -> Option<(f64, usize)> {
+    if ratios.is_empty() {
+        return None;
+    }
+    ratios.sort_by(f64::total_cmp);
+    let n = ratios.len();
+    Some((if n % 2 == 1 { ratios[n / 2] } else { 0.5 * (ratios[n / 2 - 1] + ratios[n / 2]) }, n))
 }
 
 #[cfg(test)]
@@ -133,6 +151,7 @@ mod tests {
         let es = [1.0, 0.5, 0.2, 0.1, 1e-3, 1e-3, 1.1e-3];
         let ts: Vec<TrialSummary> = es.iter().enumerate().map(|(i, &e)| t(i, 10, true, e)).collect();
         assert_eq!(measured_contraction(&ts, 10), Some((0.5, 3)));
+        assert_eq!(measured_pairs(&ts, 10).paired_trials(), [0, 1, 2], "the pairs (0, 1), (1, 2), (2, 3)");
         // An even number of pairs: the mean of the middle two (0.5 and 0.4; 0.2 -> 1e-3 ends above 1e-2).
         let even: Vec<TrialSummary> =
             [1.0, 0.5, 0.2, 1e-3].iter().enumerate().map(|(i, &e)| t(i, 10, true, e)).collect();

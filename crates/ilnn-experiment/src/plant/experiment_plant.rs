@@ -44,6 +44,11 @@ pub trait ExperimentPlant: Plant + ArmDynamics + Send {
     fn take_log(&mut self) -> Vec<String> {
         Vec::new()
     }
+    /// Each controlled joint's dry friction, in joint order (N·m, or N for a slide joint: MuJoCo's
+    /// `frictionloss`), what the linear loop model holds only linearised. Default: none known (empty).
+    fn dry_friction(&self) -> Vec<f64> {
+        Vec::new()
+    }
 }
 
 /// Makes a new instance of a plant: an experiment builds one to run and more as models (the ILNN's nominal
@@ -141,6 +146,11 @@ impl ExperimentPlant for ilnn_mujoco::MujocoPlant {
 
     fn take_log(&mut self) -> Vec<String> {
         ilnn_mujoco::take_mujoco_log()
+    }
+
+    fn dry_friction(&self) -> Vec<f64> {
+        let friction = self.model().dof_frictionloss();
+        self.joints().iter().map(|j| friction[j.dof_adr]).collect()
     }
 }
 

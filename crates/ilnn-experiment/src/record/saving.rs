@@ -109,5 +109,10 @@ fn journal_contraction(path: &Path, stats: &TrialStats) -> Result<MeasuredContra
             }
         }
     })?;
-    Ok(MeasuredContraction { all: pairs.median(), by: by.into_iter().map(ContractionPairs::median).collect() })
+    let paired = pairs.paired_trials().to_vec();
+    Ok(MeasuredContraction {
+        all: pairs.median(),
+        by: by.into_iter().map(ContractionPairs::median).collect(),
+        pairs: paired,
+    })
 }

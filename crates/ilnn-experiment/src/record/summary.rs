@@ -113,8 +113,10 @@ pub struct Summary {
     /// How many pairs of trials [`Summary::measured_contraction`] is the median of.
     pub measured_contraction_pairs: usize,
     /// The modelled per-trial contraction beside it: the loop model's own trials run over the trial's `N`
-    /// samples from trial 0's measured error, with the deadzone, and their median ratio taken as the
-    /// measured one is ([`ilnn_core::analysis::lifted`]), or null (task space, no whole trial 0, or no loop model).
+    /// samples from trial 0's measured error, with the deadzone, and their median ratio over the same pairs of
+    /// trials as the measured one (over the model's own pairs where there is no measured figure;
+    /// [`ilnn_core::analysis::lifted::modelled_contraction`]), or null (task space, no whole trial 0, or no loop
+    /// model).
     pub modelled_contraction: Option<f64>,
     /// The measured contraction of each tracked coordinate alone (in the order of `coordinates`; null where
     /// no pair of its trials is above ten times its settled error).
@@ -228,6 +230,9 @@ pub struct MeasuredContraction {
     pub all: Option<(f64, usize)>,
     /// Of each coordinate's own error, in coordinate order.
     pub by: Vec<Option<(f64, usize)>>,
+    /// The first trial `i` of each pair `(i, i + 1)` of [`MeasuredContraction::all`], in trial order: the
+    /// modelled contraction is taken over the same pairs.
+    pub pairs: Vec<usize>,
 }
 
 impl Summary {
@@ -460,7 +465,11 @@ mod tests {
         };
         let mut stats = TrialStats::new(10);
         stats.trials = 6;
-        let measured = MeasuredContraction { all: Some((0.9, 5)), by: vec![Some((0.5, 4)), Some((0.9, 5))] };
+        let measured = MeasuredContraction {
+            all: Some((0.9, 5)),
+            by: vec![Some((0.5, 4)), Some((0.9, 5))],
+            pairs: vec![0, 1, 2, 3, 4],
+        };
         let s = Summary::new(ctx, &stats, &measured, None);
         assert_eq!(s.slowest_coordinate(), Some(("wrist", 0.9)));
         assert_eq!(s.warnings.len(), 2, "{:?}", s.warnings);

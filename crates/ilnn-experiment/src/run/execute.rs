@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use ilnn_core::trial::metrics::{measured_contraction, measured_contraction_by};
+use ilnn_core::trial::metrics::{measured_contraction_by, measured_pairs};
 use ilnn_core::{
     Controller, ExperimentLog, ExperimentOptions, GainChoice, Progress, Schedule, StopFlag, Trace, TrialLog,
     TrialStats, run_experiment,
@@ -407,9 +407,13 @@ fn summarise(
         None => TrialsKept {
             journal: None,
             mark: JournalMark::of(&trials_csv(&log.trials)?),
-            measured: MeasuredContraction {
-                all: measured_contraction(&log.trials, samples),
-                by: measured_contraction_by(&log.trials, samples),
+            measured: {
+                let pairs = measured_pairs(&log.trials, samples);
+                MeasuredContraction {
+                    pairs: pairs.paired_trials().to_vec(),
+                    all: pairs.median(),
+                    by: measured_contraction_by(&log.trials, samples),
+                }
             },
         },
     };
@@ -425,7 +429,7 @@ fn summarise(
         error_floor: report.ilnn_figure(|i| i.error_floor),
         margin_along_path: report.ilnn_figure(|i| i.margin_along_path),
         predicted_contraction: report.ilnn_figure(|i| i.predicted_contraction),
-        modelled_contraction: modelled_contraction(report, &log, samples, stats.trials),
+        modelled_contraction: modelled_contraction(report, &log, samples, stats.trials, &measured.pairs),
         gains: begun.own_gains(report).cloned(),
         baseline_settings: report.baseline_settings().cloned(),
         interrupted: log.interrupted,
@@ -448,18 +452,19 @@ fn summarise(
     })
 }
 
-/// The loop model's contraction over `trials` trials from the run's whole trial 0 (its first trace), when
-/// the set-up kept a loop model.
+/// The loop model's contraction over `trials` trials from the run's whole trial 0 (its first trace), over the
+/// measured figure's pairs of trials `over`, when the set-up kept a loop model.
 fn modelled_contraction(
     report: &SetupReport,
     log: &ExperimentLog,
     samples: usize,
     trials: usize,
+    over: &[usize],
 ) -> Option<(f64, usize)> {
     let model = report.ilnn.as_ref()?.loop_model.as_ref()?;
     let (_, first) = log.traces.iter().find(|(i, _)| *i == 0)?;
     (first.q.len() == (samples + 1) * first.tracked && first.tracked == model.deadzone.len())
-        .then(|| model.modelled_contraction(first, trials))?
+        .then(|| model.modelled_contraction(first, trials, over))?
 }
 
 /// The safeguard of the ILNN's run when `[safeguard]` is on (the baselines are run as they are), over its

@@ -38,8 +38,14 @@ pub struct RunLoopModel {
 
 impl RunLoopModel {
     /// The modelled per-trial contraction of a run of `trials` trials from its trial 0 (`first`, a whole
-    /// trial of the tracked joints; [`ilnn_core::analysis::lifted`]), with its number of pairs.
-    pub fn modelled_contraction(&self, first: &ilnn_core::Trace, trials: usize) -> Option<(f64, usize)> {
+    /// trial of the tracked joints; [`ilnn_core::analysis::lifted`]) over the measured figure's pairs of trials
+    /// `over` (the first trial of each), with its number of pairs.
+    pub fn modelled_contraction(
+        &self,
+        first: &ilnn_core::Trace,
+        trials: usize,
+        over: &[usize],
+    ) -> Option<(f64, usize)> {
         let e = ilnn_core::analysis::lifted::TrialError::from_states(
             first.tracked,
             &first.q_des,
@@ -49,7 +55,7 @@ impl RunLoopModel {
         )?;
         let errors =
             ilnn_core::analysis::lifted::modelled_errors(&self.loops, &self.gains, &self.deadzone, &e, trials)?;
-        ilnn_core::analysis::lifted::modelled_contraction(&errors)
+        ilnn_core::analysis::lifted::modelled_contraction(&errors, over)
     }
 }
 

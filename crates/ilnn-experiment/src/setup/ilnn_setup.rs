@@ -94,6 +94,8 @@ pub(crate) fn ilnn_settings_from(le: &LoadedExperiment, setup: &mut Setup, rigid
     }
     let inertia = nominal_inertia(le, setup, rigid)?;
     ilnn.nominal.clone_from(&inertia);
+    let names = setup.plant.joint_names();
+    ilnn.dry_friction = names.into_iter().zip(setup.plant.dry_friction()).filter(|(_, f)| *f > 0.0).collect();
     let extra = inertia.and_then(|i| i.extra);
     if le.exp.controller.input_weight.is_empty() && !rigid {
         ilnn.task_law = default_task_law(setup.plant.as_mut(), &q0, setup.layout.is_task_space());

@@ -53,6 +53,38 @@ pub struct IlnnReport {
     /// The redundant task law's metric chosen from the model (least norm or least joint acceleration, when
     /// the file gives no `controller.input_weight`; `setup::task_law`).
     pub task_law: Option<crate::setup::task_law::TaskLaw>,
+    /// The controlled joints with dry friction (`frictionloss`, N·m) and its force, in joint order: what the
+    /// linear loop model, and so the predicted and modelled contraction, holds only linearised
+    /// ([`IlnnReport::dry_friction_note`]).
+    pub dry_friction: Vec<(String, f64)>,
+}
+
+impl IlnnReport {
+    /// What `validate` says of the joints' dry friction, when any has some: the loop model (the predicted and
+    /// the modelled contraction) holds it linearised, as the soft constraint MuJoCo makes of it acts over a
+    /// control period; where a joint sticks or breaks away, at the motion's start and end, the error can settle
+    /// on a level of the friction's own, which neither figure covers (the xArm7, docs/own-arm.md).
+    ///
+    /// ```
+    /// let mut r = ilnn_experiment::IlnnReport::default();
+    /// assert_eq!(r.dry_friction_note(), None);
+    /// r.dry_friction = vec![("wrist".into(), 1.0), ("elbow".into(), 0.5)];
+    /// assert!(r.dry_friction_note().unwrap().starts_with("dry friction on 2 joints (`wrist` 1 N·m, `elbow` 0.5 N·m, `frictionloss`)"));
+    /// ```
+    pub fn dry_friction_note(&self) -> Option<String> {
+        if self.dry_friction.is_empty() {
+            return None;
+        }
+        let list = self.dry_friction.iter().map(|(j, f)| format!("`{j}` {f} N·m")).collect::<Vec<_>>().join(", ");
+        Some(format!(
+            "dry friction on {} joint{} ({list}, `frictionloss`): the predicted and modelled contractions hold it \
+             linearised; where a joint sticks or breaks away (the motion's start and end) the error can settle on a \
+             level of the friction's own, above the deadzone's floor, which neither covers (docs/own-arm.md, \
+             \"Damped light links with friction\")",
+            self.dry_friction.len(),
+            if self.dry_friction.len() == 1 { "" } else { "s" }
+        ))
+    }
 }
 
 /// What a baseline's set-up derived: the baselines' settings with their derived feedback gains.
