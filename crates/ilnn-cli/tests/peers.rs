@@ -392,6 +392,38 @@ fn franka_pandas_tip_in_task_space_learns_with_defaults() {
     assert!(err.contains("grew back"), "{err}");
 }
 
+/// The same Panda tracking its whole pose (`examples/peers/panda_pose.toml`: the 10 cm loop while turning
+/// 0.3 rad about z and 0.2 rad about x, 6 coordinates on 7 joints), issue 38's pose task on a Franka. With
+/// defaults `validate` keeps the least norm (the least-norm torque moves the joints 5.4 times faster than the
+/// task needs, within 10); below 1e-4 m/rad from trial 1 and never above over 100 trials (2.6e-5 rad, 8.0e-6 m
+/// at trial 99), no sample saturated, no safeguard response, and trial 0 to 1 falls at the predicted rate.
+#[test]
+fn franka_pandas_pose_learns_with_defaults() {
+    let file = root().join("examples/peers/panda_pose.toml");
+    let (said, ratio) = validated_figure(&file, "moves the joints ");
+    assert!(said.contains("task law: least norm") && (4.0..10.0).contains(&ratio), "{said}");
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("pose");
+    let o = ilnn(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--trials", "100", "-q"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success() && !err.contains("warning"), "{err}");
+    let e = common::errors(&out);
+    let first = e.iter().position(|v| *v < 1e-4).unwrap_or_else(|| panic!("never below 1e-4: {e:?}"));
+    assert_eq!(first, 1, "below 1e-4 m/rad from trial {first}: {e:?}");
+    assert!(e[first..].iter().all(|v| *v < 1e-4), "back above 1e-4: {e:?}");
+    let near = |v: f64, doc: f64| (doc / 2.0..2.0 * doc).contains(&v);
+    assert!(near(e[0], 4.1e-4) && near(e[99], 2.6e-5), "trial 0 {:e}, trial 99 {:e}", e[0], e[99]);
+    let s: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    let predicted = s["predicted_contraction"].as_f64().unwrap();
+    let measured = e[1] / e[0];
+    assert!(measured < 2.0 * predicted && measured > predicted / 2.0, "{measured} vs predicted {predicted}");
+    assert!(s["safeguard"].as_array().is_none_or(|r| r.is_empty()), "no safeguard response: {}", s["safeguard"]);
+    let saturated: Vec<f64> = common::trials(&out).iter().map(|t| t["saturated_fraction"].as_f64().unwrap()).collect();
+    assert!(saturated.iter().all(|f| *f == 0.0), "{saturated:?}");
+    let (position, orientation) = common::pose_errors(&out, 99);
+    assert!(near(position, 8.0e-6) && near(orientation, 2.6e-5), "{position:e} m, {orientation:e} rad");
+}
+
 /// The damped light arm of the issue "hard arms": UFactory's xArm7 as published (`examples/peers/xarm7.toml`),
 /// damping and 1 N·m of dry friction on every joint, a 1.3e-4 kg·m² wrist. With defaults `validate` takes
 /// the control period's inertia for the nominal (the period lowers the wrist's input gain some 300 times
