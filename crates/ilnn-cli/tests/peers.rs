@@ -514,16 +514,105 @@ fn the_xarm7_with_a_robotiq_gripper_on_mimic_joints_learns_and_holds() {
     assert!(near(e[0], 2.5e-3) && near(e[99], 3.9e-5), "trial 0 {:e}, trial 99 {:e}", e[0], e[99]);
 }
 
+/// The kitchen Franka in task space, its tip (`franka_kitchen_task_space.toml`, the 10 cm loop) and its whole
+/// pose (`franka_kitchen_pose.toml`, a 5 cm loop turning 0.1 rad about z and x). `validate` takes the control
+/// period's inertia (`J (M + D_T)⁻¹`, the damping lowers the input gain 8.9 times) and chooses the gains on
+/// the plant's own loop reduced to the task (`setup::task_loop`), which the hand model's double integrator
+/// finds too slow; the tip with the least joint acceleration, the pose with the least norm. Each: below 1e-4
+/// (m, m/rad) from trial 1, never above over 100 trials, no safeguard response, no warning; the measured
+/// contraction within 2x of the modelled one (the reduced loop's own trials), trial 0 to 1 within 2x of the
+/// predicted rate. With the rigid body's `J M⁻¹` the tip loses the path in trial 0 (docs/task-space.md).
+#[test]
+fn the_kitchen_franka_learns_its_tip_and_pose_in_task_space_with_defaults() {
+    let dir = tempfile::tempdir().unwrap();
+    let near = |v: f64, doc: f64| (doc / 2.0..2.0 * doc).contains(&v);
+    for (name, law, (t0, t99)) in [
+        ("franka_kitchen_task_space", "task law: least joint acceleration", (5.0e-4, 1.1e-6)),
+        ("franka_kitchen_pose", "task law: least norm", (1.9e-3, 1.2e-6)),
+    ] {
+        let file = root().join(format!("examples/peers/{name}.toml"));
+        let (said, ratio) = validated_figure(&file, "lowers the input gain up to ");
+        assert!(said.contains("nominal Ĝ_0: (M(q) + D_T)⁻¹") && (4.0..20.0).contains(&ratio), "{said}");
+        assert!(said.contains(law) && said.contains("worst over 4 postures"), "{name}: {said}");
+        let out = dir.path().join(name);
+        let o = ilnn(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--trials", "100", "-q"]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(o.status.success() && !err.contains("warning"), "{name}: {err}");
+        let e = common::errors(&out);
+        let first = e.iter().position(|v| *v < 1e-4).unwrap_or_else(|| panic!("{name} never below 1e-4: {e:?}"));
+        assert_eq!(first, 1, "{name}: below 1e-4 from trial {first}: {e:?}");
+        assert!(e[first..].iter().all(|v| *v < 1e-4), "{name}: back above 1e-4: {e:?}");
+        assert!(near(e[0], t0) && near(e[99], t99), "{name}: trial 0 {:e}, trial 99 {:e}", e[0], e[99]);
+        let s: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+        assert_eq!(s["sample_rate_margin"]["model"], "plant", "{name}");
+        let (measured, modelled) =
+            (s["measured_contraction"].as_f64().unwrap(), s["modelled_contraction"].as_f64().unwrap());
+        assert!(measured < 2.0 * modelled && measured > modelled / 2.0, "{name}: {measured} vs modelled {modelled}");
+        let (predicted, first_ratio) = (s["predicted_contraction"].as_f64().unwrap(), e[1] / e[0]);
+        assert!(first_ratio < 2.0 * predicted, "{name}: trial 0 to 1 {first_ratio} vs predicted {predicted}");
+        assert!(s["safeguard"].as_array().is_none_or(|r| r.is_empty()), "{name}: {}", s["safeguard"]);
+    }
+    // The pose with the hand model's gains (its double integrator's choice, given; no safeguard): it learns,
+    // then a torque alternating from sample to sample on the damped wrist grows the error back.
+    let pose = root().join("examples/peers/franka_kitchen_pose.toml");
+    let out = dir.path().join("hand");
+    let hand = [
+        "controller.formulation.lambda=67.5117",
+        "controller.formulation.kp=4557.8356",
+        "controller.formulation.kd=135.0235",
+        "controller.gamma=168.7794",
+        "controller.gamma_f=168.7794",
+        "safeguard.enabled=false",
+    ];
+    let mut args = vec!["run", pose.to_str().unwrap(), "--out", out.to_str().unwrap(), "--trials", "7", "-q"];
+    hand.iter().for_each(|h| args.extend(["--set", h]));
+    assert!(ilnn(&args).status.success());
+    let h = common::errors(&out);
+    assert!(h[3] < 1e-4 && h[6] > 1e-3, "the hand model's gains: {h:?}");
+    // The ROS Panda's larger pose loop (panda_pose.toml's 10 cm turning 0.3 rad) on this arm: neither the ILNN
+    // nor `osc` follows it (the motors saturate).
+    let text = std::fs::read_to_string(&pose).unwrap();
+    let big = text.replace("../../.deps", root().join(".deps").to_str().unwrap()).replace(
+        "[0.05, 0.0, 0.0, 0.0, 0.0, 0.1], [0.05, 0.05, 0.0, 0.1, 0.0, 0.1]",
+        "[0.1, 0.0, 0.0, 0.0, 0.0, 0.3], [0.1, 0.1, 0.0, 0.2, 0.0, 0.3]",
+    );
+    assert_ne!(big, text);
+    let big_file = dir.path().join("big_pose.toml");
+    std::fs::write(&big_file, big).unwrap();
+    let out = dir.path().join("big");
+    let o = ilnn(&[
+        "compare",
+        big_file.to_str().unwrap(),
+        "--controllers",
+        "ilnn,osc",
+        "--trials",
+        "3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for c in ["ilnn", "osc"] {
+        let e = common::errors(&out.join(c));
+        assert!(e.iter().all(|v| *v > 0.1), "{c} on the larger pose loop: {e:?}");
+    }
+    // The rigid body's nominal, all else default: trial 0 loses the path.
+    let file = root().join("examples/peers/franka_kitchen_task_space.toml");
+    let out = dir.path().join("rigid");
+    let mass =
+        ["controller.nominal.kind=\"model\"", "controller.nominal.along_path=true", "controller.nominal.from=\"mass\""];
+    let args = ["run", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--trials", "6", "-q"];
+    let o = ilnn(&[&args[..], &["--set", mass[0], "--set", mass[1], "--set", mass[2]]].concat());
+    let (err, r) = (String::from_utf8_lossy(&o.stderr), common::errors(&out));
+    assert!(err.contains("the error did not fall") && r[0] > 0.1 && r[5] > 0.1, "{r:?}: {err}");
+}
+
 /// Issue 38's second Franka: the Franka Kitchen's Panda from gymnasium-robotics (`make peers`), its position
 /// servos turned into motors (forcerange ±87/±12 N·m kept as limits), joint damping 100 and 10 N·m·s/rad.
 /// In joint space (`examples/peers/franka_kitchen.toml`) it learns with defaults: below 1e-4 rad from trial 2
 /// and never above over 100 trials, at 0.40 per trial measured beside 0.55 modelled (the loop model's trials
-/// over the same pairs of trials), where the motion's band alone says 0.17. In task space (`franka_kitchen_task_space.toml`) `validate` takes the control
-/// period's inertia (`J (M + D_T)⁻¹`, the damping lowers the input gain 8.9 times) and the least joint
-/// acceleration: below 1e-4 m from trial 3, never above over 100 trials, the measured contraction within 2x
-/// of the predicted one. With the rigid body's `J M⁻¹` it loses the path in trial 0 (docs/task-space.md).
+/// over the same pairs of trials), where the motion's band alone says 0.17.
 #[test]
-fn the_kitchen_franka_learns_in_joint_and_task_space_with_defaults() {
+fn the_kitchen_franka_learns_in_joint_space_with_defaults() {
     let dir = tempfile::tempdir().unwrap();
     let run = |name: &str, trials: &str, extra: &[&str]| {
         let file = root().join(format!("examples/peers/{name}.toml"));
@@ -557,21 +646,4 @@ fn the_kitchen_franka_learns_in_joint_and_task_space_with_defaults() {
     assert!(near(band, 0.17) && measured > 2.0 * band, "band {band}, measured {measured}");
     let e = common::errors(&joints);
     assert!(near(e[1] / e[0], 0.04) && e[7] / e[6] > 0.5, "{e:?}");
-    let task_file = root().join("examples/peers/franka_kitchen_task_space.toml");
-    let (said, ratio) = validated_figure(&task_file, "lowers the input gain up to ");
-    assert!(said.contains("nominal Ĝ_0: (M(q) + D_T)⁻¹") && (4.0..20.0).contains(&ratio), "{said}");
-    assert!(said.contains("task law: least joint acceleration"), "{said}");
-    let (task, err) = run("franka_kitchen_task_space", "100", &[]);
-    learns(&common::errors(&task), 3, (1.6e-3, 9.3e-6));
-    assert!(!err.contains("warning"), "{err}");
-    let s = summary(&task);
-    let (predicted, measured) =
-        (s["predicted_contraction"].as_f64().unwrap(), s["measured_contraction"].as_f64().unwrap());
-    assert!(measured < 2.0 * predicted && measured > predicted / 2.0, "{measured} vs predicted {predicted}");
-    // The rigid body's nominal, all else default: trial 0 loses the path.
-    let mass =
-        ["controller.nominal.kind=\"model\"", "controller.nominal.along_path=true", "controller.nominal.from=\"mass\""];
-    let (rigid, err) = run("franka_kitchen_task_space", "6", &["--set", mass[0], "--set", mass[1], "--set", mass[2]]);
-    let r = common::errors(&rigid);
-    assert!(err.contains("the error did not fall") && r[0] > 0.1 && r[5] > 0.1, "{r:?}: {err}");
 }

@@ -70,6 +70,17 @@ impl IlnnSettings {
         &self.eps
     }
 
+    /// The nominal `Ĝ_0` the networks start from, row-major `n × m` (before the projection into `sv_band`).
+    pub fn g0(&self) -> &[f64] {
+        &self.g0
+    }
+
+    /// `S = diag(√w)` of `controller.input_weight` (empty: the identity, the paper's least norm): the law's
+    /// step is `u = S (Ĝ S)⁺ v` ([`crate::weighted_pseudo_inverse`]).
+    pub fn input_scale(&self) -> &[f64] {
+        &self.input_scale
+    }
+
     /// The position error the deadzone lets the learning settle at, rad: `max_j ε_j/Λ_j` (composite; `None`
     /// if some `Λ_j = 0`, where the position error is not learned) or the largest position width `ε_j`
     /// (literal, whose first `tracked` coordinates are the positions).

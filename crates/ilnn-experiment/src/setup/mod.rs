@@ -10,3 +10,4 @@ pub mod period_inertia;
 pub mod plant_loop;
 pub mod report;
 pub mod task_law;
+pub mod task_loop;

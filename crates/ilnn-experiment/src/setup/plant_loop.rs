@@ -7,8 +7,11 @@ use ilnn_core::analysis::linearise::linearise_period;
 use ilnn_core::analysis::plant_gains::{band_contraction, choose_gains_on_plant};
 use ilnn_core::{IlnnSettings, Safety};
 
+use ilnn_core::nalgebra::DMatrix;
+
 use crate::config::loaded::LoadedExperiment;
 use crate::error::Result;
+use crate::plant::task_path::PathCheck;
 use crate::setup::experiment_setup::{RunLoopModel, Setup, in_file};
 use crate::setup::model_nominal::{NominalSource, nominal_at, tracked_rows};
 use crate::setup::report::IlnnReport;
@@ -30,6 +33,7 @@ pub(crate) fn loop_figures(
     let period = setup.plant.sample_period();
     let vw = setup.plant.velocity_weight();
     let gains = settings.loop_gains(&setup.reference).map_err(|e| in_file(le, e))?;
+    let on_plant = !plant_loops.is_empty();
     let (loops, margin) = match (plant_loops.is_empty(), &gains) {
         (false, Some(g)) => {
             let margins = if plant_margins.len() == plant_loops.len() {
@@ -57,7 +61,8 @@ pub(crate) fn loop_figures(
     report.margin = margin;
     if let (false, Some(g)) = (loops.is_empty(), &gains) {
         report.predicted_contraction = slowest_band(&loops, g, &setup.reference);
-        if le.exp.task.is_none() {
+        // The modelled trials in task space only on the plant's reduced loop ([`crate::setup::task_loop`]).
+        if le.exp.task.is_none() || on_plant {
             report.loop_model = Some(RunLoopModel { loops, gains: g.clone(), deadzone: settings.deadzone().to_vec() });
         }
     }
@@ -85,26 +90,40 @@ pub const LOOP_POSTURES: usize = 4;
 /// ([`ilnn_core::analysis::linearise::linearise_period`], with zero input) at [`LOOP_POSTURES`] postures along the
 /// reference (the first the initial state's, where the nominal is taken), each moving at the reference's peak
 /// velocity, closed through the nominal the networks there start from (`along` = `nominal.along_path`'s
-/// `(diagonal, scale)`: the model at that posture; else the one nominal). Empty in task space or where the
-/// plant cannot be linearised at the start (the hand model's margin stands); a later posture that cannot be
-/// linearised ends the list there. Moving, joint friction slides (a constant force, which linearises away); at
+/// `(diagonal, scale)`: the model at that posture; else the one nominal). In task space the loop reduced to
+/// the tracked coordinates at the start and the IK's postures along `path` (`extra` the nominal's period
+/// inertia; [`crate::setup::task_loop`]). Empty where the plant cannot be linearised at the start (the hand
+/// model's margin stands); a later posture that cannot be linearised ends the list there. Moving, joint friction slides (a constant force, which linearises away); at
 /// rest it would stick and hide the input (the Jaco's `frictionloss`: 0.96 predicted at rest, 0.18 measured).
 pub(crate) fn plant_loops(
     le: &LoadedExperiment,
     setup: &mut Setup,
     settings: &IlnnSettings,
     along: Option<&NominalSource>,
+    (extra, path): (Option<&DMatrix<f64>>, Option<&PathCheck>),
 ) -> Result<Vec<ilnn_core::SampledLoop>> {
     let (n, m) = (setup.plant.tracked(), setup.plant.input_dim());
-    if setup.layout.is_task_space() || setup.layout.state_dim() != 2 * n || !settings.margin_applies() {
+    let task = setup.layout.is_task_space();
+    let fits = if task {
+        setup.plant.dof() == m && setup.layout.state_dim() == 2 * (n + m)
+    } else {
+        setup.layout.state_dim() == 2 * n
+    };
+    if !fits || !settings.margin_applies() {
         return Ok(Vec::new());
     }
-    // Bounded: each linearisation simulates 2(2n + m) periods; all of them never more than one trial does,
+    // Bounded: each linearisation simulates 2(n_x + m) periods; all of them never more than one trial does,
     // nor more than LINEARISE_STEPS MuJoCo steps (so `validate` stays quick whatever the file's period).
-    let periods = 2 * (2 * n + m);
+    let periods = 2 * (setup.layout.state_dim() + m);
     let r = &setup.reference;
     let postures =
         LOOP_POSTURES.min(r.intervals() / periods).min(LINEARISE_STEPS / (periods * setup.plant.substeps()).max(1));
+    if task {
+        // Only where the nominal takes the period's inertia: elsewhere the period adds nothing the hand
+        // model's double integrator lacks, and the reduced loop leaves the null space out.
+        let Some(extra) = extra else { return Ok(Vec::new()) };
+        return Ok(crate::setup::task_loop::task_plant_loops(setup, settings, along, extra, path, postures));
+    }
     let speed = |k: usize| r.qd_at(k).iter().map(|v| v * v).sum::<f64>();
     let fastest = (0..=r.intervals()).max_by(|a, b| speed(*a).total_cmp(&speed(*b))).unwrap_or(0);
     let peak = r.qd_at(fastest).to_vec();
