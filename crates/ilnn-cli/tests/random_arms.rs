@@ -145,16 +145,21 @@ fn read(p: &Path) -> Option<serde_json::Value> {
     serde_json::from_slice(&std::fs::read(p).ok()?).ok()
 }
 
-/// A harder arm: joint damping up to 3 times `I/T` (`I` the link's own inertia about its joint), links
-/// lighter along the chain (mass ratios to 1:20), friction loss on half of them, gravity on or off, 1 to
-/// 10 ms, MuJoCo's Euler; the joints with no actuator, position servos or general (affine-bias) actuators,
+/// A harder arm: joint damping of `damping` times `I/T` (`I` the link's own inertia about its joint), links
+/// lighter along the chain (mass ratios to 1:20), friction loss on a share `with_friction` of them, gravity on
+/// or off, 1 to 10 ms, MuJoCo's Euler; the joints with no actuator, position servos or general (affine-bias) actuators,
 /// drawn from `kinds`, all turned into motors by `actuators = "motors"`.
-fn damped_arm(rng: &mut ChaCha8Rng, kinds: &mut ChaCha8Rng) -> (String, usize, String) {
+fn damped_arm(
+    rng: &mut ChaCha8Rng,
+    kinds: &mut ChaCha8Rng,
+    damping: std::ops::Range<f64>,
+    with_friction: f64,
+) -> (String, usize, String) {
     let dof: usize = rng.random_range(2..=6);
     let timestep = [0.001, 0.002, 0.005, 0.01][rng.random_range(0..4)];
     let ratio: f64 = rng.random_range(1.0..20.0);
-    let damp: f64 = rng.random_range(0.0..3.0);
-    let friction: f64 = if rng.random_bool(0.5) { rng.random_range(0.0..0.05) } else { 0.0 };
+    let damp: f64 = rng.random_range(damping);
+    let friction: f64 = if rng.random_bool(with_friction) { rng.random_range(0.0..0.05) } else { 0.0 };
     let gravity = rng.random_bool(0.5);
     let m0: f64 = rng.random_range(0.5..5.0);
     let (mut body, mut close, mut pos) = (String::new(), String::new(), 0.0);
@@ -205,7 +210,7 @@ fn on_damped_random_arms_the_predicted_contraction_is_the_measured_one() {
     let (mut rng, mut kinds) = (ChaCha8Rng::seed_from_u64(24), ChaCha8Rng::seed_from_u64(2024));
     let (mut rows, mut within, mut fast) = (Vec::new(), 0, 0);
     for a in 0..ARMS {
-        let (xml, dof, what) = damped_arm(&mut rng, &mut kinds);
+        let (xml, dof, what) = damped_arm(&mut rng, &mut kinds, 0.0..3.0, 0.5);
         let (o, s) = run_arm(dir.path(), &format!("damped{a}"), &xml, dof, &mut rng);
         assert_eq!(o.status.code(), Some(0), "arm {a} ({what}): {}", String::from_utf8_lossy(&o.stderr));
         let s = s.unwrap();
@@ -290,3 +295,47 @@ fn a_damped_seven_joint_arm_validates_within_5_s_and_learns_within_10_trials() {
     let first = s["first_trial_below"]["1e-4"].as_u64().expect("below 1e-4 rad within 10 trials");
     assert!(first < 10, "below 1e-4 from trial {first}");
 }
+
+/// Issue 38's heavily damped arms: joint damping 10 to 100 times each link's `I/T`, friction loss on every
+/// one, otherwise drawn as above. Every arm learns below 1e-4 rad within 10 trials and is never above it
+/// after, over 30 trials, none diverges, and the measured contraction is within 2x of the modelled one on at
+/// least 90 % (all 10 when written). docs/own-arm.md quotes the table this prints.
+#[test]
+fn heavily_damped_random_arms_with_friction_learn_and_hold() {
+    let dir = tempfile::tempdir().unwrap();
+    let (mut rng, mut kinds) = (ChaCha8Rng::seed_from_u64(38), ChaCha8Rng::seed_from_u64(3838));
+    let (mut rows, mut held, mut within) = (Vec::new(), 0, 0);
+    for a in 0..HEAVY_ARMS {
+        let (xml, dof, what) = damped_arm(&mut rng, &mut kinds, 10.0..100.0, 1.0);
+        let (o, s) = run_arm(dir.path(), &format!("heavy{a}"), &xml, dof, &mut rng);
+        assert_eq!(o.status.code(), Some(0), "arm {a} ({what}): {}", String::from_utf8_lossy(&o.stderr));
+        let s = s.unwrap();
+        let e = common::errors(&dir.path().join(format!("heavy{a}_out")));
+        let first = e.iter().position(|v| *v < 1e-4);
+        let holds = first.is_some_and(|f| f < 10 && e[f..].iter().all(|v| *v < 1e-4));
+        held += usize::from(holds);
+        let agrees = match (s["measured_contraction"].as_f64(), s["modelled_contraction"].as_f64()) {
+            (Some(m), Some(p)) => m < 2.0 * p && m > p / 2.0,
+            (None, _) => true,
+            (Some(_), None) => false,
+        };
+        within += usize::from(agrees);
+        rows.push(format!(
+            "arm {a}: {what}: below 1e-4 from trial {first:?}, trial {} {:.2e}, measured {:.3?}, modelled {:.3?}, \
+             safeguard responses {}{}",
+            e.len() - 1,
+            e[e.len() - 1],
+            s["measured_contraction"].as_f64(),
+            s["modelled_contraction"].as_f64(),
+            s["safeguard"].as_array().map_or(0, Vec::len),
+            if holds { "" } else { "  <- does not learn and hold" }
+        ));
+    }
+    let table = rows.join("\n");
+    println!("{table}\nlearn within 10 trials and hold: {held} of {HEAVY_ARMS}; within 2x of the modelled: {within}");
+    assert_eq!(held, HEAVY_ARMS, "{held} of {HEAVY_ARMS}:\n{table}");
+    assert!(within * 10 >= HEAVY_ARMS * 9, "{within} of {HEAVY_ARMS} within 2x of the modelled:\n{table}");
+}
+
+/// Arms of [`heavily_damped_random_arms_with_friction_learn_and_hold`].
+const HEAVY_ARMS: usize = 10;
