@@ -76,6 +76,19 @@ fn validated_figure(file: &Path, after: &str) -> (String, f64) {
     (said, figure)
 }
 
+/// Run `file` for 100 trials into `out` with defaults: no warning, below 1e-4 from some trial and never above
+/// it after; every trial's error, that first trial and the summary.
+fn run_and_hold(name: &str, file: &Path, out: &Path) -> (Vec<f64>, usize, serde_json::Value) {
+    let o = ilnn(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--trials", "100", "-q"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success() && !err.contains("warning"), "{name}: {err}");
+    let e = common::errors(out);
+    let first = e.iter().position(|v| *v < 1e-4).unwrap_or_else(|| panic!("{name} never below 1e-4: {e:?}"));
+    assert!(e[first..].iter().all(|v| *v < 1e-4), "{name}: back above 1e-4: {e:?}");
+    let s = serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    (e, first, s)
+}
+
 /// The predicted per-trial contraction of a summary over the motion's band (`predicted_contraction`) and over
 /// every frequency at the slowest posture along the path (`margin_along_path.contraction`, at least the start's
 /// `sample_rate_margin.contraction`), and the measured one.
@@ -404,16 +417,10 @@ fn franka_pandas_pose_learns_with_defaults() {
     assert!(said.contains("task law: least norm") && (4.0..10.0).contains(&ratio), "{said}");
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("pose");
-    let o = ilnn(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--trials", "100", "-q"]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.success() && !err.contains("warning"), "{err}");
-    let e = common::errors(&out);
-    let first = e.iter().position(|v| *v < 1e-4).unwrap_or_else(|| panic!("never below 1e-4: {e:?}"));
+    let (e, first, s) = run_and_hold("panda_pose", &file, &out);
     assert_eq!(first, 1, "below 1e-4 m/rad from trial {first}: {e:?}");
-    assert!(e[first..].iter().all(|v| *v < 1e-4), "back above 1e-4: {e:?}");
     let near = |v: f64, doc: f64| (doc / 2.0..2.0 * doc).contains(&v);
     assert!(near(e[0], 4.1e-4) && near(e[99], 2.6e-5), "trial 0 {:e}, trial 99 {:e}", e[0], e[99]);
-    let s: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
     let predicted = s["predicted_contraction"].as_f64().unwrap();
     let measured = e[1] / e[0];
     assert!(measured < 2.0 * predicted && measured > predicted / 2.0, "{measured} vs predicted {predicted}");
@@ -534,16 +541,9 @@ fn the_kitchen_franka_learns_its_tip_and_pose_in_task_space_with_defaults() {
         let (said, ratio) = validated_figure(&file, "lowers the input gain up to ");
         assert!(said.contains("nominal Ĝ_0: (M(q) + D_T)⁻¹") && (4.0..20.0).contains(&ratio), "{said}");
         assert!(said.contains(law) && said.contains("worst over 4 postures"), "{name}: {said}");
-        let out = dir.path().join(name);
-        let o = ilnn(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--trials", "100", "-q"]);
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert!(o.status.success() && !err.contains("warning"), "{name}: {err}");
-        let e = common::errors(&out);
-        let first = e.iter().position(|v| *v < 1e-4).unwrap_or_else(|| panic!("{name} never below 1e-4: {e:?}"));
+        let (e, first, s) = run_and_hold(name, &file, &dir.path().join(name));
         assert_eq!(first, 1, "{name}: below 1e-4 from trial {first}: {e:?}");
-        assert!(e[first..].iter().all(|v| *v < 1e-4), "{name}: back above 1e-4: {e:?}");
         assert!(near(e[0], t0) && near(e[99], t99), "{name}: trial 0 {:e}, trial 99 {:e}", e[0], e[99]);
-        let s: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
         assert_eq!(s["sample_rate_margin"]["model"], "plant", "{name}");
         let (measured, modelled) =
             (s["measured_contraction"].as_f64().unwrap(), s["modelled_contraction"].as_f64().unwrap());
