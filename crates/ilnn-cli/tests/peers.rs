@@ -528,7 +528,10 @@ fn the_xarm7_with_a_robotiq_gripper_on_mimic_joints_learns_and_holds() {
 /// finds too slow; the tip with the least joint acceleration, the pose with the least norm. Each: below 1e-4
 /// (m, m/rad) from trial 1, never above over 100 trials, no safeguard response, no warning; the measured
 /// contraction within 2x of the modelled one (the reduced loop's own trials), trial 0 to 1 within 2x of the
-/// predicted rate. With the rigid body's `J M⁻¹` the tip loses the path in trial 0 (docs/task-space.md).
+/// predicted rate. A run resumed half-way ends bit-identical to one never stopped (its gains read back as given
+/// keep the reduced loop's figures). The hand model's own gains for the pose are refused by the reduced loop
+/// (5.11 at Nyquist) and, allowed, grow back. With the rigid body's `J M⁻¹` the tip loses the path in trial 0
+/// (docs/task-space.md).
 #[test]
 fn the_kitchen_franka_learns_its_tip_and_pose_in_task_space_with_defaults() {
     let dir = tempfile::tempdir().unwrap();
@@ -552,9 +555,21 @@ fn the_kitchen_franka_learns_its_tip_and_pose_in_task_space_with_defaults() {
         assert!(first_ratio < 2.0 * predicted, "{name}: trial 0 to 1 {first_ratio} vs predicted {predicted}");
         assert!(s["safeguard"].as_array().is_none_or(|r| r.is_empty()), "{name}: {}", s["safeguard"]);
     }
+    // A resumed run reads the gains chosen on the reduced loop back as given, and keeps that loop's figures:
+    // it ends as one never stopped (summary.json and every file).
+    let pose = root().join("examples/peers/franka_kitchen_pose.toml");
+    let (whole, part) = (dir.path().join("whole"), dir.path().join("part"));
+    for (out, trials) in [(&whole, "6"), (&part, "3")] {
+        assert!(
+            ilnn(&["run", pose.to_str().unwrap(), "--out", out.to_str().unwrap(), "--trials", trials, "-q"])
+                .status
+                .success()
+        );
+    }
+    assert!(ilnn(&["resume", part.to_str().unwrap(), "--trials", "6", "-q"]).status.success());
+    common::assert_same_files(&whole, &part);
     // The pose with the hand model's gains (its double integrator's choice, given; no safeguard): it learns,
     // then a torque alternating from sample to sample on the damped wrist grows the error back.
-    let pose = root().join("examples/peers/franka_kitchen_pose.toml");
     let out = dir.path().join("hand");
     let hand = [
         "controller.formulation.lambda=67.5117",
@@ -566,6 +581,15 @@ fn the_kitchen_franka_learns_its_tip_and_pose_in_task_space_with_defaults() {
     ];
     let mut args = vec!["run", pose.to_str().unwrap(), "--out", out.to_str().unwrap(), "--trials", "7", "-q"];
     hand.iter().for_each(|h| args.extend(["--set", h]));
+    // The reduced loop refuses them, naming the growth at Nyquist; allowed, the run shows it.
+    let refused = ilnn(&args);
+    let said = String::from_utf8_lossy(&refused.stderr);
+    assert_eq!(refused.status.code(), Some(2), "{said}");
+    assert!(
+        said.contains("break the sample-rate margin") && said.contains("at 1.00 of the Nyquist frequency"),
+        "{said}"
+    );
+    args.push("--allow-unstable");
     assert!(ilnn(&args).status.success());
     let h = common::errors(&out);
     assert!(h[3] < 1e-4 && h[6] > 1e-3, "the hand model's gains: {h:?}");

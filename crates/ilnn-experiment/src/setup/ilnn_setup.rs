@@ -118,9 +118,8 @@ pub(crate) fn ilnn_settings_from(le: &LoadedExperiment, setup: &mut Setup, rigid
     let path = report.task_path.as_ref();
     let plant_loops =
         crate::setup::plant_loop::plant_loops(le, setup, &settings, source.as_ref(), (extra.as_ref(), path))?;
-    let (mut plant_loops, mut plant_margins) = (plant_loops, Vec::new());
+    let mut plant_margins = Vec::new();
     if !plant_loops.is_empty() {
-        let before = report.gains.clone();
         (settings, plant_margins) = crate::setup::plant_loop::gains_on_the_plant(
             le,
             setup,
@@ -129,11 +128,6 @@ pub(crate) fn ilnn_settings_from(le: &LoadedExperiment, setup: &mut Setup, rigid
             &plant_loops,
             &mut report.gains,
         )?;
-        // In task space the reduced loop (which leaves the null space out) stands only where the gains were
-        // chosen on it; elsewhere the hand model's figures stand, as before.
-        if setup.layout.is_task_space() && (before.is_none() || report.gains == before) {
-            (plant_loops, plant_margins) = (Vec::new(), Vec::new());
-        }
     }
     if let Some(ns) = default_null_space(setup, &cfg, &q0) {
         cfg.null_space = Some(ns.clone());

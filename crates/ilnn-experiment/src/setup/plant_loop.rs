@@ -119,9 +119,12 @@ pub(crate) fn plant_loops(
     let postures =
         LOOP_POSTURES.min(r.intervals() / periods).min(LINEARISE_STEPS / (periods * setup.plant.substeps()).max(1));
     if task {
-        // Only where the nominal takes the period's inertia: elsewhere the period adds nothing the hand
-        // model's double integrator lacks, and the reduced loop leaves the null space out.
-        let Some(extra) = extra else { return Ok(Vec::new()) };
+        // Only where the nominal takes the period's inertia (elsewhere the period adds nothing the hand model's
+        // double integrator lacks, and the reduced loop leaves the null space out), and without dry friction: a
+        // joint the lift moves slowly at the path's peak would stick in the linearisation and hide its input
+        // (the Jaco, whose friction loss is what takes the period's inertia there).
+        let friction = setup.plant.dry_friction().iter().any(|f| *f > 0.0);
+        let Some(extra) = extra.filter(|_| !friction) else { return Ok(Vec::new()) };
         return Ok(crate::setup::task_loop::task_plant_loops(setup, settings, along, extra, path, postures));
     }
     let speed = |k: usize| r.qd_at(k).iter().map(|v| v * v).sum::<f64>();
