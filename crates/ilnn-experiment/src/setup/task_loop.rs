@@ -16,10 +16,10 @@
 //! and `(Φ, B_y)` is closed through the law as in joint space
 //! ([`ilnn_core::IlnnSettings::sampled_loop_with_nominal`]). The null-space motion the lift leaves out, and
 //! the posture term acting on it, stay outside this model; it is built only where the nominal takes the
-//! period's inertia and no controlled joint has dry friction ([`crate::setup::plant_loop::plant_loops`]). On an undamped arm `Φ` is the task's double
-//! integrator and the hand model's figures stand; on a damped light wrist the joint rates decay within the
-//! period, which raises the loop's gain near Nyquist above the double integrator's (the Franka Kitchen's Panda
-//! tracking its pose, docs/task-space.md).
+//! period's inertia and no controlled joint has dry friction ([`crate::setup::plant_loop::plant_loops`]).
+//! On an undamped arm `Φ` would be the task's double integrator, the hand model's; on a damped light wrist the
+//! joint rates decay within the period, which raises the loop's gain near Nyquist above the double
+//! integrator's (the Franka Kitchen's Panda tracking its pose, docs/task-space.md).
 
 use ilnn_core::IlnnSettings;
 use ilnn_core::analysis::linearise::linearise_period;
