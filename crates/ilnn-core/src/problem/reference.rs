@@ -36,6 +36,19 @@ impl Reference {
     pub fn qd_at(&self, k: usize) -> &[f64] {
         &self.qd[k * self.tracked..(k + 1) * self.tracked]
     }
+    /// `q̇_d` at the reference's fastest sample (the largest `‖q̇_d(t_k)‖`, the first of equals): the rates a
+    /// linearisation of the plant moves at, so that joint friction slides.
+    ///
+    /// ```
+    /// use ilnn_core::Reference;
+    /// let r = Reference { period: 0.1, tracked: 2, q: vec![0.0; 6], qd: vec![0.0, 0.0, 1.0, -2.0, 0.5, 0.5] };
+    /// assert_eq!(r.peak_velocity(), [1.0, -2.0]);
+    /// ```
+    pub fn peak_velocity(&self) -> &[f64] {
+        let speed = |k: usize| self.qd_at(k).iter().map(|v| v * v).sum::<f64>();
+        let fastest = (0..=self.intervals()).max_by(|a, b| speed(*a).total_cmp(&speed(*b))).unwrap_or(0);
+        self.qd_at(fastest)
+    }
     /// The desired state `x_d(t_k) = [q_d; q̇_d]` written into `out` (length `2·tracked`).
     pub fn state_at(&self, k: usize, out: &mut [f64]) {
         out[..self.tracked].copy_from_slice(self.q_at(k));

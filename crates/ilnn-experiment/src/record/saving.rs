@@ -109,10 +109,5 @@ fn journal_contraction(path: &Path, stats: &TrialStats) -> Result<MeasuredContra
             }
         }
     })?;
-    let paired = pairs.paired_trials().to_vec();
-    Ok(MeasuredContraction {
-        all: pairs.median(),
-        by: by.into_iter().map(ContractionPairs::median).collect(),
-        pairs: paired,
-    })
+    Ok(MeasuredContraction::new(pairs, by.into_iter().map(ContractionPairs::median).collect()))
 }

@@ -2,6 +2,7 @@
 
 use std::collections::BTreeMap;
 
+use ilnn_core::trial::metrics::ContractionPairs;
 use ilnn_core::{BELOW_THRESHOLDS, CoreError, SampleRateMargin, SegmentalConfig, TrialStats};
 use serde::Serialize;
 
@@ -233,6 +234,13 @@ pub struct MeasuredContraction {
     /// The first trial `i` of each pair `(i, i + 1)` of [`MeasuredContraction::all`], in trial order: the
     /// modelled contraction is taken over the same pairs.
     pub pairs: Vec<usize>,
+}
+
+impl MeasuredContraction {
+    /// The figures of the pairs of every coordinate's error `all` and of each coordinate's own (`by`).
+    pub fn new(all: ContractionPairs, by: Vec<Option<(f64, usize)>>) -> Self {
+        Self { pairs: all.paired_trials().to_vec(), all: all.median(), by }
+    }
 }
 
 impl Summary {

@@ -407,14 +407,10 @@ fn summarise(
         None => TrialsKept {
             journal: None,
             mark: JournalMark::of(&trials_csv(&log.trials)?),
-            measured: {
-                let pairs = measured_pairs(&log.trials, samples);
-                MeasuredContraction {
-                    pairs: pairs.paired_trials().to_vec(),
-                    all: pairs.median(),
-                    by: measured_contraction_by(&log.trials, samples),
-                }
-            },
+            measured: MeasuredContraction::new(
+                measured_pairs(&log.trials, samples),
+                measured_contraction_by(&log.trials, samples),
+            ),
         },
     };
     let checkpoint =

@@ -126,8 +126,6 @@ pub(crate) fn nominal_inertia(le: &LoadedExperiment, setup: &mut Setup, rigid: b
 fn measure(setup: &mut Setup) -> std::result::Result<Option<(DMatrix<f64>, f64)>, String> {
     let m = setup.plant.input_dim();
     let r = &setup.reference;
-    let speed = |k: usize| r.qd_at(k).iter().map(|v| v * v).sum::<f64>();
-    let fastest = (0..=r.intervals()).max_by(|a, b| speed(*a).total_cmp(&speed(*b))).unwrap_or(0);
     let q0 = setup.layout.joint_positions(&setup.x0).to_vec();
     let mut mass = vec![0.0; m * m];
     setup.plant.mass_matrix(&q0, &mut mass);
@@ -136,9 +134,9 @@ fn measure(setup: &mut Setup) -> std::result::Result<Option<(DMatrix<f64>, f64)>
         let Ok(rows) = setup.plant.input_matrix(&q0, false) else { return Ok(None) };
         let jacobian = DMatrix::from_fn(rows.len(), m, |i, j| rows[i][j]) * &mass;
         let Ok(pinv) = jacobian.pseudo_inverse(1e-12) else { return Ok(None) };
-        (pinv * ilnn_core::nalgebra::DVector::from_column_slice(r.qd_at(fastest))).as_slice().to_vec()
+        (pinv * ilnn_core::nalgebra::DVector::from_column_slice(r.peak_velocity())).as_slice().to_vec()
     } else {
-        r.qd_at(fastest).to_vec()
+        r.peak_velocity().to_vec()
     };
     let mut x = setup.x0.clone();
     setup.layout.joint_rates_mut(&mut x).copy_from_slice(&rates);

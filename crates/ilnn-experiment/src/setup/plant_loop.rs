@@ -5,9 +5,8 @@
 
 use ilnn_core::analysis::linearise::linearise_period;
 use ilnn_core::analysis::plant_gains::{band_contraction, choose_gains_on_plant};
-use ilnn_core::{IlnnSettings, Safety};
-
 use ilnn_core::nalgebra::DMatrix;
+use ilnn_core::{IlnnSettings, Safety};
 
 use crate::config::loaded::LoadedExperiment;
 use crate::error::Result;
@@ -93,8 +92,9 @@ pub const LOOP_POSTURES: usize = 4;
 /// `(diagonal, scale)`: the model at that posture; else the one nominal). In task space the loop reduced to
 /// the tracked coordinates at the start and the IK's postures along `path` (`extra` the nominal's period
 /// inertia; [`crate::setup::task_loop`]). Empty where the plant cannot be linearised at the start (the hand
-/// model's margin stands); a later posture that cannot be linearised ends the list there. Moving, joint friction slides (a constant force, which linearises away); at
-/// rest it would stick and hide the input (the Jaco's `frictionloss`: 0.96 predicted at rest, 0.18 measured).
+/// model's margin stands); a later posture that cannot be linearised ends the list there. Moving, joint
+/// friction slides (a constant force, which linearises away); at rest it would stick and hide the input (the
+/// Jaco's `frictionloss`: 0.96 predicted at rest, 0.18 measured).
 pub(crate) fn plant_loops(
     le: &LoadedExperiment,
     setup: &mut Setup,
@@ -127,9 +127,7 @@ pub(crate) fn plant_loops(
         let Some(extra) = extra.filter(|_| !friction) else { return Ok(Vec::new()) };
         return Ok(crate::setup::task_loop::task_plant_loops(setup, settings, along, extra, path, postures));
     }
-    let speed = |k: usize| r.qd_at(k).iter().map(|v| v * v).sum::<f64>();
-    let fastest = (0..=r.intervals()).max_by(|a, b| speed(*a).total_cmp(&speed(*b))).unwrap_or(0);
-    let peak = r.qd_at(fastest).to_vec();
+    let peak = r.peak_velocity().to_vec();
     let rows_n = tracked_rows(le, n);
     let mut loops = Vec::with_capacity(postures);
     for p in 0..postures {

@@ -48,10 +48,7 @@ pub(crate) fn task_plant_loops(
     postures: usize,
 ) -> Vec<ilnn_core::SampledLoop> {
     let n = setup.plant.tracked();
-    let r = &setup.reference;
-    let speed = |k: usize| r.qd_at(k).iter().map(|v| v * v).sum::<f64>();
-    let fastest = (0..=r.intervals()).max_by(|a, b| speed(*a).total_cmp(&speed(*b))).unwrap_or(0);
-    let peak = DVector::from_column_slice(r.qd_at(fastest));
+    let peak = DVector::from_column_slice(setup.reference.peak_velocity());
     let q0 = setup.layout.joint_positions(&setup.x0).to_vec();
     let mut at = vec![q0];
     at.extend(path.map(|p| p.postures_along(postures)).unwrap_or_default());
