@@ -76,6 +76,9 @@ fn print_ok(path: &Path, s: &Setup, report: &SetupReport, trials: usize) {
     if let Some(p) = ilnn.predicted_contraction {
         println!("predicted per-trial contraction over the motion's frequencies: {p:.3}");
     }
+    if let Some(note) = ilnn.slower_above_band_note() {
+        println!("{note}");
+    }
     if let Some(note) = ilnn.dry_friction_note() {
         println!("{note}");
     }

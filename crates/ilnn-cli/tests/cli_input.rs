@@ -108,6 +108,8 @@ fn validate_lists_every_problem() {
     assert!(out.contains("ok: 2 joints") && out.contains("sample-rate margin: contraction"), "{out}");
     assert!(out.contains("along the reference (the slowest of 4 postures): contraction 0.2"), "{out}");
     assert!(out.contains("predicted per-trial contraction over the motion's frequencies: 0.167"), "{out}");
+    // Undamped, the loop is nowhere much slower than over the motion's band (0.29 at its slowest).
+    assert!(!out.contains("above the motion's frequencies the loop contracts more slowly"), "{out}");
     assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
     // Given gains beyond the sample-rate bound are a problem naming each key and its largest safe value
     // (exit 2); with --allow-unstable a warning.

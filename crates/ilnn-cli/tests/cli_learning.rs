@@ -407,11 +407,12 @@ fn the_rbf_at_the_ilnns_feedback_uses_more_torque_and_ends_higher() {
 /// of the loop model's own trials from trial 0 (`modelled_contraction`) where there is one (joint space),
 /// and within 2x of the predicted range (the motion's band to every frequency at the slowest posture)
 /// always. Measured: `seven_dof.toml` 0.706 against 0.706 modelled; the task-space 3-link arm 0.752 in
-/// 0.195..0.913 (the hand model, no modelled figure).
+/// 0.195..0.913 (the hand model, no modelled figure). `validate` says the loop turns slow above the band on
+/// those two and the segmental example.
 #[test]
 fn every_shipped_example_learns_at_the_rate_its_loop_model_predicts() {
     let dir = tempfile::tempdir().unwrap();
-    let mut checked = Vec::new();
+    let (mut checked, mut slow) = (Vec::new(), Vec::new());
     for entry in std::fs::read_dir(root().join("examples")).unwrap() {
         let path = entry.unwrap().path();
         if path.extension().is_none_or(|e| e != "toml") {
@@ -420,6 +421,12 @@ fn every_shipped_example_learns_at_the_rate_its_loop_model_predicts() {
         let name = path.file_stem().unwrap().to_string_lossy().to_string();
         if name == "suite" {
             continue; // a suite file (`ilnn suite`), not an experiment
+        }
+        let said = ilnn(&["validate", path.to_str().unwrap()]);
+        if String::from_utf8_lossy(&said.stdout)
+            .contains("above the motion's frequencies the loop contracts more slowly")
+        {
+            slow.push(name.clone());
         }
         let out = dir.path().join(&name);
         let o = ilnn(&["run", path.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet", "--set", "trials=30"]);
@@ -446,6 +453,10 @@ fn every_shipped_example_learns_at_the_rate_its_loop_model_predicts() {
     }
     checked.sort();
     assert_eq!(checked, ["seven_dof", "three_link_task_space"], "the examples that measure a contraction");
+    // `validate` says where the loop turns slow above the motion's band on the damped arms, and the segmental
+    // example's (its loop is above 1 at its slowest), not on the undamped ones (docs/own-arm.md).
+    slow.sort();
+    assert_eq!(slow, ["seven_dof", "three_link_task_space", "two_link_segmental"], "the examples slow above the band");
 }
 
 /// Issue 27's redundant arm under gravity, given only the site, the axes, the posture and a 10 cm loop in 3D

@@ -29,6 +29,7 @@ fn peer(name: &str, (t0, first_doc, last_doc): (f64, usize, f64)) -> serde_json:
     assert!(o.status.success(), "{name}: {err}");
     assert!(!err.contains("warning"), "{name}: validate warns: {err}");
     assert!(took < 5.0, "{name}: validate took {took:.1} s");
+    let said = String::from_utf8_lossy(&o.stdout).into_owned();
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("run");
     let o = ilnn(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--trials", "100", "-q"]);
@@ -41,6 +42,9 @@ fn peer(name: &str, (t0, first_doc, last_doc): (f64, usize, f64)) -> serde_json:
     let (band, sup, measured) = contractions(&s);
     assert_eq!(s["sample_rate_margin"]["model"], "plant", "{name}");
     assert!(measured < 2.0 * sup && measured > band / 2.0, "{name}: {measured} vs {band}..{sup}");
+    // `validate` says where the loop turns slow above the band exactly where it is much slower there.
+    let slow = said.contains("above the motion's frequencies the loop contracts more slowly");
+    assert_eq!(slow, sup > 0.5f64.max(2.0 * band), "{name}: {band}..{sup}: {said}");
     let modelled = s["modelled_contraction"].as_f64().expect("a modelled contraction");
     assert!(measured < 2.0 * modelled && measured > modelled / 2.0, "{name}: {measured} vs modelled {modelled}");
     assert!(!err.contains("warning"), "{name}: run warns: {err}");
@@ -74,6 +78,14 @@ fn validated_figure(file: &Path, after: &str) -> (String, f64) {
         .and_then(|r| r.parse().ok())
         .unwrap_or_else(|| panic!("validate says `{after}…`: {said}"));
     (said, figure)
+}
+
+/// The loop's slowest contraction above the motion's band, as `validate` says it (`said`) where the loop
+/// there is slower than 0.5 a trial.
+fn slowest_above_band(said: &str) -> f64 {
+    let note = said.split("above the motion's frequencies the loop contracts more slowly").nth(1);
+    let slowest = note.and_then(|n| n.split(" at its slowest").next()).and_then(|r| r.rsplit(' ').next());
+    slowest.and_then(|v| v.parse().ok()).unwrap_or_else(|| panic!("validate says where the loop is slow: {said}"))
 }
 
 /// Run `file` for 100 trials into `out` with defaults: no warning, below 1e-4 from some trial and never above
@@ -553,6 +565,9 @@ fn the_kitchen_franka_learns_its_tip_and_pose_in_task_space_with_defaults() {
         assert!(measured < 2.0 * modelled && measured > modelled / 2.0, "{name}: {measured} vs modelled {modelled}");
         let (predicted, first_ratio) = (s["predicted_contraction"].as_f64().unwrap(), e[1] / e[0]);
         assert!(first_ratio < 2.0 * predicted, "{name}: trial 0 to 1 {first_ratio} vs predicted {predicted}");
+        // The band figure is the first trials'; the later ones fall between it and the loop's slowest.
+        let slowest = slowest_above_band(&said);
+        assert!((predicted..slowest).contains(&measured), "{name}: {predicted} < {measured} < {slowest}");
         assert!(s["safeguard"].as_array().is_none_or(|r| r.is_empty()), "{name}: {}", s["safeguard"]);
     }
     // A resumed run reads the gains chosen on the reduced loop back as given, and keeps that loop's figures:
@@ -665,9 +680,16 @@ fn the_kitchen_franka_learns_in_joint_space_with_defaults() {
     assert!(measured < 2.0 * modelled && measured > modelled / 2.0, "{measured} vs modelled {modelled}");
     assert!(!err.contains("warning"), "{err}");
     // The band figure is the first trials' rate only: the error moves up out of the motion's band, and the
-    // ratios slow from 0.04 to above 0.5 (docs/own-arm.md).
+    // ratios slow from 0.04 to above 0.5 (docs/own-arm.md). `validate` says where the loop is slower than 0.5
+    // a trial (from harmonic 4, just above the band's 3) and its slowest (0.968); the measured rate lies
+    // between the band's and that.
     let band = s["predicted_contraction"].as_f64().unwrap();
     assert!(near(band, 0.17) && measured > 2.0 * band, "band {band}, measured {measured}");
     let e = common::errors(&joints);
     assert!(near(e[1] / e[0], 0.04) && e[7] / e[6] > 0.5, "{e:?}");
+    let file = root().join("examples/peers/franka_kitchen.toml");
+    let (said, harmonic) = validated_figure(&file, "per trial from 2.0 Hz (harmonic ");
+    let slowest = slowest_above_band(&said);
+    assert_eq!(harmonic, 4.0, "{said}");
+    assert!((band..slowest).contains(&measured) && near(slowest, 0.968), "{band} < {measured} < {slowest}: {said}");
 }

@@ -73,7 +73,7 @@ pub use run::observer::{Observer, Silent, Started};
 pub use run::outcome::Outcome;
 pub use setup::experiment_setup::Setup;
 pub use setup::period_inertia::{InertiaReason, NominalInertia};
-pub use setup::report::{BaselineReport, IlnnReport, SetupReport};
+pub use setup::report::{BaselineReport, IlnnReport, SetupReport, SlowerAboveBand};
 
 /// The few names most uses need: `use ilnn_experiment::prelude::*;`.
 ///
@@ -120,7 +120,7 @@ pub mod plumbing {
     pub use crate::setup::ilnn_setup::{
         GAIN_POSTURES, IlnnDerived, NULL_SPACE_SEPARATION, build_ilnn, ilnn_settings, record_gains,
     };
-    pub use crate::setup::plant_loop::{HAND_MODEL_AGREES, LINEARISE_STEPS, LOOP_POSTURES};
+    pub use crate::setup::plant_loop::{HAND_MODEL_AGREES, LINEARISE_STEPS, LOOP_POSTURES, SLOW_CONTRACTION};
 }
 
 /// ilnn-baselines, re-exported: every built-in baseline, its config and its learned state.

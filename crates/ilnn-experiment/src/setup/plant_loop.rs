@@ -13,7 +13,7 @@ use crate::error::Result;
 use crate::plant::task_path::PathCheck;
 use crate::setup::experiment_setup::{RunLoopModel, Setup, in_file};
 use crate::setup::model_nominal::{NominalSource, nominal_at, tracked_rows};
-use crate::setup::report::IlnnReport;
+use crate::setup::report::{IlnnReport, SlowerAboveBand};
 
 /// The figures of the loop as run, into `report`: of the plant's own loops `plant_loops` (at
 /// [`plant_loops`]' postures) where it could be linearised (with their margins `plant_margins`, one per loop,
@@ -60,6 +60,7 @@ pub(crate) fn loop_figures(
     report.margin = margin;
     if let (false, Some(g)) = (loops.is_empty(), &gains) {
         report.predicted_contraction = slowest_band(&loops, g, &setup.reference);
+        report.slower_above_band = slower_above_band(&loops, g, &setup.reference, report);
         // The modelled trials in task space only on the plant's reduced loop ([`crate::setup::task_loop`]).
         if le.exp.task.is_none() || on_plant {
             report.loop_model = Some(RunLoopModel { loops, gains: g.clone(), deadzone: settings.deadzone().to_vec() });
@@ -77,6 +78,38 @@ fn slowest_band(
 ) -> Option<f64> {
     loops.iter().try_fold(0.0f64, |worst, lp| band_contraction(lp, gains, r).map(|b| worst.max(b)))
 }
+
+/// The contraction per trial above which [`SlowerAboveBand`] names where the loop learns slowly: an error
+/// component there loses less than half of itself a trial.
+pub const SLOW_CONTRACTION: f64 = 0.5;
+
+/// Where, above the motion's band, the loop `loops` with `gains` contracts more slowly than
+/// [`SLOW_CONTRACTION`] (the lowest such frequency over the postures, [`ilnn_core::analysis::margin::loop_slower_from`]),
+/// when its slowest contraction over every frequency (`report`'s margins) is above both that and twice the
+/// predicted one: the arms whose later trials fall more slowly than the band figure says, as the error left
+/// moves up out of the band (docs/own-arm.md, "What the predicted contraction covers").
+fn slower_above_band(
+    loops: &[ilnn_core::SampledLoop],
+    gains: &ilnn_core::LoopGains,
+    r: &ilnn_core::Reference,
+    report: &IlnnReport,
+) -> Option<SlowerAboveBand> {
+    let band = report.predicted_contraction?;
+    let slowest = [report.margin, report.margin_along_path].iter().flatten().map(|m| m.contraction).fold(0.0, f64::max);
+    if slowest <= SLOW_CONTRACTION.max(2.0 * band) {
+        return None;
+    }
+    let from = loops
+        .iter()
+        .filter_map(|lp| {
+            ilnn_core::analysis::margin::loop_slower_from(lp, gains, r.motion_band(), SLOW_CONTRACTION, SLOW_POINTS)
+        })
+        .fold(f64::INFINITY, f64::min);
+    from.is_finite().then(|| SlowerAboveBand::new(from, slowest, r))
+}
+
+/// Frequencies [`slower_above_band`] tries between the motion's band and Nyquist.
+const SLOW_POINTS: usize = 512;
 
 /// Most MuJoCo steps the plant's loop model may take (a central difference per state and input component).
 pub const LINEARISE_STEPS: usize = 200_000;

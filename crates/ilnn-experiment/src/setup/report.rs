@@ -38,6 +38,10 @@ pub struct IlnnReport {
     /// frequencies ([`ilnn_core::analysis::plant_gains::band_contraction`]) at the slowest of those postures
     /// (with `margin`).
     pub predicted_contraction: Option<f64>,
+    /// Where, above the motion's band, the loop contracts more slowly than
+    /// [`crate::plumbing::SLOW_CONTRACTION`] a trial, on an arm whose slowest contraction is more than twice
+    /// `predicted_contraction` (with the margins; [`IlnnReport::slower_above_band_note`]).
+    pub slower_above_band: Option<SlowerAboveBand>,
     /// The linear loop model as run, kept to model the trials after trial 0 (joint space; with `margin`).
     pub loop_model: Option<RunLoopModel>,
     /// The projection band set around the nominal (when the file gives none).
@@ -60,6 +64,23 @@ pub struct IlnnReport {
 }
 
 impl IlnnReport {
+    /// What `validate` says where the loop learns slowly above the motion's band
+    /// ([`IlnnReport::slower_above_band`]): the predicted contraction is the first trials' rate, and later ones,
+    /// whose error has moved up there, fall more slowly.
+    pub fn slower_above_band_note(&self) -> Option<String> {
+        let s = self.slower_above_band?;
+        Some(format!(
+            "above the motion's frequencies the loop contracts more slowly: slower than {} per trial from {:.1} Hz \
+             (harmonic {:.0} of the trial) up, {:.3} at its slowest. The predicted contraction is the first trials' \
+             rate; as the error left moves up in frequency, later trials fall more slowly (the run reports the \
+             loop model's own trials from trial 0 as the modelled contraction; docs/own-arm.md)",
+            crate::plumbing::SLOW_CONTRACTION,
+            s.from_hz,
+            s.from_harmonic,
+            s.slowest
+        ))
+    }
+
     /// What `validate` says of the joints' dry friction, when any has some: the loop model (the predicted and
     /// the modelled contraction) holds it linearised, as the soft constraint MuJoCo makes of it acts over a
     /// control period; where a joint sticks or breaks away, at the motion's start and end, the error can settle
@@ -84,6 +105,41 @@ impl IlnnReport {
             self.dry_friction.len(),
             if self.dry_friction.len() == 1 { "" } else { "s" }
         ))
+    }
+}
+
+/// The lowest frequency above the motion's band at which the loop contracts more slowly than
+/// [`crate::plumbing::SLOW_CONTRACTION`] per trial, and the slowest contraction over every frequency.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SlowerAboveBand {
+    /// That frequency, as a fraction of the Nyquist frequency.
+    pub from_nyquist_fraction: f64,
+    /// That frequency, Hz.
+    pub from_hz: f64,
+    /// That frequency in harmonics of the trial (`θ N / 2π`).
+    pub from_harmonic: f64,
+    /// The slowest contraction over every frequency (the margin's, at the slowest posture).
+    pub slowest: f64,
+}
+
+impl SlowerAboveBand {
+    /// From the frequency `θ/π` (`from_nyquist_fraction`) on the reference `r`'s samples (period `T`, `N`
+    /// intervals): `θ/(2πT)` Hz, harmonic `θ N / 2π`.
+    ///
+    /// ```
+    /// use std::path::Path;
+    /// let r = ilnn_core::ReferenceSpec::RestToRest { duration: 2.0, start: vec![0.0], goal: vec![1.0] }
+    ///     .build(0.002, Path::new(".")).unwrap();
+    /// let s = ilnn_experiment::SlowerAboveBand::new(0.1, 0.9, &r);
+    /// assert!((s.from_hz - 25.0).abs() < 1e-9 && (s.from_harmonic - 50.0).abs() < 1e-9);
+    /// ```
+    pub fn new(from_nyquist_fraction: f64, slowest: f64, r: &ilnn_core::Reference) -> Self {
+        Self {
+            from_nyquist_fraction,
+            from_hz: from_nyquist_fraction / (2.0 * r.period),
+            from_harmonic: from_nyquist_fraction * r.intervals() as f64 / 2.0,
+            slowest,
+        }
     }
 }
 

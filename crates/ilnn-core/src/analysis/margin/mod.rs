@@ -50,4 +50,4 @@ pub use hand::{margin_on_grid, pole_radius, sample_rate_margin};
 pub(crate) use loop_gains::feedback_matrix;
 pub use loop_gains::{CONTRACTION_WARNING, GRID, LoopGains, LoopModel, SampleRateMargin};
 pub(crate) use sampled::loop_contraction_reaches;
-pub use sampled::{SampledLoop, loop_band_contraction, loop_margin, loop_pole_radius};
+pub use sampled::{SampledLoop, loop_band_contraction, loop_margin, loop_pole_radius, loop_slower_from};

@@ -150,3 +150,38 @@ pub fn loop_band_contraction(plant: &SampledLoop, gains: &LoopGains, theta_max: 
 pub fn loop_pole_radius(plant: &SampledLoop, gains: &LoopGains, s: f64) -> Option<f64> {
     spectral_radius(&(&plant.phi - &plant.psi * (feedback_matrix(gains, plant.n()) * s)))
 }
+
+/// The lowest of `points` uniform frequencies in `theta_from < θ ≤ π` at which `plant`'s loop with `gains`
+/// contracts more slowly than `bound`, `ρ(Q(e^{jθ})) > bound`, as `θ/π`: where an error component left
+/// above the motion's band is learned at less than `1/bound` per trial. `None` where no frequency there
+/// does, or an eigenvalue computation fails.
+///
+/// ```
+/// use ilnn_core::analysis::margin::loop_slower_from;
+/// use ilnn_core::{LoopGains, SampledLoop};
+/// use nalgebra::DMatrix;
+/// // One joint, the hand model at T = 1 ms: ρ(Q) rises with frequency from its value at the band.
+/// let t = 1e-3;
+/// let lp = SampledLoop::double_integrator(&DMatrix::from_element(1, 1, t), t, 0.5);
+/// let g = LoopGains { lambda: vec![135.0], kp: vec![18225.0], kd: vec![270.0], current: vec![0.0],
+///     learning: vec![337.5], lead: 1, velocity_weight: 0.5 };
+/// let from = loop_slower_from(&lp, &g, 0.01, 0.25, 512).expect("slower than 0.25 somewhere");
+/// assert!(from > 0.01 / std::f64::consts::PI && from <= 1.0);
+/// // Nowhere slower than the whole loop's supremum.
+/// let sup = ilnn_core::loop_margin(&lp, &g, 2048).unwrap().contraction;
+/// assert_eq!(loop_slower_from(&lp, &g, 0.01, sup + 1e-9, 512), None);
+/// ```
+pub fn loop_slower_from(
+    plant: &SampledLoop,
+    gains: &LoopGains,
+    theta_from: f64,
+    bound: f64,
+    points: usize,
+) -> Option<f64> {
+    let closed = &plant.phi - &plant.psi * feedback_matrix(gains, plant.n());
+    let pi = std::f64::consts::PI;
+    let span = (pi - theta_from).max(0.0);
+    let thetas = (1..=points).map(|j| theta_from + span * j as f64 / points as f64);
+    let (rho, at) = worst_over(plant.n(), thetas, bound, sampled_q(plant, &closed, gains))?;
+    (rho > bound).then_some(at)
+}

@@ -170,3 +170,37 @@ fn too_much_feedback_is_reported_as_an_unstable_trial() {
     assert!(m.pole_radius > 1.0);
     assert!(m.verdict().unwrap().contains("unstable"));
 }
+
+#[test]
+fn the_slow_frequencies_above_the_band_are_the_first_where_the_hand_derived_q_exceeds_the_bound() {
+    // The damped joint of `joint_damping_slows_the_loop_the_hand_model_does_not_see`, its |Q(e^{jθ})| written
+    // out independently (P = (zI − Φ)⁻¹ Ψ, Q = 1 − (Λ P_q + P_v) L z / (1 + K_q P_q + K_v P_v)) at the same
+    // frequencies: the first above the bound past θ_from is the one found.
+    let (t, m, b) = (0.02, 1e-4, 0.01);
+    let w = 0.135 / t;
+    let g = scalar(w, w * w, 2.0 * w, 5.0 * w);
+    let s = m / (m + t * b);
+    let f = DMatrix::from_row_slice(2, 2, &[1.0, t * s, 0.0, s]);
+    let bu = DMatrix::from_row_slice(2, 1, &[t * t / (m + t * b), t / (m + t * b)]);
+    let plant = SampledLoop::from_linearisation(f.clone(), &bu, &DMatrix::from_element(1, 1, m));
+    let (kq, kv) = (g.kp[0] + g.lambda[0] * g.current[0], g.kd[0] + g.current[0]);
+    let psi = &bu * m;
+    let q_at = |theta: f64| {
+        let z = Complex::from_polar(1.0, theta);
+        let (a11, a12, a22) = (z - f[(0, 0)], Complex::new(-f[(0, 1)], 0.0), z - f[(1, 1)]);
+        let (pq, pv) = ((psi[(0, 0)] * a22 - a12 * psi[(1, 0)]) / (a11 * a22), psi[(1, 0)] / a22);
+        (1.0 - (pq * g.lambda[0] + pv) * g.learning[0] * z / (1.0 + pq * kq + pv * kv)).norm()
+    };
+    let (from, points) = (0.05, 400);
+    let pi = std::f64::consts::PI;
+    let thetas: Vec<f64> = (1..=points).map(|j| from + (pi - from) * j as f64 / points as f64).collect();
+    let sup = thetas.iter().map(|th| q_at(*th)).fold(0.0, f64::max);
+    let low = q_at(thetas[0]);
+    assert!(sup > low + 0.1, "|Q| rises above the band: {low} to {sup}");
+    for bound in [low + 0.25 * (sup - low), low + 0.75 * (sup - low)] {
+        let first = thetas.iter().find(|th| q_at(**th) > bound).unwrap() / pi;
+        let got = loop_slower_from(&plant, &g, from, bound, points).unwrap();
+        assert!((got - first).abs() < 1e-12, "bound {bound}: {got} vs {first}");
+    }
+    assert_eq!(loop_slower_from(&plant, &g, from, sup + 1e-9, points), None);
+}
