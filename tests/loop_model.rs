@@ -72,14 +72,14 @@ const LIGHT_LINKED: &str = r#"<mujoco model="damped"><option timestep="0.001" gr
 <body name="link3" pos="0.4070853564197029 0 0"><joint name="j3" type="hinge" axis="0 1 0" damping="0.775288904471596" frictionloss="0.02441402467416406"/><geom type="capsule" fromto="0 0 0 0.5595680605156492 0 0" size="0.02" mass="0.10865934004280056"/>
 </body></body></body></body></worldbody></mujoco>"#;
 
-/// The plant's loop is linearised at `LOOP_POSTURES` postures along the reference and the modelled trials
-/// step through them (a time-varying lifted loop). On the light-linked arm with the gains chosen at every
+/// The plant's loop is linearised at postures along the reference and the modelled trials step through
+/// them (`MODEL_POSTURES`, a time-varying lifted loop). On the light-linked arm with the gains chosen at every
 /// posture, the start posture's loop alone models a contraction of 0.28 per trial over the run's own pairs of
 /// trials, 2.1 times faster than the run's 0.59 (0.02 over its own pairs, 28 times); through the postures the
 /// model gives 0.48 over the run's pairs (0.35 over its own), within 2x.
 #[test]
 fn along_the_path_the_time_varying_loop_model_sees_what_the_start_posture_misses() {
-    use ilnn_experiment::plumbing::{LOOP_POSTURES, ilnn_settings, setup};
+    use ilnn_experiment::plumbing::{MODEL_POSTURES, ilnn_settings, setup};
     let dir = tempfile::tempdir().unwrap();
     let model = dir.path().join("light.xml");
     std::fs::write(&model, LIGHT_LINKED).unwrap();
@@ -93,7 +93,7 @@ fn along_the_path_the_time_varying_loop_model_sees_what_the_start_posture_misses
     let mut s = setup(le).unwrap();
     let report = ilnn_settings(le, &mut s).unwrap().report;
     let lm = report.ilnn.and_then(|i| i.loop_model).expect("a loop model");
-    assert_eq!(lm.loops.len(), LOOP_POSTURES);
+    assert_eq!(lm.loops.len(), MODEL_POSTURES);
     // The postures' loops differ (the feedback's gains are the same; the plant is not).
     assert!((&lm.loops[0].phi - &lm.loops[2].phi).norm() > 1e-6 * lm.loops[0].phi.norm());
 
@@ -117,7 +117,7 @@ fn along_the_path_the_time_varying_loop_model_sees_what_the_start_posture_misses
         lm.modelled_contraction(first, 30, &[]).expect("modelled").0,
         start_only.modelled_contraction(first, 30, &[]).expect("modelled").0,
     );
-    println!(
+    eprintln!(
         "measured {measured:.3}; over the same pairs modelled along the path {along:.3}, at the start posture \
          alone {start:.3}; over their own pairs {along_own:.3} and {start_own:.3}"
     );

@@ -648,8 +648,9 @@ fn the_kitchen_franka_learns_its_tip_and_pose_in_task_space_with_defaults() {
 /// Issue 38's second Franka: the Franka Kitchen's Panda from gymnasium-robotics (`make peers`), its position
 /// servos turned into motors (forcerange ±87/±12 N·m kept as limits), joint damping 100 and 10 N·m·s/rad.
 /// In joint space (`examples/peers/franka_kitchen.toml`) it learns with defaults: below 1e-4 rad from trial 2
-/// and never above over 100 trials, at 0.40 per trial measured beside 0.55 modelled (the loop model's trials
-/// over the same pairs of trials), where the motion's band alone says 0.17.
+/// and never above over 100 trials, at 0.40 per trial measured beside 0.40 modelled (the loop model's trials
+/// over the same pairs of trials, through the 23 postures its 1000 samples allow; 0.55 through 4), where the motion's
+/// band alone says 0.17.
 #[test]
 fn the_kitchen_franka_learns_in_joint_space_with_defaults() {
     let dir = tempfile::tempdir().unwrap();
@@ -676,7 +677,10 @@ fn the_kitchen_franka_learns_in_joint_space_with_defaults() {
     let s = summary(&joints);
     let (measured, modelled) =
         (s["measured_contraction"].as_f64().unwrap(), s["modelled_contraction"].as_f64().unwrap());
-    assert!(near(measured, 0.40) && near(modelled, 0.55), "measured {measured}, modelled {modelled}");
+    assert!(
+        near(measured, 0.40) && (modelled / measured - 1.0).abs() < 0.1,
+        "measured {measured}, modelled {modelled}"
+    );
     assert!(measured < 2.0 * modelled && measured > modelled / 2.0, "{measured} vs modelled {modelled}");
     assert!(!err.contains("warning"), "{err}");
     // The band figure is the first trials' rate only: the error moves up out of the motion's band, and the

@@ -120,7 +120,9 @@ pub mod plumbing {
     pub use crate::setup::ilnn_setup::{
         GAIN_POSTURES, IlnnDerived, NULL_SPACE_SEPARATION, build_ilnn, ilnn_settings, record_gains,
     };
-    pub use crate::setup::plant_loop::{HAND_MODEL_AGREES, LINEARISE_STEPS, LOOP_POSTURES, SLOW_CONTRACTION};
+    pub use crate::setup::plant_loop::{
+        HAND_MODEL_AGREES, LINEARISE_STEPS, LOOP_POSTURES, MODEL_POSTURES, SLOW_CONTRACTION,
+    };
 }
 
 /// ilnn-baselines, re-exported: every built-in baseline, its config and its learned state.

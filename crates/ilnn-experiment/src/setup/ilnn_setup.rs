@@ -116,8 +116,13 @@ pub(crate) fn ilnn_settings_from(le: &LoadedExperiment, setup: &mut Setup, rigid
     // The plant's own loop at postures along the reference (its `Ĝ_0⁺` does not depend on the gains, so it
     // serves every gain choice), and its margin once the gains are final.
     let path = report.task_path.as_ref();
-    let plant_loops =
-        crate::setup::plant_loop::plant_loops(le, setup, &settings, source.as_ref(), (extra.as_ref(), path))?;
+    let at = |setup: &mut Setup, postures| {
+        crate::setup::plant_loop::plant_loops(le, setup, &settings, source.as_ref(), (extra.as_ref(), path), postures)
+    };
+    let plant_loops = at(setup, crate::setup::plant_loop::LOOP_POSTURES)?;
+    // The modelled trials step through more postures (the loop changes along the trial).
+    let model_loops =
+        if plant_loops.is_empty() { Vec::new() } else { at(setup, crate::setup::plant_loop::MODEL_POSTURES)? };
     let mut plant_margins = Vec::new();
     if !plant_loops.is_empty() {
         (settings, plant_margins) = crate::setup::plant_loop::gains_on_the_plant(
@@ -141,7 +146,8 @@ pub(crate) fn ilnn_settings_from(le: &LoadedExperiment, setup: &mut Setup, rigid
     // period's `J (M + D_T)⁻¹` when the nominal takes it (the rigid `J M⁻¹` would misstate the margin).
     let task_extra = extra.as_ref().filter(|_| setup.layout.is_task_space());
     let g_true = input_matrix_with(setup.plant.as_mut(), &q0, false, task_extra).map_err(|e| in_file(le, e))?;
-    crate::setup::plant_loop::loop_figures(le, setup, &settings, plant_loops, plant_margins, &g_true, &mut ilnn)?;
+    let loops = (plant_loops, model_loops);
+    crate::setup::plant_loop::loop_figures(le, setup, &settings, loops, plant_margins, &g_true, &mut ilnn)?;
     if let Some(margin) = ilnn.margin
         && margin.verdict().is_some()
         && !le.allow_unstable

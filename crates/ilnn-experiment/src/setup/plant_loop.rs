@@ -16,7 +16,7 @@ use crate::setup::model_nominal::{NominalSource, nominal_at, tracked_rows};
 use crate::setup::report::{IlnnReport, SlowerAboveBand};
 
 /// The figures of the loop as run, into `report`: of the plant's own loops `plant_loops` (at
-/// [`plant_loops`]' postures) where it could be linearised (with their margins `plant_margins`, one per loop,
+/// [`plant_loops`]' [`LOOP_POSTURES`]; the modelled trials through `model_loops`, at [`MODEL_POSTURES`]) where it could be linearised (with their margins `plant_margins`, one per loop,
 /// when already computed), else of the hand model's at the true input matrix `g_true`. The margin is the
 /// start posture's (what the warning and the refusal of given gains use, docs/algorithm.md); the predicted
 /// contraction the slowest posture's over the motion's band; the modelled trials step through every posture.
@@ -24,7 +24,7 @@ pub(crate) fn loop_figures(
     le: &LoadedExperiment,
     setup: &Setup,
     settings: &IlnnSettings,
-    plant_loops: Vec<ilnn_core::SampledLoop>,
+    (plant_loops, model_loops): (Vec<ilnn_core::SampledLoop>, Vec<ilnn_core::SampledLoop>),
     plant_margins: Vec<ilnn_core::SampleRateMargin>,
     g_true: &[Vec<f64>],
     report: &mut IlnnReport,
@@ -63,6 +63,7 @@ pub(crate) fn loop_figures(
         report.slower_above_band = slower_above_band(&loops, g, &setup.reference, report);
         // The modelled trials in task space only on the plant's reduced loop ([`crate::setup::task_loop`]).
         if le.exp.task.is_none() || on_plant {
+            let loops = if on_plant && !model_loops.is_empty() { model_loops } else { loops };
             report.loop_model = Some(RunLoopModel { loops, gains: g.clone(), deadzone: settings.deadzone().to_vec() });
         }
     }
@@ -114,13 +115,20 @@ const SLOW_POINTS: usize = 512;
 /// Most MuJoCo steps the plant's loop model may take (a central difference per state and input component).
 pub const LINEARISE_STEPS: usize = 200_000;
 
-/// Postures along the reference at which the plant's own loop is linearised: evenly spaced samples
-/// `p · N / (LOOP_POSTURES − 1)`, the first the initial posture.
+/// Postures along the reference at which the plant's own loop is linearised for its margins, the gains chosen
+/// on it and the predicted contraction: evenly spaced samples `p · N / (LOOP_POSTURES − 1)`, the first the
+/// initial posture.
 pub const LOOP_POSTURES: usize = 4;
 
+/// Postures the modelled trials step through ([`RunLoopModel`], the same spacing; fewer where
+/// [`LINEARISE_STEPS`] or the trial's samples allow fewer). The loop changes along a trial: on the kitchen
+/// Franka (joint damping 100 N·m·s/rad) the modelled contraction over the run's pairs of trials is 0.55 through
+/// 4 postures, 0.50 through 16 and 0.40 through the 23 its 1000 samples allow, beside 0.40 measured.
+pub const MODEL_POSTURES: usize = 32;
+
 /// The plant's own loops for joint-space tracking: its sampled model `(F, B)` of one control period
-/// ([`ilnn_core::analysis::linearise::linearise_period`], with zero input) at [`LOOP_POSTURES`] postures along the
-/// reference (the first the initial state's, where the nominal is taken), each moving at the reference's peak
+/// ([`ilnn_core::analysis::linearise::linearise_period`], with zero input) at `wanted` postures along the
+/// reference ([`LOOP_POSTURES`] for the figures, [`MODEL_POSTURES`] for the modelled trials; the first the initial state's, where the nominal is taken), each moving at the reference's peak
 /// velocity, closed through the nominal the networks there start from (`along` = `nominal.along_path`'s
 /// `(diagonal, scale)`: the model at that posture; else the one nominal). In task space the loop reduced to
 /// the tracked coordinates at the start and the IK's postures along `path` (`extra` the nominal's period
@@ -134,6 +142,7 @@ pub(crate) fn plant_loops(
     settings: &IlnnSettings,
     along: Option<&NominalSource>,
     (extra, path): (Option<&DMatrix<f64>>, Option<&PathCheck>),
+    wanted: usize,
 ) -> Result<Vec<ilnn_core::SampledLoop>> {
     let (n, m) = (setup.plant.tracked(), setup.plant.input_dim());
     let task = setup.layout.is_task_space();
@@ -149,8 +158,7 @@ pub(crate) fn plant_loops(
     // nor more than LINEARISE_STEPS MuJoCo steps (so `validate` stays quick whatever the file's period).
     let periods = 2 * (setup.layout.state_dim() + m);
     let r = &setup.reference;
-    let postures =
-        LOOP_POSTURES.min(r.intervals() / periods).min(LINEARISE_STEPS / (periods * setup.plant.substeps()).max(1));
+    let postures = wanted.min(r.intervals() / periods).min(LINEARISE_STEPS / (periods * setup.plant.substeps()).max(1));
     if task {
         // Only where the nominal takes the period's inertia (elsewhere the period adds nothing the hand model's
         // double integrator lacks, and the reduced loop leaves the null space out), and without dry friction: a
