@@ -649,8 +649,8 @@ fn the_kitchen_franka_learns_its_tip_and_pose_in_task_space_with_defaults() {
 /// servos turned into motors (forcerange ±87/±12 N·m kept as limits), joint damping 100 and 10 N·m·s/rad.
 /// In joint space (`examples/peers/franka_kitchen.toml`) it learns with defaults: below 1e-4 rad from trial 2
 /// and never above over 100 trials, at 0.40 per trial measured beside 0.40 modelled (the loop model's trials
-/// over the same pairs of trials, through the 23 postures its 1000 samples allow; 0.55 through 4), where the motion's
-/// band alone says 0.17.
+/// over the same pairs of trials, through the 23 postures its 1000 samples allow; 0.55 through 4), where the
+/// motion's band alone says 0.17.
 #[test]
 fn the_kitchen_franka_learns_in_joint_space_with_defaults() {
     let dir = tempfile::tempdir().unwrap();

@@ -16,10 +16,11 @@ use crate::setup::model_nominal::{NominalSource, nominal_at, tracked_rows};
 use crate::setup::report::{IlnnReport, SlowerAboveBand};
 
 /// The figures of the loop as run, into `report`: of the plant's own loops `plant_loops` (at
-/// [`plant_loops`]' [`LOOP_POSTURES`]; the modelled trials through `model_loops`, at [`MODEL_POSTURES`]) where it could be linearised (with their margins `plant_margins`, one per loop,
-/// when already computed), else of the hand model's at the true input matrix `g_true`. The margin is the
-/// start posture's (what the warning and the refusal of given gains use, docs/algorithm.md); the predicted
-/// contraction the slowest posture's over the motion's band; the modelled trials step through every posture.
+/// [`plant_loops`]' [`LOOP_POSTURES`]; the modelled trials through `model_loops`, at [`MODEL_POSTURES`])
+/// where it could be linearised (with their margins `plant_margins`, one per loop, when already computed),
+/// else of the hand model's at the true input matrix `g_true`. The margin is the start posture's (what the
+/// warning and the refusal of given gains use, docs/algorithm.md); the predicted contraction the slowest
+/// posture's over the motion's band; the modelled trials step through every posture of `model_loops`.
 pub(crate) fn loop_figures(
     le: &LoadedExperiment,
     setup: &Setup,
@@ -63,7 +64,8 @@ pub(crate) fn loop_figures(
         report.slower_above_band = slower_above_band(&loops, g, &setup.reference, report);
         // The modelled trials in task space only on the plant's reduced loop ([`crate::setup::task_loop`]).
         if le.exp.task.is_none() || on_plant {
-            let loops = if on_plant && !model_loops.is_empty() { model_loops } else { loops };
+            // `model_loops` is linearised only where `plant_loops` was (the plant's own loop).
+            let loops = if model_loops.is_empty() { loops } else { model_loops };
             report.loop_model = Some(RunLoopModel { loops, gains: g.clone(), deadzone: settings.deadzone().to_vec() });
         }
     }
@@ -85,10 +87,11 @@ fn slowest_band(
 pub const SLOW_CONTRACTION: f64 = 0.5;
 
 /// Where, above the motion's band, the loop `loops` with `gains` contracts more slowly than
-/// [`SLOW_CONTRACTION`] (the lowest such frequency over the postures, [`ilnn_core::analysis::margin::loop_slower_from`]),
-/// when its slowest contraction over every frequency (`report`'s margins) is above both that and twice the
-/// predicted one: the arms whose later trials fall more slowly than the band figure says, as the error left
-/// moves up out of the band (docs/own-arm.md, "What the predicted contraction covers").
+/// [`SLOW_CONTRACTION`] (the lowest such frequency over the postures,
+/// [`ilnn_core::analysis::margin::loop_slower_from`]), when its slowest contraction over every frequency
+/// (`report`'s margins) is above both that and twice the predicted one: the arms whose later trials fall more
+/// slowly than the band figure says, as the error left moves up out of the band (docs/own-arm.md, "What the
+/// predicted contraction covers").
 fn slower_above_band(
     loops: &[ilnn_core::SampledLoop],
     gains: &ilnn_core::LoopGains,
@@ -128,9 +131,10 @@ pub const MODEL_POSTURES: usize = 32;
 
 /// The plant's own loops for joint-space tracking: its sampled model `(F, B)` of one control period
 /// ([`ilnn_core::analysis::linearise::linearise_period`], with zero input) at `wanted` postures along the
-/// reference ([`LOOP_POSTURES`] for the figures, [`MODEL_POSTURES`] for the modelled trials; the first the initial state's, where the nominal is taken), each moving at the reference's peak
-/// velocity, closed through the nominal the networks there start from (`along` = `nominal.along_path`'s
-/// `(diagonal, scale)`: the model at that posture; else the one nominal). In task space the loop reduced to
+/// reference ([`LOOP_POSTURES`] for the figures, [`MODEL_POSTURES`] for the modelled trials; the first the
+/// initial state's, where the nominal is taken), each moving at the reference's peak velocity, closed through
+/// the nominal the networks there start from (`along` = `nominal.along_path`'s `(diagonal, scale)`: the model
+/// at that posture; else the one nominal). In task space the loop reduced to
 /// the tracked coordinates at the start and the IK's postures along `path` (`extra` the nominal's period
 /// inertia; [`crate::setup::task_loop`]). Empty where the plant cannot be linearised at the start (the hand
 /// model's margin stands); a later posture that cannot be linearised ends the list there. Moving, joint
