@@ -227,26 +227,37 @@ fn three_link_arm_tracks_its_tip_path_and_the_joints_stay_bounded() {
         let svg = std::fs::read_to_string(out.join(f)).unwrap();
         assert!(svg.contains(axis) && !svg.contains("(rad)"), "{f}: no `{axis}`");
     }
-    // Without the nominal along the path, the single rough matrix at the start grows back (to about 2 m by
-    // trial 24, even with the gains checked at 16 postures of the path's IK).
-    let single = dir.path().join("single");
-    let o = ilnn(&[
-        "run",
-        exp.to_str().unwrap(),
-        "--out",
-        single.to_str().unwrap(),
-        "--trials",
-        "31",
-        "--quiet",
-        "--set",
-        "controller.nominal.along_path=false",
-        "--set",
-        "safeguard.enabled=false",
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let t = trials(&single);
-    let (e0, e30) = (t[0]["max_abs_error"].as_f64().unwrap(), t[30]["max_abs_error"].as_f64().unwrap());
-    assert!(e0 < 1e-3 && e30 > 0.5, "single matrix: {e0:e} then {e30:e}");
+    // Without the nominal along the path, the single rough matrix at the start grows back (even with the gains
+    // checked at 16 postures of the path's IK) until its motors clip: the anti-windup holds it there (6.8e-3 m
+    // at trial 30), where without it the clipped motors wind the learning up to about 2 m by trial 24.
+    let single = |anti_windup: bool| {
+        let out = dir.path().join(format!("single_{anti_windup}"));
+        let windup = format!("controller.anti_windup={anti_windup}");
+        let o = ilnn(&[
+            "run",
+            exp.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--trials",
+            "31",
+            "--quiet",
+            "--set",
+            "controller.nominal.along_path=false",
+            "--set",
+            "safeguard.enabled=false",
+            "--set",
+            &windup,
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        trials(&out)
+    };
+    let (held, wound) = (single(true), single(false));
+    let e = |t: &[serde_json::Value], k: usize| t[k]["max_abs_error"].as_f64().unwrap();
+    let windup_held: u64 = held.iter().map(|t| t["windup_held"].as_u64().unwrap()).sum();
+    assert!(e(&held, 0) < 1e-3 && e(&held, 3) < 1e-4, "single matrix: {:e} then {:e}", e(&held, 0), e(&held, 3));
+    assert!((2e-3..1e-2).contains(&e(&held, 30)) && windup_held > 0, "held: {:e}, {windup_held}", e(&held, 30));
+    assert!(e(&wound, 30) > 0.5, "without the anti-windup: {:e}", e(&wound, 30));
+    assert_eq!(wound.iter().map(|t| t["windup_held"].as_u64().unwrap()).sum::<u64>(), 0);
     // Baselines are joint-space controllers: a clear error.
     let o = ilnn(&[
         "compare",

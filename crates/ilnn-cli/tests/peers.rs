@@ -402,7 +402,9 @@ fn franka_pandas_tip_in_task_space_learns_with_defaults() {
     };
     // The paper's least norm and the dynamically consistent metric, w = M_jj, lose the path in trial 0.
     let (least_norm, err) = run("least_norm", &["--trials", "6", "--set", &with(0)]);
-    assert!(err.contains("the error did not fall") && common::errors(&least_norm)[5] > 0.1, "{err}");
+    assert!(err.contains("this run is not learning") && common::errors(&least_norm)[5] > 0.1, "{err}");
+    // Its wrist's motor clips from trial 0 on, and the warning says so.
+    assert!(err.contains("the motor of `panda_joint7` was clipped to its limit first in trial 0"), "{err}");
     let (consistent, _) = run("consistent", &["--trials", "6", "--set", &with(1)]);
     assert!(common::errors(&consistent)[5] > 0.1, "{:?}", common::errors(&consistent));
     // The default nominal is taken along the path for the weighted law (saved so); with it taken at q_0 only
@@ -413,8 +415,14 @@ fn franka_pandas_tip_in_task_space_learns_with_defaults() {
     let (at_q0, err) =
         run("at_q0", &["--trials", "100", "--set", at_start[0], "--set", at_start[1], "--set", at_start[2]]);
     let u = common::errors(&at_q0);
-    assert!(u[3] < 2.6e-5 && u[99] > 7.5e-4 && u[99] < 3e-3, "trial 3 {:e}, trial 99 {:e}", u[3], u[99]);
+    // As it grows back its motors clip, and the anti-windup holds it near 3.7e-4 m; without it, it winds on to
+    // 1.5e-3 m by trial 99.
+    assert!(u[3] < 2.6e-5 && u[99] > 2e-4 && u[99] < 7.5e-4, "trial 3 {:e}, trial 99 {:e}", u[3], u[99]);
     assert!(err.contains("grew back"), "{err}");
+    let wound = ["--trials", "100", "--set", at_start[0], "--set", at_start[1], "--set", at_start[2]];
+    let (wound, _) = run("at_q0_wound", &[&wound[..], &["--set", "controller.anti_windup=false"]].concat());
+    let w = common::errors(&wound);
+    assert!(w[99] > 7.5e-4 && w[99] < 3e-3, "without the anti-windup: trial 99 {:e}", w[99]);
 }
 
 /// The same Panda tracking its whole pose (`examples/peers/panda_pose.toml`: the 10 cm loop while turning

@@ -88,7 +88,7 @@ pub use problem::scenario::Scenario;
 pub use problem::state_layout::StateLayout;
 pub use trial::baseline::{Baseline, ExactModel, FeedbackScale};
 pub use trial::controller::{Controller, Learner};
-pub use trial::log::{EndReason, ErrorsBy, Trace, TrialLog, TrialNotes, TrialSummary};
+pub use trial::log::{EndReason, ErrorsBy, LimitHit, Trace, TrialLog, TrialNotes, TrialSummary};
 pub use trial::runner::{
     ExperimentLog, ExperimentOptions, Progress, Runner, TraceSelect, TrialOptions, run_experiment,
 };

@@ -77,6 +77,8 @@ pub struct MujocoPlant {
     /// Payload: (body id, mass, from trial), and whether it is applied.
     payload: Option<(usize, f64, usize)>,
     payload_applied: bool,
+    /// Each controlled joint's range, `None` where it is not limited.
+    ranges: Vec<Option<(f64, f64)>>,
 }
 
 impl MujocoPlant {
@@ -110,6 +112,9 @@ impl MujocoPlant {
             }
         };
         let nv = model.ffi().nv as usize;
+        let (limited, range) = (model.jnt_limited(), model.jnt_range());
+        let ranges =
+            joints.iter().map(|j| limited[j.joint_id].then(|| (range[j.joint_id][0], range[j.joint_id][1]))).collect();
         let model = Arc::new(model);
         let data = MjData::new(model.clone());
         let mut probe = MjData::new(model.clone());
@@ -145,7 +150,14 @@ impl MujocoPlant {
             layout,
             payload,
             payload_applied: false,
+            ranges,
         })
+    }
+
+    /// Each controlled joint's range `(low, high)` (rad, m for a slide joint), `None` where the joint is
+    /// not `limited`; [`StepInfo::joint_at_limit`] names the first joint at one.
+    pub fn joint_ranges(&self) -> &[Option<(f64, f64)>] {
+        &self.ranges
     }
 
     /// The model.
@@ -326,14 +338,15 @@ impl Plant for MujocoPlant {
     fn step(&mut self, u: &[f64]) -> Result<StepInfo, PlantError> {
         check_len("input", u.len(), self.joints.len())?;
         check_finite_input(u)?;
-        let mut saturated = 0;
+        let (mut saturated, mut first_saturated) = (0, None);
         let ctrl = self.data.ctrl_mut();
-        for (cj, &tau) in self.joints.iter().zip(u) {
+        for (j, (cj, &tau)) in self.joints.iter().zip(u).enumerate() {
             let mut c = tau / cj.torque_per_ctrl;
             if let Some((lo, hi)) = cj.ctrl_range
                 && (c < lo || c > hi)
             {
                 saturated += 1;
+                first_saturated.get_or_insert(j);
                 c = c.clamp(lo, hi);
             }
             ctrl[cj.actuator] = c;
@@ -365,7 +378,12 @@ impl Plant for MujocoPlant {
                 return Err(PlantError::NonFiniteState { index: i, value: *v });
             }
         }
-        Ok(StepInfo { saturated })
+        let qpos = self.data.qpos();
+        let joint_at_limit =
+            self.joints.iter().zip(&self.ranges).position(|(cj, range)| {
+                range.is_some_and(|(lo, hi)| qpos[cj.qpos_adr] <= lo || qpos[cj.qpos_adr] >= hi)
+            });
+        Ok(StepInfo { saturated, first_saturated, joint_at_limit })
     }
 
     /// Draws the per-trial disturbance phases, and adds the payload from its trial on.

@@ -423,7 +423,7 @@ impl RunResult {
     /// The per-trial records as a numpy structured array (a record array: `trials["rms_error"]` and
     /// `trials.rms_error` are a column, `trials[3]` a trial), its fields named as the columns of
     /// `trials.csv`: `trial`, `horizon`, `completed`, `max_abs_error`, `rms_error`, `max_abs_torque`,
-    /// `saturated_fraction`, `max_error_sample`, `sv_clamped`, `learned_samples`. `to_pandas()` makes it a
+    /// `saturated_fraction`, `max_error_sample`, `sv_clamped`, `learned_samples`, `windup_held`. `to_pandas()` makes it a
     /// DataFrame.
     #[getter]
     fn trials<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
@@ -439,6 +439,7 @@ impl RunResult {
             ("max_error_sample", PyArray1::from_iter(py, t.iter().map(|t| t.max_error_sample as i64)).into_any()),
             ("sv_clamped", PyArray1::from_iter(py, t.iter().map(|t| t.notes.sv_clamped as i64)).into_any()),
             ("learned_samples", PyArray1::from_iter(py, t.iter().map(|t| t.notes.learned_samples as i64)).into_any()),
+            ("windup_held", PyArray1::from_iter(py, t.iter().map(|t| t.notes.windup_held as i64)).into_any()),
         ];
         let (names, arrays): (Vec<&str>, Vec<Bound<'py, PyAny>>) = columns.into_iter().unzip();
         let kwargs = PyDict::new(py);

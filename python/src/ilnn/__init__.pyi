@@ -116,7 +116,7 @@ class RunResult:
     def trials(self) -> np.recarray[Any, Any]:
         """The per-trial records as a structured (record) array, its fields the columns of `trials.csv`: trial,
         horizon, completed, max_abs_error, rms_error, max_abs_torque, saturated_fraction, max_error_sample,
-        sv_clamped, learned_samples."""
+        sv_clamped, learned_samples, windup_held."""
     def to_pandas(self) -> Any:
         """`trials` as a `pandas.DataFrame` (`ImportError` naming the install when pandas is missing)."""
     @property

@@ -111,7 +111,8 @@ pub const PERIOD_INERTIA_AUTO: f64 = 10.0;
 /// chooses them again on the plant's own loop model, which absorbs a period gain off by less than ten
 /// times), and a rigid `J M⁻¹` off by a direction-dependent factor turns the task directions of `G Ĝ⁺`
 /// rather than scaling them (the Franka Kitchen's Panda, damping 100 N·m·s/rad, factor 8.9: lost in trial 0
-/// with `J M⁻¹`, below 1e-4 m from trial 3 with `J (M + D_T)⁻¹`; docs/task-space.md).
+/// with `J M⁻¹`, below 1e-4 m from trial 1 with `J (M + D_T)⁻¹` and the gains chosen on the plant's loop
+/// reduced to the task; docs/task-space.md).
 pub const PERIOD_INERTIA_AUTO_TASK: f64 = 2.0;
 
 /// Which inertia a `model` nominal inverts (`controller.nominal.from`).
@@ -245,6 +246,13 @@ pub struct IlnnConfig {
     /// joints from taking the motion (docs/task-space.md measures both on Franka's Panda).
     #[serde(default, deserialize_with = "crate::coordinates::one_or_many", skip_serializing_if = "Vec::is_empty")]
     pub input_weight: Vec<f64>,
+    /// Where the input applied at a sample was past the plant's limit, the update would push it further past
+    /// and the sample's error has not fallen since the first trial this happened, project the part that
+    /// pushes the clipped input out of the update (conditional integration, not in the paper; the module
+    /// `anti_windup` of `ilnn`, [`crate::Ilnn::set_input_limits`]): what is learned does not wind up against a
+    /// clipped motor. No effect on a run that never reaches a limit, or on a plant without limits. Default
+    /// `true`.
+    pub anti_windup: bool,
 }
 
 impl Default for IlnnConfig {
@@ -267,6 +275,7 @@ impl Default for IlnnConfig {
             lead: 1,
             null_space: None,
             input_weight: Vec::new(),
+            anti_windup: true,
         }
     }
 }

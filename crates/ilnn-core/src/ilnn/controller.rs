@@ -20,6 +20,13 @@ pub(super) struct PinvCache {
     pub(super) valid: Vec<bool>,
 }
 
+/// The inputs' limits `u_lo ≤ u ≤ u_hi` (N·m for an arm's torques), one pair per input.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct InputLimits {
+    pub(super) lo: Vec<f64>,
+    pub(super) hi: Vec<f64>,
+}
+
 /// The ILNN controller.
 ///
 /// ```
@@ -66,6 +73,16 @@ pub struct Ilnn {
     /// The model behind `nominal.f = "model"`.
     pub(super) drift_model: Option<Box<dyn NominalModel>>,
     pub(super) g_scratch: Vec<f64>,
+    /// The plant's input limits the learning does not wind up past (`anti_windup`).
+    pub(super) limits: Option<InputLimits>,
+    /// The anti-windup's scratch: the learned error with the winding part projected out (n), orthonormal
+    /// rows of the input map (m × n), a unit vector (n) and its image (m).
+    pub(super) etd_held: Vec<f64>,
+    pub(super) windup_rows: Vec<f64>,
+    pub(super) w_unit: Vec<f64>,
+    pub(super) du_unit: Vec<f64>,
+    /// The inputs whose rows are projected out already.
+    pub(super) windup_taken: Vec<bool>,
 }
 
 impl Ilnn {
@@ -115,6 +132,7 @@ impl Ilnn {
             f_offset: Vec::new(),
             f_set: Vec::new(),
             learn_step: Vec::new(),
+            windup_error: Vec::new(),
         };
         // Ŵ_l(init): weights with φ_k(x_d)ᵀ Ŵ_l = row l of Ĝ_0, along g_direction.
         let mut xr = vec![0.0; 2 * settings.tracked];
@@ -193,6 +211,12 @@ impl Ilnn {
             nominal_model: None,
             drift_model: None,
             g_scratch: vec![0.0; n * m],
+            limits: None,
+            etd_held: vec![0.0; n],
+            windup_rows: vec![0.0; m * n],
+            w_unit: vec![0.0; n],
+            du_unit: vec![0.0; m],
+            windup_taken: vec![false; m],
             s: settings,
         })
     }
@@ -468,6 +492,8 @@ impl Learner for Ilnn {
         let mut restored = Ilnn::from_parts(self.s.clone(), &self.reference, st, basis)?;
         restored.nominal_model = nominal_model;
         restored.drift_model = drift_model;
+        restored.limits = self.limits.take();
+        restored.keep_windup_evidence();
         *self = restored;
         Ok(())
     }

@@ -69,12 +69,14 @@ impl Ilnn {
         if !decays && self.etd.iter().all(|v| *v == 0.0) {
             return;
         }
+        let held = self.hold_windup(k, use_prev);
+        self.notes.windup_held += usize::from(held);
         self.notes.learned_samples += 1;
         let (n, m, l) = (self.s.n, self.s.m, self.state.basis_len);
         let modes = self.state.modes;
         let (phi, u) = if use_prev { (&self.prev_phi, &self.prev_u) } else { (&self.phi, &self.prev_u) };
         // The safeguard's step of each coordinate (empty: the configured step), on its dead-zoned error.
-        let (etd, step) = (&self.etd, &self.state.learn_step);
+        let (etd, step) = (if held { &self.etd_held } else { &self.etd }, &self.state.learn_step);
         let etd = |r: usize| if step.is_empty() { etd[r] } else { step[r] * etd[r] };
         self.s.kernel.update(&mut self.state.xdot[k * modes[0] * n..(k + 1) * modes[0] * n], n, etd);
         self.s.kernel_f.update(&mut self.state.wf[k * modes[1] * n * l..(k + 1) * modes[1] * n * l], n * l, |i| {

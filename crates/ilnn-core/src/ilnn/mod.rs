@@ -33,6 +33,7 @@
 //! The method's building blocks, one file each: the positive-real [`kernel`]s, the [`basis`] functions of the
 //! local networks, the [`deadzone`] of (3), the least-norm [`law`] of (5) and the five [`gains`].
 
+mod anti_windup;
 pub mod basis;
 mod config;
 mod controller;

@@ -50,6 +50,11 @@ pub struct IlnnState {
     /// ([`crate::trial::safeguard`]); empty: 1 for every coordinate.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub learn_step: Vec<f64>,
+    /// Per network, `‖ẽ_Δ‖` in the first trial of the latest run of trials in which its update would have
+    /// pushed a clipped input further past its limit, 0 where the last update did not (the anti-windup's
+    /// evidence, [`crate::Ilnn::set_input_limits`]); empty without limits.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub windup_error: Vec<f64>,
 }
 
 impl IlnnState {
@@ -121,6 +126,7 @@ pub(super) fn check_shape(
         || (state.f_offset.len() != samples * n && !state.f_offset.is_empty())
         || state.f_set.len() != if state.f_offset.is_empty() { 0 } else { samples }
         || (state.learn_step.len() != n && !state.learn_step.is_empty())
+        || (state.windup_error.len() != samples && !state.windup_error.is_empty())
     {
         return Err(CoreError::State("saved state arrays have the wrong lengths".into()));
     }

@@ -11,6 +11,11 @@ use crate::problem::state_layout::StateLayout;
 pub struct StepInfo {
     /// How many input components were clipped to the actuator limits during this sample.
     pub saturated: usize,
+    /// The first input component clipped during this sample, if any.
+    pub first_saturated: Option<usize>,
+    /// The first joint at (or past) its range's limit after this sample, if any (as the plant's joints are
+    /// numbered; `None` for a plant that does not know its joints' ranges).
+    pub joint_at_limit: Option<usize>,
 }
 
 /// A plant driven by a zero-order-hold input over a fixed sample period `T`.

@@ -13,6 +13,19 @@ pub struct TrialNotes {
     pub sv_clamped: usize,
     /// Samples whose learning error lay outside the deadzone (so their weights changed).
     pub learned_samples: usize,
+    /// Samples whose learning was held because the input applied there was past a limit and the update
+    /// would have pushed it further (the ILNN's `anti_windup`).
+    #[serde(default)]
+    pub windup_held: usize,
+}
+
+/// Where a trial first reached a limit: its sample and the input (motor) or joint that reached it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct LimitHit {
+    /// The sample `k` (the input held over `[k, k+1)`, or the state at `k + 1` for a joint).
+    pub sample: usize,
+    /// The input's (or joint's) index.
+    pub index: usize,
 }
 
 /// One value per tracked coordinate, inline up to 8 coordinates.
@@ -55,6 +68,12 @@ pub struct TrialSummary {
     pub max_abs_torque: f64,
     /// Fraction of (sample, input) pairs clipped to actuator limits.
     pub saturated_fraction: f64,
+    /// The first input clipped to its limit, and its sample.
+    #[serde(default)]
+    pub first_saturation: Option<LimitHit>,
+    /// The first joint at its range's limit, and its sample.
+    #[serde(default)]
+    pub first_joint_limit: Option<LimitHit>,
     /// Controller notes (`K2`, clamp activity, learning activity).
     pub notes: TrialNotes,
 }
@@ -119,6 +138,8 @@ impl TrialSummary {
             rms_error: e,
             max_abs_torque: 0.0,
             saturated_fraction: 0.0,
+            first_saturation: None,
+            first_joint_limit: None,
             notes: TrialNotes::default(),
         }
     }

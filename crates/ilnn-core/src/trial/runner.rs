@@ -10,7 +10,7 @@ use crate::problem::reference::Reference;
 use crate::problem::scenario::Scenario;
 use crate::problem::state_layout::StateLayout;
 use crate::trial::controller::{Controller, Learner};
-use crate::trial::log::{EndReason, ErrorsBy, Trace, TrialLog, TrialSummary};
+use crate::trial::log::{EndReason, ErrorsBy, LimitHit, Trace, TrialLog, TrialSummary};
 use crate::trial::schedule::Schedule;
 use crate::trial::stop_flag::StopFlag;
 use crate::trial::trial_stats::TrialStats;
@@ -154,7 +154,7 @@ impl Runner {
                 t.u.extend_from_slice(&self.u);
             }
             let info = plant.step(&self.u).map_err(|source| CoreError::Plant { trial, sample: k, source })?;
-            acc.saturated += info.saturated;
+            acc.limits(k, &info);
             k += 1;
         }
         let notes = ctrl.end_trial(k, measured(&self.scenario, &self.x, &mut self.xm, rng.as_mut(), &layout))?;
@@ -226,13 +226,36 @@ struct Accumulated {
     max_u: f64,
     /// Input components that saturated, summed over the samples.
     saturated: usize,
+    /// The first input that saturated and the first joint that reached its range's limit.
+    first_saturation: Option<LimitHit>,
+    first_joint_limit: Option<LimitHit>,
     /// `max_k |e_j(k)|` per tracked coordinate `j`.
     max_by: ErrorsBy,
 }
 
 impl Accumulated {
     fn new(dof: usize) -> Self {
-        Self { max_e: 0.0, max_k: 0, sum_e2: 0.0, max_u: 0.0, saturated: 0, max_by: ErrorsBy::from_elem(0.0, dof) }
+        Self {
+            max_e: 0.0,
+            max_k: 0,
+            sum_e2: 0.0,
+            max_u: 0.0,
+            saturated: 0,
+            first_saturation: None,
+            first_joint_limit: None,
+            max_by: ErrorsBy::from_elem(0.0, dof),
+        }
+    }
+
+    /// Take what sample `k`'s step reports of the limits.
+    fn limits(&mut self, k: usize, info: &crate::problem::plant::StepInfo) {
+        self.saturated += info.saturated;
+        if self.first_saturation.is_none() {
+            self.first_saturation = info.first_saturated.map(|index| LimitHit { sample: k, index });
+        }
+        if self.first_joint_limit.is_none() {
+            self.first_joint_limit = info.joint_at_limit.map(|index| LimitHit { sample: k, index });
+        }
     }
 
     /// Take the tracking error at sample `k` (`q_des − y`); returns its largest magnitude.
@@ -281,6 +304,8 @@ impl Accumulated {
             rms_error: (self.sum_e2 / (measured * dof) as f64).sqrt(),
             max_abs_torque: self.max_u,
             saturated_fraction: if k == 0 { 0.0 } else { self.saturated as f64 / (k * m) as f64 },
+            first_saturation: self.first_saturation,
+            first_joint_limit: self.first_joint_limit,
             notes,
         }
     }

@@ -309,6 +309,8 @@ mod tests {
             rms_error: 0.0,
             max_abs_torque: 0.0,
             saturated_fraction: 0.0,
+            first_saturation: None,
+            first_joint_limit: None,
             notes: Default::default(),
         };
         assert_eq!(g.observe(&t, 10), Verdict::Carry);

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::trial::log::{ErrorsBy, TrialSummary};
+use crate::trial::log::{ErrorsBy, LimitHit, TrialSummary};
 
 /// The error thresholds of [`TrialStats::first_below`], rad (or m in task space): 1e-3, 1e-4, 1e-5.
 pub const BELOW_THRESHOLDS: [f64; 3] = [1e-3, 1e-4, 1e-5];
@@ -64,6 +64,21 @@ pub struct TrialStats {
     pub horizon_reached: usize,
     /// Completed whole-trajectory trials.
     pub full_trials: usize,
+    /// The first trial in which an input was clipped to its limit, with where ([`TrialSummary::first_saturation`]).
+    #[serde(default)]
+    pub first_saturation: Option<(usize, LimitHit)>,
+    /// The first trial in which a joint reached its range's limit, with where.
+    #[serde(default)]
+    pub first_joint_limit: Option<(usize, LimitHit)>,
+    /// Trials in which some input was clipped.
+    #[serde(default)]
+    pub saturated_trials: usize,
+    /// Trials in which some joint reached its range's limit.
+    #[serde(default)]
+    pub joint_limit_trials: usize,
+    /// The largest `saturated_fraction` of a trial.
+    #[serde(default)]
+    pub peak_saturated_fraction: f64,
 }
 
 impl TrialStats {
@@ -82,6 +97,11 @@ impl TrialStats {
             first_below: [None; 3],
             horizon_reached: 0,
             full_trials: 0,
+            first_saturation: None,
+            first_joint_limit: None,
+            saturated_trials: 0,
+            joint_limit_trials: 0,
+            peak_saturated_fraction: 0.0,
         }
     }
 
@@ -104,6 +124,15 @@ impl TrialStats {
         self.simulated_samples += t.stopped_at.unwrap_or(t.horizon);
         self.peak_error = self.peak_error.max(t.max_abs_error);
         self.peak_torque = self.peak_torque.max(t.max_abs_torque);
+        self.peak_saturated_fraction = self.peak_saturated_fraction.max(t.saturated_fraction);
+        if let Some(hit) = t.first_saturation {
+            self.saturated_trials += 1;
+            self.first_saturation.get_or_insert((t.trial, hit));
+        }
+        if let Some(hit) = t.first_joint_limit {
+            self.joint_limit_trials += 1;
+            self.first_joint_limit.get_or_insert((t.trial, hit));
+        }
         if t.completed {
             self.horizon_reached = self.horizon_reached.max(t.horizon);
         }

@@ -5,7 +5,8 @@ use crate::error::input;
 
 /// `controller.preset`: a named set of `[controller]` keys, filled in where the file does not give them.
 /// `"paper"` runs the laws (5), (7), (9) as the paper writes them: the literal formulation (the full state
-/// tracked, `K1` feedback), no lead (`lead = 0`), and the exact pseudo-inverse (`damping = 0`); see
+/// tracked, `K1` feedback), no lead (`lead = 0`), the exact pseudo-inverse (`damping = 0`) and learning that
+/// accumulates at the torque limits too (`anti_windup = false`); see
 /// docs/algorithm.md, "Departures from the paper". True if a preset was applied.
 pub(crate) fn apply_preset(table: &mut toml::Table) -> crate::Result<bool> {
     let Some(c) = table.get_mut("controller").and_then(|c| c.as_table_mut()) else { return Ok(false) };
@@ -18,6 +19,7 @@ pub(crate) fn apply_preset(table: &mut toml::Table) -> crate::Result<bool> {
                 ("formulation", toml::Value::Table(literal)),
                 ("lead", toml::Value::Integer(0)),
                 ("damping", toml::Value::Float(0.0)),
+                ("anti_windup", toml::Value::Boolean(false)),
             ] {
                 c.entry(k).or_insert(v);
             }

@@ -73,6 +73,7 @@ impl ControllerEntry for IlnnEntry {
         warnings.extend(le.plant_warnings());
         warnings.extend(report.ilnn_figure(|i| i.margin).and_then(|m| m.verdict()));
         warnings.extend(report.task_path.as_ref().map(crate::plant::task_path::path_warnings).unwrap_or_default());
+        warnings.extend(report.limits.iter().cloned());
         if let Some(g) = report.gains.as_ref().filter(|g| !g.within_safety) {
             warnings.push(format!(
                 "no gains of the automatic family keep the safety factor (contraction ≤ {}, gain margin {}) at \

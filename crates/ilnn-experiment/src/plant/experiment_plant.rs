@@ -49,6 +49,11 @@ pub trait ExperimentPlant: Plant + ArmDynamics + Send {
     fn dry_friction(&self) -> Vec<f64> {
         Vec::new()
     }
+    /// Each controlled joint's range `(low, high)`, in joint order (rad, or m for a slide joint; `None` for a
+    /// joint without one: MuJoCo's `range` of a `limited` joint). Default: none known (empty).
+    fn joint_ranges(&self) -> Vec<Option<(f64, f64)>> {
+        Vec::new()
+    }
 }
 
 /// Makes a new instance of a plant: an experiment builds one to run and more as models (the ILNN's nominal
@@ -151,6 +156,10 @@ impl ExperimentPlant for ilnn_mujoco::MujocoPlant {
     fn dry_friction(&self) -> Vec<f64> {
         let friction = self.model().dof_frictionloss();
         self.joints().iter().map(|j| friction[j.dof_adr]).collect()
+    }
+
+    fn joint_ranges(&self) -> Vec<Option<(f64, f64)>> {
+        ilnn_mujoco::MujocoPlant::joint_ranges(self).to_vec()
     }
 }
 

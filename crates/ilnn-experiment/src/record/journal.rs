@@ -7,7 +7,7 @@ use std::fs::{File, OpenOptions};
 use std::io::{BufReader, BufWriter, Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
-use ilnn_core::{EndReason, TrialNotes, TrialStats, TrialSummary};
+use ilnn_core::{EndReason, LimitHit, TrialNotes, TrialStats, TrialSummary};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
@@ -24,12 +24,20 @@ struct TrialRow {
     rms_error: f64,
     max_abs_torque: f64,
     saturated_fraction: f64,
+    /// `first_saturation` as `sample:input`, empty for none.
+    #[serde(default)]
+    first_saturation: String,
+    /// `first_joint_limit` as `sample:joint`, empty for none.
+    #[serde(default)]
+    first_joint_limit: String,
     end: EndReason,
     max_error_sample: usize,
     k2_max: Option<f64>,
     k2_premise_failed: bool,
     sv_clamped: usize,
     learned_samples: usize,
+    #[serde(default)]
+    windup_held: usize,
     /// `max_abs_error_by`, one value per tracked coordinate joined by `;`.
     max_abs_error_by: String,
 }
@@ -45,12 +53,15 @@ impl From<&TrialSummary> for TrialRow {
             rms_error: t.rms_error,
             max_abs_torque: t.max_abs_torque,
             saturated_fraction: t.saturated_fraction,
+            first_saturation: hit_text(t.first_saturation),
+            first_joint_limit: hit_text(t.first_joint_limit),
             end: t.end,
             max_error_sample: t.max_error_sample,
             k2_max: t.notes.k2_max,
             k2_premise_failed: t.notes.k2_premise_failed,
             sv_clamped: t.notes.sv_clamped,
             learned_samples: t.notes.learned_samples,
+            windup_held: t.notes.windup_held,
             max_abs_error_by: t.max_abs_error_by.iter().map(f64::to_string).collect::<Vec<_>>().join(";"),
         }
     }
@@ -73,20 +84,37 @@ impl TryFrom<TrialRow> for TrialSummary {
             rms_error: r.rms_error,
             max_abs_torque: r.max_abs_torque,
             saturated_fraction: r.saturated_fraction,
+            first_saturation: hit_of(&r.first_saturation)?,
+            first_joint_limit: hit_of(&r.first_joint_limit)?,
             notes: TrialNotes {
                 k2_max: r.k2_max,
                 k2_premise_failed: r.k2_premise_failed,
                 sv_clamped: r.sv_clamped,
                 learned_samples: r.learned_samples,
+                windup_held: r.windup_held,
             },
         })
     }
 }
 
+/// A [`LimitHit`] as `sample:index` (empty for none).
+fn hit_text(hit: Option<LimitHit>) -> String {
+    hit.map(|h| format!("{}:{}", h.sample, h.index)).unwrap_or_default()
+}
+
+/// [`hit_text`] read back.
+fn hit_of(text: &str) -> Result<Option<LimitHit>, std::num::ParseFloatError> {
+    let Some((k, i)) = text.split_once(':') else { return Ok(None) };
+    // Written as integers; read through f64's parser so that a damaged row is the same error as a bad float.
+    let (k, i): (f64, f64) = (k.parse()?, i.parse()?);
+    Ok(Some(LimitHit { sample: k as usize, index: i as usize }))
+}
+
 /// The header line of `trials.csv`.
 fn header() -> &'static [u8] {
-    b"trial,horizon,completed,stopped_at,max_abs_error,rms_error,max_abs_torque,saturated_fraction,end,\
-max_error_sample,k2_max,k2_premise_failed,sv_clamped,learned_samples,max_abs_error_by\n"
+    b"trial,horizon,completed,stopped_at,max_abs_error,rms_error,max_abs_torque,saturated_fraction,\
+first_saturation,first_joint_limit,end,\
+max_error_sample,k2_max,k2_premise_failed,sv_clamped,learned_samples,windup_held,max_abs_error_by\n"
 }
 
 /// One trial's row of `trials.csv`, with its line end (floats written in their shortest exact form, so a
@@ -254,11 +282,14 @@ mod tests {
             rms_error: 1.0 / 7.0 * 0.3f64.powi(i as i32),
             max_abs_torque: 12.345_678_901_234_567 + i as f64,
             saturated_fraction: 1.0 / 3.0,
+            first_saturation: (i == 2).then_some(LimitHit { sample: 17, index: 3 }),
+            first_joint_limit: (i == 3).then_some(LimitHit { sample: 0, index: 6 }),
             notes: TrialNotes {
                 k2_max: i.is_multiple_of(2).then_some(std::f64::consts::PI * i as f64),
                 k2_premise_failed: i == 2,
                 sv_clamped: i,
                 learned_samples: 100 - i,
+                windup_held: 3 * i,
             },
         }
     }

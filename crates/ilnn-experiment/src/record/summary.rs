@@ -67,6 +67,15 @@ pub struct RunInfo {
     pub parameter_count: usize,
 }
 
+/// The trial and sample a stop within a trial reached ([`Summary::stopped_in`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct StopPoint {
+    /// The trial under way (0-based).
+    pub trial: usize,
+    /// The sample it had reached.
+    pub sample: usize,
+}
+
 /// The summary of one controller's experiment.
 #[derive(Debug, Serialize)]
 pub struct Summary {
@@ -130,6 +139,14 @@ pub struct Summary {
     pub baseline_settings: Option<serde_json::Value>,
     /// Whether a stop (Ctrl-C, SIGTERM) ended the run before all trials (resume it with `ilnn resume`).
     pub interrupted: bool,
+    /// Where a stop within a trial ended the run: that trial (discarded: the learned state is the one after
+    /// the trial before, and `ilnn resume` runs it again) and the sample it had reached; absent otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stopped_in: Option<StopPoint>,
+    /// The limits the run reached: the first motor clipped and the first joint at its range, each with its
+    /// trial, sample and joint, and in how many trials (absent where none was reached).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub limits: Option<crate::record::limits_record::LimitsReached>,
     /// Each response of the run's safeguard (`[safeguard]`, docs/algorithm.md "Departures"): after which
     /// trial, for which coordinate, its error and best, the trial whose learned state was restored, and the
     /// coordinate's learning step after it (the first and the latest, at most
@@ -185,6 +202,8 @@ pub struct SummaryContext<'a> {
     pub baseline_settings: Option<serde_json::Value>,
     /// Whether a stop ended the run before all trials.
     pub interrupted: bool,
+    /// Where a stop within a trial ended it: `(trial, sample)`.
+    pub stopped_in: Option<(usize, usize)>,
     /// The safeguard's responses kept (`run::guard`), and how many there were in all.
     pub safeguard: (Vec<ilnn_core::trial::safeguard::SafeguardEvent>, usize),
 }
@@ -342,6 +361,8 @@ impl Summary {
                 full_trials: stats.full_trials,
             }),
             interrupted: ctx.interrupted,
+            stopped_in: ctx.stopped_in.map(|(trial, sample)| StopPoint { trial, sample }),
+            limits: None,
             safeguard: ctx.safeguard.0,
             safeguard_responses: ctx.safeguard.1,
             setup_warnings: 0,
@@ -364,7 +385,9 @@ impl Summary {
             &s.run.coordinates,
             s.run.unit,
         ));
-        s.warnings.extend(s.not_learning_warning(ctx.error_floor, stats.lowest_error, stats.full_trials));
+        s.limits = crate::record::limits_record::LimitsReached::of(stats, &s.run.joints);
+        let limits = crate::record::limits_record::limits_text(stats, &s.run.joints, s.run.sample_period);
+        s.warnings.extend(s.not_learning_warning(ctx.error_floor, stats.lowest_error, stats.full_trials, limits));
         s
     }
 
@@ -383,11 +406,19 @@ impl Summary {
     /// The warning when a learning controller's error did not fall: after at least [`NOT_LEARNING_TRIALS`]
     /// whole trials the last one's error is above half the largest of any trial and more than
     /// [`NOT_LEARNING_ABOVE_FLOOR`] times the deadzone's floor `floor` (a run that starts at its floor has
-    /// nothing to learn), and either no whole trial (`lowest`, the lowest whole-trial error) ever came below
-    /// half the largest, or the last is more than [`NOT_LEARNING_ABOVE_FLOOR`] times that lowest (it fell and
-    /// grew back). A run that fell and holds a level of the plant's own (friction) above the deadzone's floor
-    /// is not warned. No contraction can be measured then, so without it such a run would end quietly.
-    pub fn not_learning_warning(&self, floor: Option<f64>, lowest: Option<f64>, whole_trials: usize) -> Option<String> {
+    /// nothing to learn): either no whole trial (`lowest`, the lowest whole-trial error) ever came below half
+    /// the largest (it did not fall), or one did (it fell and grew back). A run that fell and holds a level of
+    /// the plant's own (friction) above the deadzone's floor ends below half its largest and is not warned.
+    /// No contraction can be measured then, so without it such a run would end quietly. Where a motor was
+    /// clipped or a joint reached its range, `limits` (the run's limits as `record::limits_record` words them) says
+    /// which first, where and how often.
+    pub fn not_learning_warning(
+        &self,
+        floor: Option<f64>,
+        lowest: Option<f64>,
+        whole_trials: usize,
+        limits: Option<String>,
+    ) -> Option<String> {
         let (floor, last, lowest) = (floor?, self.final_max_abs_error?, lowest?);
         let high = whole_trials >= NOT_LEARNING_TRIALS
             && last > 0.5 * self.peak_error
@@ -396,17 +427,16 @@ impl Summary {
             return None;
         } else if lowest > 0.5 * self.peak_error {
             "the error did not fall".to_string()
-        } else if last > NOT_LEARNING_ABOVE_FLOOR * lowest {
-            format!("the error fell to {lowest:.3e} {unit} and grew back", unit = self.run.unit)
         } else {
-            return None;
+            format!("the error fell to {lowest:.3e} {unit} and grew back", unit = self.run.unit)
         };
+        let limits = limits.map_or(String::new(), |l| format!("; {l}"));
         Some(format!(
             "{what}: {last:.3e} {unit} in the last trial against {:.3e} {unit} at its largest, over \
              {whole_trials} trials, where the deadzone lets it settle at {floor:.1e} {unit}: this run is not \
              learning; check `ilnn validate`'s warnings, an initial state off the reference (`[initial]`: the \
              error a trial starts with is not learnable), the torque limits (`peak_torque`, \
-             `saturated_fraction` in trials.csv), and in task space the arm's posture (docs/task-space.md)",
+             `saturated_fraction` in trials.csv), and in task space the arm's posture (docs/task-space.md){limits}",
             self.peak_error,
             unit = self.run.unit
         ))
@@ -469,6 +499,7 @@ mod tests {
             gains: None,
             baseline_settings: None,
             interrupted: false,
+            stopped_in: None,
             safeguard: (Vec::new(), 0),
         };
         let mut stats = TrialStats::new(10);

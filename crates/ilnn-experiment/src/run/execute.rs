@@ -429,6 +429,7 @@ fn summarise(
         gains: begun.own_gains(report).cloned(),
         baseline_settings: report.baseline_settings().cloned(),
         interrupted: log.interrupted,
+        stopped_in: log.stopped_in,
         safeguard: guard.as_ref().map_or((Vec::new(), 0), |g| (g.events().0.to_vec(), g.events().1)),
     };
     let summary = Summary::new(ctx, &stats, &measured, log.failure.as_ref());

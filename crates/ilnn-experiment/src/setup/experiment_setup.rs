@@ -78,7 +78,21 @@ pub fn setup_with(
         reference.make_velocity_consistent(plant.velocity_weight());
     }
     let x0 = match &le.exp.task {
-        None => le.initial_state(&reference)?,
+        None => {
+            let past = crate::setup::feasibility::joint_reference_past_ranges(plant.as_ref(), &reference);
+            if !past.is_empty() {
+                let all: Vec<String> = past.iter().map(|p| p.describe()).collect();
+                return Err(in_file(
+                    le,
+                    format!(
+                        "invalid `reference`: it takes the arm past its joints' ranges: {}; keep the reference's \
+                         positions (`start`, `goal`, waypoints) inside the ranges (`ilnn inspect` lists them)",
+                        all.join("; ")
+                    ),
+                ));
+            }
+            le.initial_state(&reference)?
+        }
         Some(task) => {
             let m = plant.input_dim();
             let init = le.exp.initial.as_ref().ok_or_else(|| {

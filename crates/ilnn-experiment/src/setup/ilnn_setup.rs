@@ -18,6 +18,10 @@ use crate::setup::task_law::default_task_law;
 pub fn build_ilnn(le: &LoadedExperiment, setup: &mut Setup) -> Result<(Ilnn, SetupReport)> {
     let IlnnDerived { settings, along, report, extra } = ilnn_settings(le, setup)?;
     let mut ilnn = Ilnn::new(settings, &setup.reference).map_err(|e| in_file(le, e))?;
+    if let Some(limits) = setup.plant.input_limits() {
+        // What is learned does not wind up past the motors' limits (`controller.anti_windup`).
+        ilnn.set_input_limits(&limits);
+    }
     if let Some((diagonal, scale)) = along
         && le.exp.task.is_none()
     {
@@ -92,6 +96,8 @@ pub(crate) fn ilnn_settings_from(le: &LoadedExperiment, setup: &mut Setup, rigid
         report.task_path =
             crate::plant::task_path::check_path(setup.plant.as_mut(), setup.layout, &setup.reference, &setup.x0).ok();
     }
+    let (task, path) = (setup.layout.is_task_space(), report.task_path.as_ref());
+    report.limits = crate::setup::feasibility::limit_warnings(setup.plant.as_mut(), &setup.reference, task, path);
     let inertia = nominal_inertia(le, setup, rigid)?;
     ilnn.nominal.clone_from(&inertia);
     let names = setup.plant.joint_names();

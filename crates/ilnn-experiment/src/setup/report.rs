@@ -18,6 +18,9 @@ pub struct SetupReport {
     pub task_path: Option<PathCheck>,
     /// The controller's warnings about the set-up ([`crate::ControllerEntry::warnings`]).
     pub warnings: Vec<String>,
+    /// What the motion asks beyond the arm's limits, as warnings: a motor it needs more torque of than it
+    /// gives, a joint the task's IK takes past its range (the set-up's `feasibility` module).
+    pub limits: Vec<String>,
     /// What only the ILNN's set-up derives (`None` for every other controller).
     pub ilnn: Option<IlnnReport>,
     /// What only a baseline's set-up derives (`None` for the ILNN).
