@@ -74,10 +74,11 @@ def test_paths_existing_folders_reprs_and_allow_unstable(tmp_path):
     assert allowed.summary["trials_run"] >= 1
 
 
-def _interrupted(tmp_path, name: str, overrides: str, ready: str, setup: str = "") -> tuple[dict, float]:
+def _interrupted(tmp_path, name: str, overrides: str, ready: str, setup: str = "") -> dict:
     """Run `exp.run()` of examples/two_link.toml with `overrides` (Python source of a dict) in a child
     process, send it SIGINT half a second after it printed `ready`, and return what it printed of the
-    `KeyboardInterrupt` (`interrupted`, `trials`, `caught`: its wall-clock time) and when the signal was sent."""
+    `KeyboardInterrupt`'s run so far (`interrupted`, `trials`, `stopped_in`: the trial and sample a stop within a
+    trial reached). Measured in trials and samples, not wall-clock time: a busy machine only moves the stop."""
     import json
     import os
     import signal
@@ -95,29 +96,29 @@ def _interrupted(tmp_path, name: str, overrides: str, ready: str, setup: str = "
         "    exp.run()\n"
         "    print(json.dumps({'interrupted': False}))\n"
         "except KeyboardInterrupt as e:\n"
-        "    caught = time.time()\n"
         "    s = e.result.summary\n"
-        "    print(json.dumps({'interrupted': s['interrupted'], 'trials': s['trials_run'], 'caught': caught}))\n"
+        "    print(json.dumps({'interrupted': s['interrupted'], 'trials': s['trials_run'], 'stopped_in': s.get('stopped_in')}))\n"
     )
     p = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True, cwd=os.getcwd())
     assert p.stdout.readline().strip() == ready
     time.sleep(0.5)
-    sent = time.time()
     p.send_signal(signal.SIGINT)
     out, _ = p.communicate(timeout=60)
-    return json.loads(out.strip().splitlines()[-1]), sent
+    return json.loads(out.strip().splitlines()[-1])
 
 
 def test_ctrl_c_stops_a_long_run_promptly_and_keeps_its_result(tmp_path):
-    got, sent = _interrupted(tmp_path, "long_run.py", "{'trials': 800}", "ready")
+    got = _interrupted(tmp_path, "long_run.py", "{'trials': 800}", "ready")
     assert got["interrupted"] is True, got
-    assert 0 < got["trials"] < 800 and got["caught"] - sent < 2.5, got
+    # Stopped within the trial under way (800 trials would take over 30 s): the whole trials before it kept.
+    assert 0 < got["trials"] < 800 and got["stopped_in"]["trial"] == got["trials"], got
 
 
 @pytest.mark.once
 def test_ctrl_c_stops_within_a_long_trial_and_discards_it(tmp_path):
-    # One trial of 120 s at 1 ms (about 1.5 s of wall time): Ctrl-C half a second into it stops at the next
-    # sample, not at the trial's end. The child says `started` when the run logs its start (after its set-up).
+    # One trial of 120 s at 1 ms (120,000 samples, about 1.5 s of wall time): Ctrl-C half a second into it
+    # stops at the next sample, not at the trial's end, and the trial is discarded. The child says `started`
+    # when the run logs its start (after its set-up).
     started = (
         "class Started(logging.Handler):\n"
         "    def emit(self, record):\n"
@@ -126,9 +127,9 @@ def test_ctrl_c_stops_within_a_long_trial_and_discards_it(tmp_path):
         "log = logging.getLogger('ilnn'); log.setLevel(logging.INFO); log.addHandler(Started())\n"
     )
     overrides = "{'trials': 1, 'reference.duration': 120.0, 'output.traces': 'none'}"
-    got, sent = _interrupted(tmp_path, "long_trial.py", overrides, "started", started)
+    got = _interrupted(tmp_path, "long_trial.py", overrides, "started", started)
     assert got["interrupted"] is True and got["trials"] == 0, got
-    assert got["caught"] - sent < 0.5, got
+    assert got["stopped_in"]["trial"] == 0 and got["stopped_in"]["sample"] < 120_000, got
 
 
 @pytest.mark.once

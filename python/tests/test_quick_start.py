@@ -24,6 +24,10 @@ def test_the_shipped_examples_are_the_source_trees_files():
     assert package != ROOT / "python" / "src" / "ilnn", "the installed wheel, not the source"
     assert ilnn.examples.path("two_link.toml") == package / "examples" / "examples" / "two_link.toml"
     assert not ilnn.examples.path("two_link.toml").is_symlink()
+    # An experiment file by its name alone, as the docs call it (`two_link`); a model keeps its extension.
+    assert ilnn.examples.path("two_link") == ilnn.examples.path("two_link.toml")
+    with pytest.raises(FileNotFoundError, match="two_link.toml"):
+        ilnn.examples.path("two_link_arm")
     assert {"two_link.toml", "two_link_segmental.toml", "analytic_two_link.toml", "liu_rbf.toml",
             "two_link_arm.xml", "two_link_arm.urdf", "two_link_arm_liu.xml"} == set(ilnn.examples.names())
     for name in ilnn.examples.names():

@@ -291,3 +291,46 @@ fn messages_name_what_is_wrong_and_partial_tables_take_their_defaults() {
     assert_eq!(margin("path.toml", "[controller.nominal]\nalong_path = true\n"), model);
     assert_ne!(margin("inertia.toml", "[controller.nominal]\ninertia = [0.05]\n"), model);
 }
+
+/// Every reference and controller key given a wrong length, a typo and a wrong type: the error names that key
+/// (the file's own line for a file, `--set` for an override), exit 2, one line.
+#[test]
+fn every_wrong_reference_and_controller_key_is_the_key_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = experiment(dir.path(), "keys.toml", "", "");
+    // (override, the key the error must name, a word it must say)
+    let cases: &[(&str, &str, &str)] = &[
+        ("reference.start=[0.0]", "reference.start", "expected one per joint (2)"),
+        ("reference.goal=[0.1, 0.2, 0.3]", "reference.goal", "expected one per joint (2)"),
+        ("reference.duration=\"long\"", "reference.duration", "number"),
+        ("reference.start=\"zero\"", "reference.start", "list"),
+        ("reference.duraton=2.0", "reference.duraton", "did you mean `duration`?"),
+        ("reference.gaol=[0.1, 0.2]", "reference.gaol", "did you mean `goal`?"),
+        ("controller.gamma=[1.0, 2.0, 3.0]", "controller.gamma", "3"),
+        ("controller.gamma=\"fast\"", "controller.gamma", "number"),
+        ("controller.gama=[100.0]", "controller.gama", "did you mean `gamma`?"),
+        ("controller.deadzone=[1e-5, 1e-5, 1e-5]", "controller.deadzone", "3"),
+        ("controller.deadzone=true", "controller.deadzone", "number"),
+        ("controller.deadzon=[1e-5]", "controller.deadzon", "did you mean `deadzone`?"),
+        ("controller.lead=\"one\"", "controller.lead", "whole number"),
+        ("controller.anti_windup=3", "controller.anti_windup", "bool"),
+        ("controller.formulation.kp=[1.0, 2.0, 3.0]", "controller.formulation.kp", "3"),
+        ("controller.formulation.kpp=[1.0]", "controller.formulation.kpp", "did you mean `kp`?"),
+    ];
+    for (set, key, word) in cases {
+        let o = ilnn(&["validate", file.to_str().unwrap(), "--set", set]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "--set {set}: {err}");
+        let first = err.lines().next().unwrap_or_default();
+        assert!(first.contains(&format!("invalid `{key}`")), "--set {set}: names another key: {first}");
+        assert!(first.contains(word), "--set {set}: `{word}` missing: {first}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    // The same typo written in the file: its own line and key.
+    let text = std::fs::read_to_string(&file).unwrap().replace("duration = 0.3", "duraton = 0.3");
+    std::fs::write(&file, &text).unwrap();
+    let line = text.lines().position(|l| l.starts_with("duraton")).unwrap() + 1;
+    let o = ilnn(&["validate", file.to_str().unwrap()]);
+    let needle = format!("keys.toml:{line}: invalid `reference.duraton`: unknown field `duraton`");
+    assert!(stderr(&o).contains(&needle) && stderr(&o).contains("did you mean `duration`?"), "{}", stderr(&o));
+}

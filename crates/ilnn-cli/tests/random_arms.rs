@@ -76,8 +76,8 @@ fn random_arms_learn_with_default_settings() {
         };
         // The loop model's own trials from trial 0 against the measured contraction.
         let pair = summary.as_ref().map(|s| (s["modelled_contraction"].as_f64(), s["measured_contraction"].as_f64()));
+        // An arm with no measured (or no modelled) contraction is not counted as agreeing.
         let agrees = match pair {
-            Some((_, None)) => true,
             Some((Some(p), Some(m))) => m < 2.0 * p && m > p / 2.0,
             _ => false,
         };
@@ -220,12 +220,11 @@ fn on_damped_random_arms_the_predicted_contraction_is_the_measured_one() {
         let measured = s["measured_contraction"].as_f64();
         let modelled = s["modelled_contraction"].as_f64();
         let first = s["first_trial_below"]["1e-4"].as_u64();
-        let in_range = measured.is_none_or(|m| m < 2.0 * sup && m > band / 2.0);
+        let in_range = measured.is_some_and(|m| m < 2.0 * sup && m > band / 2.0);
         assert!(in_range, "arm {a} ({what}): measured {measured:?} outside {band}..{sup}");
         let agrees = match (measured, modelled) {
-            (None, _) => true,
             (Some(m), Some(p)) => m < 2.0 * p && m > p / 2.0,
-            (Some(_), None) => false,
+            _ => false,
         };
         within += usize::from(agrees);
         fast += usize::from(first.is_some_and(|f| f < 10));
@@ -316,8 +315,7 @@ fn heavily_damped_random_arms_with_friction_learn_and_hold() {
         held += usize::from(holds);
         let agrees = match (s["measured_contraction"].as_f64(), s["modelled_contraction"].as_f64()) {
             (Some(m), Some(p)) => m < 2.0 * p && m > p / 2.0,
-            (None, _) => true,
-            (Some(_), None) => false,
+            _ => false,
         };
         within += usize::from(agrees);
         rows.push(format!(

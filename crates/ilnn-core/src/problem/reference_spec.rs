@@ -83,6 +83,45 @@ impl ReferenceSpec {
         }
     }
 
+    /// Each field of one value per tracked coordinate against the plant's `n` (`what` each is: `"joint"` or
+    /// `"task axis"`), in the order the file gives them, naming the first whose length differs with the plant's
+    /// count (so that a `start` one value short is `start`'s error, not `goal`'s); `key` is the prefix.
+    ///
+    /// ```
+    /// use ilnn_core::ReferenceSpec;
+    /// let r = ReferenceSpec::RestToRest { duration: 1.0, start: vec![0.0; 6], goal: vec![0.1; 7] };
+    /// let e = r.check_coordinates("reference", 7, "joint").unwrap_err();
+    /// assert_eq!(e.key, "reference.start");
+    /// assert_eq!(e.reason, "has 6 values, expected one per joint (7)");
+    /// ```
+    pub fn check_coordinates(&self, key: &str, n: usize, what: &str) -> Result<(), ConfigError> {
+        let fields: Vec<(String, usize)> = match self {
+            ReferenceSpec::Sinusoids { offset, components, .. } => std::iter::once(("offset".into(), offset.len()))
+                .chain(components.iter().enumerate().flat_map(|(i, c)| {
+                    let phase = (!c.phase.is_empty()).then(|| (format!("components[{i}].phase"), c.phase.len()));
+                    std::iter::once((format!("components[{i}].amplitude"), c.amplitude.len())).chain(phase)
+                }))
+                .collect(),
+            ReferenceSpec::RestToRest { start, goal, .. } => {
+                vec![("start".into(), start.len()), ("goal".into(), goal.len())]
+            }
+            ReferenceSpec::Sin4 { start, amplitude, .. } => {
+                vec![("start".into(), start.len()), ("amplitude".into(), amplitude.len())]
+            }
+            ReferenceSpec::MinimumJerk { waypoints, .. } => {
+                waypoints.iter().enumerate().map(|(i, w)| (format!("waypoints[{i}]"), w.len())).collect()
+            }
+            ReferenceSpec::Csv { .. } => Vec::new(),
+        };
+        match fields.into_iter().find(|(_, len)| *len != n) {
+            Some((name, len)) => Err(ConfigError::new(
+                format!("{key}.{name}"),
+                format!("has {len} value{}, expected one per {what} ({n})", if len == 1 { "" } else { "s" }),
+            )),
+            None => Ok(()),
+        }
+    }
+
     /// Check shapes and values; `key` is the config key prefix for messages.
     pub fn validate(&self, key: &str) -> Result<(), ConfigError> {
         let dof = self.dof();

@@ -34,7 +34,12 @@ pub fn validate_with(le: &LoadedExperiment, registry: &Registry) -> Result<(Setu
             (p.joints.as_ref().map(Vec::len), p.control_period.filter(|t| t.is_finite() && *t > 0.0).unwrap_or(1e-3))
         }
     };
-    let reference = le.exp.reference.build(period, &le.base);
+    // Each per-coordinate field against the plant's count first, so that the field that is off is the one named.
+    let counted = dof.map(|d| le.exp.reference.check_coordinates("reference", d, le.coordinate_name()));
+    let reference = match counted {
+        Some(Err(e)) => Err(e.into()),
+        _ => le.exp.reference.build(period, &le.base),
+    };
     match &reference {
         Err(e) => problems.push(in_file(le, e.clone())),
         Ok(r) => match dof {

@@ -100,13 +100,10 @@ impl LoadedExperiment {
                 let with = if overrides.is_empty() { "" } else { " (with --set)" };
                 let message = e.inner().message().split_whitespace().collect::<Vec<_>>().join(" ");
                 let message = crate::config::plain_terms::plain_terms(&message);
-                // An unknown key is reported at its table: name the key itself.
-                let table = e.path().to_string();
-                let key = match message.strip_prefix("unknown field `").and_then(|m| m.split('`').next()) {
-                    Some(field) if table == "." => field.to_string(),
-                    Some(field) => format!("{table}.{field}"),
-                    None => table,
-                };
+                // An unknown key is reported at its table (or at its table's `kind`): name the key itself.
+                let at = e.path().to_string();
+                let (key, message) = crate::config::toml_keys::unknown_field(&at, &message)
+                    .unwrap_or_else(|| (override_under(&at, overrides), message));
                 input!(Config @ key.clone(); "{}{with}: invalid `{key}`: {message}", path.display())
             })?,
         };
@@ -370,6 +367,10 @@ impl LoadedExperiment {
 
     /// Build the reference at the plant's sample period, checking its joint count.
     pub fn reference(&self, period: f64, dof: usize) -> Result<Reference> {
+        self.exp
+            .reference
+            .check_coordinates("reference", dof, self.coordinate_name())
+            .map_err(|e| at_path(&self.path, e))?;
         let r = self.exp.reference.build(period, &self.base).map_err(|e| at_path(&self.path, e))?;
         if r.tracked != dof {
             return Err(input!(
@@ -380,6 +381,26 @@ impl LoadedExperiment {
             ));
         }
         Ok(r)
+    }
+}
+
+/// The one `--set` key under `key` (`reference.duration` for `reference`), where serde reports a bad value at
+/// its table (an internally tagged table such as `[reference]` loses the field's path); else `key`.
+fn override_under(key: &str, overrides: &[String]) -> String {
+    let prefix = format!("{key}.");
+    let mut under =
+        overrides.iter().filter_map(|o| o.split_once('=')).map(|(k, _)| k.trim()).filter(|k| k.starts_with(&prefix));
+    match (under.next(), under.next()) {
+        (Some(one), None) => one.to_string(),
+        _ => key.to_string(),
+    }
+}
+
+impl LoadedExperiment {
+    /// What one value of the reference's per-coordinate fields is of: `"joint"`, or `"task axis"` in task
+    /// space.
+    pub fn coordinate_name(&self) -> &'static str {
+        if self.exp.task.is_some() { "task axis" } else { "joint" }
     }
 }
 

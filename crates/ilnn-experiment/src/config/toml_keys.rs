@@ -114,12 +114,58 @@ fn toml_error_text(path: &Path, text: &str, e: &toml::de::Error) -> String {
                 _ => line,
             };
             match key {
-                Some(key) => format!("{}:{line}: invalid `{key}`: {msg}", path.display()),
+                Some(key) => match unknown_field(&key, &msg) {
+                    Some((field_key, msg)) => {
+                        // The unknown key's own line, in its table.
+                        let (table, name) = field_key.rsplit_once('.').unwrap_or(("", &field_key));
+                        let line = header_line(text, table).and_then(|h| line_in_table(text, h, name)).unwrap_or(line);
+                        format!("{}:{line}: invalid `{field_key}`: {msg}", path.display())
+                    }
+                    None => format!("{}:{line}: invalid `{key}`: {msg}", path.display()),
+                },
                 None => format!("{}:{line}: {msg}", path.display()),
             }
         }
         None => format!("{}: {msg}", path.display()),
     }
+}
+
+/// For a serde message `unknown field `x`, expected one of `a`, `b`, ...` reported at `key` (the unknown
+/// field itself, its table, or a sibling of it: the `kind` tag of an internally tagged table such as
+/// `[reference]`), the dotted key of the unknown field and the message with the expected field closest to it
+/// suggested (by Damerau–Levenshtein distance: a swap of two neighbours counts once; within a third of its length); `None` for any other message.
+pub(crate) fn unknown_field(key: &str, message: &str) -> Option<(String, String)> {
+    let field = message.strip_prefix("unknown field `")?.split('`').next()?;
+    let last = key.rsplit('.').next().unwrap_or(key);
+    let key = match key.rsplit_once('.') {
+        _ if key.is_empty() || key == "." => field.to_string(),
+        _ if last == field => key.to_string(),
+        Some((table, "kind")) => format!("{table}.{field}"),
+        None if key == "kind" => field.to_string(),
+        _ => format!("{key}.{field}"),
+    };
+    let expected = message.split_once("expected one of ").map_or("", |(_, e)| e);
+    let closest = expected
+        .split(", ")
+        .map(|e| e.trim().trim_matches('`'))
+        .filter(|e| !e.is_empty())
+        .min_by_key(|e| strsim::damerau_levenshtein(e, field));
+    let message = match closest {
+        Some(c) if strsim::damerau_levenshtein(c, field) <= (field.chars().count() / 3).max(1) => {
+            format!("{message}; did you mean `{c}`?")
+        }
+        _ => message.to_string(),
+    };
+    Some((key, message))
+}
+
+/// The line (1-based) of the header `[table]` of the dotted `table`, if the text has one.
+fn header_line(text: &str, table: &str) -> Option<usize> {
+    text.lines()
+        .position(|l| {
+            l.trim().trim_start_matches('[').trim_end_matches(']').trim() == table && l.trim().starts_with('[')
+        })
+        .map(|i| i + 1)
 }
 
 /// The line (1-based) defining `key` in the table whose header is on line `header_line`: before the next
@@ -131,4 +177,25 @@ fn line_in_table(text: &str, header_line: usize, key: &str) -> Option<usize> {
         .take_while(|(_, l)| !l.trim_start().starts_with('['))
         .find(|(_, l)| l.split_once('=').is_some_and(|(k, _)| k.trim().trim_matches('"') == key))
         .map(|(i, _)| i + 1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_unknown_field_is_named_as_its_own_key_with_the_closest_expected_one() {
+        let m = "unknown field `duraton`, expected one of `duration`, `start`, `goal`";
+        let (key, said) = unknown_field("reference.kind", m).unwrap();
+        assert_eq!((key.as_str(), said.ends_with("; did you mean `duration`?")), ("reference.duraton", true));
+        let m = "unknown field `gama`, expected one of `deadzone`, `gamma`, `gamma_f`";
+        assert_eq!(unknown_field("controller.gama", m).unwrap().0, "controller.gama");
+        assert_eq!(unknown_field("controller", m).unwrap().0, "controller.gama");
+        assert!(unknown_field("controller", m).unwrap().1.ends_with("did you mean `gamma`?"));
+        assert_eq!(unknown_field(".", "unknown field `trails`, expected one of `trials`").unwrap().0, "trails");
+        // Nothing close: no suggestion.
+        let far = unknown_field("plant", "unknown field `zzzzzz`, expected one of `model`, `joints`").unwrap().1;
+        assert!(!far.contains("did you mean"), "{far}");
+        assert_eq!(unknown_field("reference", "invalid type: string, expected f64"), None);
+    }
 }

@@ -27,10 +27,11 @@ def names() -> list[str]:
 
 
 def path(name: str) -> Path:
-    """The shipped file `name` (an experiment file or a model, as `names()` lists them); `FileNotFoundError`
-    naming the choices when there is none."""
-    for folder in _FOLDERS:
-        candidate = _root() / folder / name
-        if candidate.is_file():
-            return candidate
+    """The shipped file `name` (an experiment file or a model, as `names()` lists them; an experiment file
+    also without its `.toml`: `path("two_link")`); `FileNotFoundError` naming the choices when there is none."""
+    for candidate_name in (name, f"{name}.toml"):
+        for folder in _FOLDERS:
+            candidate = _root() / folder / candidate_name
+            if candidate.is_file():
+                return candidate
     raise FileNotFoundError(f"ilnn.examples has no `{name}`; choose from {', '.join(names())}")
