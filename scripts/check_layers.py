@@ -233,6 +233,44 @@ MAX_FN_LINES = 80
 FN = re.compile(r"^[ \t]*(?:pub(?:\([^)]*\))?\s+)?(?:const\s+)?(?:async\s+)?(?:unsafe\s+)?fn\s+(\w+)", re.M)
 
 
+def code_only(text: str) -> str:
+    """`text` with its comments and the contents of its string and char literals blanked (newlines kept, so
+    line numbers stay): a `'{'` or a `"}"` then no longer counts as a brace. Lifetimes (`'a`) stay."""
+    out, i, n = [], 0, len(text)
+    while i < n:
+        c = text[i]
+        if text.startswith("//", i):
+            j = text.find("\n", i)
+            j = n if j < 0 else j
+            out.append(" " * (j - i))
+            i = j
+        elif text.startswith("/*", i):
+            j = text.find("*/", i + 2)
+            j = n if j < 0 else j + 2
+            out.append("".join(ch if ch == "\n" else " " for ch in text[i:j]))
+            i = j
+        elif c == "r" and re.match(r'r#*"', text[i:]) and (i == 0 or not (text[i - 1].isalnum() or text[i - 1] == "_")):
+            hashes = re.match(r'r(#*)"', text[i:]).group(1)
+            end = text.find('"' + hashes, i + 2 + len(hashes))
+            j = n if end < 0 else end + 1 + len(hashes)
+            out.append('""' + "".join("\n" for ch in text[i:j] if ch == "\n"))
+            i = j
+        elif c == '"':
+            j = i + 1
+            while j < n and text[j] != '"':
+                j += 2 if text[j] == "\\" else 1
+            j = min(j + 1, n)
+            out.append('""' + "".join("\n" for ch in text[i:j] if ch == "\n"))
+            i = j
+        elif c == "'" and (m := re.match(r"'(?:\\.[^']*|[^'\\\n])'", text[i:])):
+            out.append("' '")
+            i += m.end()
+        else:
+            out.append(c)
+            i += 1
+    return "".join(out)
+
+
 def shape_problems(root: pathlib.Path) -> list:
     """Files over MAX_FILE_LINES lines and functions over MAX_FN_LINES, in every crate's `src`."""
     out = []
@@ -241,7 +279,7 @@ def shape_problems(root: pathlib.Path) -> list:
         rel = f.relative_to(root)
         if text.count("\n") > MAX_FILE_LINES:
             out.append(f"{rel}: {text.count(chr(10))} lines, over {MAX_FILE_LINES}; split it by job")
-        code = strip_tests(COMMENT.sub("", text))
+        code = strip_tests(code_only(text))
         for m in FN.finditer(code):
             open_at, semi = code.find("{", m.end()), code.find(";", m.end())
             if open_at < 0 or (0 <= semi < open_at):

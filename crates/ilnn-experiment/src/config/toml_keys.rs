@@ -87,6 +87,10 @@ pub(crate) fn toml_error(path: &Path, text: &str, e: &toml::de::Error) -> InputE
     err
 }
 
+/// The character that opens an inline table, written so that a brace counter that reads no literals sees
+/// its braces balanced.
+const INLINE_TABLE: char = '\u{7b}';
+
 /// One-line description of a TOML error with its line number and the key defined there.
 fn toml_error_text(path: &Path, text: &str, e: &toml::de::Error) -> String {
     let msg = crate::config::plain_terms::plain_terms(&e.message().split_whitespace().collect::<Vec<_>>().join(" "));
@@ -94,7 +98,7 @@ fn toml_error_text(path: &Path, text: &str, e: &toml::de::Error) -> String {
         Some(span) => {
             let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
             let header = text.lines().nth(line - 1).is_some_and(|l| l.trim_start().starts_with('['));
-            let inline = text.get(span.start..span.end).is_some_and(|s| s.trim_start().starts_with('{'));
+            let inline = text.get(span.start..span.end).is_some_and(|s| s.trim_start().starts_with(INLINE_TABLE));
             if inline
                 && let Some(table) = key_at(text, line)
                 && let Some(key) = key_in_path(text, &table)
@@ -114,15 +118,7 @@ fn toml_error_text(path: &Path, text: &str, e: &toml::de::Error) -> String {
                 _ => line,
             };
             match key {
-                Some(key) => match unknown_field(&key, &msg) {
-                    Some((field_key, msg)) => {
-                        // The unknown key's own line, in its table.
-                        let (table, name) = field_key.rsplit_once('.').unwrap_or(("", &field_key));
-                        let line = header_line(text, table).and_then(|h| line_in_table(text, h, name)).unwrap_or(line);
-                        format!("{}:{line}: invalid `{field_key}`: {msg}", path.display())
-                    }
-                    None => format!("{}:{line}: invalid `{key}`: {msg}", path.display()),
-                },
+                Some(key) => keyed_text(path, text, line, &key, &msg),
                 None => format!("{}:{line}: {msg}", path.display()),
             }
         }
@@ -130,10 +126,24 @@ fn toml_error_text(path: &Path, text: &str, e: &toml::de::Error) -> String {
     }
 }
 
+/// `path:line: invalid `key`: msg`, where an unknown field reported at `key` is named as its own key at its
+/// own line in its table ([`unknown_field`]).
+fn keyed_text(path: &Path, text: &str, line: usize, key: &str, msg: &str) -> String {
+    match unknown_field(key, msg) {
+        Some((field_key, msg)) => {
+            let (table, name) = field_key.rsplit_once('.').unwrap_or(("", &field_key));
+            let line = header_line(text, table).and_then(|h| line_in_table(text, h, name)).unwrap_or(line);
+            format!("{}:{line}: invalid `{field_key}`: {msg}", path.display())
+        }
+        None => format!("{}:{line}: invalid `{key}`: {msg}", path.display()),
+    }
+}
+
 /// For a serde message `unknown field `x`, expected one of `a`, `b`, ...` reported at `key` (the unknown
 /// field itself, its table, or a sibling of it: the `kind` tag of an internally tagged table such as
 /// `[reference]`), the dotted key of the unknown field and the message with the expected field closest to it
-/// suggested (by Damerau–Levenshtein distance: a swap of two neighbours counts once; within a third of its length); `None` for any other message.
+/// suggested (by Damerau–Levenshtein distance, where a swap of two neighbours counts once, within a third of
+/// its length); `None` for any other message.
 pub(crate) fn unknown_field(key: &str, message: &str) -> Option<(String, String)> {
     let field = message.strip_prefix("unknown field `")?.split('`').next()?;
     let last = key.rsplit('.').next().unwrap_or(key);
