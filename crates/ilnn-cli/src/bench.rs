@@ -56,25 +56,53 @@ fn reference(samples: usize, dof: usize) -> anyhow::Result<Reference> {
     Ok(spec.build(1e-3, Path::new("."))?)
 }
 
-/// Seconds per raw `mj_step` of `model` over `steps` steps (with a constant torque, from qpos0).
+/// Seconds per raw `mj_step` of `model` over `steps` steps, like for like with the experiment: the arm
+/// driven along the benchmark's 2000-sample reference by the torques PD tracking gives it there (recorded
+/// once beforehand), from the reference's start, again every 2000 steps.
 pub fn raw_mj_step(model: &Path, steps: usize) -> anyhow::Result<f64> {
     let p = plant(model)?;
     let m = ilnn_mujoco::mujoco_rs::prelude::MjModel::from_xml(model).map_err(|e| anyhow::anyhow!("{e}"))?;
     let mut data = m.make_data();
     let nu = p.joints().len();
+    let r = reference(2000, nu)?;
+    let torques = recorded_torques(model, &r)?;
+    let ctrl: Vec<Vec<f64>> =
+        torques.iter().map(|u| u.iter().zip(p.joints()).map(|(u, j)| u / j.torque_per_ctrl).collect()).collect();
     let start = Instant::now();
     for i in 0..steps {
-        if i.is_multiple_of(2000) {
+        let k = i % ctrl.len();
+        if k == 0 {
             data.reset();
+            for (j, cj) in p.joints().iter().enumerate() {
+                data.qpos_mut()[cj.qpos_adr] = r.q_at(0)[j];
+            }
         }
-        let ctrl = data.ctrl_mut();
-        for c in ctrl.iter_mut().take(nu) {
-            *c = 1.0;
+        for (j, cj) in p.joints().iter().enumerate() {
+            data.ctrl_mut()[cj.actuator] = ctrl[k][j];
         }
         data.step();
     }
     black_box(data.qpos());
     Ok(start.elapsed().as_secs_f64() / steps as f64)
+}
+
+/// The torques of one trial of PD tracking of `r` on the plant.
+fn recorded_torques(model: &Path, r: &Reference) -> anyhow::Result<Vec<Vec<f64>>> {
+    let mut plant = plant(model)?;
+    let dof = plant.input_dim();
+    let mut pd = Pd::new(&PdConfig::default(), r)?;
+    let mut x = vec![0.0; 2 * dof];
+    r.state_at(0, &mut x);
+    plant.reset(&x)?;
+    let mut out = Vec::with_capacity(r.intervals());
+    let mut u = vec![0.0; dof];
+    for k in 0..r.intervals() {
+        plant.state(&mut x);
+        pd.control(k, &x, &mut u)?;
+        plant.step(&u)?;
+        out.push(u.clone());
+    }
+    Ok(out)
 }
 
 fn ilnn_for(r: &Reference, dof: usize) -> anyhow::Result<Ilnn> {
@@ -232,8 +260,12 @@ pub struct BenchReport {
     pub machine: String,
     /// Seconds per raw `mj_step` of the two-link model.
     pub mj_step_seconds: f64,
-    /// Item 1: whole ILNN experiment over the same number of raw `mj_step` calls.
+    /// Item 1: whole ILNN experiment over the same number of raw `mj_step` calls, the median of the rounds.
     pub overhead_ratio: f64,
+    /// Its least and largest over the rounds.
+    pub overhead_ratio_range: [f64; 2],
+    /// Rounds of item 1 (each the bare physics and the experiment back to back).
+    pub overhead_rounds: usize,
     /// Trials and samples of item 1.
     pub overhead_trials: usize,
     /// Item 2: per-sample controller cost over one raw `mj_step`, by controller.
@@ -313,7 +345,8 @@ pub fn bench(quick: bool, out: Option<&Path>) -> anyhow::Result<()> {
     // Warm up caches and the CPU clock.
     raw_mj_step(&model, 20_000)?;
     // Item 1.
-    let (step, overhead_ratio) = overhead(&model, samples, trials)?;
+    let rounds = if quick { 5 } else { 7 };
+    let (step, [overhead_ratio, least, largest]) = overhead(&model, samples, trials, rounds)?;
     // Item 2.
     let (secs, between, rbf_neurons) = controller_costs(&model, samples, if quick { 3 } else { 20 })?;
     let ratios: BTreeMap<String, f64> = secs.iter().map(|(k, v)| (k.clone(), v / step)).collect();
@@ -339,6 +372,8 @@ pub fn bench(quick: bool, out: Option<&Path>) -> anyhow::Result<()> {
         machine: machine(),
         mj_step_seconds: step,
         overhead_ratio,
+        overhead_ratio_range: [least, largest],
+        overhead_rounds: rounds,
         overhead_trials: trials,
         per_sample_ratio: ratios,
         per_sample_seconds: secs,
@@ -361,16 +396,31 @@ pub fn bench(quick: bool, out: Option<&Path>) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Item 1: the seconds of one bare `mj_step` and the experiment's time over the bare physics' for `trials`
-/// trials of `samples`, interleaved (the best of 3) so that both see the same machine state.
-fn overhead(model: &Path, samples: usize, trials: usize) -> anyhow::Result<(f64, f64)> {
-    let mut raw = f64::INFINITY;
-    let mut exp = f64::INFINITY;
-    for _ in 0..3 {
-        raw = raw.min(raw_mj_step(model, trials * samples)? * (trials * samples) as f64);
-        exp = exp.min(experiment_seconds(model, samples, trials)?);
+/// Item 1, measured in `rounds` rounds, each the bare physics and the experiment back to back (which goes
+/// first alternating from round to round, so that a drift of the machine's state falls on both): the
+/// median seconds of one bare `mj_step`, and the median, least and largest of the rounds' ratios of the
+/// experiment's time over the bare physics' for `trials` trials of `samples`.
+fn overhead(model: &Path, samples: usize, trials: usize, rounds: usize) -> anyhow::Result<(f64, [f64; 3])> {
+    let steps = trials * samples;
+    let (mut step, mut ratio) = (Vec::with_capacity(rounds), Vec::with_capacity(rounds));
+    for round in 0..rounds {
+        let (raw, exp) = if round % 2 == 0 {
+            let raw = raw_mj_step(model, steps)?;
+            (raw, experiment_seconds(model, samples, trials)?)
+        } else {
+            let exp = experiment_seconds(model, samples, trials)?;
+            (raw_mj_step(model, steps)?, exp)
+        };
+        step.push(raw);
+        ratio.push(exp / (raw * steps as f64));
     }
-    Ok((raw / (trials * samples) as f64, exp / raw))
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let (least, largest) =
+        (ratio.iter().copied().fold(f64::INFINITY, f64::min), ratio.iter().copied().fold(0.0, f64::max));
+    Ok((median(&mut step), [median(&mut ratio), least, largest]))
 }
 
 /// The ILNN's learned state per sample, bytes: measured on a fresh controller and by the formula.
@@ -442,10 +492,13 @@ fn print_report(r: &BenchReport) {
     println!("machine: {}", r.machine);
     println!("raw mj_step (two_link_arm.xml): {:.0} ns", r.mj_step_seconds * 1e9);
     println!(
-        "1. {}-trial ILNN experiment / {} raw mj_step: overhead ratio {:.3}",
+        "1. {}-trial ILNN experiment / {} raw mj_step: overhead ratio {:.3} (median of {} interleaved rounds, {:.3} to {:.3})",
         r.overhead_trials,
         r.overhead_trials * 2000,
-        r.overhead_ratio
+        r.overhead_ratio,
+        r.overhead_rounds,
+        r.overhead_ratio_range[0],
+        r.overhead_ratio_range[1]
     );
     println!("2. per-sample controller cost / raw mj_step, and the between-trial update of a 2000-sample trial:");
     let w = r.per_sample_ratio.keys().map(String::len).fold(13, usize::max);

@@ -92,7 +92,7 @@ fn errors_of_every_kind_carry_their_kind_and_key() {
     std::fs::write(&path, format!("trials = 0\n{PLANT}{REFERENCE}")).unwrap();
     let e = Experiment::from_file(&path).and_then(|e| e.run()).unwrap_err();
     assert_eq!((e.input().map(|i| i.kind), e.key()), (Some(InputKind::Config), Some("trials")), "{e}");
-    // A reference of another joint count than the plant's.
+    // A reference of another joint count than the plant's: the first field of another length is named.
     let three = dir.path().join("three.toml");
     std::fs::write(
         &three,
@@ -100,7 +100,8 @@ fn errors_of_every_kind_carry_their_kind_and_key() {
     )
     .unwrap();
     let e = Experiment::from_file(&three).and_then(|e| e.run()).unwrap_err();
-    assert_eq!(e.key(), Some("reference"), "{e}");
+    assert_eq!(e.key(), Some("reference.start"), "{e}");
+    assert!(e.to_string().contains("has 3 values, expected one per joint (2)"), "{e}");
     // A folder that is not a run: resuming it is a checkpoint error; saving over a file is a folder error.
     let not_a_run = dir.path().join("empty");
     std::fs::create_dir(&not_a_run).unwrap();

@@ -7,14 +7,14 @@
 //! it, learning through the clip is what removes it (the kitchen Franka's tip clips one motor at twice its
 //! limit for a few samples of every trial and learns to its floor). So the measured trials decide: the update
 //! of network `k` loses the part that would move an input further past the limit it was clipped at when
-//! applied at `k`, and keeps the rest, only where that sample's error did not fall since the last trial in
-//! which its update did so (its first such trial learns as the paper does):
+//! applied at `k`, and keeps the rest, only where that sample's error has not fallen since the first of the
+//! trials in a row in which its update did so (that first trial learns as the paper does):
 //!
 //! ```text
 //! Δv   = c ⊙ ẽ_Δ,   c_r = s_r (F(1) Γ_r + F_f(1) Γ_f,r ‖φ_k‖²)   (the next trial's change of v at k)
 //! Δu   = P Δv,      P = S (Ĝ_k S)⁺                               (and of u)
 //! W    = {j : (u_j > u_hi,j ∧ Δu_j > 0) ∨ (u_j < u_lo,j ∧ Δu_j < 0)}
-//! hold ⇔ W ≠ ∅  ∧  ‖ẽ_Δ(k)‖ ≥ ‖ẽ_Δ(k)‖ of the last trial with W ≠ ∅ at k
+//! hold ⇔ W ≠ ∅  ∧  ‖ẽ_Δ(k)‖ ≥ ‖ẽ_Δ(k)‖ in the first of the trials in a row with W ≠ ∅ at k
 //! Δv  ← Δv − Π_W Δv,   Π_W the projection onto the span of P's rows j ∈ W   (so Δu_j = 0 there)
 //! ```
 //!
@@ -85,6 +85,7 @@ impl Ilnn {
         let p2: f64 = phi.iter().map(|p| p * p).sum();
         let (f1, ff1) = (self.s.kernel.f(1), self.s.kernel_f.f(1));
         let step = &self.state.learn_step;
+        // `c` in `etd_held` until the projected error replaces it.
         for r in 0..n {
             let s = if step.is_empty() { 1.0 } else { step[r] };
             self.etd_held[r] = s * (f1 * self.s.gamma[r] + ff1 * self.s.gamma_f[r] * p2);
@@ -99,13 +100,7 @@ impl Ilnn {
         let mut rows = 0;
         for _ in 0..m {
             self.apply_input_map(k);
-            let lim = self.limits.as_ref().expect("limits present");
-            let taken = &self.windup_taken;
-            let winding = (0..m).find(|&j| {
-                let u = self.prev_u[j];
-                !taken[j] && ((u > lim.hi[j] && self.du[j] > 0.0) || (u < lim.lo[j] && self.du[j] < 0.0))
-            });
-            let Some(j) = winding else { break };
+            let Some(j) = (0..m).find(|&j| !self.windup_taken[j] && self.winds(j)) else { break };
             self.windup_taken[j] = true;
             if !self.add_row(k, j, rows) {
                 continue;
@@ -125,16 +120,19 @@ impl Ilnn {
         true
     }
 
+    /// Whether input `j`, applied past its limit at the sample being learned (`prev_u`), would be pushed
+    /// further past it by the update's `du`.
+    fn winds(&self, j: usize) -> bool {
+        let (u, du) = (self.prev_u[j], self.du[j]);
+        self.limits.as_ref().is_some_and(|l| (u > l.hi[j] && du > 0.0) || (u < l.lo[j] && du < 0.0))
+    }
+
     /// Whether the update in `w` winds a clipped input up (after [`Ilnn::input_map`]) and network `k`'s error
-    /// did not fall since the last trial in which it did; records `‖ẽ_Δ‖` for the next trial.
+    /// has not fallen since the first of the trials in a row in which it did (whose `‖ẽ_Δ‖` it records in
+    /// `IlnnState::windup_error`, and clears in a trial in which it does not).
     fn winds_up_and_stalls(&mut self, k: usize) -> bool {
         self.apply_input_map(k);
-        let lim = self.limits.as_ref().expect("limits present");
-        let winds = (0..self.s.m).any(|j| {
-            let u = self.prev_u[j];
-            (u > lim.hi[j] && self.du[j] > 0.0) || (u < lim.lo[j] && self.du[j] < 0.0)
-        });
-        if !winds {
+        if !(0..self.s.m).any(|j| self.winds(j)) {
             if let Some(e) = self.state.windup_error.get_mut(k) {
                 *e = 0.0;
             }
@@ -161,8 +159,9 @@ impl Ilnn {
         }
     }
 
-    /// `du = P w` for network `k` (after [`Ilnn::input_map`]).
-    fn apply_input_map(&mut self, k: usize) {
+    /// `du = P w`, `P = S (Ĝ_k S)⁺` of network `k`: its cached pseudo-inverse (valid: after
+    /// [`Ilnn::input_map`] or the control at `k`), or the damped solve on `Ĝ_k` in `gmat`. Allocation-free.
+    pub(super) fn apply_input_map(&mut self, k: usize) {
         let (n, m) = (self.s.n, self.s.m);
         match &self.cache {
             Some(c) => {

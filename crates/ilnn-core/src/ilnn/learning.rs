@@ -119,25 +119,7 @@ impl Ilnn {
         for r in 0..n {
             self.w[r] = (0..m).map(|b| self.gmat[r * m + b] * self.u0[b]).sum();
         }
-        match &self.cache {
-            Some(c) => {
-                let p = &c.pinv[k * m * n..(k + 1) * m * n];
-                for b in 0..m {
-                    self.du[b] = (0..n).map(|r| p[b * n + r] * self.w[r]).sum();
-                }
-            }
-            None => {
-                let (gmat, w, du) = (&self.gmat, &self.w, &mut self.du);
-                crate::ilnn::law::damped_weighted(
-                    &mut self.damped,
-                    gmat,
-                    &self.s.input_scale,
-                    &mut self.g_scratch,
-                    w,
-                    du,
-                );
-            }
-        }
+        self.apply_input_map(k);
         for j in 0..m {
             u[j] += self.u0[j] - self.du[j];
         }

@@ -31,7 +31,8 @@
 //! sample-rate margin is analysis ([`crate::analysis::ilnn_margin`]).
 //!
 //! The method's building blocks, one file each: the positive-real [`kernel`]s, the [`basis`] functions of the
-//! local networks, the [`deadzone`] of (3), the least-norm [`law`] of (5) and the five [`gains`].
+//! local networks, the [`deadzone`] of (3), the least-norm [`law`] of (5) and the five [`gains`]; the learning
+//! does not wind up against the plant's input limits (`anti_windup`, not in the paper, [`Ilnn::set_input_limits`]).
 
 mod anti_windup;
 pub mod basis;
