@@ -43,6 +43,20 @@ pub fn interrupted_exit_code() -> u8 {
     }
 }
 
+/// `v` to four significant figures in the shorter notation: plain from 0.01 to 10⁴ (`1.418`, `0.01234`),
+/// scientific elsewhere (`3.606e-7`).
+pub fn plain(v: f64) -> String {
+    let a = v.abs();
+    if a == 0.0 {
+        "0".to_string()
+    } else if (1e-2..1e4).contains(&a) {
+        let digits = (3 - a.log10().floor() as i32).max(0) as usize;
+        format!("{v:.digits$}")
+    } else {
+        format!("{v:.3e}")
+    }
+}
+
 /// Print set-up warnings on stderr.
 pub fn print_warnings(warnings: &[String]) {
     for w in warnings {
@@ -152,5 +166,14 @@ impl Observer for Console {
         if self.quiet {
             print_warnings(&std::mem::take(&mut self.warnings));
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn numbers_are_plain_where_that_is_shorter() {
+        let got: Vec<String> = [1.418, 45.25, 3.6061e-7, 0.01234, 0.0, -2.5e5, 9999.4].map(super::plain).to_vec();
+        assert_eq!(got, ["1.418", "45.25", "3.606e-7", "0.01234", "0", "-2.500e5", "9999"]);
     }
 }

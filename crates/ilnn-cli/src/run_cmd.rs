@@ -65,16 +65,21 @@ pub fn resume(dir: &Path, trials: Option<usize>, quiet: bool) -> Result<(), Fail
 fn report(outcome: &Outcome, shown: &Path) -> Result<(), Failure> {
     let s = outcome.summary();
     let dir = outcome.saved_to().expect("a saved run").to_path_buf();
-    let fmt = |v: Option<usize>| v.map_or("never".to_string(), |i| i.to_string());
+    let below =
+        s.first_trial_below["1e-4"].map_or("never below 1e-4".to_string(), |i| format!("below 1e-4 from trial {i}"));
     let unit = s.run.unit;
-    let last = match s.final_error_text() {
-        Some(pose) => format!("{} {unit} ({pose})", s.final_max_abs_error.map_or("n/a".into(), |v| format!("{v:.4e}"))),
-        None => format!("{} {unit}", s.final_max_abs_error.map_or("n/a".into(), |v| format!("{v:.4e}"))),
+    let final_error = s.final_max_abs_error.map_or("n/a".into(), crate::console::plain);
+    let by_unit = (s.final_error_by_unit.get("m"), s.final_error_by_unit.get("rad"));
+    let last = match by_unit {
+        (Some(m), Some(rad)) => {
+            let plain = crate::console::plain;
+            format!("{final_error} {unit} (position {} m, orientation {} rad)", plain(*m), plain(*rad))
+        }
+        _ => format!("{final_error} {unit}"),
     };
     println!(
-        "final max error {last}, peak {:.4e} {unit}, below 1e-4 from trial {}; {:.2} s ({:.0} ns/sample) -> {}",
-        s.peak_error,
-        fmt(s.first_trial_below["1e-4"]),
+        "final max error {last}, peak {} {unit}, {below}; {:.2} s ({:.0} ns/sample) -> {}",
+        crate::console::plain(s.peak_error),
         outcome.timing().elapsed_seconds,
         outcome.timing().seconds_per_sample * 1e9,
         dir.display()

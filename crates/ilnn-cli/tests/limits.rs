@@ -158,7 +158,7 @@ fn the_learning_does_not_wind_up_against_a_clipped_motor() {
         let set = format!("controller.anti_windup={anti_windup}");
         let o = ilnn(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "-q", "--set", &set]);
         assert!(o.status.success(), "{}", stderr(&o));
-        (trials(&out), stderr(&o))
+        (trials(&out), format!("{}{}", String::from_utf8_lossy(&o.stdout), stderr(&o)))
     };
     let torque = |t: &serde_json::Value| t["max_abs_torque"].as_f64().unwrap();
     let held_samples = |t: &[serde_json::Value]| t.iter().map(|t| t["windup_held"].as_u64().unwrap()).sum::<u64>();
@@ -177,5 +177,11 @@ fn the_learning_does_not_wind_up_against_a_clipped_motor() {
     assert!(held_samples(&held) > 0 && held_samples(&wound) == 0);
     // The run does not learn (a joint near its range, the wrist's motors clipped by trial 0's feedback), and
     // its warning names the motor clipped first, with its trial and sample.
+    // The last line in plain numbers where they are shorter, and `never` written out.
+    let last = said.lines().find(|l| l.starts_with("final max error")).expect(&said);
+    assert!(
+        last.contains("never below 1e-4") && last.contains(" m, orientation 0.") && !last.contains("e-1 "),
+        "{last}"
+    );
     assert!(said.contains("this run is not learning") && said.contains("the motor of `robot:panda0_joint5` was clipped to its limit first in trial 0 at sample 131 (t = 0.262 s)"), "{said}");
 }

@@ -391,13 +391,6 @@ impl Summary {
         s
     }
 
-    /// In a pose task, the last trial's position (m) and orientation (rad) errors: the largest of each
-    /// unit's coordinates.
-    pub fn final_error_text(&self) -> Option<String> {
-        let (m, rad) = (self.final_error_by_unit.get("m")?, self.final_error_by_unit.get("rad")?);
-        Some(format!("position {m:.4e} m, orientation {rad:.4e} rad"))
-    }
-
     /// The warnings of the run's end (after the set-up's): what the console prints after the last trial.
     pub fn run_warnings(&self) -> &[String] {
         &self.warnings[self.setup_warnings.min(self.warnings.len())..]
