@@ -110,8 +110,10 @@ def _interrupted(tmp_path, name: str, overrides: str, ready: str, setup: str = "
 def test_ctrl_c_stops_a_long_run_promptly_and_keeps_its_result(tmp_path):
     got = _interrupted(tmp_path, "long_run.py", "{'trials': 800}", "ready")
     assert got["interrupted"] is True, got
-    # Stopped within the trial under way (800 trials would take over 30 s): the whole trials before it kept.
-    assert 0 < got["trials"] < 800 and got["stopped_in"]["trial"] == got["trials"], got
+    # Stopped long before its end (800 trials would take over 30 s), with the whole trials before the stop
+    # kept: within the trial under way (`stopped_in` names it) or between two trials (no `stopped_in`).
+    stop = got["stopped_in"]
+    assert 0 < got["trials"] < 800 and (stop is None or stop["trial"] == got["trials"]), got
 
 
 @pytest.mark.once
