@@ -65,7 +65,7 @@ pub fn raw_mj_step(model: &Path, steps: usize) -> anyhow::Result<f64> {
     let mut data = m.make_data();
     let nu = p.joints().len();
     let r = reference(2000, nu)?;
-    let torques = recorded_torques(model, &r)?;
+    let (_, torques) = recorded_trial(model, &r)?;
     let ctrl: Vec<Vec<f64>> =
         torques.iter().map(|u| u.iter().zip(p.joints()).map(|(u, j)| u / j.torque_per_ctrl).collect()).collect();
     let start = Instant::now();
@@ -84,25 +84,6 @@ pub fn raw_mj_step(model: &Path, steps: usize) -> anyhow::Result<f64> {
     }
     black_box(data.qpos());
     Ok(start.elapsed().as_secs_f64() / steps as f64)
-}
-
-/// The torques of one trial of PD tracking of `r` on the plant.
-fn recorded_torques(model: &Path, r: &Reference) -> anyhow::Result<Vec<Vec<f64>>> {
-    let mut plant = plant(model)?;
-    let dof = plant.input_dim();
-    let mut pd = Pd::new(&PdConfig::default(), r)?;
-    let mut x = vec![0.0; 2 * dof];
-    r.state_at(0, &mut x);
-    plant.reset(&x)?;
-    let mut out = Vec::with_capacity(r.intervals());
-    let mut u = vec![0.0; dof];
-    for k in 0..r.intervals() {
-        plant.state(&mut x);
-        pd.control(k, &x, &mut u)?;
-        plant.step(&u)?;
-        out.push(u.clone());
-    }
-    Ok(out)
 }
 
 fn ilnn_for(r: &Reference, dof: usize) -> anyhow::Result<Ilnn> {
@@ -155,25 +136,30 @@ fn controller_seconds(
     Ok((per_sample / (trials * n) as f64, between / trials as f64))
 }
 
-/// States of one trial of PD tracking on the plant, to feed controllers without physics.
-fn recorded_states(model: &Path, r: &Reference) -> anyhow::Result<Vec<Vec<f64>>> {
+/// One vector a sample.
+type Samples = Vec<Vec<f64>>;
+
+/// States of one trial of PD tracking of `r` on the plant (to feed controllers without physics), and the
+/// torques PD gave at each sample (to drive the bare physics along the same motion).
+fn recorded_trial(model: &Path, r: &Reference) -> anyhow::Result<(Samples, Samples)> {
     let mut plant = plant(model)?;
     let dof = plant.input_dim();
     let mut pd = Pd::new(&PdConfig::default(), r)?;
     let mut x = vec![0.0; 2 * dof];
     r.state_at(0, &mut x);
     plant.reset(&x)?;
-    let mut out = Vec::with_capacity(r.intervals() + 1);
+    let (mut states, mut torques) = (Vec::with_capacity(r.intervals() + 1), Vec::with_capacity(r.intervals()));
     let mut u = vec![0.0; dof];
     for k in 0..r.intervals() {
         plant.state(&mut x);
-        out.push(x.clone());
+        states.push(x.clone());
         pd.control(k, &x, &mut u)?;
         plant.step(&u)?;
+        torques.push(u.clone());
     }
     plant.state(&mut x);
-    out.push(x);
-    Ok(out)
+    states.push(x);
+    Ok((states, torques))
 }
 
 /// `VmHWM` of this process, bytes.
@@ -319,7 +305,7 @@ fn controller_costs(
 ) -> anyhow::Result<(BTreeMap<String, f64>, BTreeMap<String, f64>, usize)> {
     let dof = plant(model)?.input_dim();
     let r = reference(samples, dof)?;
-    let states = recorded_states(model, &r)?;
+    let (states, _) = recorded_trial(model, &r)?;
     let (mut out, mut between) = (BTreeMap::new(), BTreeMap::new());
     // Every controller of the registry, from its default settings.
     for entry in Registry::builtin().entries() {
